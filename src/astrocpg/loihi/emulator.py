@@ -1,0 +1,186 @@
+"""The emulator: B independent copies of one compiled network, stepped together.
+
+It owns the state (u, v, refractory counters, the synaptic ring buffer, input
+cursors), the probes, and the host side of the paper's SNIP: `run_epoch` runs
+T_epoch steps and hands back per-compartment spike counts in one read.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .compile import CompiledNetwork, compile_network
+from .kernel import PROBE_KINDS, poisson_key, poisson_threshold, step_parallel, step_serial
+from .network import Network, NetworkError, check_rate, check_spike_steps
+
+#: Batches at least this large are stepped in parallel over copies.
+PARALLEL_MIN_BATCH = 8
+
+
+class Emulator:
+    """Step a network; probe it; count spikes per epoch.
+
+    ``seeds`` gives each Poisson input one seed per copy (default: the input's seed
+    plus the copy index); ``spikes`` gives an explicit input one spike list per copy
+    (default: the description's list for every copy); ``rates`` one rate per copy.
+    """
+
+    def __init__(
+        self,
+        net: Network | CompiledNetwork,
+        *,
+        batch: int = 1,
+        probes: Sequence[str] = (),
+        seeds: Mapping[str, Sequence[int]] | None = None,
+        spikes: Mapping[str, Sequence[Sequence[int]]] | None = None,
+        rates: Mapping[str, float | Sequence[float]] | None = None,
+        parallel: bool | None = None,
+    ) -> None:
+        if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
+            raise NetworkError(f"emulator: batch = {batch!r} must be a positive integer")
+        self.net = net if isinstance(net, CompiledNetwork) else compile_network(net)
+        self.batch = batch
+        c = self.net
+        B, N, M = batch, c.n, len(c.input_names)
+        self._probe_names = tuple(probes)
+        pidx, pkind = [], []
+        for p in self._probe_names:
+            name, _, kind = str(p).rpartition(".")
+            if kind not in PROBE_KINDS or not name:
+                raise NetworkError(
+                    f"probe {p!r}: must be NAME.u, NAME.v, NAME.spikes or NAME.flag"
+                )
+            pidx.append(c.index(name))
+            pkind.append(PROBE_KINDS[kind])
+        self._pr_idx = np.array(pidx, dtype=np.int64)
+        self._pr_kind = np.array(pkind, dtype=np.int64)
+
+        specs = [c.network.inputs[n] for n in c.input_names]
+        self._is_pois = np.array([s.poisson for s in specs], dtype=np.bool_)
+        for label, m in (("seeds", seeds), ("spikes", spikes), ("rates", rates)):
+            for name in m or {}:
+                if name not in c.network.inputs:
+                    raise NetworkError(f"emulator: {label} names unknown input {name!r}")
+        self._pkey = np.zeros((B, M), dtype=np.uint64)
+        self._pthr = np.zeros((B, M), dtype=np.uint64)
+        self._rates = np.zeros((B, M), dtype=np.float64)
+        explicit: dict[tuple[int, int], tuple[int, ...]] = {}
+        for j, s in enumerate(specs):
+            if s.poisson:
+                sd = list((seeds or {}).get(s.name, [s.seed + b for b in range(B)]))
+                if len(sd) != B:
+                    raise NetworkError(
+                        f"emulator: seeds[{s.name!r}] has {len(sd)} entries for batch = {B}"
+                    )
+                for b in range(B):
+                    if isinstance(sd[b], bool) or not isinstance(sd[b], (int, np.integer)) or sd[b] < 0:
+                        raise NetworkError(f"emulator: seeds[{s.name!r}][{b}] = {sd[b]!r} is not a seed")
+                    self._pkey[b, j] = poisson_key(int(sd[b]))
+                self._set_rate_col(j, (rates or {}).get(s.name, s.rate_hz))
+            else:
+                if (seeds or {}).get(s.name) is not None or (rates or {}).get(s.name) is not None:
+                    raise NetworkError(f"emulator: input {s.name!r} has explicit spikes, not a rate")
+                per = (spikes or {}).get(s.name)
+                if per is not None and len(per) != B:
+                    raise NetworkError(
+                        f"emulator: spikes[{s.name!r}] has {len(per)} lists for batch = {B}"
+                    )
+                for b in range(B):
+                    explicit[(b, j)] = (
+                        s.spikes  # type: ignore[assignment]
+                        if per is None
+                        else check_spike_steps(f"input {s.name!r}[{b}]", per[b])
+                    )
+        # Explicit spikes in CSR, one row per (copy, input); Poisson inputs have empty rows.
+        rows = [explicit.get((b, j), ()) for b in range(B) for j in range(M)]
+        self._in_ptr = np.zeros(B * M + 1, dtype=np.int64)
+        np.cumsum([len(r) for r in rows], out=self._in_ptr[1:])
+        self._in_steps = np.array([x for r in rows for x in r], dtype=np.int64)
+        self._parallel = (B >= PARALLEL_MIN_BATCH) if parallel is None else bool(parallel)
+        self._kernel = step_parallel if self._parallel else step_serial
+        self._counts = np.zeros((B, N), dtype=np.int64)
+        self.reset()
+
+    # -- state -------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to step 0: zero state, empty synapses, inputs rewound, probes cleared."""
+        B, N, M = self.batch, self.net.n, len(self.net.input_names)
+        self.t = 0
+        self.u = np.zeros((B, N), dtype=np.int64)
+        self.v = np.zeros((B, N), dtype=np.int64)
+        self._ref = np.zeros((B, N), dtype=np.int64)
+        self._buf = np.zeros((B, self.net.ring, N), dtype=np.int64)
+        self._in_cur = self._in_ptr[:-1].reshape(B, M).copy() if M else np.zeros((B, 0), np.int64)
+        self.total_counts = np.zeros((B, N), dtype=np.int64)
+        self._chunks: list[np.ndarray] = []
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Compartment names in index order (the order of `run_epoch`'s counts)."""
+        return self.net.names
+
+    def index(self, name: str) -> int:
+        return self.net.index(name)
+
+    def _set_rate_col(self, j: int, rate: float | Sequence[float] | np.ndarray) -> None:
+        name = self.net.input_names[j]
+        arr = np.broadcast_to(np.asarray(rate, dtype=object), (self.batch,))
+        for b in range(self.batch):
+            r = check_rate(f"input {name!r}", "rate_hz", arr[b])
+            self._rates[b, j] = r
+            self._pthr[b, j] = poisson_threshold(r)
+
+    def set_rate(self, name: str, rate_hz: float | Sequence[float] | np.ndarray) -> None:
+        """Change a Poisson input's rate from the next step on (scalar or one per copy)."""
+        if name not in self.net.input_names:
+            raise NetworkError(f"set_rate: no input named {name!r}")
+        j = self.net.input_names.index(name)
+        if not self._is_pois[j]:
+            raise NetworkError(f"set_rate: input {name!r} has explicit spikes, not a rate")
+        self._set_rate_col(j, rate_hz)
+
+    def rates(self, name: str) -> np.ndarray:
+        return self._rates[:, self.net.input_names.index(name)].copy()
+
+    # -- stepping ----------------------------------------------------------------
+    def _step(self, steps: int, counts: np.ndarray) -> np.ndarray:
+        if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+            raise NetworkError(f"steps = {steps!r} must be a non-negative integer")
+        steps = int(steps)
+        P = len(self._pr_idx)
+        out = np.zeros((self.batch, steps if P else 0, P), dtype=np.int64)
+        c = self.net
+        self._kernel(
+            steps, self.t, c.cparams, c.dend_ptr, c.dend_idx, c.syn_ptr, c.syn_tab, c.ring,
+            self.u, self.v, self._ref, self._buf,
+            self._is_pois, self._pkey, self._pthr, self._in_ptr, self._in_steps, self._in_cur,
+            counts, self._pr_idx, self._pr_kind, out,
+        )
+        self.t += steps
+        if P and steps:
+            self._chunks.append(out)
+        return out
+
+    def run(self, steps: int) -> None:
+        """Advance ``steps`` steps, recording probes and accumulating spike counts."""
+        self._step(steps, self.total_counts)
+
+    def run_epoch(self, t_epoch: int) -> np.ndarray:
+        """The SNIP: run ``t_epoch`` steps, return each compartment's spike count, (B, N) int64."""
+        self._counts[:] = 0
+        self._step(t_epoch, self._counts)
+        self.total_counts += self._counts
+        return self._counts.copy()
+
+    def probe_data(self) -> dict[str, np.ndarray]:
+        """Every probe's trace so far, ``{name: (batch, steps) int64}``; step k at column k-1."""
+        if not self._probe_names:
+            return {}
+        allp = (
+            np.concatenate(self._chunks, axis=1)
+            if self._chunks
+            else np.zeros((self.batch, 0, len(self._probe_names)), dtype=np.int64)
+        )
+        return {p: allp[:, :, i] for i, p in enumerate(self._probe_names)}

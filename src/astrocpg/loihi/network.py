@@ -1,0 +1,273 @@
+"""Describing a network: compartments, dendritic joins, inputs and synapses.
+
+This layer only *describes* (names and register values, each checked as it is
+given); `compile.py` turns a description into the flat integer arrays the kernel
+steps, and checks the structure as a whole (unknown names, cycles, two parents).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Iterable, Sequence
+
+from . import registers as R
+from .registers import NetworkError
+
+THRESHOLDS = ("spike", "pass")
+JOIN_OPS = ("add", "pass", "block", "or", "and")
+
+
+@dataclass(frozen=True)
+class Join:
+    """How a parent compartment combines its dendrites (its child compartments).
+
+    ``add``: J = sum of the dendrites' v. ``pass`` / ``block``: J = v of ``value``
+    if the flag of ``gate`` is (is not) set. ``or`` / ``and``: the parent fires if
+    its own v > vth or (and) any (every) dendrite's flag is set; J = 0.
+    """
+
+    op: str
+    dendrites: tuple[str, ...] = ()
+    gate: str | None = None
+    value: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.op not in JOIN_OPS:
+            raise NetworkError(f"join: op = {self.op!r} is not one of {', '.join(JOIN_OPS)}")
+        object.__setattr__(self, "dendrites", tuple(self.dendrites))
+        if self.op in ("pass", "block"):
+            if self.gate is None or self.value is None:
+                raise NetworkError(
+                    f"join: op = {self.op!r} needs both gate and value (got gate={self.gate!r}, "
+                    f"value={self.value!r})"
+                )
+            if self.dendrites:
+                raise NetworkError(
+                    f"join: op = {self.op!r} takes gate and value, not dendrites={list(self.dendrites)!r}"
+                )
+            if self.gate == self.value:
+                raise NetworkError(f"join: gate and value are the same compartment {self.gate!r}")
+        else:
+            if self.gate is not None or self.value is not None:
+                raise NetworkError(f"join: op = {self.op!r} takes dendrites, not gate/value")
+            if not self.dendrites:
+                raise NetworkError(f"join: op = {self.op!r} needs at least one dendrite")
+            if len(set(self.dendrites)) != len(self.dendrites):
+                raise NetworkError(f"join: dendrites = {list(self.dendrites)!r} names one twice")
+
+    @property
+    def children(self) -> tuple[str, ...]:
+        """The compartments this join reads, in a fixed order."""
+        if self.op in ("pass", "block"):
+            return (str(self.gate), str(self.value))
+        return self.dendrites
+
+
+@dataclass(frozen=True)
+class Compartment:
+    """One Loihi 1 compartment's registers (CUBA LIF)."""
+
+    name: str
+    decay_u: int
+    decay_v: int
+    vth_mant: int
+    bias_mant: int = 0
+    bias_exp: int = 0
+    refractory: int = 1
+    vmin: int = -R.V_LIMIT
+    vmax: int = R.V_LIMIT
+    threshold: str = "spike"
+    join: Join | None = None
+
+    def __post_init__(self) -> None:
+        who = f"compartment {self.name!r}"
+        for fld, rng in (
+            ("decay_u", R.DECAY),
+            ("decay_v", R.DECAY),
+            ("vth_mant", R.VTH_MANT),
+            ("bias_mant", R.BIAS_MANT),
+            ("bias_exp", R.BIAS_EXP),
+            ("refractory", R.REFRACTORY),
+            ("vmin", R.VMIN),
+            ("vmax", R.VMAX),
+        ):
+            object.__setattr__(self, fld, rng.check(who, fld, getattr(self, fld)))
+        if self.threshold not in THRESHOLDS:
+            raise NetworkError(
+                f"{who}: threshold = {self.threshold!r} is not one of {', '.join(THRESHOLDS)}"
+            )
+        if self.join is not None and not isinstance(self.join, Join):
+            raise NetworkError(f"{who}: join = {self.join!r} is not a Join")
+        if self.join is not None and self.name in self.join.children:
+            raise NetworkError(f"{who}: its join names itself (a dendrite cycle)")
+
+
+@dataclass(frozen=True)
+class Input:
+    """A spike generator: explicit spike steps (numbered from 1) or Poisson at a rate.
+
+    A Poisson input draws one independent uniform number per step from a
+    counter-based generator keyed by (seed, step), so its train does not depend on
+    how the run is split into epochs, nor on any other input.
+    """
+
+    name: str
+    spikes: tuple[int, ...] | None = None
+    rate_hz: float | None = None
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        who = f"input {self.name!r}"
+        if (self.spikes is None) == (self.rate_hz is None):
+            raise NetworkError(f"{who}: give exactly one of spikes or rate_hz")
+        if self.spikes is not None:
+            object.__setattr__(self, "spikes", check_spike_steps(who, self.spikes))
+        else:
+            object.__setattr__(self, "rate_hz", check_rate(who, "rate_hz", self.rate_hz))
+        R.Range(0, 2**63 - 1).check(who, "seed", self.seed)
+
+    @property
+    def poisson(self) -> bool:
+        return self.rate_hz is not None
+
+
+def check_rate(who: str, fld: str, rate: object) -> float:
+    """A Poisson rate in Hz: finite, 0..1000 (1 step = 1 ms, at most one spike a step)."""
+    try:
+        r = float(rate)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise NetworkError(f"{who}: {fld} = {rate!r} is not a number") from None
+    if not math.isfinite(r) or r < 0 or r > 1000:
+        raise NetworkError(f"{who}: {fld} = {rate!r} must be a finite rate in 0..1000 Hz")
+    return r
+
+
+def check_spike_steps(who: str, steps: Iterable[object]) -> tuple[int, ...]:
+    """Spike steps: positive integers, strictly increasing once sorted (no duplicates)."""
+    out = []
+    for s in steps:
+        if isinstance(s, bool) or not isinstance(s, int):
+            if isinstance(s, float) and s.is_integer():
+                s = int(s)
+            else:
+                raise NetworkError(f"{who}: spikes contains {s!r}, not an integer step")
+        if s < 1:
+            raise NetworkError(f"{who}: spikes contains step {s}; steps are numbered from 1")
+        out.append(int(s))
+    out.sort()
+    for a, b in zip(out, out[1:]):
+        if a == b:
+            raise NetworkError(f"{who}: spikes names step {a} twice (one spike a step at most)")
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Synapse:
+    """A synapse group: one presynaptic source, its targets, one weight each."""
+
+    pre: str
+    post: tuple[str, ...]
+    weight: tuple[int, ...]
+    exp: int = 0
+    delay: int = 0
+
+    def __post_init__(self) -> None:
+        who = f"synapse {self.pre!r} -> {list(self.post)!r}"
+        if not self.post:
+            raise NetworkError(f"{who}: post is empty")
+        if len(self.weight) != len(self.post):
+            raise NetworkError(
+                f"{who}: weight has {len(self.weight)} entries for {len(self.post)} targets"
+            )
+        object.__setattr__(
+            self, "weight", tuple(R.WEIGHT_MANT.check(who, "weight", w) for w in self.weight)
+        )
+        object.__setattr__(self, "exp", R.WEIGHT_EXP.check(who, "exp", self.exp))
+        object.__setattr__(self, "delay", R.DELAY.check(who, "delay", self.delay))
+
+
+@dataclass
+class Network:
+    """A mutable description of a Loihi network, built up by name."""
+
+    compartments: dict[str, Compartment] = field(default_factory=dict)
+    inputs: dict[str, Input] = field(default_factory=dict)
+    synapses: list[Synapse] = field(default_factory=list)
+
+    def _new_name(self, name: str) -> str:
+        if not isinstance(name, str) or not name or not name.replace("_", "a").replace(".", "a").isalnum():
+            raise NetworkError(f"name {name!r} must be a non-empty identifier (letters, digits, _ or .)")
+        if name.endswith((".u", ".v", ".spikes", ".flag")):
+            raise NetworkError(f"name {name!r} ends like a probe")
+        if name in self.compartments or name in self.inputs:
+            raise NetworkError(f"name {name!r} is used twice")
+        return name
+
+    def add_compartment(self, name: str, **registers: object) -> Compartment:
+        """Add a compartment; keyword arguments are `Compartment` fields."""
+        self._new_name(name)
+        join = registers.pop("join", None)
+        if isinstance(join, dict):
+            join = join_from_dict(name, join)
+        try:
+            c = Compartment(name=name, join=join, **registers)  # type: ignore[arg-type]
+        except TypeError as e:
+            raise NetworkError(f"compartment {name!r}: {e}") from None
+        self.compartments[name] = c
+        return c
+
+    def add_input(
+        self,
+        name: str,
+        *,
+        spikes: Sequence[int] | None = None,
+        rate_hz: float | None = None,
+        seed: int = 0,
+    ) -> Input:
+        """Add a spike generator."""
+        self._new_name(name)
+        i = Input(name, None if spikes is None else tuple(spikes), rate_hz, seed)
+        self.inputs[name] = i
+        return i
+
+    def add_synapse(
+        self,
+        pre: str,
+        post: str | Sequence[str],
+        weight: int | Sequence[int],
+        *,
+        exp: int = 0,
+        delay: int = 0,
+    ) -> Synapse:
+        """Connect ``pre`` (a compartment or input) to one or more compartments."""
+        posts = (post,) if isinstance(post, str) else tuple(post)
+        weights = (weight,) * len(posts) if isinstance(weight, (int, float)) else tuple(weight)
+        s = Synapse(pre, posts, weights, exp, delay)  # type: ignore[arg-type]
+        self.synapses.append(s)
+        return s
+
+    @property
+    def n_compartments(self) -> int:
+        return len(self.compartments)
+
+
+def join_from_dict(owner: str, d: dict[str, object]) -> Join:
+    """A Join from its TOML/dict form ``{op=..., dendrites=[...]}`` or ``{op, gate, value}``."""
+    allowed = {"op", "dendrites", "gate", "value"}
+    unknown = set(d) - allowed
+    if unknown:
+        raise NetworkError(
+            f"compartment {owner!r}: join has unknown key(s) {sorted(unknown)}; allowed: {sorted(allowed)}"
+        )
+    if "op" not in d:
+        raise NetworkError(f"compartment {owner!r}: join needs an op")
+    dend = d.get("dendrites", ())
+    if isinstance(dend, str):
+        dend = (dend,)
+    return Join(
+        op=str(d["op"]),
+        dendrites=tuple(dend),  # type: ignore[arg-type]
+        gate=d.get("gate"),  # type: ignore[arg-type]
+        value=d.get("value"),  # type: ignore[arg-type]
+    )

@@ -1,0 +1,84 @@
+"""Offscreen MP4 video of the hexapod, paced by simulation time.
+
+The closed loop calls ``capture()`` every control tick (100 Hz); the recorder
+keeps only the frames due at ``fps`` so videos play in real time regardless of
+the tick rate.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless machines: must precede mujoco import
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import imageio.v2 as imageio
+import mujoco
+
+if TYPE_CHECKING:
+    from astrocpg.robot.physics import Hexapod
+
+
+class VideoRecorder:
+    """Render frames of a ``Hexapod`` from its tracking camera into an MP4 file."""
+
+    def __init__(
+        self,
+        hexapod: "Hexapod",
+        path: str | Path,
+        fps: int = 30,
+        width: int = 640,
+        height: int = 480,
+        camera: str = "track",
+    ) -> None:
+        if fps <= 0:
+            raise ValueError(f"fps must be positive, got fps={fps!r}")
+        if width <= 0 or height <= 0:
+            raise ValueError(f"width and height must be positive, got {width}x{height}")
+        self._hx = hexapod
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.fps = int(fps)
+        self._camera = camera
+        self._renderer = mujoco.Renderer(hexapod.model, height=height, width=width)
+        self._writer = imageio.get_writer(
+            str(self.path), fps=self.fps, codec="libx264", quality=7,
+            macro_block_size=1, ffmpeg_log_level="error",
+        )
+        self._next_t = float(hexapod.data.time)
+        self.frames = 0
+        self._closed = False
+
+    def capture(self) -> bool:
+        """Write a frame if one is due at the current sim time; True if written."""
+        if self._closed:
+            raise RuntimeError(f"VideoRecorder for {self.path} is closed")
+        t = float(self._hx.data.time)
+        if t + 1e-9 < self._next_t:
+            return False
+        self._renderer.update_scene(self._hx.data, camera=self._camera)
+        self._writer.append_data(self._renderer.render())
+        self.frames += 1
+        period = 1.0 / self.fps
+        # Skip ahead rather than bunch frames if ticks are coarser than frames.
+        while self._next_t <= t + 1e-9:
+            self._next_t += period
+        return True
+
+    def close(self) -> None:
+        """Finish the MP4 and free the GL context (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._writer.close()
+        finally:
+            self._renderer.close()
+
+    def __enter__(self) -> "VideoRecorder":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -22,9 +22,12 @@ Lava truncates the LSB of MIXED-sign 8-bit weights, which is not what a
 single-synapse case means.
 
 Lava's LIF has no refractory period, a fixed voltage limit +-(2**23 - 1), and its
-current decay register has an offset of 1 (factor 4095 - du), so effective decays
-are 1..4096 (du = decay_u - 1). Cases must respect that (refractory 1, default
-vmin/vmax, decay_u >= 1); the runner refuses others. It wraps u into (-2**23, 2**23].
+current decay register has an offset of 1 (factor 4095 - du), so effective current
+decays are 1..4096 (du = decay_u - 1). Cases must respect that (refractory 1,
+default vmin/vmax, decay_u >= 1); the runner refuses others. Its voltage decay has
+offset 0, so the 12-bit dv register holds effective 0..4095; Lava's Python
+arithmetic also accepts dv = 4096 (factor 0), which the hand-computed cases use and
+the randomized ones do not. It wraps u into (-2**23, 2**23].
 """
 from __future__ import annotations
 
@@ -47,8 +50,8 @@ def check_case(c: dict) -> None:
         bad.append("vmin/vmax not +-(2**23 - 1) (Lava's limits are fixed)")
     if not 1 <= c["decay_u"] <= 4096:
         bad.append("decay_u outside 1..4096 (Lava's du register has offset 1)")
-    if not 0 <= c["decay_v"] <= 4095:
-        bad.append("decay_v outside 0..4095 (Lava's dv register is 12-bit, offset 0)")
+    if not 0 <= c["decay_v"] <= 4096:
+        bad.append("decay_v outside 0..4096")
     if bad:
         raise SystemExit("lava_runner: unsupported case %r: %s" % (c, "; ".join(bad)))
 

@@ -32,7 +32,7 @@ FALL_HEIGHT_M: float = 0.045
 #: Roll or pitch beyond this (rad) counts as fallen.
 FALL_TILT_RAD: float = math.radians(60.0)
 #: How long ``reset`` lets the body settle on its feet under zero targets (s).
-SETTLE_S: float = 0.2
+SETTLE_S: float = 1.5
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,109 @@
+"""`astrocpg ros cpg|sim|launch|rtf`: registered by `astrocpg.cli` through
+`add_ros_subcommands(subparsers)`. Nothing here imports rospy until a command runs."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS
+
+
+def _guard(fn):
+    def run(args: argparse.Namespace) -> int:
+        try:
+            return int(fn(args) or 0)
+        except RuntimeError as e:
+            print(f"astrocpg ros {args.ros_command}: error: {e}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            return 130
+    return run
+
+
+def _cpg(args):
+    from .cpg_node import main
+
+    return main(args)
+
+
+def _sim(args):
+    from .sim_node import main
+
+    return main(args)
+
+
+def _launch(args):
+    from .launch import main
+
+    return main(args)
+
+
+def _rtf(args):
+    from .rtf import main
+
+    return main(args)
+
+
+def _common(p: argparse.ArgumentParser, duration_default: float) -> None:
+    p.add_argument("--ns", default=DEFAULT_NS, help=f"topic namespace (default {DEFAULT_NS})")
+    p.add_argument("--mode", choices=("paced", "lockstep"), default="paced",
+                   help="paced: wall clock at 100 Hz; lockstep: simulated time, exact")
+    p.add_argument("--duration", type=float, default=duration_default,
+                   help="seconds of simulated time (0: until stopped)")
+
+
+def add_ros_subcommands(subparsers) -> None:
+    """Register `ros` and its subcommands on an argparse subparsers object."""
+    ros = subparsers.add_parser("ros", help="ROS 1 nodes: the CPG, the simulator, launch, real-time factor")
+    sub = ros.add_subparsers(dest="ros_command", required=True)
+
+    c = sub.add_parser("cpg", help="the CPG as a ROS node (input rate in, joint commands out)")
+    _common(c, 0.0)
+    c.add_argument("--seed", type=int, default=1, help="seed of the controller's Poisson inputs")
+    c.add_argument("--params", default=None, help="parameter file (default: the built-in set)")
+    c.add_argument("--schedule", default=None,
+                   help='input-rate schedule by simulated time, used until a rate arrives on the '
+                        'input topic: "walk", "30", or "0:20,20:30,40:45"')
+    c.add_argument("--initial-rate", type=float, default=DEFAULT_INITIAL_RATE_HZ,
+                   help="rate (Hz) held until one arrives (default %(default)s)")
+    c.add_argument("--timeout", type=float, default=10.0,
+                   help="lockstep: seconds to wait for the simulator before stopping")
+    c.add_argument("--stats", default=None, help="write per-iteration timing: FILE.json (+ FILE.npz)")
+    c.add_argument("--log", default=None, help="write targets, counts and rates per tick: FILE.npz")
+    c.set_defaults(func=_guard(_cpg))
+
+    s = sub.add_parser("sim", help="the MuJoCo hexapod as a ROS node (commands in, joint states out)")
+    _common(s, 0.0)
+    s.add_argument("--timeout", type=float, default=10.0,
+                   help="lockstep: seconds to wait for a command before stopping")
+    s.add_argument("--hold", type=float, default=0.5,
+                   help="paced: seconds without a command before it logs that it holds")
+    s.add_argument("--log", default=None, help="write the trajectory per tick: FILE.npz (+ FILE.json)")
+    s.set_defaults(func=_guard(_sim))
+
+    la = sub.add_parser("launch", help="roscore (unless one runs), both nodes and the walk protocol")
+    _common(la, 60.0)
+    la.add_argument("--seed", type=int, default=1)
+    la.add_argument("--schedule", default="walk", help='input-rate schedule (default "walk")')
+    la.add_argument("--record", default=None, metavar="FILE.bag", help="record a ROS 1 bag")
+    la.add_argument("--out", default=None, help="folder for the nodes' logs and timing")
+    la.set_defaults(func=_guard(_launch))
+
+    r = sub.add_parser("rtf", help="the real-time figure (Fig. 7): iteration times, misses, RTF")
+    _common(r, 60.0)
+    r.add_argument("--seed", type=int, default=1)
+    r.add_argument("--schedule", default="walk")
+    r.add_argument("--out", required=True, help="output folder (summary.json, rtf.png)")
+    r.set_defaults(func=_guard(_rtf))
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="astrocpg")
+    add_ros_subcommands(p.add_subparsers(dest="command", required=True))
+    args = p.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

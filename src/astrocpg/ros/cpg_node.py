@@ -1,0 +1,301 @@
+"""`astrocpg ros cpg`: the spiking CPG as a ROS 1 node.
+
+Each tick runs the controller's tick (T_epoch = 10 emulator steps, the SNIP's spike
+counts read once), and publishes
+
+* one std_msgs/Float64 per joint on ``<ns>/<joint>_position_controller/command``
+  (the ros_control convention: a Gazebo or hardware robot is driven unchanged);
+* the same 12 targets as one stamped sensor_msgs/JointState on ``<ns>/joint_command``
+  (stamp = the tick's time; the lockstep handshake uses it);
+* the 24 motor-neuron spike counts of the tick, std_msgs/Int32MultiArray on
+  ``<ns>/motor_spike_counts`` (order in the ``<ns>/motor_names`` parameter);
+* the input rate it applied, std_msgs/Float64 on ``<ns>/applied_input_rate``.
+
+It subscribes to the input rate (std_msgs/Float64, Hz) on ``<ns>/input_rate`` and,
+optionally, to sensory spike counts (std_msgs/Int32MultiArray) on
+``<ns>/sensory_spike_counts``: the spikes the sensory neurons fired during the last
+tick, turned into an equivalent rate (sum of the counts / tick length) when no rate
+arrives on the rate topic.
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .node import EXIT_PEER_LOST, NodeBase, make_publisher, wait_connections, wait_for_subscribers
+from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, RateSchedule, Topics, check_rate
+from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
+
+
+def _make_controller(seed: int, params_path: str | None):
+    from astrocpg.cpg.controller import CpgController
+
+    params = None
+    if params_path:
+        from astrocpg.cpg import params as params_mod
+
+        loader = getattr(params_mod, "load_params", None) or getattr(params_mod, "load", None)
+        if loader is None:
+            raise RuntimeError("astrocpg.cpg.params has no load_params(path)")
+        params = loader(params_path)
+    return CpgController(params=params, seed=seed)
+
+
+class CpgNode(NodeBase):
+    def __init__(self, ns: str = DEFAULT_NS, mode: str = "paced", duration_s: float = 0.0,
+                 seed: int = 1, params_path: str | None = None, schedule: str | None = None,
+                 initial_rate: float = DEFAULT_INITIAL_RATE_HZ, timeout_s: float = 10.0,
+                 stats_path: str | None = None, log_path: str | None = None,
+                 sim_stale_s: float = 1.0, name: str = "astrocpg_cpg"):
+        if mode not in ("paced", "lockstep"):
+            raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
+        # Build (and JIT-compile) the controller before joining the graph.
+        self.ctl = _make_controller(seed, params_path)
+        self._warm_up(seed, params_path)
+        super().__init__(name)
+        rospy = self.rospy
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Float64, Int32MultiArray, MultiArrayDimension
+
+        self._Float64, self._JointState = Float64, JointState
+        self.mode = mode
+        self.topics = Topics(ns)
+        self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
+        self.schedule = RateSchedule.parse(schedule, duration_s or 60.0) if schedule else None
+        self.timeout_s = timeout_s
+        self.stats_path, self.log_path = stats_path, log_path
+        self.sim_stale_s = sim_stale_s
+        self.joint_names = tuple(self.ctl.joint_names)
+        self.motor_names = tuple(self.ctl.motor_names)
+
+        ok, why = check_rate(initial_rate)
+        if ok is None:
+            raise ValueError(f"--initial-rate {initial_rate!r} is {why}")
+        self._rate_lock = threading.Lock()
+        self._rate = ok                 # the last valid rate from the topic (held)
+        self._topic_rate_seen = False
+        self._sensory_rate: float | None = None
+
+        latch = mode == "lockstep"
+        self.pub_cmd = [make_publisher(rospy, self.topics.command(j), Float64, latch)
+                        for j in self.joint_names]
+        self.pub_bundle = make_publisher(rospy, self.topics.joint_command, JointState, latch)
+        self.pub_counts = make_publisher(rospy, self.topics.motor_counts, Int32MultiArray)
+        self.pub_applied = make_publisher(rospy, self.topics.applied_rate, Float64)
+        self._all_pubs = [*self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied]
+        rospy.set_param(f"{self.topics.ns}/motor_names", list(self.motor_names))
+        rospy.set_param(f"{self.topics.ns}/joint_names", list(self.joint_names))
+
+        self._counts_msg = Int32MultiArray()
+        self._counts_msg.layout.dim = [MultiArrayDimension(label="motor_neuron", size=len(self.motor_names),
+                                                           stride=len(self.motor_names))]
+        self._bundle = JointState()
+        self._bundle.name = list(self.joint_names)
+        self._f64 = [Float64() for _ in self.joint_names]
+        self._f64_rate = Float64()
+
+        self.clock_box = TickMailbox()
+        self._last_state_wall: float | None = None
+        self._sim_stale_logged = False
+        rospy.Subscriber(self.topics.input_rate, Float64, self._on_rate, queue_size=10)
+        rospy.Subscriber(self.topics.sensory_counts, Int32MultiArray, self._on_sensory, queue_size=10)
+        rospy.Subscriber(self.topics.clock, Clock, self._on_clock, queue_size=10)
+        # Only its liveness matters here: AnyMsg skips deserialising 100 messages a second.
+        rospy.Subscriber(self.topics.joint_states, rospy.AnyMsg, self._on_state, queue_size=1)
+
+        self.ticks_done = 0
+        self._log_targets: list[np.ndarray] = []
+        self._log_counts: list[np.ndarray] = []
+        self._log_rates: list[float] = []
+        self.clock = PacedClock()
+        self.wall_start: float | None = None
+        self.wall_end: float | None = None
+
+    def _warm_up(self, seed: int, params_path: str | None) -> None:
+        """Tick a throw-away controller so the first real tick is not a JIT compile."""
+        tmp = _make_controller(seed, params_path)
+        for _ in range(3):
+            tmp.tick(30.0)
+        del tmp
+
+    # -- callbacks (rospy's threads) ----------------------------------------------------
+    def _on_rate(self, msg) -> None:
+        rate, why = check_rate(msg.data)
+        if rate is None:
+            self.warn_once(f"rate:{why}", f"{self.name}: rejected input rate {msg.data!r} on "
+                           f"{self.topics.input_rate} ({why}); holding {self._rate:g} Hz")
+            return
+        with self._rate_lock:
+            self._rate = rate
+            self._topic_rate_seen = True
+
+    def _on_sensory(self, msg) -> None:
+        data = np.asarray(msg.data, dtype=float)
+        if data.size == 0 or not np.all(np.isfinite(data)) or np.any(data < 0):
+            self.warn_once("sensory", f"{self.name}: rejected sensory spike counts {list(msg.data)[:8]!r} "
+                           f"on {self.topics.sensory_counts} (empty, negative or not finite)")
+            return
+        rate, why = check_rate(float(data.sum()) / PERIOD_S)
+        if rate is None:
+            self.warn_once("sensory-rate", f"{self.name}: rejected sensory spike counts: equivalent "
+                           f"rate is {why}")
+            return
+        with self._rate_lock:
+            self._sensory_rate = rate
+
+    def _on_clock(self, msg) -> None:
+        self.clock_box.put(tick_of_stamp(msg.clock), msg)
+
+    def _on_state(self, _msg) -> None:
+        self._last_state_wall = time.monotonic()
+
+    # -- the tick -------------------------------------------------------------------------
+    def current_rate(self, k: int) -> float:
+        """The rate for tick k: the topic's last valid rate, else the sensory counts'
+        equivalent rate, else the schedule, else the initial rate."""
+        with self._rate_lock:
+            if self._topic_rate_seen:
+                return self._rate
+            if self._sensory_rate is not None:
+                return self._sensory_rate
+        if self.schedule is not None:
+            return self.schedule.rate_at_tick(k)
+        return self._rate
+
+    def tick(self, k: int, stamp) -> None:
+        rate = self.current_rate(k)
+        out = self.ctl.tick(rate)
+        targets = np.asarray(out.targets, dtype=np.float64)
+        counts = np.asarray(out.counts)
+        for pub, m, q in zip(self.pub_cmd, self._f64, targets.tolist()):
+            m.data = q
+            pub.publish(m)
+        b = self._bundle
+        b.header.stamp = stamp
+        b.position = targets.tolist()
+        self.pub_bundle.publish(b)
+        self._counts_msg.data = counts.astype(np.int64).tolist()
+        self.pub_counts.publish(self._counts_msg)
+        self._f64_rate.data = rate
+        self.pub_applied.publish(self._f64_rate)
+        if self.log_path:
+            self._log_targets.append(targets.copy())
+            self._log_counts.append(counts.copy())
+            self._log_rates.append(rate)
+        self.ticks_done = k + 1
+
+    def _check_sim(self) -> None:
+        last = self._last_state_wall
+        if last is None:
+            return
+        stale = time.monotonic() - last > self.sim_stale_s
+        if stale and not self._sim_stale_logged:
+            self._sim_stale_logged = True
+            self.rospy.logwarn(f"{self.name}: the simulator stopped publishing {self.topics.joint_states} "
+                               f"(nothing for {self.sim_stale_s:g} s); still commanding")
+        elif not stale and self._sim_stale_logged:
+            self._sim_stale_logged = False
+            self.rospy.loginfo(f"{self.name}: {self.topics.joint_states} resumed")
+
+    def run_paced(self) -> None:
+        rospy = self.rospy
+        clk = self.clock
+        gc.collect()
+        gc.freeze()
+        gc.disable()
+        try:
+            clk.start()
+            self.wall_start = time.monotonic()
+            k = 0
+            while not self.stop.is_set() and (self.n_ticks is None or k < self.n_ticks):
+                if not clk.wait_next(self.stop):
+                    break
+                t = clk.begin()
+                self.tick(k, rospy.Time.now())
+                clk.end(t)
+                k += 1
+                if k % 100 == 0:
+                    self._check_sim()
+                    gc.collect(0)  # a cheap young-generation pass, off the tick's clock
+            self.wall_end = time.monotonic()
+        finally:
+            gc.enable()
+
+    def run_lockstep(self) -> None:
+        # Let the simulator (and a recorder) connect before tick 0.
+        wait_for_subscribers(self.pub_bundle, 1, self.timeout_s, self.stop)
+        wait_connections(self._all_pubs, self.name, 5.0, self.stop)
+        k = 0
+        self.wall_start = time.monotonic()
+        while not self.stop.is_set() and (self.n_ticks is None or k < self.n_ticks):
+            try:
+                msg = self.clock_box.wait_for(k, self.timeout_s, self.stop)
+            except LookupError as e:
+                self.rospy.logerr(f"{self.name}: lockstep out of step: {e}; stopping")
+                self.request_stop("out of step", EXIT_PEER_LOST)
+                break
+            if msg is None:
+                if not self.stop.is_set():
+                    m = (f"{self.name}: no {self.topics.clock} for tick {k} within {self.timeout_s:g} s: "
+                         "the simulator stopped; stopping cleanly")
+                    self.rospy.logerr(m)
+                    print(m, file=sys.stderr, flush=True)
+                    self.request_stop("simulator stopped", EXIT_PEER_LOST)
+                break
+            t = time.perf_counter()
+            self.tick(k, msg.clock)
+            dt = time.perf_counter() - t
+            self.clock.stats.record(time.monotonic() - self.wall_start, dt, 0.0, dt > PERIOD_S)
+            k += 1
+        self.wall_end = time.monotonic()
+
+    def run(self) -> int:
+        self.rospy.loginfo(f"{self.name}: {self.mode} mode, "
+                           f"{'until stopped' if self.n_ticks is None else f'{self.n_ticks} ticks'}")
+        try:
+            if self.mode == "paced":
+                # Give subscribers a moment to connect so the first ticks are not lost.
+                wait_for_subscribers(self.pub_bundle, 1, 2.0, self.stop)
+                wait_connections(self._all_pubs, self.name, 5.0, self.stop)
+                self.run_paced()
+            else:
+                self.run_lockstep()
+        finally:
+            self.write_outputs()
+        return self.shutdown()
+
+    def summary(self) -> dict:
+        wall = (self.wall_end - self.wall_start) if (self.wall_start and self.wall_end) else None
+        s = self.clock.stats.summary(sim_time_s=self.ticks_done * PERIOD_S, wall_time_s=wall)
+        s.update(mode=self.mode, ticks=self.ticks_done, stop_reason=self.stop_reason or "done",
+                 exit_code=self.exit_code)
+        return s
+
+    def write_outputs(self) -> None:
+        if self.stats_path:
+            p = Path(self.stats_path)
+            p.parent.mkdir(parents=True, exist_ok=True)
+            np.savez(p.with_suffix(".npz"), **self.clock.stats.arrays())
+            p.write_text(json.dumps(self.summary(), indent=2))
+        if self.log_path:
+            p = Path(self.log_path)
+            p.parent.mkdir(parents=True, exist_ok=True)
+            np.savez(p, targets=np.asarray(self._log_targets).reshape(-1, len(self.joint_names)),
+                     counts=np.asarray(self._log_counts).reshape(-1, len(self.motor_names)),
+                     rates=np.asarray(self._log_rates), joint_names=np.asarray(self.joint_names),
+                     motor_names=np.asarray(self.motor_names))
+
+
+def main(args) -> int:
+    node = CpgNode(ns=args.ns, mode=args.mode, duration_s=args.duration, seed=args.seed,
+                   params_path=args.params, schedule=args.schedule, initial_rate=args.initial_rate,
+                   timeout_s=args.timeout, stats_path=args.stats, log_path=args.log)
+    return node.run()

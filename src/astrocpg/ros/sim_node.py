@@ -1,0 +1,285 @@
+"""`astrocpg ros sim`: the MuJoCo hexapod as a ROS 1 node.
+
+Subscribes to the ros_control command topics ``<ns>/<joint>_position_controller/command``
+(std_msgs/Float64, one per joint) and to the stamped bundle ``<ns>/joint_command``
+(sensor_msgs/JointState, names + positions, any subset of the joints). Publishes
+sensor_msgs/JointState on ``/joint_states`` (position, velocity, actuator effort),
+nav_msgs/Odometry on ``/odom`` (frame ``odom``, child ``base_link``, twist in the body
+frame) and, in lockstep mode where it owns time, rosgraph_msgs/Clock on ``/clock``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .node import EXIT_PEER_LOST, NodeBase, make_publisher, wait_connections
+from .protocol import DEFAULT_NS, Topics
+from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
+
+
+def _quat_conj_rotate(q_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rotate world vector v into the frame of unit quaternion q (w, x, y, z)."""
+    w, x, y, z = q_wxyz
+    r = np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+    return r.T @ v
+
+
+class SimNode(NodeBase):
+    def __init__(self, ns: str = DEFAULT_NS, mode: str = "paced", duration_s: float = 0.0,
+                 timeout_s: float = 10.0, hold_s: float = 0.5, log_path: str | None = None,
+                 name: str = "astrocpg_sim"):
+        if mode not in ("paced", "lockstep"):
+            raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
+        from astrocpg.robot import JOINT_NAMES, Hexapod
+
+        self.hx = Hexapod()
+        self.hx.reset()
+        super().__init__(name)
+        rospy = self.rospy
+        from nav_msgs.msg import Odometry
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Float64
+
+        self.mode = mode
+        self.topics = Topics(ns)
+        self.joint_names = tuple(JOINT_NAMES)
+        self._index = {n: i for i, n in enumerate(self.joint_names)}
+        self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
+        self.timeout_s, self.hold_s = timeout_s, hold_s
+        self.log_path = log_path
+
+        self._lock = threading.Lock()
+        self.targets = np.zeros(len(self.joint_names))
+        self._last_cmd_wall: float | None = None
+        self._holding = False
+        self.bundle_box = TickMailbox()
+
+        latch = mode == "lockstep"
+        self.pub_js = make_publisher(rospy, self.topics.joint_states, JointState, latch)
+        self.pub_odom = make_publisher(rospy, self.topics.odom, Odometry, latch)
+        self.pub_clock = make_publisher(rospy, self.topics.clock, Clock, True) if latch else None
+        self._all_pubs = [p for p in (self.pub_js, self.pub_odom, self.pub_clock) if p is not None]
+        self._js = JointState()
+        self._js.name = list(self.joint_names)
+        self._odom = Odometry()
+        self._odom.header.frame_id = "odom"
+        self._odom.child_frame_id = "base_link"
+        self._clock_msg = Clock()
+
+        for i, j in enumerate(self.joint_names):
+            rospy.Subscriber(self.topics.command(j), Float64, self._on_joint_cmd, callback_args=i, queue_size=10)
+        rospy.Subscriber(self.topics.joint_command, JointState, self._on_bundle, queue_size=100)
+
+        self.tick_index = 0
+        self._log = {"time_s": [], "qpos": [], "qvel": [], "targets": [], "position": [], "heading": [],
+                     "fallen": []}
+        self._fell_logged = False
+        self.clock = PacedClock()
+        self.wall_start = self.wall_end = None
+
+    # -- commands (rospy's threads) -------------------------------------------------------
+    def _on_joint_cmd(self, msg, i: int) -> None:
+        q = msg.data
+        if not math.isfinite(q):
+            self.warn_once(f"cmd:{i}", f"{self.name}: rejected non-finite command {q!r} for "
+                           f"{self.joint_names[i]}; holding {self.targets[i]:.4f} rad")
+            return
+        if self.mode == "lockstep":
+            return  # lockstep applies the stamped bundle only
+        with self._lock:
+            self.targets[i] = q
+            self._last_cmd_wall = time.monotonic()
+
+    def _parse_bundle(self, msg):
+        names, pos = list(msg.name), list(msg.position)
+        if len(names) != len(pos):
+            self.warn_once("bundle:len", f"{self.name}: rejected {self.topics.joint_command}: "
+                           f"{len(names)} names but {len(pos)} positions")
+            return None
+        idx, vals = [], []
+        for n, q in zip(names, pos):
+            i = self._index.get(n)
+            if i is None:
+                self.warn_once(f"unknown:{n}", f"{self.name}: ignored a command for unknown joint "
+                               f"{n!r} (known: {', '.join(self.joint_names)})")
+                continue
+            if not math.isfinite(q):
+                self.warn_once(f"bundle:nan:{n}", f"{self.name}: rejected a non-finite command for {n}; "
+                               "holding its last target")
+                continue
+            idx.append(i)
+            vals.append(q)
+        return np.asarray(idx, dtype=np.intp), np.asarray(vals, dtype=np.float64)
+
+    def _on_bundle(self, msg) -> None:
+        parsed = self._parse_bundle(msg)
+        if parsed is None:
+            return
+        if self.mode == "lockstep":
+            if not self.bundle_box.put(tick_of_stamp(msg.header.stamp), parsed):
+                self.warn_once("bundle:stale", f"{self.name}: ignored a stale {self.topics.joint_command}")
+            return
+        idx, vals = parsed
+        with self._lock:
+            self.targets[idx] = vals
+            self._last_cmd_wall = time.monotonic()
+
+    # -- state ----------------------------------------------------------------------------
+    def publish_state(self, stamp) -> None:
+        hx = self.hx
+        d = hx.data
+        qpos, qvel = hx.joint_positions(), hx.joint_velocities()
+        js = self._js
+        js.header.stamp = stamp
+        js.position = qpos.tolist()
+        js.velocity = qvel.tolist()
+        js.effort = np.asarray(d.actuator_force[: len(self.joint_names)]).tolist()
+        self.pub_js.publish(js)
+
+        m = hx.measure()
+        root = hx.model.joint("root")
+        qa, va = int(root.qposadr[0]), int(root.dofadr[0])
+        quat = np.array(d.qpos[qa + 3: qa + 7])
+        o = self._odom
+        o.header.stamp = stamp
+        p = o.pose.pose
+        p.position.x, p.position.y, p.position.z = m.position
+        p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z = quat.tolist()
+        lin = _quat_conj_rotate(quat, np.array(d.qvel[va: va + 3]))
+        ang = np.array(d.qvel[va + 3: va + 6])  # MuJoCo: free-joint angular velocity is in the body frame
+        o.twist.twist.linear.x, o.twist.twist.linear.y, o.twist.twist.linear.z = lin.tolist()
+        o.twist.twist.angular.x, o.twist.twist.angular.y, o.twist.twist.angular.z = ang.tolist()
+        self.pub_odom.publish(o)
+        if self.pub_clock is not None:
+            self._clock_msg.clock = stamp
+            self.pub_clock.publish(self._clock_msg)
+
+        if m.fallen and not self._fell_logged:
+            self._fell_logged = True
+            self.rospy.logwarn(f"{self.name}: the robot has fallen at t={m.time_s:.2f} s")
+        if self.log_path:
+            L = self._log
+            L["time_s"].append(m.time_s)
+            L["qpos"].append(qpos)
+            L["qvel"].append(qvel)
+            L["position"].append(m.position)
+            L["heading"].append(m.heading_rad)
+            L["fallen"].append(m.fallen)
+
+    def step(self, targets: np.ndarray) -> None:
+        self.hx.set_targets(targets)
+        self.hx.advance(PERIOD_S)
+        if self.log_path:
+            self._log["targets"].append(targets.copy())
+        self.tick_index += 1
+
+    def _check_commands(self) -> None:
+        last = self._last_cmd_wall
+        if last is None:
+            return
+        stale = time.monotonic() - last > self.hold_s
+        if stale and not self._holding:
+            self._holding = True
+            self.rospy.logwarn(f"{self.name}: no joint command for {self.hold_s:g} s; holding the last targets")
+        elif not stale and self._holding:
+            self._holding = False
+            self.rospy.loginfo(f"{self.name}: joint commands resumed")
+
+    def run_paced(self) -> None:
+        clk = self.clock
+        clk.start()
+        self.wall_start = time.monotonic()
+        self.publish_state(self.rospy.Time.now())
+        while not self.stop.is_set() and (self.n_ticks is None or self.tick_index < self.n_ticks):
+            if not clk.wait_next(self.stop):
+                break
+            t = clk.begin()
+            with self._lock:
+                q = self.targets.copy()
+            self.step(q)
+            self.publish_state(self.rospy.Time.now())
+            clk.end(t)
+            if self.tick_index % 10 == 0:
+                self._check_commands()
+        self.wall_end = time.monotonic()
+
+    def run_lockstep(self) -> None:
+        wait_connections(self._all_pubs, self.name, 5.0, self.stop)
+        self.wall_start = time.monotonic()
+        self.publish_state(stamp_for_tick(0))
+        while not self.stop.is_set() and (self.n_ticks is None or self.tick_index < self.n_ticks):
+            k = self.tick_index
+            try:
+                parsed = self.bundle_box.wait_for(k, self.timeout_s, self.stop)
+            except LookupError as e:
+                self.rospy.logerr(f"{self.name}: lockstep out of step: {e}; stopping")
+                self.request_stop("out of step", EXIT_PEER_LOST)
+                break
+            if parsed is None:
+                if not self.stop.is_set():
+                    m = (f"{self.name}: no {self.topics.joint_command} for tick {k} within "
+                         f"{self.timeout_s:g} s: the CPG node stopped; stopping cleanly")
+                    self.rospy.logerr(m)
+                    print(m, file=sys.stderr, flush=True)
+                    self.request_stop("CPG node stopped", EXIT_PEER_LOST)
+                break
+            t = time.perf_counter()
+            idx, vals = parsed
+            self.targets[idx] = vals
+            self.step(self.targets.copy())
+            self.publish_state(stamp_for_tick(self.tick_index))
+            dt = time.perf_counter() - t
+            self.clock.stats.record(time.monotonic() - self.wall_start, dt, 0.0, dt > PERIOD_S)
+        self.wall_end = time.monotonic()
+        # Keep the latched final state up a moment for late readers (the recorder).
+        time.sleep(0.2)
+
+    def run(self) -> int:
+        self.rospy.loginfo(f"{self.name}: {self.mode} mode, "
+                           f"{'until stopped' if self.n_ticks is None else f'{self.n_ticks} ticks'}")
+        try:
+            if self.mode == "paced":
+                self.run_paced()
+            else:
+                self.run_lockstep()
+        finally:
+            self.write_outputs()
+        return self.shutdown()
+
+    def summary(self) -> dict:
+        wall = (self.wall_end - self.wall_start) if (self.wall_start and self.wall_end) else None
+        s = self.clock.stats.summary(sim_time_s=self.tick_index * PERIOD_S, wall_time_s=wall)
+        m = self.hx.measure()
+        s.update(mode=self.mode, ticks=self.tick_index, final_position=list(m.position),
+                 fallen=bool(m.fallen), stop_reason=self.stop_reason or "done", exit_code=self.exit_code)
+        return s
+
+    def write_outputs(self) -> None:
+        if not self.log_path:
+            return
+        p = Path(self.log_path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        L = self._log
+        np.savez(p, time_s=np.asarray(L["time_s"]), qpos=np.asarray(L["qpos"]).reshape(-1, 12),
+                 qvel=np.asarray(L["qvel"]).reshape(-1, 12), targets=np.asarray(L["targets"]).reshape(-1, 12),
+                 position=np.asarray(L["position"]).reshape(-1, 3), heading=np.asarray(L["heading"]),
+                 fallen=np.asarray(L["fallen"]), joint_names=np.asarray(self.joint_names))
+        p.with_suffix(".json").write_text(json.dumps(self.summary(), indent=2))
+
+
+def main(args) -> int:
+    node = SimNode(ns=args.ns, mode=args.mode, duration_s=args.duration, timeout_s=args.timeout,
+                   hold_s=args.hold, log_path=args.log)
+    return node.run()

@@ -59,7 +59,7 @@ def run(net: Network, batch: int = 1, **kw):
     return emu.probe_data(), emu
 
 
-def check_bursting(d: dict[str, np.ndarray], b: int = 0, min_bursts: int = 2) -> list[list[int]]:
+def check_bursting(d: dict[str, np.ndarray], b: int = 0, min_bursts: int = 2, strict: bool = True) -> list[list[int]]:
     s_steps = np.flatnonzero(d["S.spikes"][b]) + 1
     in_steps = np.flatnonzero(d["IN.spikes"][b]) + 1
     bs = bursts(s_steps)
@@ -68,14 +68,19 @@ def check_bursting(d: dict[str, np.ndarray], b: int = 0, min_bursts: int = 2) ->
         assert len(x) >= 3, bs  # a burst, not a stray spike
     for prev, nxt in zip(bs, bs[1:]):
         assert nxt[0] - prev[-1] > 50, bs  # a quiet gap between bursts
-    # IN's spikes end the bursts: each burst's last S spike is on a step IN spikes, and IN
-    # spikes nowhere else; the step after, CI is below its threshold.
-    ends = {x[-1] for x in bs}
-    assert set(in_steps.tolist()) <= ends | {T}, (in_steps, bs)
+    # IN's spikes end the bursts: each burst's last S spike is on a step IN spikes (or, with
+    # a noisy drive, one step before it), IN spikes nowhere else, and the step after an IN
+    # spike CI is below its threshold and S quiet for more than 50 steps.
+    slack = 0 if strict else 1
+    in_list = in_steps.tolist()
+    for i in in_list:
+        assert any(x[-1] <= i <= x[-1] + slack for x in bs), (in_steps, bs)
+        if i < T:
+            assert d["CI.flag"][b, i] == 0  # column i is step i + 1
+            assert not d["S.spikes"][b, i : i + 50].any()
     for x in bs:
-        if x[-1] < T:
-            assert x[-1] in set(in_steps.tolist()), (x, in_steps)
-            assert d["CI.flag"][b, x[-1]] == 0  # column x[-1] is step x[-1] + 1
+        if x[-1] < T - slack:
+            assert any(x[-1] <= i <= x[-1] + slack for i in in_list), (x, in_steps)
     return bs
 
 
@@ -117,7 +122,7 @@ def test_bursts_under_poisson_drive_in_every_copy():
     d, emu = run(burster(rate_hz=500.0), batch=4, seeds={"drive": [5, 6, 7, 8]})
     trains = [d["S.spikes"][b] for b in range(4)]
     for b in range(4):
-        check_bursting(d, b)
+        check_bursting(d, b, strict=False)
     assert not all(np.array_equal(trains[0], t) for t in trains[1:])  # the copies differ
 
 

@@ -1,0 +1,182 @@
+"""The TOML network format (load, dump, round trip) and `astrocpg emulate`."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from astrocpg.cli import main
+from astrocpg.loihi import Emulator, Join, Network, dump_network, load_network, network_to_dict
+from test_loihi_reference import RC, RefNet, ref_run
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "gated_integrator.toml"
+ALL_KEYS = Path(__file__).parent / "data" / "loihi_all_keys.toml"
+
+
+def traces(net: Network, steps: int, batch: int = 1):
+    probes = [f"{n}.{k}" for n in net.compartments for k in ("u", "v", "spikes", "flag")]
+    emu = Emulator(net, batch=batch, probes=probes)
+    emu.run(steps)
+    return emu.probe_data()
+
+
+def test_example_loads_as_described():
+    net = load_network(EXAMPLE)
+    assert list(net.compartments) == ["gate", "src", "integ", "soma"]
+    assert net.compartments["integ"].join == Join("pass", gate="gate", value="src")
+    assert net.compartments["soma"].join == Join("or", dendrites=("integ",))
+    assert net.compartments["soma"].threshold == "spike"
+    assert net.compartments["gate"].threshold == "pass"
+    assert net.compartments["soma"].refractory == 1 and net.compartments["soma"].bias_mant == 0
+    assert net.inputs["drive"].spikes == (5, 10, 15)
+    s0, s1 = net.synapses
+    assert (s0.pre, s0.post, s0.weight, s0.exp, s0.delay) == ("drive", ("gate", "src"), (20, 20), 0, 0)
+    assert (s1.pre, s1.post, s1.weight) == ("soma", ("src",), (-100,))
+
+
+def test_example_trace_matches_the_pure_reference():
+    rn = RefNet(
+        comps={
+            "soma": RC(du=4096, dv=100, vth=80, op="or", kids=("integ",)),
+            "integ": RC(du=4096, dv=100, vth=40, mode="pass", op="pass", gate="gate", value="src"),
+            "gate": RC(du=100, dv=2048, vth=50, mode="pass"),
+            "src": RC(du=4096, dv=2048, vth=50, mode="pass"),
+        },
+        inputs={"drive": [5, 10, 15]},
+        syns=[("drive", "gate", 20, 0, 0), ("drive", "src", 20, 0, 0), ("soma", "src", -100, 0, 0)],
+    )
+    exp = ref_run(rn, 60)
+    d = traces(load_network(EXAMPLE), 60)
+    for n in rn.comps:
+        for k in ("u", "v", "flag"):
+            assert d[f"{n}.{k}"][0].tolist() == exp[n][k], (n, k)
+    assert d["soma.spikes"][0].tolist() == exp["soma"]["spikes"]
+    assert sum(exp["soma"]["spikes"]) > 0  # the example does something
+
+
+@pytest.mark.parametrize("path", [EXAMPLE, ALL_KEYS], ids=["example", "all_keys"])
+def test_round_trip_gives_the_identical_network_and_traces(path, tmp_path):
+    net = load_network(path)
+    out = tmp_path / "again.toml"
+    dump_network(net, out)
+    again = load_network(out)
+    assert again == net
+    assert network_to_dict(again) == network_to_dict(net)
+    out2 = tmp_path / "again2.toml"
+    dump_network(again, out2)
+    assert out2.read_text() == out.read_text()  # the dump is deterministic
+    a, b = traces(net, 200, batch=2), traces(again, 200, batch=2)
+    assert a.keys() == b.keys()
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+
+
+def test_all_keys_fixture_is_read_exactly():
+    net = load_network(ALL_KEYS)
+    s = net.compartments["soma"]
+    assert (s.decay_u, s.decay_v, s.vth_mant, s.bias_mant, s.bias_exp, s.refractory, s.vmin, s.vmax) == (
+        4096, 300, 30, -3, 2, 3, -50000, 40000,
+    )
+    assert s.join == Join("and", dendrites=("left", "right"))
+    assert net.compartments["left"].join == Join("block", gate="lg", value="lv")
+    assert net.inputs["noise"].rate_hz == 120.5 and net.inputs["noise"].seed == 42
+    syn = net.synapses[2]
+    assert (syn.weight, syn.exp, syn.delay) == ((-60,), -2, 2)
+    d = traces(net, 300)
+    assert d["ra.spikes"].any() and d["lg.flag"].any() and d["soma.spikes"].any()
+
+
+def test_defaults_are_left_out_of_the_dump(tmp_path):
+    net = Network()
+    net.add_compartment("a", decay_u=4096, decay_v=0, vth_mant=0)
+    net.add_input("i", rate_hz=5.0)
+    net.add_synapse("i", "a", 1)
+    d = network_to_dict(net)
+    assert d["compartment"]["a"] == {"decay_u": 4096, "decay_v": 0, "vth_mant": 0}
+    assert d["synapse"] == [{"pre": "i", "post": ["a"], "weight": [1]}]
+    dump_network(net, tmp_path / "n.toml")
+    assert load_network(tmp_path / "n.toml") == net
+
+
+# --- the CLI -----------------------------------------------------------------------
+def read_csv(path: Path):
+    with path.open() as f:
+        rows = list(csv.reader(f))
+    return rows[0], [[int(x) for x in r] for r in rows[1:]]
+
+
+def test_emulate_writes_probes_csv_and_png(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["emulate", str(EXAMPLE), "--steps", "60", "--probe", "integ.v",
+               "--probe", "soma.spikes", "--probe", "gate.u", "--out", str(out)])
+    assert rc == 0
+    header, rows = read_csv(out / "probes.csv")
+    assert header == ["step", "integ.v", "soma.spikes", "gate.u"]
+    assert [r[0] for r in rows] == list(range(1, 61))
+    d = traces(load_network(EXAMPLE), 60)
+    for j, p in enumerate(header[1:], start=1):
+        assert [r[j] for r in rows] == d[p][0].tolist(), p
+    png = out / "probes.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "probes.csv" in capsys.readouterr().out
+
+
+def test_emulate_input_spike_at_k_shows_at_k_plus_1_in_the_csv(tmp_path):
+    # the example's drive spikes at 5: gate.u is 20 * 64 = 1280 at step 6 and 0 before
+    out = tmp_path / "run"
+    assert main(["emulate", str(EXAMPLE), "--steps", "8", "--probe", "gate.u", "--out", str(out), "--no-plot"]) == 0
+    _, rows = read_csv(out / "probes.csv")
+    assert [r[1] for r in rows[:6]] == [0, 0, 0, 0, 0, 1280]
+    assert not (out / "probes.png").exists()
+
+
+def test_emulate_default_probes(tmp_path):
+    out = tmp_path / "run"
+    assert main(["emulate", str(EXAMPLE), "--steps", "5", "--out", str(out), "--no-plot"]) == 0
+    header, rows = read_csv(out / "probes.csv")
+    assert header == ["step", "gate.v", "src.v", "integ.v", "soma.v", "soma.spikes"]
+    assert len(rows) == 5
+
+
+def test_emulate_zero_steps_writes_a_header_only(tmp_path):
+    out = tmp_path / "run"
+    assert main(["emulate", str(EXAMPLE), "--steps", "0", "--probe", "soma.v", "--out", str(out), "--no-plot"]) == 0
+    header, rows = read_csv(out / "probes.csv")
+    assert header == ["step", "soma.v"] and rows == []
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["--steps", "-5"], ["steps", "-5"]),
+        (["--steps=-1"], ["steps", "-1"]),
+        (["--steps", "10", "--probe", "soma.w"], ["soma.w"]),
+        (["--steps", "10", "--probe", "nosuch.v"], ["nosuch"]),
+        (["--steps", "10", "--probe", "drive.spikes"], ["drive"]),
+        (["--steps", "10", "--probe", "soma"], ["soma"]),
+    ],
+)
+def test_emulate_bad_arguments_exit_2_with_message_and_no_output(tmp_path, capsys, args, words):
+    out = tmp_path / "run"
+    rc = main(["emulate", str(EXAMPLE), *args, "--out", str(out)])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert err.startswith("astrocpg emulate: error:")
+    for w in words:
+        assert w in err
+    assert not (out / "probes.csv").exists()
+
+
+def test_emulate_bad_network_file_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(EXAMPLE.read_text().replace("vth_mant = 80", "vth_mnt = 80"))
+    rc = main(["emulate", str(bad), "--steps", "10", "--out", str(tmp_path / "o")])
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "bad.toml" in err and "vth_mnt" in err and "soma" in err
+    rc = main(["emulate", str(tmp_path / "missing.toml"), "--steps", "10", "--out", str(tmp_path / "o")])
+    assert rc == 2 and "missing.toml" in capsys.readouterr().err

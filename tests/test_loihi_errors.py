@@ -360,3 +360,18 @@ def test_toml_structure_errors(tmp_path):
     p.write_text(write(tmp_path).read_text() + "\n[input.a]\nspikes = [2]\n")
     with raises("'a'", "twice"):
         load_network(p)
+
+
+# --- per-copy argument shapes and seed ranges (clear errors, not numpy's) -----------------
+def test_per_copy_rates_of_the_wrong_length_name_the_input():
+    emu = Emulator(base(), batch=2)
+    with raises("'p'", "3"):
+        emu.set_rate("p", [1.0, 2.0, 3.0])
+    with raises("'p'", "3"):
+        Emulator(base(), batch=2, rates={"p": [1.0, 2.0, 3.0]})
+
+
+def test_out_of_range_seed_is_a_network_error():
+    # an Input's seed must be in 0..2**63-1; a per-copy seed should be checked the same way
+    with raises("seed", str(2**64)):
+        Emulator(base(), seeds={"p": [2**64]})

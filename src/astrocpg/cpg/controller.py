@@ -1,0 +1,57 @@
+"""The controller: sensory rate in, one SNIP read per tick, joint targets out.
+
+One `tick` = T_epoch emulator steps (10 x 1 ms = one 100 Hz control period), the
+per-motor-neuron spike counts read once, decoded into 12 joint targets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..loihi import Emulator
+from ..loihi.network import check_rate
+from .decoder import JointDecoder
+from .hexapod import JOINTS, MOTOR_NEURONS, SENSORY, build_cpg
+from .params import CpgParams, default_params
+
+
+@dataclass(frozen=True)
+class TickOutput:
+    targets: np.ndarray  # (12,) rad, JOINTS order
+    counts: np.ndarray  # (24,) spikes this tick, MOTOR_NEURONS order
+
+
+class CpgController:
+    """The 64-compartment CPG on the emulator, with its decoder."""
+
+    joint_names = JOINTS
+    motor_names = MOTOR_NEURONS
+
+    def __init__(self, params: CpgParams | None = None, seed: int = 1, probes: tuple[str, ...] = ()) -> None:
+        self.params = params or default_params()
+        self.seed = int(seed)
+        net, self.connections = build_cpg(self.params, rate_hz=0.0, seed=self.seed)
+        self.emulator = Emulator(net, probes=probes)
+        self._motor_idx = np.array([self.emulator.index(n) for n in MOTOR_NEURONS])
+        self.decoder = JointDecoder(self.params)
+        self.t_epoch = self.params.t_epoch
+        self._rate = 0.0
+        self.ticks = 0
+
+    def reset(self) -> None:
+        self.emulator.reset()
+        self.decoder.reset()
+        self._rate = 0.0
+        self.ticks = 0
+
+    def tick(self, rate_hz: float) -> TickOutput:
+        """Run one control period at the given sensory rate (Hz)."""
+        if rate_hz != self._rate:
+            r = check_rate("controller", "rate_hz", rate_hz)
+            self.emulator.set_rate(SENSORY, r)
+            self._rate = r
+        counts = self.emulator.run_epoch(self.t_epoch)[0, self._motor_idx]
+        self.ticks += 1
+        return TickOutput(self.decoder.update(counts).copy(), counts)

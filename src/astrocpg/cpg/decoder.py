@@ -1,0 +1,45 @@
+"""Spike counts to joint angles: the paper's eq. 4, each spike moves a joint by range / T_j."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .hexapod import JOINTS, LEGS, MOTOR_NEURONS
+from .params import CpgParams
+
+
+class JointDecoder:
+    """Integrates FMN (+) and EMN (-) spike counts into joint targets, clipped to each range.
+
+    Joints start at the standing pose: coxa at 0 (clipped into its range), tibia at
+    the low end of its range (foot down).
+    """
+
+    def __init__(self, params: CpgParams) -> None:
+        d = params["decoder"]
+        lo = np.empty(len(JOINTS))
+        hi = np.empty(len(JOINTS))
+        step = np.empty(len(JOINTS))
+        for k, j in enumerate(JOINTS):
+            kind = j.split("_")[1]
+            r = d[f"{kind}_range"]
+            lo[k], hi[k] = r
+            step[k] = (r[1] - r[0]) / d[f"{kind}_tolerance"]
+        self.lo, self.hi, self.dtheta = lo, hi, step
+        # counts index of each joint's flexor and extensor
+        idx = {n: i for i, n in enumerate(MOTOR_NEURONS)}
+        self._flex = np.array([idx[f"F_{j.split('_')[1][0].upper()}_{j.split('_')[0]}"] for j in JOINTS])
+        self._ext = np.array([idx[f"E_{j.split('_')[1][0].upper()}_{j.split('_')[0]}"] for j in JOINTS])
+        self.reset()
+
+    def reset(self) -> None:
+        self.theta = np.clip(np.where(np.array([j.endswith("tibia") for j in JOINTS]), self.lo, 0.0), self.lo, self.hi)
+
+    def update(self, counts: np.ndarray) -> np.ndarray:
+        """Apply one tick's motor-neuron counts (MOTOR_NEURONS order); returns the targets."""
+        net = counts[self._flex].astype(np.float64) - counts[self._ext]
+        np.clip(self.theta + net * self.dtheta, self.lo, self.hi, out=self.theta)
+        return self.theta
+
+
+assert len(LEGS) * 2 == len(JOINTS)

@@ -1,0 +1,150 @@
+"""The closed loop at 100 Hz, in-process: rate schedule -> CPG tick -> physics 10 ms -> measurements.
+
+Each tick runs T_epoch = 10 emulator steps of 1 ms, reads the motor neurons'
+spike counts once (the SNIP), decodes them into 12 joint targets, and advances
+the MuJoCo hexapod 10 ms. Every tick's measurements are kept as arrays.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .cpg.controller import CpgController
+from .cpg.hexapod import JOINTS, LEGS, MOTOR_NEURONS
+from .cpg.params import CpgParams
+from .cpg.schedule import RateSchedule
+from .loihi.network import NetworkError
+from .robot import JOINT_NAMES, LEG_NAMES, Hexapod
+
+TICK_S = 0.01  # one control period: T_epoch steps of 1 ms
+
+if tuple(JOINT_NAMES) != tuple(JOINTS) or tuple(LEG_NAMES) != tuple(LEGS):
+    raise ImportError("the CPG's joint order and the robot's joint order differ")
+
+
+@dataclass
+class WalkLog:
+    """Per-tick arrays of one run (tick k ends at time (k + 1) * 10 ms)."""
+
+    time_s: np.ndarray
+    rate_hz: np.ndarray
+    position: np.ndarray  # (n, 3)
+    heading_rad: np.ndarray
+    body_height_m: np.ndarray
+    forward_velocity_m_s: np.ndarray
+    lateral_velocity_m_s: np.ndarray
+    foot_contacts: np.ndarray  # (n, 6) bool, LEGS order
+    fallen: np.ndarray  # (n,) bool
+    targets: np.ndarray  # (n, 12) rad
+    joint_positions: np.ndarray  # (n, 12) rad
+    counts: np.ndarray  # (n, 24) motor-neuron spikes per tick
+    timing_s: dict[str, float] = field(default_factory=dict)
+    wall_s: float = 0.0
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.time_s[-1]) if len(self.time_s) else 0.0
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second."""
+        return self.duration_s / self.wall_s if self.wall_s > 0 else float("inf")
+
+    @property
+    def fell(self) -> bool:
+        return bool(self.fallen.any())
+
+
+def check_duration(duration_s: float) -> float:
+    try:
+        d = float(duration_s)
+    except (TypeError, ValueError):
+        raise NetworkError(f"--duration = {duration_s!r} is not a number of seconds") from None
+    if not np.isfinite(d) or d <= 0:
+        raise NetworkError(f"--duration = {duration_s!r} must be a positive number of seconds")
+    if d > 24 * 3600:
+        raise NetworkError(f"--duration = {duration_s!r} s is more than a day; refusing")
+    return d
+
+
+def run_walk(
+    schedule: RateSchedule,
+    duration_s: float,
+    *,
+    seed: int = 1,
+    params: CpgParams | None = None,
+    on_tick: Callable[[int, Hexapod], None] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> WalkLog:
+    """Walk the robot under ``schedule`` for ``duration_s`` seconds."""
+    duration_s = check_duration(duration_s)
+    n = int(round(duration_s / TICK_S))
+    ctl = CpgController(params, seed=seed)
+    hx = Hexapod()
+    hx.reset()
+    t0_sim = hx.data.time
+    log = {
+        "time_s": np.empty(n), "rate_hz": np.empty(n), "position": np.empty((n, 3)),
+        "heading_rad": np.empty(n), "body_height_m": np.empty(n),
+        "forward_velocity_m_s": np.empty(n), "lateral_velocity_m_s": np.empty(n),
+        "foot_contacts": np.empty((n, len(LEGS)), bool), "fallen": np.empty(n, bool),
+        "targets": np.empty((n, len(JOINTS))), "joint_positions": np.empty((n, len(JOINTS))),
+        "counts": np.empty((n, len(MOTOR_NEURONS)), np.int32),
+    }
+    # The schedule's rate for every tick, resolved once.
+    tick_times = np.arange(n) * TICK_S
+    starts = np.asarray(schedule.times_s)
+    rates = np.asarray(schedule.rates_hz)[np.searchsorted(starts, tick_times + 1e-12, side="right") - 1]
+    t_cpg = t_phys = 0.0
+    wall0 = time.perf_counter()
+    for k in range(n):
+        a = time.perf_counter()
+        out = ctl.tick(float(rates[k]))
+        b = time.perf_counter()
+        hx.set_targets(out.targets)
+        hx.advance(TICK_S)
+        m = hx.measure()
+        c = time.perf_counter()
+        t_cpg += b - a
+        t_phys += c - b
+        log["time_s"][k] = m.time_s - t0_sim
+        log["rate_hz"][k] = rates[k]
+        log["position"][k] = m.position
+        log["heading_rad"][k] = m.heading_rad
+        log["body_height_m"][k] = m.body_height_m
+        log["forward_velocity_m_s"][k] = m.forward_velocity_m_s
+        log["lateral_velocity_m_s"][k] = m.lateral_velocity_m_s
+        log["foot_contacts"][k] = m.foot_contacts
+        log["fallen"][k] = m.fallen
+        log["targets"][k] = out.targets
+        log["joint_positions"][k] = hx.joint_positions()
+        log["counts"][k] = out.counts
+        if on_tick is not None:
+            on_tick(k, hx)
+        if progress is not None and (k % 100 == 99 or k == n - 1):
+            progress(k + 1, n)
+    wall = time.perf_counter() - wall0
+    w = WalkLog(**log)
+    w.wall_s = wall
+    w.timing_s = {"cpg_s": t_cpg, "physics_s": t_phys, "other_s": wall - t_cpg - t_phys}
+    return w
+
+
+def segment_speeds(log: WalkLog, schedule: RateSchedule) -> list[dict[str, float]]:
+    """Mean forward speed (x displacement / time) in each schedule segment."""
+    out = []
+    x = log.position[:, 0]
+    t = log.time_s
+    for t0, t1, r in schedule.segments(log.duration_s + 1e-9):
+        i0 = int(np.searchsorted(t, t0 + 1e-9))
+        i1 = int(np.searchsorted(t, t1 - 1e-9))
+        i1 = min(i1, len(t) - 1)
+        x0 = x[i0 - 1] if i0 > 0 else log.position[0, 0]
+        span = t[i1] - (t[i0 - 1] if i0 > 0 else 0.0)
+        speed = float((x[i1] - x0) / span) if span > 0 else 0.0
+        out.append({"t0_s": t0, "t1_s": t1, "rate_hz": r, "mean_speed_m_s": speed})
+    return out

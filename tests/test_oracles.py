@@ -405,19 +405,6 @@ def lava_random():
     return cases, run_oracle(py, "lava_runner.py", cases)
 
 
-def _emulator_available() -> bool:
-    try:
-        from astrocpg.loihi import Emulator  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-needs_emulator = pytest.mark.skipif(
-    not _emulator_available(), reason="astrocpg.loihi.Emulator is not importable yet"
-)
-
-
 # ------------------------------------------------------ the oracles, on their own
 def test_nengo_oracle_hand_computed():
     py = require_nengo()
@@ -530,13 +517,11 @@ def test_lava_random_cases_cover_the_edges(lava_random):
 
 
 # ---------------------------------------------------------- astrocpg vs the oracles
-@needs_emulator
 def test_astrocpg_hand_computed():
     hc = hand_cases() + hand_cases_nengo_only()
     _check_hand("astrocpg", hc, run_astrocpg([c for _, c, _ in hc]))
 
 
-@needs_emulator
 def test_astrocpg_equals_nengo_loihi(nengo_random):
     cases, theirs = nengo_random
     ours = run_astrocpg(cases)
@@ -568,7 +553,6 @@ def lava_comparable_steps(case: dict, ours: dict) -> int:
     return first - 1
 
 
-@needs_emulator
 def test_astrocpg_equals_lava(lava_random):
     cases, theirs = lava_random
     ours = run_astrocpg(cases)
@@ -580,7 +564,6 @@ def test_astrocpg_equals_lava(lava_random):
     compare_all("astrocpg vs lava", cases, ours, theirs, upto=upto)
 
 
-@needs_emulator
 def test_astrocpg_batch_mode_equals_nengo_loihi():
     """Batch copies with per-copy input trains, parallel kernel, against nengo-loihi."""
     from astrocpg.loihi import Emulator, Network

@@ -298,3 +298,13 @@ def test_single_compartment_matches_reference(r, syns):
     assert got["spikes"] == exp["spikes"]
     assert all(lo <= x <= hi for x, lo, hi in zip(got["v"], [r["vmin"]] * steps, [r["vmax"]] * steps))
     assert np.all(np.abs(np.array(got["u"])) <= 2**23)
+
+
+def test_longest_axonal_delay_and_mixed_delays_in_flight():
+    # delay 62 (the largest): a spike at 1 arrives at 64; delays 0 and 61 on the same input
+    r = run1(
+        70, decay_u=4096, decay_v=4096, vth_mant=BIG_VTH,
+        inputs=[("i", [1, 3], 1, 0, 62), ("j", [2], 2, 0, 0), ("k", [2], 3, 0, 61)],
+    )
+    nz = {t + 1: x for t, x in enumerate(r["u"]) if x}
+    assert nz == {3: 128, 64: 64 + 192, 66: 64}

@@ -180,3 +180,28 @@ def test_emulate_bad_network_file_exit_2(tmp_path, capsys):
     assert "bad.toml" in err and "vth_mnt" in err and "soma" in err
     rc = main(["emulate", str(tmp_path / "missing.toml"), "--steps", "10", "--out", str(tmp_path / "o")])
     assert rc == 2 and "missing.toml" in capsys.readouterr().err
+
+
+# --- the documentation's examples stay true --------------------------------------------
+def test_network_format_doc_example_is_the_example_file():
+    import tomllib
+
+    from astrocpg.loihi import network_from_dict
+
+    text = (ROOT / "docs" / "network-format.md").read_text()
+    block = text.split("```toml\n", 1)[1].split("```", 1)[0]
+    assert network_from_dict(tomllib.loads(block)) == load_network(EXAMPLE)
+
+
+def test_quoted_dotted_names_load_and_probe(tmp_path):
+    p = tmp_path / "dots.toml"
+    p.write_text(
+        '[compartment."leg.1"]\ndecay_u = 4096\ndecay_v = 4096\nvth_mant = 1\n'
+        '[input.go]\nspikes = [2]\n[[synapse]]\npre = "go"\npost = "leg.1"\nweight = 10\n'
+    )
+    net = load_network(p)
+    emu = Emulator(net, probes=["leg.1.spikes"])
+    emu.run(4)
+    assert emu.probe_data()["leg.1.spikes"][0].tolist() == [0, 0, 1, 0]
+    dump_network(net, tmp_path / "again.toml")
+    assert load_network(tmp_path / "again.toml") == net

@@ -8,7 +8,6 @@ compilation reported separately as set-up); numpy times a second run() call afte
 short first one that does the code generation.
 """
 import json
-import os
 import sys
 import tempfile
 import time

@@ -1,0 +1,157 @@
+"""`astrocpg burst`: the paper's Fig. 3 protocol on one astrocyte-gated bursting neuron.
+
+One BN (the ``triplet_bn`` parameters) under a seeded Poisson input: 5 Hz for
+0-0.5 s, 40 Hz for 0.5-3.5 s, 5 Hz after, 4 s in all. The rate changes with
+`Emulator.set_rate` at the segment boundaries (the run is stepped segment by
+segment). Writes ``fig3.png`` (the five compartments' traces) and ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..cpg.analysis import find_bursts
+from ..cpg.bursting import BurstingNeuron, add_bursting_neuron
+from ..cpg.params import CpgParams
+from ..cpg.schedule import RateSchedule
+from ..loihi import Emulator, Network
+from ..loihi.registers import threshold
+from .network_summary import load_param_arg
+from .outdir import prepare_outdir, write_json
+
+FIG3_SCHEDULE = "0:5,0.5:40,3.5:5"
+FIG3_DURATION_S = 4.0
+INPUT = "sensory"
+BN_NAME = "BN"
+#: Probes of the Fig. 3 plot, top to bottom (AM.flag gives the crossing time).
+PROBES = ("BN.S.spikes", "BN.IN.spikes", "BN.CI.v", "BN.CI.u", "BN.Inp.v", "BN.AM.v", "BN.AM.flag")
+
+
+def check_seed(seed: object) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**63:
+        raise ValueError(f"--seed = {seed!r} must be an integer in 0..2**63-1")
+    return int(seed)
+
+
+def single_bn_network(params: CpgParams, seed: int, rate_hz: float = 0.0) -> tuple[Network, BurstingNeuron]:
+    """One triplet BN driven by one Poisson input through the input section's weights."""
+    inp = params["input"]
+    net = Network()
+    net.add_input(INPUT, rate_hz=rate_hz, seed=seed)
+    bn = add_bursting_neuron(net, BN_NAME, params["triplet_bn"])
+    net.add_synapse(INPUT, [bn.Inp], inp["w_inp"], exp=inp["exp"])
+    net.add_synapse(INPUT, [bn.AM], inp["w_am"], exp=inp["exp"])
+    return net, bn
+
+
+def run_schedule(emu: Emulator, name: str, schedule: RateSchedule, duration_s: float, step_ms: float = 1.0) -> int:
+    """Step ``emu`` through ``schedule`` (rate set at each boundary); returns the steps run."""
+    steps_done = 0
+    for t0, t1, rate in schedule.segments(duration_s):
+        emu.set_rate(name, rate)
+        end = int(round(t1 * 1000.0 / step_ms))
+        emu.run(end - steps_done)
+        steps_done = end
+    return steps_done
+
+
+def first_flag_ms(flag: np.ndarray, step_ms: float = 1.0) -> float | None:
+    """Time (ms) of the first step whose flag is set (probe column k = step k + 1)."""
+    on = np.nonzero(np.asarray(flag))[0]
+    return None if on.size == 0 else float((on[0] + 1) * step_ms)
+
+
+def run_burst(seed: int, params: CpgParams, out: str | Path, plot: bool = True) -> dict[str, Any]:
+    seed = check_seed(seed)
+    schedule = RateSchedule.parse(FIG3_SCHEDULE)
+    outdir = prepare_outdir(out)
+    step_ms = float(params["timing"]["step_ms"])
+    net, _ = single_bn_network(params, seed, schedule.rates_hz[0])
+    emu = Emulator(net, probes=PROBES)
+    steps = run_schedule(emu, INPUT, schedule, FIG3_DURATION_S, step_ms)
+    data = {k: v[0] for k, v in emu.probe_data().items()}
+    bursts = find_bursts(data["BN.S.spikes"])
+    summary: dict[str, Any] = {
+        "bursts": [b.as_dict() for b in bursts],
+        "am_crossing_ms": first_flag_ms(data["BN.AM.flag"], step_ms),
+        "schedule": str(schedule),
+        "schedule_units": "t_s:rate_hz",
+        "duration_s": FIG3_DURATION_S,
+        "steps": steps,
+        "step_ms": step_ms,
+        "seed": seed,
+        "params_version": params.version,
+        "s_spikes": int(data["BN.S.spikes"].sum()),
+        "in_spikes": int(data["BN.IN.spikes"].sum()),
+    }
+    if plot:
+        summary["figure"] = "fig3.png"
+        _plot(outdir / "fig3.png", data, params, schedule, steps, step_ms, summary)
+    write_json(outdir / "summary.json", summary)
+    return summary
+
+
+def _plot(path: Path, data: dict[str, np.ndarray], params: CpgParams, schedule: RateSchedule,
+          steps: int, step_ms: float, summary: dict[str, Any]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tb = params["triplet_bn"]
+    t = np.arange(1, steps + 1) * step_ms / 1000.0
+    fig, axes = plt.subplots(6, 1, figsize=(9, 10), sharex=True)
+    rows = [
+        ("S spikes", "BN.S.spikes", None),
+        ("IN spikes", "BN.IN.spikes", None),
+        ("CI v", "BN.CI.v", threshold(tb["ci"].get("vth_mant", 0))),
+        ("CI u", "BN.CI.u", None),
+        ("Inp v", "BN.Inp.v", None),
+        ("AM v", "BN.AM.v", threshold(tb["am"].get("vth_mant", 0))),
+    ]
+    for ax, (label, key, vth) in zip(axes, rows):
+        y = data[key]
+        if key.endswith(".spikes"):
+            ax.vlines(t[y > 0], 0, 1, lw=0.5, color="k")
+            ax.set_yticks([])
+        else:
+            ax.plot(t, y, lw=0.7, color="k")
+            if vth is not None:
+                ax.axhline(vth, color="red", ls=":", lw=1.2, label="threshold")
+                ax.legend(loc="upper right", fontsize=7)
+        ax.set_ylabel(label, rotation=0, ha="right", fontsize=9)
+        for t0 in schedule.times_s[1:]:
+            ax.axvline(t0, color="0.6", lw=0.6, ls="--")
+    if summary["am_crossing_ms"] is not None:
+        axes[-1].axvline(summary["am_crossing_ms"] / 1000.0, color="tab:blue", lw=0.8, ls="-.")
+    axes[-1].set_xlabel("time (s)")
+    axes[-1].set_xlim(0, steps * step_ms / 1000.0)
+    fig.suptitle(
+        f"Bursting neuron, Fig. 3 protocol ({schedule} Hz), seed {summary['seed']}: "
+        f"{len(summary['bursts'])} bursts",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _cmd(a: argparse.Namespace) -> int:
+    check_seed(a.seed)
+    params = load_param_arg(a.params)
+    s = run_burst(a.seed, params, a.out)
+    print(f"wrote {Path(a.out) / 'summary.json'} and fig3.png: {len(s['bursts'])} bursts, "
+          f"AM crossed at {s['am_crossing_ms']} ms")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("burst", help="the paper's Fig. 3 protocol on one bursting neuron (plot and summary.json)")
+    p.add_argument("--seed", type=int, default=0, help="Poisson input seed (default 0)")
+    p.add_argument("--params", metavar="FILE", help="a TOML parameter set (default: the package's)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.set_defaults(func=_cmd)

@@ -45,6 +45,12 @@ def _rtf(args):
     return main(args)
 
 
+def _drive(args):
+    from .driver import main
+
+    return main(args)
+
+
 def _common(p: argparse.ArgumentParser, duration_default: float) -> None:
     p.add_argument("--ns", default=DEFAULT_NS, help=f"topic namespace (default {DEFAULT_NS})")
     p.add_argument("--mode", choices=("paced", "lockstep"), default="paced",
@@ -82,6 +88,10 @@ def add_ros_subcommands(subparsers) -> None:
     s.add_argument("--log", default=None, help="write the trajectory per tick: FILE.npz (+ FILE.json)")
     s.set_defaults(func=_guard(_sim))
 
+    from .driver import add_parser as _add_drive
+
+    _add_drive(sub, _common).set_defaults(func=_guard(_drive))
+
     la = sub.add_parser("launch", help="roscore (unless one runs), both nodes and the walk protocol")
     _common(la, 60.0)
     la.add_argument("--seed", type=int, default=1)
@@ -91,10 +101,13 @@ def add_ros_subcommands(subparsers) -> None:
     la.set_defaults(func=_guard(_launch))
 
     r = sub.add_parser("rtf", help="the real-time figure (Fig. 7): iteration times, misses, RTF")
-    _common(r, 60.0)
+    r.add_argument("--ns", default=DEFAULT_NS, help=f"topic namespace (default {DEFAULT_NS})")
+    r.add_argument("--duration", type=float, default=60.0, help="seconds of the paced run")
     r.add_argument("--seed", type=int, default=1)
     r.add_argument("--schedule", default="walk")
     r.add_argument("--out", required=True, help="output folder (summary.json, rtf.png)")
+    r.add_argument("--lockstep-duration", type=float, default=10.0,
+                   help="seconds of a lockstep run measuring the fastest sim/wall ratio (0: skip)")
     r.set_defaults(func=_guard(_rtf))
 
 

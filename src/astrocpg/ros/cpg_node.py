@@ -205,9 +205,25 @@ class CpgNode(NodeBase):
             self._sim_stale_logged = False
             self.rospy.loginfo(f"{self.name}: {self.topics.joint_states} resumed")
 
+    def _realtime(self) -> None:
+        """Best effort for a paced run: a short GIL switch interval (rospy's threads
+        hand the interpreter back within 0.5 ms, not 5 ms) and, where permitted, the
+        SCHED_FIFO real-time policy for the ticking thread."""
+        import os
+
+        sys.setswitchinterval(0.0005)
+        mode = os.environ.get("ASTROCPG_RT", "fifo")
+        if mode == "fifo" and hasattr(os, "sched_setscheduler"):
+            try:
+                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))
+                self.rospy.loginfo(f"{self.name}: ticking thread runs SCHED_FIFO")
+            except (PermissionError, OSError) as e:
+                self.rospy.loginfo(f"{self.name}: no real-time scheduling ({e}); normal priority")
+
     def run_paced(self) -> None:
         rospy = self.rospy
         clk = self.clock
+        self._realtime()
         gc.collect()
         gc.freeze()
         gc.disable()

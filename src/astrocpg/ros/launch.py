@@ -1,8 +1,8 @@
 """`astrocpg ros launch`: a roscore on loopback (unless one answers), the simulator node,
 the CPG node and the walk protocol, optionally a bag; everything stopped cleanly.
 
-Paced mode: the launcher publishes the input-rate schedule to ``<ns>/input_rate`` on the
-wall clock (as an operator or an upstream sensor would). Lockstep mode: simulated time
+Paced mode: `astrocpg ros drive` publishes the input-rate schedule to ``<ns>/input_rate``
+on the wall clock (as an operator or an upstream sensor would). Lockstep mode: simulated time
 must be exact, and an unstamped rate message cannot say which tick it belongs to, so
 the launcher hands the schedule to the CPG node (``--schedule``), which applies it by
 tick index; a rate arriving on the input topic would still take over from it.
@@ -93,34 +93,6 @@ def _delete_param(name: str) -> None:
         pass
 
 
-def _drive_paced(topics: Topics, schedule: RateSchedule, cpg: subprocess.Popen, t_total: float) -> None:
-    """Publish the schedule on the input topic by wall time until the CPG node exits."""
-    rospy = require_rospy()
-    from std_msgs.msg import Float64
-
-    if not rospy.core.is_initialized():
-        rospy.init_node("astrocpg_launch", anonymous=True, disable_signals=True)
-    pub = rospy.Publisher(topics.input_rate, Float64, queue_size=10)
-    # The CPG node subscribes once its controller is built and compiled.
-    while pub.get_num_connections() < 1:
-        if cpg.poll() is not None:
-            return
-        time.sleep(0.02)
-    t0 = time.monotonic()
-    msg = Float64()
-    last = None
-    while cpg.poll() is None:
-        t = time.monotonic() - t0
-        r = schedule.rate_at(t)
-        if r != last or int(t * 10) % 10 == 0:  # on a change, and once a second
-            msg.data = r
-            pub.publish(msg)
-            last = r
-        time.sleep(0.1)
-        if t > t_total + 60:
-            break
-
-
 def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_NS, seed: int = 1,
                schedule: str = "walk", record: str | None = None, out_dir: str | None = None,
                quiet: bool = False, extra_cpg_args: tuple = ()) -> LaunchResult:
@@ -187,13 +159,16 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
         procs["cpg"] = _spawn(_node_cmd("cpg", *cpg_args), env, None if not quiet else out / "cpg.log")
 
         if mode == "paced":
-            _drive_paced(topics, sched, procs["cpg"], duration_s)
+            procs["drive"] = _spawn(_node_cmd("drive", "--ns", ns, "--schedule", sched.spec(), "--duration", "0"),
+                                    env, None if not quiet else out / "drive.log")
         limit = time.monotonic() + max(120.0, 5 * duration_s)
         while procs["cpg"].poll() is None and time.monotonic() < limit:
             time.sleep(0.05)
         if procs["cpg"].poll() is None:
             print("[launch] the CPG node did not finish in time; stopping it", file=sys.stderr)
         res.exit_codes["cpg"] = stop_process_group(procs.pop("cpg"), timeout=5.0)
+        if "drive" in procs:
+            res.exit_codes["drive"] = stop_process_group(procs.pop("drive"), timeout=5.0)
         if mode == "lockstep":
             try:
                 procs["sim"].wait(30.0)
@@ -201,19 +176,12 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                 pass
         res.exit_codes["sim"] = stop_process_group(procs.pop("sim"), timeout=5.0)
     finally:
-        for name in ("cpg", "sim"):
+        for name in ("cpg", "drive", "sim"):
             if name in procs:
                 res.exit_codes[name] = stop_process_group(procs.pop(name), timeout=3.0)
         if "record" in procs:
             rc = stop_process_group(procs.pop("record"), timeout=10.0)
             res.exit_codes["record"] = 0 if rc in (0, -2, 130, 1) else rc  # SIGINT is its normal stop
-        try:
-            import rospy
-
-            if rospy.core.is_initialized():
-                rospy.signal_shutdown("launch done")
-        except ImportError:
-            pass
         if set_sim_time:
             try:
                 if saved_sim_time is None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass
 
@@ -73,52 +72,59 @@ def check_rate(value) -> tuple[float | None, str | None]:
 
 
 class RateSchedule:
-    """Piecewise-constant input rate over time: [(t_start_s, rate_hz), ...].
+    """The input-rate schedule by simulated time: the project's piecewise-constant
+    `astrocpg.cpg.schedule.RateSchedule`, plus the spec strings the ROS commands take:
 
-    Spec strings: "walk" (the paper's Fig. 5 protocol, 20/30/45 Hz over thirds of the
-    duration), a constant ("30"), or "t:rate,t:rate,..." ("0:20,20:30,40:45").
+    * "walk": the paper's Fig. 5 protocol (5 Hz noise, then 20, 30, 45 and 20 Hz),
+      compressed in time to fit the run's duration (100 s: the original times);
+    * "fig5": the Fig. 5 protocol with its original times;
+    * a constant ("30"), or "t:rate,t:rate,..." ("0:20,20:30,40:45").
     """
 
-    def __init__(self, steps: list[tuple[float, float]]):
-        if not steps:
-            raise ValueError("an input schedule needs at least one step")
-        steps = sorted((float(t), float(r)) for t, r in steps)
-        if steps[0][0] > 0.0:
-            steps.insert(0, (0.0, DEFAULT_INITIAL_RATE_HZ))
-        for t, r in steps:
-            ok, why = check_rate(r)
-            if ok is None:
-                raise ValueError(f"schedule rate {r!r} at t={t} s is {why}")
-        self.steps = steps
-        self._t = [t for t, _ in steps]
+    def __init__(self, schedule):
+        self.schedule = schedule
 
     @classmethod
     def walk(cls, duration_s: float = 60.0) -> "RateSchedule":
-        third = duration_s / 3.0
-        return cls([(0.0, 20.0), (third, 30.0), (2 * third, 45.0)])
+        from astrocpg.cpg.schedule import FIG5_DURATION_S, FIG5_SCHEDULE
+        from astrocpg.cpg.schedule import RateSchedule as Sched
+
+        base = Sched.parse(FIG5_SCHEDULE)
+        scale = float(duration_s) / FIG5_DURATION_S
+        return cls(Sched(tuple(t * scale for t in base.times_s), base.rates_hz))
 
     @classmethod
     def parse(cls, spec: str, duration_s: float = 60.0) -> "RateSchedule":
-        spec = spec.strip()
+        from astrocpg.cpg.schedule import FIG5_SCHEDULE
+        from astrocpg.cpg.schedule import RateSchedule as Sched
+        from astrocpg.loihi.network import NetworkError
+
+        spec = str(spec).strip()
         if spec == "walk":
             return cls.walk(duration_s)
-        if ":" not in spec:
-            return cls([(0.0, float(spec))])
-        steps = []
-        for part in spec.split(","):
-            t, r = part.split(":")
-            steps.append((float(t), float(r)))
-        return cls(steps)
+        try:
+            if spec == "fig5":
+                return cls(Sched.parse(FIG5_SCHEDULE))
+            if ":" not in spec:
+                return cls(Sched.constant(float(spec)))
+            return cls(Sched.parse(spec))
+        except (NetworkError, ValueError) as e:
+            raise ValueError(f"input schedule {spec!r}: {e}") from None
+
+    @property
+    def steps(self) -> list[tuple[float, float]]:
+        return list(zip(self.schedule.times_s, self.schedule.rates_hz))
 
     def rate_at(self, t_s: float) -> float:
-        i = bisect.bisect_right(self._t, t_s + 1e-12) - 1
-        return self.steps[max(i, 0)][1]
+        return float(self.schedule.rate_at(t_s + 1e-12))
 
     def rate_at_tick(self, k: int, period_s: float = 0.01) -> float:
+        """The rate of tick k, resolved exactly as the in-process loop does."""
         return self.rate_at(k * period_s)
 
     def spec(self) -> str:
-        return ",".join(f"{t:g}:{r:g}" for t, r in self.steps)
+        """A spec string that parses back to the same floats (repr, not %g)."""
+        return ",".join(f"{t!r}:{r!r}" for t, r in self.steps)
 
 
 class OnceLog:

@@ -69,8 +69,11 @@ class IterationStats:
     start_s: list = field(default_factory=list)     # iteration start, relative to t0
     lateness_s: list = field(default_factory=list)  # wake-up time minus scheduled time
     misses: int = 0
+    miss_iterations: list = field(default_factory=list)
 
     def record(self, start: float, exec_time: float, lateness: float, missed: bool) -> None:
+        if missed:
+            self.miss_iterations.append(len(self.exec_s))
         self.start_s.append(start)
         self.exec_s.append(exec_time)
         self.lateness_s.append(lateness)
@@ -88,6 +91,7 @@ class IterationStats:
             "max_ms": float(ex.max()) if n else math.nan,
             "mean_ms": float(ex.mean()) if n else math.nan,
             "deadline_misses": int(self.misses),
+            "miss_iterations": [int(i) for i in self.miss_iterations[:100]],
         }
         late = np.asarray(self.lateness_s, dtype=float) * 1e3
         out["wakeup_lateness_p99_ms"] = float(np.percentile(late, 99)) if late.size else math.nan

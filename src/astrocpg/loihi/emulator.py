@@ -75,8 +75,8 @@ class Emulator:
                         f"emulator: seeds[{s.name!r}] has {len(sd)} entries for batch = {B}"
                     )
                 for b in range(B):
-                    if isinstance(sd[b], bool) or not isinstance(sd[b], (int, np.integer)) or sd[b] < 0:
-                        raise NetworkError(f"emulator: seeds[{s.name!r}][{b}] = {sd[b]!r} is not a seed")
+                    if isinstance(sd[b], bool) or not isinstance(sd[b], (int, np.integer)) or not 0 <= sd[b] < 2**63:
+                        raise NetworkError(f"emulator: seeds[{s.name!r}][{b}] = {sd[b]!r} is not a seed in 0..2**63-1")
                     self._pkey[b, j] = poisson_key(int(sd[b]))
                 self._set_rate_col(j, (rates or {}).get(s.name, s.rate_hz))
             else:
@@ -126,7 +126,12 @@ class Emulator:
 
     def _set_rate_col(self, j: int, rate: float | Sequence[float] | np.ndarray) -> None:
         name = self.net.input_names[j]
-        arr = np.broadcast_to(np.asarray(rate, dtype=object), (self.batch,))
+        arr = np.asarray(rate, dtype=object)
+        if arr.ndim > 1 or (arr.ndim == 1 and arr.shape[0] != self.batch):
+            raise NetworkError(
+                f"input {name!r}: {arr.shape[0] if arr.ndim == 1 else arr.shape} rates given for batch = {self.batch}"
+            )
+        arr = np.broadcast_to(arr, (self.batch,))
         for b in range(self.batch):
             r = check_rate(f"input {name!r}", "rate_hz", arr[b])
             self._rates[b, j] = r

@@ -87,6 +87,7 @@ def _step_batch(
     P = pr_idx.shape[0]
     for b in prange(B):
         flag = np.zeros(N, dtype=np.bool_)
+        spk = np.zeros(N, dtype=np.bool_)
         vout = np.zeros(N, dtype=np.int64)
         for k in range(n_steps):
             t = t0 + k + 1
@@ -150,6 +151,7 @@ def _step_batch(
                         ref[b, c] -= 1
                     cond = fired
                 flag[c] = cond
+                spk[c] = fired
                 vout[c] = vv
                 v[b, c] = vv
                 if fired:
@@ -164,6 +166,8 @@ def _step_batch(
                     pr_out[b, k, p] = u[b, c]
                 elif kind == PROBE_V:
                     pr_out[b, k, p] = v[b, c]
+                elif kind == PROBE_SPIKES:
+                    pr_out[b, k, p] = 1 if spk[c] else 0
                 else:
                     pr_out[b, k, p] = 1 if flag[c] else 0
 

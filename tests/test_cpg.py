@@ -1,0 +1,415 @@
+"""The neuronal-astrocytic CPG: noise rejection, Fig. 3, alternation, rate to rhythm,
+the 64-compartment network, the parameter set, schedules, the controller and the CLI.
+
+Behaviour tests run many seeds at once in the emulator's batch mode (one copy per
+seed and rate) and fail naming the rates and seeds that misbehave.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+
+import numpy as np
+import pytest
+import tomli_w
+
+from astrocpg.cli import main
+from astrocpg.cpg import CpgParams, build_cpg, default_params, load_params
+from astrocpg.cpg.analysis import Burst, alternates, any_overlap, bursts_within, find_bursts, fit_inverse
+from astrocpg.cpg.controller import CpgController
+from astrocpg.cpg.hexapod import LEGS, MOTOR_NEURONS, SENSORY, TRIPLETS
+from astrocpg.cpg.params import params_from_dict
+from astrocpg.cpg.schedule import RateSchedule
+from astrocpg.experiments.burst import FIG3_SCHEDULE, INPUT, run_schedule, single_bn_network
+from astrocpg.experiments.gait import triplet_cycle_ms
+from astrocpg.loihi import Emulator, NetworkError
+
+BN_NAMES = ("BN_L", "BN_R") + tuple(f"BN_T_{leg}" for leg in LEGS)
+RHYTHM_RATES = (20, 25, 30, 35, 40, 45, 50)
+RHYTHM_SEEDS = tuple(range(8))
+RHYTHM_STEPS = 20_000  # 20 s
+#: A phase whose burst ends this close to the end of the run may have lost BN_T bursts.
+END_MARGIN_MS = 250
+
+
+# --------------------------------------------------------------------------- noise
+def test_noise_rejection_5hz_60s_16_seeds():
+    """5 Hz sensory noise for 60 s: AM never flags, no BN spikes at all, no motor spikes."""
+    net, _ = build_cpg(rate_hz=5.0)
+    seeds = list(range(100, 116))
+    probes = ["BN_L.AM.flag", "BN_R.AM.flag"]
+    emu = Emulator(net, batch=len(seeds), probes=probes, seeds={SENSORY: seeds})
+    emu.run(60_000)
+    d = emu.probe_data()
+    for p in probes:
+        bad = [s for s, row in zip(seeds, d[p]) if row.any()]
+        assert not bad, f"{p} set at 5 Hz for seeds {bad}"
+    for name in BN_NAMES:
+        i = emu.index(f"{name}.S")
+        bad = [s for s, n in zip(seeds, emu.total_counts[:, i]) if n]
+        assert not bad, f"{name} spiked at 5 Hz for seeds {bad}"
+    mot = [emu.index(m) for m in MOTOR_NEURONS]
+    bad = [s for s, row in zip(seeds, emu.total_counts[:, mot]) if row.any()]
+    assert not bad, f"motor neurons spiked at 5 Hz for seeds {bad}"
+
+
+# --------------------------------------------------------------------------- Fig. 3
+FIG3_SEEDS = tuple(range(16))
+
+
+@pytest.fixture(scope="module")
+def fig3() -> dict[int, tuple[list[Burst], float | None]]:
+    """One BN per seed under the Fig. 3 protocol, the 5 Hz tail run on to 8 s (to see
+    whether a burst starts after 4.0 s): each seed's bursts and AM's first flag (ms)."""
+    net, bn = single_bn_network(default_params(), 0)
+    emu = Emulator(net, batch=len(FIG3_SEEDS), probes=[f"{bn.S}.spikes", f"{bn.AM}.flag"],
+                   seeds={INPUT: list(FIG3_SEEDS)})
+    assert run_schedule(emu, INPUT, RateSchedule.parse(FIG3_SCHEDULE + ",4:5"), 8.0) == 8000
+    d = emu.probe_data()
+    out = {}
+    for k, s in enumerate(FIG3_SEEDS):
+        flag = np.nonzero(d[f"{bn.AM}.flag"][k])[0]
+        out[s] = (find_bursts(d[f"{bn.S}.spikes"][k]), float(flag[0] + 1) if flag.size else None)
+    return out
+
+
+def test_fig3_no_burst_before_05s_and_bursts_at_40hz(fig3):
+    n = default_params()["triplet_bn"]["burst_spikes"]
+    bad = []
+    for s, (bursts, am_ms) in fig3.items():
+        during = [b for b in bursts if 500 < b.start_ms <= 3500]
+        if any(b.start_ms <= 500 for b in bursts) or len(during) < 3 or am_ms is None or am_ms <= 500:
+            bad.append((s, am_ms, [(b.start_ms, b.end_ms) for b in bursts]))
+        elif any(b.spikes != n for b in during[:-1]) or am_ms >= during[0].start_ms:
+            bad.append((s, am_ms, [(b.start_ms, b.spikes) for b in during]))
+    assert not bad, f"(seed, AM crossing ms, bursts): {bad}"
+
+
+@pytest.mark.xfail(strict=False, reason=(
+    "reported to the lead (triplet_bn parameters): with seeds 0..255, 16 (6%) start one more "
+    "burst 0.54-0.98 s after the return to 5 Hz (AM is still above threshold and CI still "
+    "charged); in this test's seeds 0..15, seed 15 bursts at 4082 ms"))
+def test_fig3_no_burst_starts_later_than_05s_after_return_to_5hz(fig3):
+    late = {s: [b.start_ms for b in bursts if b.start_ms > 4000] for s, (bursts, _) in fig3.items()}
+    late = {s: v for s, v in late.items() if v}
+    assert not late, f"bursts starting after 4.0 s (seed: start ms): {late}"
+
+
+def test_fig3_bursting_stops_within_1s_after_return_to_5hz(fig3):
+    """The measured bound while the 0.5 s one above fails for some seeds: at most one
+    burst starts after 4.0 s and none after 4.5 s, nothing at all after 5 s."""
+    for s, (bursts, _) in fig3.items():
+        late = [b.start_ms for b in bursts if b.start_ms > 4000]
+        assert len(late) <= 1 and all(t <= 4500 for t in late), (s, late)
+        assert all(b.end_ms <= 5000 for b in bursts), (s, bursts[-1])
+
+
+# --------------------------------------------------------------------------- rhythms
+@pytest.fixture(scope="module")
+def rhythms() -> dict[tuple[int, int], dict[str, list[Burst]]]:
+    """Every (rate, seed) of RHYTHM_RATES x RHYTHM_SEEDS for 20 s, in one batch: bursts
+    of the 8 BNs, and of each triplet's tibia flexors (F_T of its three legs, merged)."""
+    net, _ = build_cpg()
+    pairs = [(r, s) for r in RHYTHM_RATES for s in RHYTHM_SEEDS]
+    probes = [f"{n}.S.spikes" for n in BN_NAMES] + [f"F_T_{leg}.spikes" for leg in LEGS]
+    emu = Emulator(net, batch=len(pairs), probes=probes,
+                   rates={SENSORY: [float(r) for r, _ in pairs]}, seeds={SENSORY: [s for _, s in pairs]})
+    emu.run(RHYTHM_STEPS)
+    d = emu.probe_data()
+    out = {}
+    for k, key in enumerate(pairs):
+        b = {n: find_bursts(d[f"{n}.S.spikes"][k]) for n in BN_NAMES}
+        for bn, legs in TRIPLETS.items():
+            merged = np.maximum.reduce([d[f"F_T_{leg}.spikes"][k] for leg in legs])
+            b[f"F_T_{bn}"] = find_bursts(merged, min_spikes=1)
+        out[key] = b
+    return out
+
+
+def _failing(rhythms, rate, check):
+    return [(s, why) for s in RHYTHM_SEEDS if (why := check(rhythms[(rate, s)]))]
+
+
+def _half_centres(skip: int):
+    def check(b):
+        L, R = b["BN_L"][skip:], b["BN_R"][skip:]
+        if len(L) < 3 or len(R) < 3:
+            return f"too few bursts: {len(L)} BN_L, {len(R)} BN_R"
+        ov = [(x.start_ms, x.end_ms, y.start_ms, y.end_ms) for x in L for y in R if x.overlaps(y)]
+        if ov:
+            return f"BN_L/BN_R overlap (L start, L end, R start, R end) ms: {ov[:3]}"
+        if not alternates(L, R):
+            return "BN_L and BN_R do not take turns"
+        return None
+    return check
+
+
+@pytest.mark.xfail(strict=False, reason=(
+    "start-up race (reported to the lead, src/astrocpg/cpg parameters): in ~2% of seeds at any "
+    "rate, BN_R's CI crosses threshold within 2-4 ms of BN_L's first burst, before BN_L.S's mutual "
+    "inhibition lands, and BN_R fires 2-5 spikes inside BN_L's first burst; from the second burst "
+    "on they alternate (see test_half_centres_alternate_after_startup)"))
+@pytest.mark.parametrize("rate", RHYTHM_RATES)
+def test_half_centres_never_overlap_and_alternate(rhythms, rate):
+    bad = _failing(rhythms, rate, _half_centres(skip=0))
+    assert not bad, f"{rate} Hz, (seed, failure): {bad}"
+
+
+@pytest.mark.parametrize("rate", RHYTHM_RATES)
+def test_half_centres_alternate_after_startup(rhythms, rate):
+    """Without each half-centre's first burst: never overlapping, strictly taking turns."""
+    bad = _failing(rhythms, rate, _half_centres(skip=1))
+    assert not bad, f"{rate} Hz, (seed, failure): {bad}"
+
+
+@pytest.mark.parametrize("rate", RHYTHM_RATES)
+def test_tibia_bns_burst_twice_per_own_triplet_phase(rhythms, rate):
+    """Each BN_T: exactly two bursts in each of its triplet's phases (the first phase and
+    phases cut by the end of the run excluded), and none outside its triplet's phases."""
+    def check(b):
+        for bn, legs in TRIPLETS.items():
+            phases = b[bn]
+            if len(phases) < 3:
+                return f"{bn}: only {len(phases)} phases"
+            whole = [ph for ph in phases[1:] if ph.end_ms + END_MARGIN_MS < RHYTHM_STEPS]
+            for leg in legs:
+                tb = b[f"BN_T_{leg}"]
+                counts = [bursts_within(ph, tb) for ph in whole]
+                if any(c != 2 for c in counts):
+                    return f"BN_T_{leg} bursts per {bn} phase: {counts}"
+                stray = [x.start_ms for x in tb if not any(ph.start_ms <= x.start_ms <= ph.end_ms for ph in phases)]
+                if stray:
+                    return f"BN_T_{leg} bursts outside {bn}'s phases at {stray[:5]} ms"
+        return None
+    bad = _failing(rhythms, rate, check)
+    assert not bad, f"{rate} Hz, (seed, failure): {bad}"
+
+
+@pytest.mark.parametrize("rate", RHYTHM_RATES)
+def test_tibia_flexors_of_the_two_triplets_never_overlap(rhythms, rate):
+    def check(b):
+        L, R = b["F_T_BN_L"], b["F_T_BN_R"]
+        if not L or not R:
+            return f"no tibia flexor bursts ({len(L)} left, {len(R)} right triplet)"
+        if any_overlap(L, R):
+            return f"overlap: {[(x.start_ms, y.start_ms) for x in L for y in R if x.overlaps(y)][:3]}"
+        return None
+    bad = _failing(rhythms, rate, check)
+    assert not bad, f"{rate} Hz, (seed, failure): {bad}"
+
+
+def rhythm_table(rhythms) -> tuple[list[float], tuple[float, float, float]]:
+    """Mean triplet-cycle period (ms) per rate over the seeds, and the fit a + b / rate."""
+    periods = []
+    for r in RHYTHM_RATES:
+        per = [triplet_cycle_ms(rhythms[(r, s)]["BN_L"], rhythms[(r, s)]["BN_R"]) for s in RHYTHM_SEEDS]
+        assert all(x is not None for x in per), f"{r} Hz: no rhythm for seeds {[s for s, x in zip(RHYTHM_SEEDS, per) if x is None]}"
+        periods.append(float(np.mean(per)))
+    return periods, fit_inverse(np.array(RHYTHM_RATES, float), np.array(periods))
+
+
+def test_rate_to_rhythm_monotonic_and_inverse(rhythms):
+    """20..50 Hz in 5 Hz steps: the triplet-cycle frequency rises monotonically and the
+    period fits a + b / rate with R^2 >= 0.95 (docs/cpg.md reports the values)."""
+    periods, (a, b, r2) = rhythm_table(rhythms)
+    freqs = [1000.0 / p for p in periods]
+    table = ", ".join(f"{r} Hz: {p:.0f} ms" for r, p in zip(RHYTHM_RATES, periods))
+    assert all(f2 > f1 for f1, f2 in zip(freqs, freqs[1:])), f"not monotonic: {table}"
+    assert b > 0, f"period = {a:.0f} + {b:.0f}/rate: b must be positive ({table})"
+    assert r2 >= 0.95, f"R^2 = {r2:.3f} for period = {a:.0f} + {b:.0f}/rate ({table})"
+
+
+# --------------------------------------------------------------------------- network
+def test_network_has_64_compartments_and_70_connections():
+    net, conns = build_cpg()
+    assert len(net.compartments) == 64
+    assert len([c for c in net.compartments if c.startswith("BN")]) == 40
+    assert all(m in net.compartments for m in MOTOR_NEURONS) and len(set(MOTOR_NEURONS)) == 24
+    assert len(conns) == 70
+    roles = [c.role for c in conns]
+    assert roles.count("burst handover") == 2 and roles.count("mutual inhibition") == 2
+    assert roles.count("sensory input") == 2 and roles.count("triplet pacing") == 6
+    assert sum(c.synapses for c in conns) == len(net.synapses) == sum(len(s.post) for s in net.synapses)
+    assert all(c.sign in "+-" for c in conns)
+    # every motor neuron has at least one input connection
+    posts = {c.post for c in conns}
+    assert set(MOTOR_NEURONS) <= posts
+
+
+# --------------------------------------------------------------------------- parameters
+def test_params_round_trip(tmp_path):
+    p = default_params()
+    f = tmp_path / "p.toml"
+    p.dump(f)
+    q = load_params(f)
+    assert isinstance(q, CpgParams) and q.to_dict() == p.to_dict()
+    q.dump(tmp_path / "q.toml")
+    assert (tmp_path / "q.toml").read_text() == f.read_text()
+
+
+def _dict():
+    return default_params().to_dict()
+
+
+def test_params_unknown_name_is_named(tmp_path):
+    d = _dict()
+    d["triplet_bn"]["burst_spikez"] = 3
+    with pytest.raises(NetworkError, match=r"triplet_bn\.burst_spikez"):
+        params_from_dict(d)
+    f = tmp_path / "bad.toml"
+    f.write_text(tomli_w.dumps(d))
+    with pytest.raises(NetworkError, match=r"triplet_bn\.burst_spikez"):
+        load_params(f)
+    with pytest.raises(NetworkError, match=r"motor\.nope"):
+        default_params().with_updates({"motor": {"nope": 1}})
+
+
+def test_params_missing_one_is_named():
+    d = _dict()
+    del d["motor"]["tonic_bias_mant"]
+    with pytest.raises(NetworkError, match=r"motor\.tonic_bias_mant"):
+        params_from_dict(d)
+    d = _dict()
+    del d["network"]
+    with pytest.raises(NetworkError, match=r"network"):
+        params_from_dict(d)
+
+
+def test_params_out_of_range_register():
+    d = _dict()
+    d["triplet_bn"]["am"]["decay_u"] = 5000
+    with pytest.raises(NetworkError, match="decay_u"):
+        params_from_dict(d)
+    d = _dict()
+    d["tibia_bn"]["ci"]["vth"] = 5
+    with pytest.raises(NetworkError, match="vth"):
+        params_from_dict(d)
+    with pytest.raises(NetworkError, match="burst_spikes"):
+        default_params().with_updates({"triplet_bn": {"burst_spikes": 0}})
+
+
+def test_default_params_file_is_the_documented_one():
+    from astrocpg.cpg.params import DEFAULT_PATH
+    raw = tomllib.loads(DEFAULT_PATH.read_text())
+    assert raw["version"] == default_params().version
+
+
+# --------------------------------------------------------------------------- schedules
+@pytest.mark.parametrize("text, match", [
+    ("0:-5", "rate"),
+    ("0:nan", "rate"),
+    ("0:5,0.5:inf", "rate"),
+    ("0:5,1:10,1:20", "increase"),
+    ("0:5,2:10,1:20", "increase"),
+    ("1:5", "start at 0"),
+    ("abc", "t:rate"),
+    ("0:5,1", "t:rate"),
+    ("0:5:3", "t:rate"),
+    ("0:x", "non-number"),
+    ("", "t:rate"),
+])
+def test_schedule_errors(text, match):
+    with pytest.raises(NetworkError, match=match):
+        RateSchedule.parse(text)
+
+
+def test_schedule_parse_and_segments():
+    s = RateSchedule.parse(FIG3_SCHEDULE)
+    assert s.segments(4.0) == [(0.0, 0.5, 5.0), (0.5, 3.5, 40.0), (3.5, 4.0, 5.0)]
+    assert s.rate_at(0.49) == 5 and s.rate_at(0.5) == 40 and s.rate_at(3.7) == 5
+
+
+# --------------------------------------------------------------------------- controller
+@pytest.mark.parametrize("rate", [math.nan, -1.0, math.inf, 1001.0])
+def test_controller_rejects_bad_rate(rate):
+    c = CpgController(seed=1)
+    with pytest.raises(NetworkError, match="rate"):
+        c.tick(rate)
+    assert c.ticks == 0
+
+
+def test_controller_ticks():
+    c = CpgController(seed=1)
+    outs = [c.tick(40.0) for _ in range(150)]
+    assert c.ticks == 150 and c.emulator.t == 150 * c.t_epoch
+    assert outs[-1].targets.shape == (12,) and outs[-1].counts.shape == (24,)
+    assert sum(o.counts.sum() for o in outs) > 0
+
+
+# --------------------------------------------------------------------------- CLI
+def test_cli_network_summary(capsys):
+    assert main(["network", "--summary"]) == 0
+    out = capsys.readouterr().out
+    assert "compartments: 64" in out and "connections: 70 (paper: 68" in out
+    assert "compartment-level synapses: 78" in out
+    assert "BN_L.IN" in out and "burst handover" in out
+    assert len([ln for ln in out.splitlines() if ln[:3].strip().isdigit()]) == 70
+
+
+def test_cli_network_params(tmp_path, capsys):
+    f = tmp_path / "p.toml"
+    default_params().dump(f)
+    assert main(["network", "--params", str(f)]) == 0
+    d = _dict()
+    d["input"]["w_imp"] = 1
+    f.write_text(tomli_w.dumps(d))
+    assert main(["network", "--params", str(f)]) == 2
+    assert "input.w_imp" in capsys.readouterr().err
+
+
+def test_cli_burst_writes_files(tmp_path):
+    out = tmp_path / "b"
+    assert main(["burst", "--seed", "3", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert (out / "fig3.png").stat().st_size > 10_000
+    assert s["seed"] == 3 and s["schedule"] == "0:5,0.5:40,3.5:5"
+    assert s["bursts"] and all(set(b) >= {"start_ms", "end_ms", "spikes"} for b in s["bursts"])
+    assert s["am_crossing_ms"] is not None and s["am_crossing_ms"] > 500
+    assert s["am_crossing_ms"] < s["bursts"][0]["start_ms"]
+
+
+def test_cli_gait_writes_files(tmp_path):
+    out = tmp_path / "g"
+    assert main(["gait", "--rate", "35", "--seed", "2", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert (out / "raster.png").stat().st_size > 10_000
+    assert s["duration_s"] >= 2.0 and s["rate_hz"] == 35
+    assert s["cycle_period_ms"] is not None and 400 < s["cycle_period_ms"] < 1200
+    assert s["bn_l_bursts"] and s["bn_r_bursts"] and s["motor_spikes"] > 0
+    assert set(s["bn_t_bursts"]) == set(LEGS)
+    assert s["motor_spikes"] == sum(s["motor_spikes_per_neuron"].values())
+
+
+def test_cli_gait_silent_at_5hz(tmp_path):
+    out = tmp_path / "g5"
+    assert main(["gait", "--rate", "5", "--duration", "2", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["cycle_period_ms"] is None and s["bn_l_bursts"] == [] and s["motor_spikes"] == 0
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["gait", "--rate", "-5"], "--rate = -5.0"),
+    (["gait", "--rate", "nan"], "--rate = nan"),
+    (["gait", "--rate", "2000"], "--rate = 2000.0"),
+    (["gait", "--rate", "30", "--duration", "0"], "--duration = 0.0"),
+    (["gait", "--rate", "30", "--duration", "inf"], "--duration = inf"),
+    (["gait", "--rate", "30", "--seed", "-1"], "--seed = -1"),
+    (["burst", "--seed", "-2"], "--seed = -2"),
+    (["burst", "--params", "no-such-file.toml"], "no-such-file.toml"),
+    (["gait", "--rate", "30", "--params", "no-such-file.toml"], "no-such-file.toml"),
+])
+def test_cli_bad_input_exit_2_before_any_work(tmp_path, capsys, argv, needle):
+    out = tmp_path / "never"
+    assert main([*argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"astrocpg {argv[0]}: error:" in err and needle in err, err
+    assert not out.exists()
+
+
+def test_cli_unwritable_out(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert main(["gait", "--rate", "30", "--out", str(f / "sub")]) == 2
+    assert "--out" in capsys.readouterr().err

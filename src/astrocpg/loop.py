@@ -99,18 +99,22 @@ def run_walk(
     tick_times = np.arange(n) * TICK_S
     starts = np.asarray(schedule.times_s)
     rates = np.asarray(schedule.rates_hz)[np.searchsorted(starts, tick_times + 1e-12, side="right") - 1]
-    t_cpg = t_phys = 0.0
-    wall0 = time.perf_counter()
+    t_emu = t_dec = t_phys = 0.0
+    clock = time.perf_counter
+    wall0 = clock()
     for k in range(n):
-        a = time.perf_counter()
-        out = ctl.tick(float(rates[k]))
-        b = time.perf_counter()
-        hx.set_targets(out.targets)
+        a = clock()
+        counts = ctl.step_counts(float(rates[k]))
+        b = clock()
+        targets = ctl.decode(counts)
+        c = clock()
+        hx.set_targets(targets)
         hx.advance(TICK_S)
         m = hx.measure()
-        c = time.perf_counter()
-        t_cpg += b - a
-        t_phys += c - b
+        d = clock()
+        t_emu += b - a
+        t_dec += c - b
+        t_phys += d - c
         log["time_s"][k] = m.time_s - t0_sim
         log["rate_hz"][k] = rates[k]
         log["position"][k] = m.position
@@ -120,9 +124,9 @@ def run_walk(
         log["lateral_velocity_m_s"][k] = m.lateral_velocity_m_s
         log["foot_contacts"][k] = m.foot_contacts
         log["fallen"][k] = m.fallen
-        log["targets"][k] = out.targets
+        log["targets"][k] = targets
         log["joint_positions"][k] = hx.joint_positions()
-        log["counts"][k] = out.counts
+        log["counts"][k] = counts
         if on_tick is not None:
             on_tick(k, hx)
         if progress is not None and (k % 100 == 99 or k == n - 1):
@@ -130,7 +134,12 @@ def run_walk(
     wall = time.perf_counter() - wall0
     w = WalkLog(**log)
     w.wall_s = wall
-    w.timing_s = {"cpg_s": t_cpg, "physics_s": t_phys, "other_s": wall - t_cpg - t_phys}
+    w.timing_s = {
+        "emulator_s": t_emu,
+        "decoder_s": t_dec,
+        "physics_s": t_phys,
+        "logging_s": wall - t_emu - t_dec - t_phys,
+    }
     return w
 
 

@@ -46,12 +46,20 @@ class CpgController:
         self._rate = 0.0
         self.ticks = 0
 
-    def tick(self, rate_hz: float) -> TickOutput:
-        """Run one control period at the given sensory rate (Hz)."""
+    def step_counts(self, rate_hz: float) -> np.ndarray:
+        """The chip side of a tick: T_epoch steps at ``rate_hz``, one read of the motor counts."""
         if rate_hz != self._rate:
             r = check_rate("controller", "rate_hz", rate_hz)
             self.emulator.set_rate(SENSORY, r)
             self._rate = r
-        counts = self.emulator.run_epoch(self.t_epoch)[0, self._motor_idx]
         self.ticks += 1
-        return TickOutput(self.decoder.update(counts).copy(), counts)
+        return self.emulator.run_epoch(self.t_epoch)[0, self._motor_idx]
+
+    def decode(self, counts: np.ndarray) -> np.ndarray:
+        """The host side of a tick: spike counts to joint targets (a copy)."""
+        return self.decoder.update(counts).copy()
+
+    def tick(self, rate_hz: float) -> TickOutput:
+        """Run one control period at the given sensory rate (Hz)."""
+        counts = self.step_counts(rate_hz)
+        return TickOutput(self.decode(counts), counts)

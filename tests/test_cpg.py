@@ -212,13 +212,13 @@ def rhythm_table(rhythms) -> tuple[list[float], tuple[float, float, float]]:
 
 def test_rate_to_rhythm_monotonic_and_inverse(rhythms):
     """20..50 Hz in 5 Hz steps: the triplet-cycle frequency rises monotonically and the
-    period fits a + b / rate with R^2 >= 0.95 (docs/cpg.md reports the values)."""
+    period fits a + b / rate with R^2 >= 0.98 (docs/cpg.md reports the values)."""
     periods, (a, b, r2) = rhythm_table(rhythms)
     freqs = [1000.0 / p for p in periods]
     table = ", ".join(f"{r} Hz: {p:.0f} ms" for r, p in zip(RHYTHM_RATES, periods))
     assert all(f2 > f1 for f1, f2 in zip(freqs, freqs[1:])), f"not monotonic: {table}"
     assert b > 0, f"period = {a:.0f} + {b:.0f}/rate: b must be positive ({table})"
-    assert r2 >= 0.95, f"R^2 = {r2:.3f} for period = {a:.0f} + {b:.0f}/rate ({table})"
+    assert r2 >= 0.98, f"R^2 = {r2:.3f} for period = {a:.0f} + {b:.0f}/rate ({table})"
 
 
 # --------------------------------------------------------------------------- network

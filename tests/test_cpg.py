@@ -87,10 +87,6 @@ def test_fig3_no_burst_before_05s_and_bursts_at_40hz(fig3):
     assert not bad, f"(seed, AM crossing ms, bursts): {bad}"
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    "reported to the lead (triplet_bn parameters): with seeds 0..255, 16 (6%) start one more "
-    "burst 0.54-0.98 s after the return to 5 Hz (AM is still above threshold and CI still "
-    "charged); in this test's seeds 0..15, seed 15 bursts at 4082 ms"))
 def test_fig3_no_burst_starts_later_than_05s_after_return_to_5hz(fig3):
     late = {s: [b.start_ms for b in bursts if b.start_ms > 4000] for s, (bursts, _) in fig3.items()}
     late = {s: v for s, v in late.items() if v}
@@ -146,11 +142,6 @@ def _half_centres(skip: int):
     return check
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    "start-up race (reported to the lead, src/astrocpg/cpg parameters): in ~2% of seeds at any "
-    "rate, BN_R's CI crosses threshold within 2-4 ms of BN_L's first burst, before BN_L.S's mutual "
-    "inhibition lands, and BN_R fires 2-5 spikes inside BN_L's first burst; from the second burst "
-    "on they alternate (see test_half_centres_alternate_after_startup)"))
 @pytest.mark.parametrize("rate", RHYTHM_RATES)
 def test_half_centres_never_overlap_and_alternate(rhythms, rate):
     bad = _failing(rhythms, rate, _half_centres(skip=0))

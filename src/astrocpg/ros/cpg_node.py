@@ -263,7 +263,6 @@ class CpgNode(NodeBase):
                     m = (f"{self.name}: no {self.topics.clock} for tick {k} within {self.timeout_s:g} s: "
                          "the simulator stopped; stopping cleanly")
                     self.rospy.logerr(m)
-                    print(m, file=sys.stderr, flush=True)
                     self.request_stop("simulator stopped", EXIT_PEER_LOST)
                 break
             t = time.perf_counter()

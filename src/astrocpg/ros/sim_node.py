@@ -232,7 +232,6 @@ class SimNode(NodeBase):
                     m = (f"{self.name}: no {self.topics.joint_command} for tick {k} within "
                          f"{self.timeout_s:g} s: the CPG node stopped; stopping cleanly")
                     self.rospy.logerr(m)
-                    print(m, file=sys.stderr, flush=True)
                     self.request_stop("CPG node stopped", EXIT_PEER_LOST)
                 break
             t = time.perf_counter()

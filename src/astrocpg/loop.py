@@ -17,6 +17,7 @@ from .cpg.controller import CpgController
 from .cpg.hexapod import JOINTS, LEGS, MOTOR_NEURONS
 from .cpg.params import CpgParams
 from .cpg.schedule import RateSchedule
+from .loihi.energy import energy_estimate
 from .loihi.network import NetworkError
 from .robot import JOINT_NAMES, LEG_NAMES, Hexapod
 
@@ -44,6 +45,7 @@ class WalkLog:
     counts: np.ndarray  # (n, 24) motor-neuron spikes per tick
     timing_s: dict[str, float] = field(default_factory=dict)
     wall_s: float = 0.0
+    energy: dict[str, float | int | str] = field(default_factory=dict)
 
     @property
     def duration_s(self) -> float:
@@ -133,6 +135,7 @@ def run_walk(
             progress(k + 1, n)
     wall = time.perf_counter() - wall0
     w = WalkLog(**log)
+    w.energy = energy_estimate(ctl.emulator)
     w.wall_s = wall
     w.timing_s = {
         "emulator_s": t_emu,

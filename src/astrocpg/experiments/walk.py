@@ -101,6 +101,7 @@ def summarize(log: WalkLog, schedule: RateSchedule, seed: int) -> dict[str, Any]
         "min_body_height_m": float(log.body_height_m.min()),
         "ticks_with_fewer_than_3_feet_down": int((feet < 3).sum()),
         "motor_spikes": int(log.counts.sum()),
+        "chip_energy_estimate": log.energy,
         "body_length_m": BODY_LENGTH_M,
         "real_time_factor": log.real_time_factor,
         "timing_s": {k: round(v, 4) for k, v in log.timing_s.items()},

@@ -231,6 +231,24 @@ def test_joint_tracks_target_like_a_servo() -> None:
     assert hx.measure().foot_contacts[LEG_NAMES.index("LM")] is False
 
 
+def test_foot_contact_means_a_loaded_foot(hexapod: Hexapod) -> None:
+    """Contact = the foot's floor contact carries normal force; standing, they carry the weight."""
+    hexapod.reset()
+    f = hexapod.foot_forces()
+    weight = mujoco.mj_getTotalmass(hexapod.model) * -hexapod.model.opt.gravity[2]
+    assert f.sum() == pytest.approx(weight, rel=0.02)
+    assert (f > 1.0).all()  # every foot carries a real share, not a grazing touch
+    q = np.zeros(12)
+    q[JOINT_NAMES.index("RM_tibia")] = 0.5
+    hexapod.set_targets(q)
+    hexapod.advance(0.5)
+    f = hexapod.foot_forces()
+    leg = LEG_NAMES.index("RM")
+    assert f[leg] == 0.0 and hexapod.measure().foot_contacts[leg] is False
+    assert f.sum() == pytest.approx(weight, rel=0.02)
+    assert hexapod.contacts() == (hexapod.measure().foot_contacts, False)
+
+
 def test_fall_is_detected() -> None:
     hx = Hexapod()
     d = hx.data
@@ -285,7 +303,9 @@ def test_advance_counts_steps(hexapod: Hexapod) -> None:
     hexapod.reset()
     hexapod.advance(0.01)
     assert hexapod.measure().time_s == pytest.approx(0.01)
-    assert hexapod.steps_for(0.01) == 5 and hexapod.steps_for(1.0) == 500
+    n = round(0.01 / hexapod.timestep)
+    assert hexapod.timestep == pytest.approx(0.0025)
+    assert hexapod.steps_for(0.01) == n == 4 and hexapod.steps_for(1.0) == 100 * n
 
 
 # -- speed --------------------------------------------------------------------------

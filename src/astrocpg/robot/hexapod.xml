@@ -10,12 +10,16 @@
   Servos are position actuators (MG996R-like): kp 10 N*m/rad, torque limit 1.2 N*m,
   joint damping 0.4 N*m*s/rad (no-load speed about 3 rad/s), armature 5e-4 kg*m^2.
   Feet are rubber-like: overdamped soft contact (solref 0.02 4, ~3 mm compression).
+  Physics step 2.5 ms (four steps per 10 ms control tick); contact sensors report each
+  foot's normal force (the robot code counts a foot as down above 0.1 N).
   Only feet and torso touch the floor; legs never collide with each other or the body.
   Open with: python -m mujoco.viewer --mjcf=src/astrocpg/robot/hexapod.xml
 -->
 <mujoco model="astrocpg_hexapod">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicitfast" iterations="20" ls_iterations="8"/>
+  <option timestep="0.0025" integrator="implicitfast" iterations="10" ls_iterations="6" tolerance="1e-8">
+    <flag energy="disable" actuation="enable"/>
+  </option>
   <size memory="2M"/>
 
   <visual>
@@ -151,5 +155,16 @@
     <position name="RH_coxa" joint="RH_coxa" class="coxa"/>
     <position name="RH_tibia" joint="RH_tibia" class="tibia"/>
   </actuator>
+
+  <sensor>
+    <!-- normal force first (contact frame), 0 when the foot does not touch the floor -->
+    <contact name="LF_foot_force" geom1="LF_foot" geom2="floor" num="1" data="force" reduce="mindist"/>
+    <contact name="LM_foot_force" geom1="LM_foot" geom2="floor" num="1" data="force" reduce="mindist"/>
+    <contact name="LH_foot_force" geom1="LH_foot" geom2="floor" num="1" data="force" reduce="mindist"/>
+    <contact name="RF_foot_force" geom1="RF_foot" geom2="floor" num="1" data="force" reduce="mindist"/>
+    <contact name="RM_foot_force" geom1="RM_foot" geom2="floor" num="1" data="force" reduce="mindist"/>
+    <contact name="RH_foot_force" geom1="RH_foot" geom2="floor" num="1" data="force" reduce="mindist"/>
+    <contact name="torso_touch" geom1="torso" geom2="floor" num="1" data="found"/>
+  </sensor>
 
 </mujoco>

@@ -31,6 +31,9 @@ TRIPLETS: dict[str, tuple[str, str, str]] = {
 FALL_HEIGHT_M: float = 0.045
 #: Roll or pitch beyond this (rad) counts as fallen.
 FALL_TILT_RAD: float = math.radians(60.0)
+#: A foot counts as down when its floor contact carries more than this normal force (N),
+#: about 1 % of the robot's weight: a touching but unloaded foot is not standing on anything.
+CONTACT_FORCE_N: float = 0.1
 #: How long ``reset`` lets the body settle on its feet under zero targets (s).
 SETTLE_S: float = 1.5
 
@@ -67,9 +70,8 @@ class Measurement:
         return sum(self.foot_contacts)
 
 
-def _quat_to_rpy(q: np.ndarray) -> tuple[float, float, float]:
+def _quat_to_rpy(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
     """(w, x, y, z) unit quaternion to roll, pitch, yaw (ZYX convention)."""
-    w, x, y, z = (float(v) for v in q)
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     sinp = max(-1.0, min(1.0, 2.0 * (w * y - z * x)))
     pitch = math.asin(sinp)
@@ -90,6 +92,7 @@ class Hexapod:
         self._data = mujoco.MjData(self._model)
         m = self._model
         self._timestep = float(m.opt.timestep)
+        self._nstep_cache: dict[float, int] = {}
 
         self._qadr = np.array([m.joint(n).qposadr[0] for n in JOINT_NAMES], dtype=np.intp)
         self._vadr = np.array([m.joint(n).dofadr[0] for n in JOINT_NAMES], dtype=np.intp)
@@ -98,12 +101,15 @@ class Hexapod:
             raise ValueError(f"actuators must be declared in JOINT_NAMES order, got ids {act}")
         self._root_qadr = int(m.joint("root").qposadr[0])
         self._root_vadr = int(m.joint("root").dofadr[0])
-        self._floor = int(m.geom("floor").id)
-        self._torso_geom = int(m.geom("torso").id)
-        # geom id -> leg index, as a lookup array for the contact scan.
-        self._foot_of_geom = np.full(m.ngeom, -1, dtype=np.intp)
-        for i, leg in enumerate(LEG_NAMES):
-            self._foot_of_geom[m.geom(f"{leg}_foot").id] = i
+        # Contact sensors (MJCF <sensor>): per foot the normal force of its contact with
+        # the floor, then whether the torso touches the floor. Read as one slice.
+        names = [f"{leg}_foot_force" for leg in LEG_NAMES] + ["torso_touch"]
+        adr = [int(m.sensor_adr[m.sensor(n).id]) for n in names]
+        dims = [int(m.sensor_dim[m.sensor(n).id]) for n in names]
+        if dims[:6] != [3] * 6 or dims[6] != 1:
+            raise ValueError(f"unexpected contact sensor dimensions {dims}")
+        self._foot_fn_adr = np.array(adr[:6], dtype=np.intp)  # normal force comes first
+        self._torso_adr = adr[6]
         self._ctrl_lo = m.actuator_ctrlrange[:, 0].copy()
         self._ctrl_hi = m.actuator_ctrlrange[:, 1].copy()
         self.reset()
@@ -147,8 +153,8 @@ class Hexapod:
         arr = np.asarray(q, dtype=np.float64)
         if arr.shape != (12,):
             raise ValueError(f"targets must have shape (12,), got shape {arr.shape}")
-        bad = ~np.isfinite(arr)
-        if bad.any():
+        if not np.isfinite(arr).all():
+            bad = ~np.isfinite(arr)
             i = int(np.flatnonzero(bad)[0])
             raise ValueError(f"targets[{i}] ({JOINT_NAMES[i]}) is not finite: {arr[i]!r}")
         self._data.ctrl[:] = arr
@@ -169,7 +175,12 @@ class Hexapod:
 
     def advance(self, dt: float) -> None:
         """Run the physics for ``dt`` seconds with the current targets held."""
-        mujoco.mj_step(self._model, self._data, nstep=self.steps_for(dt))
+        n = self._nstep_cache.get(dt) if type(dt) is float else None
+        if n is None:
+            n = self.steps_for(dt)
+            if len(self._nstep_cache) < 16:
+                self._nstep_cache[dt] = n
+        mujoco.mj_step(self._model, self._data, nstep=n)
 
     # -- sensing ----------------------------------------------------------------------
     def joint_positions(self) -> np.ndarray:
@@ -180,54 +191,51 @@ class Hexapod:
         """Measured joint velocities (rad/s), JOINT_NAMES order (a copy)."""
         return self._data.qvel[self._vadr].copy()
 
+    def foot_forces(self) -> np.ndarray:
+        """Normal force (N) of each foot's contact with the floor, LEG_NAMES order (a copy).
+
+        Computed by MuJoCo's contact sensors during the last physics step (0 when the
+        foot has no contact with the floor).
+        """
+        return self._data.sensordata[self._foot_fn_adr].copy()
+
     def contacts(self) -> tuple[tuple[bool, ...], bool]:
-        """(foot contacts in LEG_NAMES order, torso touching the floor)."""
-        d = self._data
-        feet = [False] * 6
-        torso = False
-        floor = self._floor
-        for k in range(d.ncon):
-            c = d.contact[k]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if g1 == floor:
-                other = g2
-            elif g2 == floor:
-                other = g1
-            else:
-                continue
-            if c.dist > 0.0:  # inside the contact margin but not touching
-                continue
-            leg = self._foot_of_geom[other]
-            if leg >= 0:
-                feet[leg] = True
-            elif other == self._torso_geom:
-                torso = True
-        return tuple(feet), torso
+        """(foot contacts in LEG_NAMES order, torso touching the floor).
+
+        A foot is down when its contact with the floor carries a normal force above
+        ``CONTACT_FORCE_N``; a touching but unloaded foot (a grazing or separating
+        contact) is not down.
+        """
+        sd = self._data.sensordata
+        feet = sd[self._foot_fn_adr] > CONTACT_FORCE_N
+        return tuple(feet.tolist()), bool(sd[self._torso_adr] > 0.0)
 
     def measure(self) -> Measurement:
         """Snapshot of the body's state for the controller and the experiments."""
         d = self._data
         qa, va = self._root_qadr, self._root_vadr
-        pos = d.qpos[qa : qa + 3]
-        roll, pitch, yaw = _quat_to_rpy(d.qpos[qa + 3 : qa + 7])
-        feet, torso = self.contacts()
-        height = float(pos[2])
+        x, y, z, qw, qx, qy, qz = d.qpos[qa : qa + 7].tolist()
+        vx, vy = d.qvel[va : va + 2].tolist()
+        roll, pitch, yaw = _quat_to_rpy(qw, qx, qy, qz)
+        sd = d.sensordata
+        feet = tuple((sd[self._foot_fn_adr] > CONTACT_FORCE_N).tolist())
+        torso = sd[self._torso_adr] > 0.0
         fallen = (
-            height < FALL_HEIGHT_M
+            z < FALL_HEIGHT_M
             or abs(roll) > FALL_TILT_RAD
             or abs(pitch) > FALL_TILT_RAD
             or torso
         )
         return Measurement(
-            time_s=float(d.time),
-            position=(float(pos[0]), float(pos[1]), float(pos[2])),
+            time_s=d.time,
+            position=(x, y, z),
             heading_rad=yaw,
             roll_rad=roll,
             pitch_rad=pitch,
-            body_height_m=height,
-            forward_velocity_m_s=float(d.qvel[va]),
-            lateral_velocity_m_s=float(d.qvel[va + 1]),
+            body_height_m=z,
+            forward_velocity_m_s=vx,
+            lateral_velocity_m_s=vy,
             foot_contacts=feet,  # type: ignore[arg-type]
-            torso_contact=torso,
+            torso_contact=bool(torso),
             fallen=bool(fallen),
         )

@@ -39,21 +39,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _extra_commands() -> list[Callable[[argparse._SubParsersAction], None]]:
-    """Subcommands of the higher layers, imported lazily so `emulate` stays light."""
-    regs: list[Callable[[argparse._SubParsersAction], None]] = []
-    try:
-        from .experiments.commands import add_experiment_commands
+    """Subcommands of the higher layers (each module imports its heavy parts when run)."""
+    from .experiments.commands import add_experiment_commands
+    from .ros.cli import add_ros_subcommands  # imports no rospy until a ros command runs
 
-        regs.append(add_experiment_commands)
-    except ImportError:
-        pass
-    try:
-        from .ros.cli import add_ros_subcommands
-
-        regs.append(add_ros_subcommands)
-    except ImportError:
-        pass
-    return regs
+    return [add_experiment_commands, add_ros_subcommands]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,0 +1,296 @@
+"""The ROS interface against a real roscore and real rospy nodes (marker `ros`).
+
+`make test` starts the roscore (scripts/with_roscore.sh); run alone, these tests start
+one themselves on loopback. They never skip: without rospy they fail with the setup
+command.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from astrocpg.ros.master import (SETUP_HINT, Roscore, apply_loopback_env, loopback_env, master_up,
+                                 stop_process_group)
+
+pytestmark = pytest.mark.ros
+REPO = Path(__file__).resolve().parents[1]
+
+
+# -- fixtures ---------------------------------------------------------------------------
+@pytest.fixture(scope="session")
+def roscore():
+    try:
+        import rospy  # noqa: F401
+    except ImportError:
+        pytest.fail(SETUP_HINT, pytrace=False)
+    apply_loopback_env()
+    core = Roscore().start()  # reuses the one with_roscore.sh started
+    yield core
+    core.stop()
+
+
+@pytest.fixture(scope="session")
+def node(roscore):
+    """This test process as a rospy node (to publish bad input and to listen)."""
+    import rospy
+
+    rospy.init_node("astrocpg_test", anonymous=True, disable_signals=True)
+    yield rospy
+    rospy.signal_shutdown("tests done")
+
+
+def spawn(kind: str, *args: str, log: Path, env: dict | None = None) -> subprocess.Popen:
+    fh = open(log, "w")
+    try:
+        return subprocess.Popen([sys.executable, "-m", "astrocpg.ros", kind, *args],
+                                env=env or loopback_env(), stdout=fh, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, start_new_session=True)
+    finally:
+        fh.close()
+
+
+def wait_for(pred, timeout: float, what: str, interval: float = 0.05):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        v = pred()
+        if v:
+            return v
+        time.sleep(interval)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def our_processes() -> list[str]:
+    """Command lines of live processes started by the ROS layer (nodes, recorder, roscore)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            state = (d / "stat").read_text().split()[2]
+        except OSError:
+            continue
+        if state != "Z" and ("astrocpg.ros" in cmd or "rosbag record" in cmd or "astrocpg_record" in cmd):
+            out.append(cmd)
+    return out
+
+
+def count(log: Path, text: str) -> int:
+    return log.read_text(errors="replace").count(text)
+
+
+# -- the two nodes walk the robot; paced timing -----------------------------------------
+@pytest.fixture(scope="module")
+def paced_run(roscore, tmp_path_factory):
+    from astrocpg.ros.launch import run_launch
+
+    out = tmp_path_factory.mktemp("paced")
+    res = run_launch(mode="paced", duration_s=30.0, schedule="0:30", out_dir=str(out), quiet=True)
+    assert res.ok, f"exit codes {res.exit_codes}; logs in {out}"
+    return res
+
+
+def test_paced_nodes_walk_the_robot_forward(paced_run):
+    sim = paced_run.sim
+    x, y, _ = sim["final_position"]
+    assert not sim["fallen"]
+    assert x > 1.0, f"the robot moved only {x:.3f} m forward in a 30 s paced run at 30 Hz"
+    assert abs(y) < 0.5 * x
+    traj = np.load(paced_run.out_dir / "sim.npz")
+    assert np.all(np.isfinite(traj["qpos"])) and traj["qpos"].shape[1] == 12
+
+
+def test_paced_run_holds_100_hz_with_p99_under_2_ms(paced_run):
+    c = paced_run.cpg
+    assert c["iterations"] == 3000
+    assert c["deadline_misses"] == 0, f"missed iterations {c['miss_iterations']}"
+    assert c["p99_ms"] < 2.0, f"p99 {c['p99_ms']:.3f} ms"
+    assert c["real_time_factor"] == pytest.approx(1.0, abs=0.01)
+    # the schedule is held: 3000 ticks take 30 s of wall time
+    assert c["wall_time_s"] == pytest.approx(30.0, abs=0.3)
+
+
+# -- lockstep is exact --------------------------------------------------------------------
+def test_lockstep_over_ros_equals_the_in_process_loop(roscore, tmp_path):
+    from astrocpg.loop import run_walk
+    from astrocpg.ros.launch import run_launch
+    from astrocpg.ros.protocol import RateSchedule
+
+    duration = 4.0
+    res = run_launch(mode="lockstep", duration_s=duration, schedule="walk", seed=3,
+                     out_dir=str(tmp_path), quiet=True)
+    assert res.ok, f"exit codes {res.exit_codes}; logs in {tmp_path}"
+    ref = run_walk(RateSchedule.walk(duration).schedule, duration, seed=3)
+    sim, cpg = np.load(tmp_path / "sim.npz"), np.load(tmp_path / "cpg.npz")
+    assert cpg["targets"].shape == ref.targets.shape == (400, 12)
+    np.testing.assert_array_equal(cpg["rates"], ref.rate_hz)
+    np.testing.assert_array_equal(cpg["counts"], ref.counts)
+    np.testing.assert_array_equal(cpg["targets"], ref.targets)
+    np.testing.assert_array_equal(sim["targets"], ref.targets)          # what arrived over ROS
+    np.testing.assert_array_equal(sim["qpos"][1:], ref.joint_positions)  # the joint trajectory
+    np.testing.assert_array_equal(sim["position"][1:], ref.position)
+    assert ref.counts.sum() > 0 and np.ptp(ref.targets) > 0.1  # it did walk
+
+
+# -- launch: one command, a bag, nothing left behind ---------------------------------------
+def test_launch_cli_records_a_bag_and_leaves_nothing_behind(roscore, tmp_path):
+    bag = tmp_path / "walk.bag"
+    r = subprocess.run([sys.executable, "-m", "astrocpg.ros", "launch", "--mode", "lockstep",
+                        "--duration", "2", "--record", str(bag), "--out", str(tmp_path / "out")],
+                       env=loopback_env(), capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "robot at x=" in r.stdout
+    info = subprocess.run(["rosbag", "info", "--yaml", str(bag)], capture_output=True, text=True, timeout=60)
+    assert info.returncode == 0, info.stderr
+    import yaml
+
+    topics = {t["topic"]: t["messages"] for t in yaml.safe_load(info.stdout)["topics"]}
+    assert topics["/hexapod/joint_command"] == 200
+    assert topics["/hexapod/LF_coxa_position_controller/command"] == 200
+    assert topics["/hexapod/motor_spike_counts"] == 200
+    assert topics["/joint_states"] == 201 and topics["/clock"] == 201
+    assert master_up()  # the session's roscore was reused, not stopped
+    time.sleep(0.3)
+    assert our_processes() == []
+
+
+def test_launch_starts_and_stops_its_own_roscore(tmp_path):
+    """On a port where no master runs, launch starts one and stops it at the end."""
+    env = loopback_env(master_uri="http://127.0.0.1:11533")
+    assert not master_up(env["ROS_MASTER_URI"])
+    r = subprocess.run([sys.executable, "-m", "astrocpg.ros", "launch", "--mode", "lockstep",
+                        "--duration", "1"], env=env, capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "ROS master started" in r.stdout
+    assert not master_up(env["ROS_MASTER_URI"])
+    time.sleep(0.3)
+    assert our_processes() == []
+
+
+def test_with_roscore_script_starts_runs_and_stops(tmp_path):
+    env = loopback_env(master_uri="http://127.0.0.1:11544")
+    r = subprocess.run(["bash", str(REPO / "scripts" / "with_roscore.sh"), sys.executable, "-c",
+                        "import os, sys; from astrocpg.ros.master import master_up; "
+                        "sys.exit(7 if master_up(os.environ['ROS_MASTER_URI']) else 1)"],
+                       env=env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 7, r.stderr  # the command's status, with a master up meanwhile
+    assert not master_up(env["ROS_MASTER_URI"])
+
+
+# -- bad and missing input ----------------------------------------------------------------
+def test_bad_input_is_logged_once_and_handled(node, tmp_path):
+    rospy = node
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64
+
+    ns = "/badin"
+    cpg_log, sim_log = tmp_path / "cpg.log", tmp_path / "sim.log"
+    sim = spawn("sim", "--ns", ns, "--mode", "paced", log=sim_log)
+    cpg = spawn("cpg", "--ns", ns, "--mode", "paced", "--initial-rate", "20", log=cpg_log)
+    applied, states = [], []
+    rospy.Subscriber(f"{ns}/applied_input_rate", Float64, lambda m: applied.append(m.data))
+    rospy.Subscriber("/joint_states", JointState, lambda m: states.append(m))
+    rate_pub = rospy.Publisher(f"{ns}/input_rate", Float64, queue_size=50)
+    cmd_pub = rospy.Publisher(f"{ns}/joint_command", JointState, queue_size=50)
+    try:
+        wait_for(lambda: len(applied) > 20, 60, "the CPG node ticking")
+        wait_for(lambda: rate_pub.get_num_connections() > 0 and cmd_pub.get_num_connections() > 0,
+                 10, "connections")
+        for bad in [float("nan"), float("nan"), -5.0, -5.0, float("inf"), 1e9, 1e9]:
+            rate_pub.publish(Float64(bad))
+            time.sleep(0.02)
+        time.sleep(0.3)
+        assert all(np.isfinite(applied)) and set(applied) == {20.0}  # held, never applied
+        rate_pub.publish(Float64(35.0))
+        wait_for(lambda: applied[-1] == 35.0, 5, "a valid rate to be applied")
+
+        js = JointState(name=["XX_femur", "LF_coxa"], position=[1.0, 0.05])
+        for _ in range(3):
+            cmd_pub.publish(js)
+            time.sleep(0.02)
+        cmd_pub.publish(JointState(name=["LF_coxa", "LF_tibia"], position=[0.1]))  # lengths differ
+        cmd_pub.publish(JointState(name=["LF_coxa"], position=[float("nan")]))
+        n = len(states)
+        wait_for(lambda: len(states) > n + 20, 5, "joint states to keep flowing")
+        assert all(np.all(np.isfinite(m.position)) for m in states[-20:])
+
+        # The simulator stops: the paced CPG node says so once and keeps commanding.
+        sim.send_signal(signal.SIGINT)
+        assert sim.wait(15) == 0
+        wait_for(lambda: count(cpg_log, "stopped publishing") >= 1, 10, "the CPG node to notice")
+        k = len(applied)
+        time.sleep(1.5)
+        assert cpg.poll() is None and len(applied) > k + 100
+    finally:
+        for p in (sim, cpg):
+            stop_process_group(p, timeout=10)
+        rate_pub.unregister()
+        cmd_pub.unregister()
+    assert cpg.returncode == 0
+    for text in ("(NaN)", "(negative)", "(infinite)", "(above 1000 Hz)", "stopped publishing"):
+        assert count(cpg_log, text) == 1, (text, cpg_log.read_text())
+    assert count(sim_log, "unknown joint 'XX_femur'") == 1, sim_log.read_text()
+    assert count(sim_log, "2 names but 1 positions") == 1
+    assert count(sim_log, "non-finite command for LF_coxa") == 1
+    assert "Traceback" not in cpg_log.read_text() + sim_log.read_text()
+
+
+@pytest.mark.parametrize("dies", ["sim", "cpg"])
+def test_lockstep_peer_that_stops_is_a_clean_stop(node, tmp_path, dies):
+    rospy = node
+    from rosgraph_msgs.msg import Clock
+
+    ns = f"/lsstop_{dies}"
+    logs = {k: tmp_path / f"{k}.log" for k in ("sim", "cpg")}
+    procs = {"sim": spawn("sim", "--ns", ns, "--mode", "lockstep", "--timeout", "2", log=logs["sim"]),
+             "cpg": spawn("cpg", "--ns", ns, "--mode", "lockstep", "--timeout", "2", "--schedule", "30",
+                          log=logs["cpg"])}
+    ticks = []
+    sub = rospy.Subscriber("/clock", Clock, lambda m: ticks.append(m.clock.to_sec()))
+    other = "cpg" if dies == "sim" else "sim"
+    try:
+        wait_for(lambda: ticks and ticks[-1] > 1.0, 90, "the lockstep run to advance")
+        procs[dies].send_signal(signal.SIGKILL)
+        assert procs[other].wait(20) == 3
+    finally:
+        sub.unregister()
+        for p in procs.values():
+            stop_process_group(p, timeout=5)
+    text = logs[other].read_text()
+    assert text.count("stopping cleanly") == 1, text
+    assert ("the simulator stopped" if dies == "sim" else "the CPG node stopped") in text
+    assert "Traceback" not in text
+
+
+def test_roscore_that_goes_away_stops_the_nodes_cleanly(tmp_path):
+    uri = "http://127.0.0.1:11522"
+    env = loopback_env(master_uri=uri)
+    core = Roscore(uri).start()
+    assert core.owned
+    logs = {k: tmp_path / f"{k}.log" for k in ("sim", "cpg")}
+    procs = {"sim": spawn("sim", "--mode", "paced", log=logs["sim"], env=env),
+             "cpg": spawn("cpg", "--mode", "paced", "--initial-rate", "30", log=logs["cpg"], env=env)}
+    try:
+        wait_for(lambda: count(logs["cpg"], "paced mode") and count(logs["sim"], "paced mode"), 60,
+                 "both nodes running")
+        time.sleep(1.0)
+        core.stop()
+        codes = {k: p.wait(20) for k, p in procs.items()}
+    finally:
+        for p in procs.values():
+            stop_process_group(p, timeout=5)
+        core.stop()
+    assert codes == {"sim": 3, "cpg": 3}, codes
+    for k, log in logs.items():
+        text = log.read_text()
+        assert text.count("went away") == 1, (k, text)
+        assert "Traceback" not in text, (k, text)

@@ -1,0 +1,120 @@
+"""The ROS layer's pure parts: rate checks, schedules, pacing, the lockstep mailbox.
+No roscore needed."""
+
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from astrocpg.ros.protocol import MAX_RATE_HZ, OnceLog, RateSchedule, Topics, check_rate
+from astrocpg.ros.timing import (PERIOD_NS, IterationStats, PacedClock, TickMailbox, nsec_to_tick,
+                                 tick_to_nsec)
+
+
+@pytest.mark.parametrize("bad,why", [(math.nan, "NaN"), (math.inf, "infinite"), (-1.0, "negative"),
+                                     (MAX_RATE_HZ + 1, "above"), ("x", "not a number"), (None, "not a number")])
+def test_check_rate_rejects(bad, why):
+    rate, reason = check_rate(bad)
+    assert rate is None and why in reason
+
+
+@pytest.mark.parametrize("good", [0.0, 5.0, 30.0, MAX_RATE_HZ])
+def test_check_rate_accepts(good):
+    assert check_rate(good) == (good, None)
+
+
+def test_topics_follow_ros_control_convention():
+    t = Topics("hexapod/")
+    assert t.command("LF_coxa") == "/hexapod/LF_coxa_position_controller/command"
+    assert t.input_rate == "/hexapod/input_rate"
+    assert Topics("/").command("RH_tibia") == "/RH_tibia_position_controller/command"
+
+
+def test_walk_schedule_is_fig5_compressed_and_round_trips():
+    s = RateSchedule.parse("walk", 10.0)
+    assert s.steps == [(0.0, 5.0), (2.0, 20.0), (4.0, 30.0), (6.0, 45.0), (8.0, 20.0)]
+    assert RateSchedule.parse(s.spec()).steps == s.steps
+    odd = RateSchedule.parse("walk", 7.0)  # times that %g would round
+    assert RateSchedule.parse(odd.spec()).steps == odd.steps
+
+
+def test_schedule_ticks_match_the_in_process_loop():
+    """rate_at_tick resolves segment edges exactly as astrocpg.loop.run_walk does."""
+    s = RateSchedule.parse("0:5,0.3:20,1.7:45")
+    n = 300
+    times = np.arange(n) * 0.01
+    starts = np.asarray(s.schedule.times_s)
+    ref = np.asarray(s.schedule.rates_hz)[np.searchsorted(starts, times + 1e-12, side="right") - 1]
+    assert [s.rate_at_tick(k) for k in range(n)] == ref.tolist()
+
+
+@pytest.mark.parametrize("spec", ["0:-5", "0:nan", "1:20", "0:20,0:30", "fast"])
+def test_bad_schedules_are_value_errors(spec):
+    with pytest.raises(ValueError):
+        RateSchedule.parse(spec)
+
+
+def test_tick_stamps_are_exact():
+    for k in (0, 1, 99, 123456, 10**7):
+        assert nsec_to_tick(tick_to_nsec(k)) == k
+    assert tick_to_nsec(1) == PERIOD_NS == 10_000_000
+
+
+def test_once_log_logs_once_and_counts():
+    seen = []
+    log = OnceLog(seen.append)
+    assert log("a", "first") and not log("a", "again") and log("b", "other")
+    assert seen == ["first", "other"] and log.counts == {"a": 2, "b": 1}
+
+
+def test_mailbox_waits_for_exact_tick_and_detects_out_of_step():
+    box = TickMailbox()
+    threading.Timer(0.05, box.put, args=(0, "m0")).start()
+    assert box.wait_for(0, timeout=2.0) == "m0"
+    assert box.wait_for(1, timeout=0.05) is None  # timeout
+    box.put(2, "m2")
+    assert not box.put(1, "late")  # older than the newest: ignored
+    with pytest.raises(LookupError):
+        box.wait_for(1, timeout=0.1)
+
+
+def test_paced_clock_holds_its_period_without_drift():
+    clk = PacedClock(100.0)
+    clk.start()
+    t0 = time.perf_counter()
+    for _ in range(50):
+        clk.wait_next()
+        clk.end(clk.begin())
+    elapsed = time.perf_counter() - t0
+    assert 0.485 < elapsed < 0.52
+    assert clk.stats.misses == 0 and len(clk.stats.exec_s) == 50
+
+
+def test_paced_clock_counts_a_miss_and_reanchors():
+    clk = PacedClock(100.0)
+    clk.start()
+    for k in range(6):
+        clk.wait_next()
+        t = clk.begin()
+        if k == 2:
+            time.sleep(0.035)  # three and a half periods
+        clk.end(t)
+    assert clk.stats.misses == 1 and clk.stats.miss_iterations == [2]
+    # after the late one, the next iterations start on fresh slots, not in a burst
+    gaps = np.diff(clk.stats.start_s)
+    assert gaps[3:].min() > 0.008
+
+
+def test_iteration_summary_fields():
+    st = IterationStats()
+    for i in range(100):
+        st.record(i * 0.01, 0.001 * (1 + (i == 99)), 0.0, False)
+    s = st.summary()
+    for key in ("iterations", "p50_ms", "p99_ms", "deadline_misses", "real_time_factor",
+                "paper_rtf_texec_over_twc"):
+        assert key in s
+    assert s["iterations"] == 100 and s["deadline_misses"] == 0
+    assert s["p50_ms"] == pytest.approx(1.0)
+    assert s["paper_rtf_texec_over_twc"] == pytest.approx(0.101)

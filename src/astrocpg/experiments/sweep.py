@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -73,7 +74,9 @@ def sweep(rates: list[float], trials: int, duration: float, seed: int, workers: 
 
     jobs = [(r, seed + k, duration) for r in rates for k in range(trials)]
     results: dict[tuple[float, int], tuple[float, bool]] = {}
-    with ProcessPoolExecutor(max_workers=workers) as ex:
+    # Workers are spawned, not forked: a fork of a process that already runs threads
+    # (numba's thread pool, rospy, a user's own) can crash or deadlock the child.
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as ex:
         futs = [ex.submit(_trial, *j) for j in jobs]
         for f in tqdm(as_completed(futs), total=len(futs), unit="trial", desc="sweep"):
             r, s, v, fell = f.result()

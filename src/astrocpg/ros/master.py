@@ -171,11 +171,21 @@ def stop_process_group(proc: subprocess.Popen, timeout: float = 5.0, first=signa
             proc.wait(wait_s)
         except subprocess.TimeoutExpired:
             continue
-    # The leader is gone; end anything it left in its group.
-    try:
-        os.killpg(pgid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        pass
+    # The leader is gone. What it left in its group (e.g. `rosbag record`'s C++ recorder,
+    # still closing the bag after the SIGINT) gets `timeout` seconds to finish before
+    # SIGKILL: killing it early would leave a half-written FILE.bag.active behind.
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(pgid, 0)
+        except (ProcessLookupError, PermissionError):
+            break
+        time.sleep(0.05)
+    else:
+        try:
+            os.killpg(pgid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
     try:
         return proc.wait(1.0)
     except subprocess.TimeoutExpired:  # pragma: no cover

@@ -1,6 +1,5 @@
 # astrocpg: `make demo` runs the main job, `make test` runs every test.
 # Each target creates the virtual environment it needs.
-PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= results
@@ -8,7 +7,7 @@ OUT    ?= results
 .PHONY: demo test setup oracles ros bench clean
 
 $(BIN)/astrocpg: pyproject.toml
-	$(PYTHON) -m venv $(VENV)
+	"$$(bash scripts/python_for_venv.sh)" -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e ".[test]"
 	@touch $@

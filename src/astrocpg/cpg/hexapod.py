@@ -88,8 +88,12 @@ def build_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, seed: in
         conns.append(Connection(trip, t.name, "+", "triplet pacing", 2))
         connect(t.S, [f"F_T_{leg}"], mo["w_bnt_fmn"], e, "tibia flexion (lift)", t.name, f"F_T_{leg}")
         connect(t.S, [f"E_T_{leg}"], mo["w_bnt_emn"], mo["exp_inh"], "tibia extensor off during lift", t.name, f"E_T_{leg}")
-        connect(t.S, [f"F_C_{leg}"], mo["w_bnt_coxa"], e, "coxa forward (swing)", t.name, f"F_C_{leg}")
-        connect(t.S, [f"E_C_{opp}"], mo["w_bnt_coxa"], e, "opposite coxa back (stance)", t.name, f"E_C_{opp}")
+        # The coxa strokes arrive coxa_delay steps (an axonal delay) after the lift has
+        # begun, when the swing feet are unloaded: a stroke with all six feet still down
+        # would fight the floor's friction.
+        cd = mo["coxa_delay"]
+        connect(t.S, [f"F_C_{leg}"], mo["w_bnt_coxa"], e, "coxa forward (swing)", t.name, f"F_C_{leg}", cd)
+        connect(t.S, [f"E_C_{opp}"], mo["w_bnt_coxa"], e, "opposite coxa back (stance)", t.name, f"E_C_{opp}", cd)
         connect(f"F_T_{leg}", [f"E_T_{opp}"], mo["w_contra_emn"], mo["exp_inh"], "contralateral tibia inhibition", f"F_T_{leg}", f"E_T_{opp}")
         connect(f"E_T_{leg}", [f"E_T_{opp}"], mo["w_contra_emn"], mo["exp_inh"], "contralateral tibia inhibition", f"E_T_{leg}", f"E_T_{opp}")
         connect(bns[trip].S, [f"E_T_{leg}"], mo["w_triplet_emn"], e, "tibia extension drive (lower)", trip, f"E_T_{leg}")

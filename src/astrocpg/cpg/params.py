@@ -39,6 +39,7 @@ SCHEMA: dict[str, dict[str, str]] = {
         "fmn": "reg", "emn": "reg", "tonic_bias_mant": "int",
         "w_bnt_fmn": "int", "w_bnt_emn": "int", "w_bnt_coxa": "int",
         "w_contra_emn": "int", "w_triplet_emn": "int", "exp": "int", "exp_inh": "int",
+        "coxa_delay": "int",
     },
     "decoder": {
         "coxa_range": "range", "tibia_range": "range",

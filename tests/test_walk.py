@@ -125,7 +125,7 @@ def test_walk_writes_its_files(tmp_path) -> None:
     rows = (out / "ticks.csv").read_text().splitlines()
     assert len(rows) == 1 + 300
     assert (out / "walk.png").stat().st_size > 10_000
-    frames = iio.imread(out / "video.mp4", plugin="pyav") if False else iio.imread(out / "video.mp4")
+    frames = iio.imread(out / "video.mp4")
     assert frames.shape[0] >= 80 and frames.shape[-1] == 3
 
 

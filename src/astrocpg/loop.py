@@ -16,7 +16,7 @@ import numpy as np
 from .cpg.controller import CpgController
 from .cpg.hexapod import JOINTS, LEGS, MOTOR_NEURONS
 from .cpg.params import CpgParams
-from .cpg.schedule import RateSchedule
+from .cpg.schedule import RateSchedule, check_duration
 from .loihi.energy import energy_estimate
 from .loihi.network import NetworkError
 from .robot import JOINT_NAMES, LEG_NAMES, Hexapod
@@ -59,18 +59,6 @@ class WalkLog:
     @property
     def fell(self) -> bool:
         return bool(self.fallen.any())
-
-
-def check_duration(duration_s: float) -> float:
-    try:
-        d = float(duration_s)
-    except (TypeError, ValueError):
-        raise NetworkError(f"--duration = {duration_s!r} is not a number of seconds") from None
-    if not np.isfinite(d) or d <= 0:
-        raise NetworkError(f"--duration = {duration_s!r} must be a positive number of seconds")
-    if d > 24 * 3600:
-        raise NetworkError(f"--duration = {duration_s!r} s is more than a day; refusing")
-    return d
 
 
 def run_walk(

@@ -8,6 +8,20 @@ from dataclasses import dataclass
 from ..loihi.network import NetworkError
 
 MAX_RATE_HZ = 1000.0  # one spike per 1 ms step at most
+MAX_DURATION_S = 24 * 3600.0
+
+
+def check_duration(duration_s: object, max_s: float = MAX_DURATION_S) -> float:
+    """A run's length in seconds: a finite number in (0, max_s]; the error names --duration."""
+    try:
+        d = float(duration_s)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise NetworkError(f"--duration = {duration_s!r} is not a number of seconds") from None
+    if not math.isfinite(d) or d <= 0:
+        raise NetworkError(f"--duration = {duration_s!r} must be a positive number of seconds")
+    if d > max_s:
+        raise NetworkError(f"--duration = {duration_s!r} s is more than the {max_s:g} s this command allows")
+    return d
 
 
 @dataclass(frozen=True)

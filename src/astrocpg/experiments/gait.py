@@ -7,7 +7,6 @@ Writes ``raster.png`` (BN_L, BN_R, the six BN_T and the 24 motor neurons) and
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 from typing import Any
 
@@ -16,36 +15,26 @@ import numpy as np
 from ..cpg.analysis import Burst, find_bursts
 from ..cpg.hexapod import LEGS, MOTOR_NEURONS, SENSORY, TRIPLETS, TRIPLET_OF, build_cpg
 from ..cpg.params import CpgParams
+from ..cpg.schedule import check_duration
 from ..loihi import Emulator
+from ..loihi.network import check_rate
 from .burst import check_seed
 from .network_summary import load_param_arg
 from .outdir import prepare_outdir, write_json
 
 #: Default run: two gait cycles at the slowest rhythmic rate (~1 s at 20 Hz) plus start-up.
 DEFAULT_DURATION_S = 3.0
-MAX_DURATION_S = 3600.0
+MAX_DURATION_S = 3600.0  # probes of 32 trains: ~1 GB per hour of 1 ms steps
 BN_PROBES = ("BN_L.S.spikes", "BN_R.S.spikes") + tuple(f"BN_T_{leg}.S.spikes" for leg in LEGS)
 MOTOR_PROBES = tuple(f"{m}.spikes" for m in MOTOR_NEURONS)
 
 
 def check_rate_arg(rate: object) -> float:
-    try:
-        r = float(rate)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ValueError(f"--rate = {rate!r} is not a number") from None
-    if not math.isfinite(r) or not 0 <= r <= 1000:
-        raise ValueError(f"--rate = {rate!r} Hz must be a finite rate in 0..1000 Hz")
-    return r
+    return check_rate("gait", "--rate", rate)
 
 
 def check_duration_arg(duration: object) -> float:
-    try:
-        d = float(duration)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ValueError(f"--duration = {duration!r} is not a number") from None
-    if not math.isfinite(d) or not 0 < d <= MAX_DURATION_S:
-        raise ValueError(f"--duration = {duration!r} s must be finite and in (0, {MAX_DURATION_S:g}]")
-    return d
+    return check_duration(duration, MAX_DURATION_S)
 
 
 def triplet_cycle_ms(bn_l: list[Burst], bn_r: list[Burst], skip: int = 1) -> float | None:

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..cpg.schedule import RateSchedule
 from ..loihi.network import NetworkError, check_rate
-from ..loop import check_duration
+from ..cpg.schedule import check_duration
 from .outdir import prepare_outdir, write_json
 from .walk import BODY_LENGTH_M
 

@@ -12,7 +12,8 @@ import numpy as np
 from ..cpg.hexapod import LEGS, MOTOR_NEURONS
 from ..cpg.params import load_params
 from ..cpg.schedule import FIG5_DURATION_S, FIG5_SCHEDULE, RateSchedule
-from ..loop import TICK_S, WalkLog, check_duration, run_walk, segment_speeds
+from ..cpg.schedule import check_duration
+from ..loop import TICK_S, WalkLog, run_walk, segment_speeds
 from .outdir import prepare_outdir, write_json
 
 #: Body length of the MJCF hexapod (m), for speeds in body lengths per second.

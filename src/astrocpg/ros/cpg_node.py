@@ -272,27 +272,13 @@ class CpgNode(NodeBase):
             k += 1
         self.wall_end = time.monotonic()
 
-    def run(self) -> int:
-        self.rospy.loginfo(f"{self.name}: {self.mode} mode, "
-                           f"{'until stopped' if self.n_ticks is None else f'{self.n_ticks} ticks'}")
-        try:
-            if self.mode == "paced":
-                # Give subscribers a moment to connect so the first ticks are not lost.
-                wait_for_subscribers(self.pub_bundle, 1, 2.0, self.stop)
-                wait_connections(self._all_pubs, self.name, 5.0, self.stop)
-                self.run_paced()
-            else:
-                self.run_lockstep()
-        finally:
-            self.write_outputs()
-        return self.shutdown()
+    def before_paced(self) -> None:
+        # Give subscribers a moment to connect so the first ticks are not lost.
+        wait_for_subscribers(self.pub_bundle, 1, 2.0, self.stop)
+        wait_connections(self._all_pubs, self.name, 5.0, self.stop)
 
     def summary(self) -> dict:
-        wall = (self.wall_end - self.wall_start) if (self.wall_start and self.wall_end) else None
-        s = self.clock.stats.summary(sim_time_s=self.ticks_done * PERIOD_S, wall_time_s=wall)
-        s.update(mode=self.mode, ticks=self.ticks_done, stop_reason=self.stop_reason or "done",
-                 exit_code=self.exit_code)
-        return s
+        return self.base_summary(self.ticks_done)
 
     def write_outputs(self) -> None:
         if self.stats_path:

@@ -9,6 +9,7 @@ import time
 
 from .master import apply_loopback_env, master_up, require_rospy
 from .protocol import OnceLog
+from .timing import PERIOD_S
 
 #: Exit status of a node that stopped cleanly because a peer or the master went away.
 EXIT_PEER_LOST = 3
@@ -66,6 +67,32 @@ class NodeBase:
                 print(msg, file=sys.stderr, flush=True)
                 self.request_stop("ROS master went away", EXIT_PEER_LOST)
                 return
+
+    # -- the run, shared by the CPG and simulator nodes ----------------------------------
+    # Subclasses set mode, n_ticks, wall_start, wall_end, clock and implement
+    # run_paced, run_lockstep, write_outputs and ticks_run.
+    def before_paced(self) -> None:
+        """Hook: anything to wait for before the first paced tick (default: nothing)."""
+
+    def run(self) -> int:
+        self.rospy.loginfo(f"{self.name}: {self.mode} mode, "
+                           f"{'until stopped' if self.n_ticks is None else f'{self.n_ticks} ticks'}")
+        try:
+            if self.mode == "paced":
+                self.before_paced()
+                self.run_paced()
+            else:
+                self.run_lockstep()
+        finally:
+            self.write_outputs()
+        return self.shutdown()
+
+    def base_summary(self, ticks: int) -> dict:
+        """Iteration statistics of the run so far, with mode, ticks and how it stopped."""
+        wall = (self.wall_end - self.wall_start) if (self.wall_start and self.wall_end) else None
+        s = self.clock.stats.summary(sim_time_s=ticks * PERIOD_S, wall_time_s=wall)
+        s.update(mode=self.mode, ticks=ticks, stop_reason=self.stop_reason or "done", exit_code=self.exit_code)
+        return s
 
     def shutdown(self) -> int:
         self.stop.set()

@@ -245,24 +245,10 @@ class SimNode(NodeBase):
         # Keep the latched final state up a moment for late readers (the recorder).
         time.sleep(0.2)
 
-    def run(self) -> int:
-        self.rospy.loginfo(f"{self.name}: {self.mode} mode, "
-                           f"{'until stopped' if self.n_ticks is None else f'{self.n_ticks} ticks'}")
-        try:
-            if self.mode == "paced":
-                self.run_paced()
-            else:
-                self.run_lockstep()
-        finally:
-            self.write_outputs()
-        return self.shutdown()
-
     def summary(self) -> dict:
-        wall = (self.wall_end - self.wall_start) if (self.wall_start and self.wall_end) else None
-        s = self.clock.stats.summary(sim_time_s=self.tick_index * PERIOD_S, wall_time_s=wall)
+        s = self.base_summary(self.tick_index)
         m = self.hx.measure()
-        s.update(mode=self.mode, ticks=self.tick_index, final_position=list(m.position),
-                 fallen=bool(m.fallen), stop_reason=self.stop_reason or "done", exit_code=self.exit_code)
+        s.update(final_position=list(m.position), fallen=bool(m.fallen))
         return s
 
     def write_outputs(self) -> None:

@@ -27,25 +27,27 @@ def _unknown(where: str, got: dict[str, Any], allowed: set[str]) -> None:
         raise NetworkError(f"{where}: unknown key(s) {extra}; allowed: {sorted(allowed)}")
 
 
+def _named_tables(d: dict[str, Any], kind: str, allowed: set[str], source: str) -> list[tuple[str, dict[str, Any]]]:
+    """The ``[kind.NAME]`` tables of a file, each checked for unknown keys."""
+    tables = d.get(kind, {})
+    if not isinstance(tables, dict):
+        raise NetworkError(f"{source}: {kind} must be a table of tables")
+    out = []
+    for name, t in tables.items():
+        if not isinstance(t, dict):
+            raise NetworkError(f"{source}: {kind}.{name} must be a table")
+        _unknown(f"{source}: {kind}.{name}", t, allowed)
+        out.append((name, t))
+    return out
+
+
 def network_from_dict(d: dict[str, Any], source: str = "network") -> Network:
     """Build a Network from the parsed TOML tables."""
     _unknown(source, d, TOP_KEYS)
     net = Network()
-    comps = d.get("compartment", {})
-    if not isinstance(comps, dict):
-        raise NetworkError(f"{source}: compartment must be a table of tables")
-    for name, regs in comps.items():
-        if not isinstance(regs, dict):
-            raise NetworkError(f"{source}: compartment.{name} must be a table")
-        _unknown(f"{source}: compartment.{name}", regs, COMPARTMENT_KEYS)
+    for name, regs in _named_tables(d, "compartment", COMPARTMENT_KEYS, source):
         net.add_compartment(name, **regs)
-    inputs = d.get("input", {})
-    if not isinstance(inputs, dict):
-        raise NetworkError(f"{source}: input must be a table of tables")
-    for name, spec in inputs.items():
-        if not isinstance(spec, dict):
-            raise NetworkError(f"{source}: input.{name} must be a table")
-        _unknown(f"{source}: input.{name}", spec, INPUT_KEYS)
+    for name, spec in _named_tables(d, "input", INPUT_KEYS, source):
         net.add_input(name, **spec)
     syns = d.get("synapse", [])
     if not isinstance(syns, list):

@@ -198,7 +198,9 @@ def test_faster_stepping_walks_faster() -> None:
         hx = Hexapod()
         speed, _, _ = _speed(walk(hx, 4.0, per_step=False, freq_hz=f), 1.0)
         speeds.append(speed)
-    assert speeds[1] > 1.5 * speeds[0] > 0.0, speeds
+    # Twice the frequency, but the servos' command filter (timeconst 0.15 s) passes less
+    # of the faster stroke: measured 1.36x.
+    assert speeds[1] > 1.25 * speeds[0] > 0.0, speeds
 
 
 def test_step_targets_do_not_explode() -> None:
@@ -218,16 +220,19 @@ def test_step_targets_do_not_explode() -> None:
 
 
 def test_joint_tracks_target_like_a_servo() -> None:
-    """A lifted tibia follows a 0.5 rad step within ~0.3 s (finite gain, finite speed)."""
+    """A lifted tibia follows a 0.5 rad step as a smoothed servo: ~60 % after 0.2 s, done
+    after ~0.8 s (command filter 0.15 s, finite gain, finite speed)."""
     hx = Hexapod()
     q = np.zeros(12)
     i = JOINT_NAMES.index("LM_tibia")
     q[i] = 0.5
     hx.set_targets(q)
     hx.advance(0.05)
-    assert 0.02 < hx.joint_positions()[i] < 0.45  # not instantaneous
-    hx.advance(0.3)
-    assert hx.joint_positions()[i] == pytest.approx(0.5, abs=0.05)
+    assert 0.02 < hx.joint_positions()[i] < 0.15  # not instantaneous
+    hx.advance(0.15)
+    assert 0.25 < hx.joint_positions()[i] < 0.4
+    hx.advance(0.6)
+    assert hx.joint_positions()[i] == pytest.approx(0.5, abs=0.02)
     assert hx.measure().foot_contacts[LEG_NAMES.index("LM")] is False
 
 

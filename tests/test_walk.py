@@ -63,12 +63,10 @@ def test_tripod_gait(walks: dict[float, WalkLog], rate: float) -> None:
     # Commanded support: at every tick at least three legs are commanded to stance.
     assert ((~lift).sum(axis=1) >= 3).all()
     # Measured support, from the contacts (a foot is down when its floor contact carries
-    # load). The body does not yet meet "three feet down at every instant": the stance
-    # feet briefly unload when the swing triplet's servos lift against friction (see
-    # docs/robot.md). What it does meet, with margin at every rate, is asserted here.
+    # more than 0.1 N): at every tick of the 60 s, at least three feet on the ground.
     feet_down = log.foot_contacts.sum(axis=1)
-    share = float((feet_down >= 3).mean())
-    assert share >= 0.75, f"only {share:.1%} of ticks had >= 3 feet down at {rate} Hz"
+    assert feet_down.min() >= 3, (f"{int((feet_down < 3).sum())} ticks with < 3 feet down at {rate} Hz, "
+                                  f"first at {log.time_s[np.argmax(feet_down < 3)]:.2f} s")
 
 
 def test_speed_rises_with_rate(walks: dict[float, WalkLog]) -> None:
@@ -165,6 +163,7 @@ def test_sweep_small(tmp_path) -> None:
     for lo, m, hi in zip(s["min_speed_m_s"], s["mean_speed_m_s"], s["max_speed_m_s"]):
         assert lo <= m <= hi
     assert s["mean_speed_m_s"][1] > s["mean_speed_m_s"][0]
+    assert s["ticks_per_rate"] == 2 * 500 and s["ticks_with_fewer_than_3_feet_down"] == [0, 0]
     assert (out / "sweep.png").exists() and (out / "speeds.csv").exists()
 
 

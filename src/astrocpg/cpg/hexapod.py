@@ -71,10 +71,12 @@ def build_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, seed: in
         # b, not a, bursts next whatever the input did meanwhile (see docs/cpg.md).
         connect(bns[a].IN, [bns[b].CI], net_p["w_handover"], net_p["exp_handover"], "burst handover", bns[a].IN, b)
 
-    # Motor neurons; the extensors carry a tonic (subthreshold) depolarization.
+    # Motor neurons; the extensors carry a tonic (subthreshold) depolarization. The tibia
+    # extensor E_T has its own registers (a slow current): one spike of its triplet's IN
+    # at the end of the phase makes it fire a train that lowers the foot.
     for leg in LEGS:
         for m in ("F_C", "E_C", "F_T", "E_T"):
-            regs = dict(mo["fmn"] if m.startswith("F") else mo["emn"])
+            regs = dict(mo["fmn"] if m.startswith("F") else mo["et"] if m == "E_T" else mo["emn"])
             if m.startswith("E"):
                 regs["bias_mant"] = mo["tonic_bias_mant"]
             net.add_compartment(f"{m}_{leg}", threshold="spike", **{"vth_mant": 0, **regs})
@@ -96,5 +98,8 @@ def build_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, seed: in
         connect(t.S, [f"E_C_{opp}"], mo["w_bnt_coxa"], e, "opposite coxa back (stance)", t.name, f"E_C_{opp}", cd)
         connect(f"F_T_{leg}", [f"E_T_{opp}"], mo["w_contra_emn"], mo["exp_inh"], "contralateral tibia inhibition", f"F_T_{leg}", f"E_T_{opp}")
         connect(f"E_T_{leg}", [f"E_T_{opp}"], mo["w_contra_emn"], mo["exp_inh"], "contralateral tibia inhibition", f"E_T_{leg}", f"E_T_{opp}")
-        connect(bns[trip].S, [f"E_T_{leg}"], mo["w_triplet_emn"], e, "tibia extension drive (lower)", trip, f"E_T_{leg}")
+        # The foot stays lifted through both BN_T bursts of the phase (both coxa strokes)
+        # and is lowered when the phase ends: the triplet BN's IN fires on its last spike.
+        connect(bns[trip].IN, [f"E_T_{leg}"], mo["w_lower"], mo["exp_lower"], "end of phase: lower the foot",
+                bns[trip].IN, f"E_T_{leg}")
     return net, conns

@@ -36,9 +36,9 @@ SCHEMA: dict[str, dict[str, str]] = {
     },
     "network": {"w_mutual": "int", "exp_mutual": "int", "w_handover": "int", "exp_handover": "int"},
     "motor": {
-        "fmn": "reg", "emn": "reg", "tonic_bias_mant": "int",
+        "fmn": "reg", "emn": "reg", "et": "reg", "tonic_bias_mant": "int",
         "w_bnt_fmn": "int", "w_bnt_emn": "int", "w_bnt_coxa": "int",
-        "w_contra_emn": "int", "w_triplet_emn": "int", "exp": "int", "exp_inh": "int",
+        "w_contra_emn": "int", "w_lower": "int", "exp_lower": "int", "exp": "int", "exp_inh": "int",
         "coxa_delay": "int",
     },
     "decoder": {

@@ -35,12 +35,13 @@ def parse_rates(text: str) -> list[float]:
     return [check_rate("--rates", "rate", r) for r in rates]
 
 
-def _trial(rate: float, seed: int, duration: float) -> tuple[float, int, float, bool]:
+def _trial(rate: float, seed: int, duration: float) -> tuple[float, int, float, bool, int]:
     from ..loop import run_walk
 
     log = run_walk(RateSchedule.constant(rate), duration, seed=seed)
     speed = float((log.position[-1, 0] - log.position[0, 0]) / log.duration_s)
-    return rate, seed, speed, log.fell
+    unsupported = int((log.foot_contacts.sum(axis=1) < 3).sum())
+    return rate, seed, speed, log.fell, unsupported
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -72,17 +73,21 @@ def _main(a: argparse.Namespace) -> int:
 def sweep(rates: list[float], trials: int, duration: float, seed: int, workers: int, out: Path) -> dict[str, Any]:
     from tqdm import tqdm
 
+    from ..loop import TICK_S
+
     jobs = [(r, seed + k, duration) for r in rates for k in range(trials)]
-    results: dict[tuple[float, int], tuple[float, bool]] = {}
+    results: dict[tuple[float, int], tuple[float, bool, int]] = {}
     # Workers are spawned, not forked: a fork of a process that already runs threads
     # (numba's thread pool, rospy, a user's own) can crash or deadlock the child.
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as ex:
         futs = [ex.submit(_trial, *j) for j in jobs]
         for f in tqdm(as_completed(futs), total=len(futs), unit="trial", desc="sweep"):
-            r, s, v, fell = f.result()
-            results[(r, s)] = (v, fell)
+            r, s, v, fell, unsupported = f.result()
+            results[(r, s)] = (v, fell, unsupported)
     speeds = np.array([[results[(r, seed + k)][0] for k in range(trials)] for r in rates])
-    falls = sum(fell for _, fell in results.values())
+    falls = sum(fell for _, fell, _ in results.values())
+    # Support: ticks (of all trials at a rate) with fewer than three loaded feet.
+    unsupported = [sum(results[(r, seed + k)][2] for k in range(trials)) for r in rates]
     summary = {
         "rates_hz": rates,
         "trials": trials,
@@ -94,13 +99,15 @@ def sweep(rates: list[float], trials: int, duration: float, seed: int, workers: 
         "mean_speed_body_lengths_s": (speeds.mean(axis=1) / BODY_LENGTH_M).tolist(),
         "trial_speeds_m_s": speeds.tolist(),
         "falls": int(falls),
+        "ticks_with_fewer_than_3_feet_down": unsupported,
+        "ticks_per_rate": trials * int(round(duration / TICK_S)),
     }
     write_json(out / "summary.json", summary)
     with (out / "speeds.csv").open("w") as f:
-        f.write("rate_hz,trial,seed,mean_speed_m_s\n")
+        f.write("rate_hz,trial,seed,mean_speed_m_s,ticks_with_fewer_than_3_feet_down\n")
         for i, r in enumerate(rates):
             for k in range(trials):
-                f.write(f"{r:g},{k},{seed + k},{speeds[i, k]:.6f}\n")
+                f.write(f"{r:g},{k},{seed + k},{speeds[i, k]:.6f},{results[(r, seed + k)][2]}\n")
     _plot(out / "sweep.png", summary)
     return summary
 

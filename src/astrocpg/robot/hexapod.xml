@@ -7,8 +7,10 @@
   All joint angles zero is the standing pose: feet on the floor, torso centre ~85 mm up.
   Legs point straight sideways (hips at x = +-0.10 m and 0), so with equal coxa angles
   the stance feet of a triplet move parallel to each other and need not slip.
-  Servos are position actuators (MG996R-like): kp 10 N*m/rad, torque limit 1.2 N*m,
-  joint damping 0.4 N*m*s/rad (no-load speed about 3 rad/s), armature 5e-4 kg*m^2.
+  Servos are position actuators (MG996R-like): kp 8 N*m/rad, torque limit 1.2 N*m,
+  joint damping 0.4 N*m*s/rad (no-load speed about 3 rad/s), armature 5e-4 kg*m^2,
+  and a first-order command filter (timeconst 0.15 s), as a servo controller's
+  command smoothing: a step of the target becomes a ramp, not a torque-limited jolt.
   Feet are rubber-like: overdamped soft contact (solref 0.02 4, ~3 mm compression).
   Physics step 2.5 ms (four steps per 10 ms control tick); contact sensors report each
   foot's normal force (the robot code counts a foot as down above 0.1 N).
@@ -42,7 +44,7 @@
     <!-- Nothing collides unless it says so: floor (contype 1) vs feet and torso (conaffinity 1). -->
     <geom contype="0" conaffinity="0" condim="3" friction="1.0 0.005 0.0001"/>
     <joint damping="0.4" armature="0.0005" frictionloss="0.01"/>
-    <position kp="10" forcerange="-1.2 1.2" ctrllimited="true"/>
+    <position kp="8" timeconst="0.15" forcerange="-1.2 1.2" ctrllimited="true"/>
     <default class="coxa">
       <joint type="hinge" range="-0.7 0.7"/>
       <position ctrlrange="-0.7 0.7"/>

@@ -10,15 +10,18 @@ from __future__ import annotations
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
+import threading
 import time
+import xmlrpc.client
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from astrocpg.ros.master import (SETUP_HINT, Roscore, apply_loopback_env, loopback_env, master_up,
+from astrocpg.ros.master import (SETUP_HINT, Roscore, apply_loopback_env, loopback_env, master_proxy, master_up,
                                  stop_process_group)
 
 pytestmark = pytest.mark.ros
@@ -139,6 +142,171 @@ def test_lockstep_over_ros_equals_the_in_process_loop(roscore, tmp_path):
     np.testing.assert_array_equal(sim["qpos"][1:], ref.joint_positions)  # the joint trajectory
     np.testing.assert_array_equal(sim["position"][1:], ref.position)
     assert ref.counts.sum() > 0 and np.ptp(ref.targets) > 0.1  # it did walk
+
+
+# -- the start of a lockstep run -----------------------------------------------------------
+def lookup_node(name: str) -> str | None:
+    code, _msg, api = master_proxy(timeout=2.0).lookupNode("/astrocpg_test_lookup", name)
+    return api if code == 1 else None
+
+
+def lockstep_reference(duration: float, seed: int):
+    from astrocpg.loop import run_walk
+    from astrocpg.ros.protocol import RateSchedule
+
+    return run_walk(RateSchedule.walk(duration).schedule, duration, seed=seed)
+
+
+@pytest.mark.parametrize("first", ["sim", "cpg"])
+def test_lockstep_peer_that_starts_late_still_gives_the_exact_run(roscore, tmp_path, first):
+    """The per-tick timeout (here 2 s) does not run before the peer has connected: a peer
+    that starts 6 s late still gives the exact run, whichever node starts first."""
+    from astrocpg.ros.protocol import RateSchedule
+
+    duration, seed, ns = 1.0, 5, f"/late_{first}"
+    logs = {k: tmp_path / f"{k}.log" for k in ("sim", "cpg")}
+    args = {"sim": ["--ns", ns, "--mode", "lockstep", "--duration", str(duration), "--timeout", "2",
+                    "--log", str(tmp_path / "sim.npz")],
+            "cpg": ["--ns", ns, "--mode", "lockstep", "--duration", str(duration), "--timeout", "2",
+                    "--seed", str(seed), "--schedule", RateSchedule.walk(duration).spec(),
+                    "--log", str(tmp_path / "cpg.npz")]}
+    second = "cpg" if first == "sim" else "sim"
+    procs = {first: spawn(first, *args[first], log=logs[first])}
+    try:
+        wait_for(lambda: count(logs[first], "lockstep mode"), 60, f"the {first} node up")
+        time.sleep(6.0)
+        assert procs[first].poll() is None, logs[first].read_text()
+        procs[second] = spawn(second, *args[second], log=logs[second])
+        codes = {k: p.wait(120) for k, p in procs.items()}
+    finally:
+        for p in procs.values():
+            stop_process_group(p, timeout=5)
+    assert codes == {"sim": 0, "cpg": 0}, (codes, logs["sim"].read_text(), logs["cpg"].read_text())
+    ref = lockstep_reference(duration, seed)
+    sim, cpg = np.load(tmp_path / "sim.npz"), np.load(tmp_path / "cpg.npz")
+    np.testing.assert_array_equal(cpg["targets"], ref.targets)
+    np.testing.assert_array_equal(sim["targets"], ref.targets)
+    np.testing.assert_array_equal(sim["qpos"][1:], ref.joint_positions)
+    for k, log in logs.items():
+        text = log.read_text()
+        assert text.count("connected to /astrocpg_") == 1 and "Traceback" not in text, (k, text)
+    # Both exited cleanly, and the master forgot them (rospy alone leaves an entry).
+    assert lookup_node("/astrocpg_sim") is None and lookup_node("/astrocpg_cpg") is None
+
+
+def test_lockstep_peer_that_never_comes_is_a_named_startup_error(roscore, tmp_path):
+    log = tmp_path / "sim.log"
+    t0 = time.monotonic()
+    sim = spawn("sim", "--ns", "/nopeer", "--mode", "lockstep", "--duration", "1", "--timeout", "1",
+                "--startup-timeout", "4", log=log)
+    try:
+        code = sim.wait(60)
+    finally:
+        stop_process_group(sim, timeout=5)
+    text = log.read_text()
+    assert code == 4, text
+    assert time.monotonic() - t0 > 4.0
+    assert text.count("startup: the CPG node never connected within 4 s") == 1, text
+    assert "/nopeer/joint_command" in text and "/clock" in text
+    assert "Traceback" not in text
+
+
+def tcpros_address(node_api: str, topic: str) -> tuple[str, int]:
+    code, msg, proto = xmlrpc.client.ServerProxy(node_api).requestTopic("/astrocpg_test", topic, [["TCPROS"]])
+    assert code == 1, msg
+    return proto[1], int(proto[2])
+
+
+def test_an_inbound_connection_without_a_handshake_does_not_block_the_others(node, tmp_path):
+    """rospy reads each inbound handshake in its one accept thread. In CI the master's
+    XML-RPC `shutdown` for a dead namesake reached a new node's TCPROS port, and no
+    subscriber could connect to that node again. Such connections are dropped now."""
+    rospy = node
+    from std_msgs.msg import Float64
+
+    ns = "/nohandshake"
+    log = tmp_path / "cpg.log"
+    cpg = spawn("cpg", "--ns", ns, "--mode", "paced", "--initial-rate", "20", log=log)
+    socks, got, sub = [], [], None
+    try:
+        wait_for(lambda: count(log, "paced mode"), 60, "the CPG node up")
+        host, port = tcpros_address(lookup_node("/astrocpg_cpg"), f"{ns}/applied_input_rate")
+        http = socket.create_connection((host, port), timeout=5)
+        http.sendall(b"POST /RPC2 HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: text/xml\r\n"
+                     b"Content-Length: 180\r\n\r\n<?xml version='1.0'?><methodCall>")
+        silent = socket.create_connection((host, port), timeout=5)
+        socks += [http, silent]
+        time.sleep(0.2)
+        sub = rospy.Subscriber(f"{ns}/applied_input_rate", Float64, lambda m: got.append(m.data))
+        wait_for(lambda: got, 20, "a subscriber to connect after the two bad connections")
+    finally:
+        if sub is not None:
+            sub.unregister()
+        for s_ in socks:
+            s_.close()
+        stop_process_group(cpg, timeout=10)
+    text = log.read_text()
+    assert cpg.returncode == 0, text
+    assert text.count("dropped an inbound TCPROS connection") == 2, text
+    assert "not a TCPROS handshake (it starts with b'POST')" in text
+    assert "no complete handshake header within 3 s" in text
+
+
+def test_a_dead_node_of_the_same_name_is_forgotten_not_sent_shutdown(roscore, tmp_path):
+    """A node that registers under a name the master knows with another URI makes the
+    master call `shutdown` on that URI. rospy leaves such an entry even after a clean exit
+    (a parameter subscription). The nodes remove a dead namesake's entry first."""
+    hole = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    hole.bind(("127.0.0.1", 0))
+    hole.listen(8)
+    port = hole.getsockname()[1]
+    received: list[bytes] = []
+    conns: list[socket.socket] = []
+
+    def swallow():  # accepts and reads, never answers: what a TCPROS server does with HTTP
+        while True:
+            try:
+                c, _ = hole.accept()
+            except OSError:
+                return
+            conns.append(c)
+            c.settimeout(0.2)
+            threading.Thread(target=lambda c=c: _read_all(c, received), daemon=True).start()
+
+    threading.Thread(target=swallow, daemon=True).start()
+    fake_api = f"http://127.0.0.1:{port}/"
+    m = master_proxy(timeout=2.0)
+    m.subscribeParam("/astrocpg_sim", fake_api, "/rosout_disable_topics_generation")
+    assert lookup_node("/astrocpg_sim") == fake_api
+    log = tmp_path / "sim.log"
+    sim = spawn("sim", "--ns", "/namesake", "--mode", "lockstep", "--startup-timeout", "60", log=log)
+    try:
+        wait_for(lambda: count(log, "lockstep mode"), 60, "the simulator up")
+        new_api = lookup_node("/astrocpg_sim")
+        assert new_api not in (None, fake_api)
+        time.sleep(1.5)  # the master's shutdown call would be made from its thread pool by now
+    finally:
+        stop_process_group(sim, timeout=10)
+        hole.close()
+        for c in conns:
+            c.close()
+    text = log.read_text()
+    assert sim.returncode == 0, text
+    assert b"shutdown" not in b"".join(received), received
+    assert text.count("removed the master's entry of an earlier /astrocpg_sim that is gone") == 1, text
+
+
+def _read_all(c: socket.socket, out: list) -> None:
+    while True:
+        try:
+            d = c.recv(4096)
+        except socket.timeout:
+            continue
+        except OSError:
+            return
+        if not d:
+            return
+        out.append(d)
 
 
 # -- launch: one command, a bag, nothing left behind ---------------------------------------

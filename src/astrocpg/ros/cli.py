@@ -59,6 +59,14 @@ def _common(p: argparse.ArgumentParser, duration_default: float) -> None:
                    help="seconds of simulated time (0: until stopped)")
 
 
+def _startup(p: argparse.ArgumentParser, peer: str) -> None:
+    from .node import STARTUP_GRACE_S  # no rospy import
+
+    p.add_argument("--startup-timeout", type=float, default=STARTUP_GRACE_S,
+                   help=f"lockstep: seconds for {peer} to connect and send its first tick before "
+                        "stopping with exit status 4 (default %(default)s)")
+
+
 def add_ros_subcommands(subparsers) -> None:
     """Register `ros` and its subcommands on an argparse subparsers object."""
     ros = subparsers.add_parser("ros", help="ROS 1 nodes: the CPG, the simulator, launch, real-time factor")
@@ -74,7 +82,8 @@ def add_ros_subcommands(subparsers) -> None:
     c.add_argument("--initial-rate", type=float, default=DEFAULT_INITIAL_RATE_HZ,
                    help="rate (Hz) held until one arrives (default %(default)s)")
     c.add_argument("--timeout", type=float, default=10.0,
-                   help="lockstep: seconds to wait for the simulator before stopping")
+                   help="lockstep: seconds to wait for the simulator's next tick before stopping")
+    _startup(c, "the simulator")
     c.add_argument("--stats", default=None, help="write per-iteration timing: FILE.json (+ FILE.npz)")
     c.add_argument("--log", default=None, help="write targets, counts and rates per tick: FILE.npz")
     c.set_defaults(func=_guard(_cpg))
@@ -82,7 +91,8 @@ def add_ros_subcommands(subparsers) -> None:
     s = sub.add_parser("sim", help="the MuJoCo hexapod as a ROS node (commands in, joint states out)")
     _common(s, 0.0)
     s.add_argument("--timeout", type=float, default=10.0,
-                   help="lockstep: seconds to wait for a command before stopping")
+                   help="lockstep: seconds to wait for the next command before stopping")
+    _startup(s, "the CPG node")
     s.add_argument("--hold", type=float, default=0.5,
                    help="paced: seconds without a command before it logs that it holds")
     s.add_argument("--log", default=None, help="write the trajectory per tick: FILE.npz (+ FILE.json)")

@@ -29,7 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .node import EXIT_PEER_LOST, NodeBase, make_publisher, wait_connections, wait_for_subscribers
+from .node import (EXIT_NO_PEER, EXIT_PEER_LOST, STARTUP_GRACE_S, NodeBase, make_publisher, wait_connections,
+                   wait_for_subscribers)
 from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, RateSchedule, Topics, check_rate
 from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
 
@@ -53,7 +54,8 @@ class CpgNode(NodeBase):
                  seed: int = 1, params_path: str | None = None, schedule: str | None = None,
                  initial_rate: float = DEFAULT_INITIAL_RATE_HZ, timeout_s: float = 10.0,
                  stats_path: str | None = None, log_path: str | None = None,
-                 sim_stale_s: float = 1.0, name: str = "astrocpg_cpg"):
+                 sim_stale_s: float = 1.0, name: str = "astrocpg_cpg",
+                 startup_timeout_s: float = STARTUP_GRACE_S):
         if mode not in ("paced", "lockstep"):
             raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
         # Build (and JIT-compile) the controller before joining the graph.
@@ -71,6 +73,7 @@ class CpgNode(NodeBase):
         self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
         self.schedule = RateSchedule.parse(schedule, duration_s or 60.0) if schedule else None
         self.timeout_s = timeout_s
+        self.startup_timeout_s = startup_timeout_s
         self.stats_path, self.log_path = stats_path, log_path
         self.sim_stale_s = sim_stale_s
         self.joint_names = tuple(self.ctl.joint_names)
@@ -107,7 +110,8 @@ class CpgNode(NodeBase):
         self._sim_stale_logged = False
         rospy.Subscriber(self.topics.input_rate, Float64, self._on_rate, queue_size=10)
         rospy.Subscriber(self.topics.sensory_counts, Int32MultiArray, self._on_sensory, queue_size=10)
-        rospy.Subscriber(self.topics.clock, Clock, self._on_clock, queue_size=10)
+        self._Clock = Clock
+        self.sub_clock = rospy.Subscriber(self.topics.clock, Clock, self._on_clock, queue_size=10)
         # Only its liveness matters here: AnyMsg skips deserialising 100 messages a second.
         rospy.Subscriber(self.topics.joint_states, rospy.AnyMsg, self._on_state, queue_size=1)
 
@@ -153,6 +157,10 @@ class CpgNode(NodeBase):
 
     def _on_clock(self, msg) -> None:
         self.clock_box.put(tick_of_stamp(msg.clock), msg)
+
+    def _resubscribe_clock(self) -> None:
+        self.sub_clock.unregister()
+        self.sub_clock = self.rospy.Subscriber(self.topics.clock, self._Clock, self._on_clock, queue_size=10)
 
     def _on_state(self, _msg) -> None:
         self._last_state_wall = time.monotonic()
@@ -246,24 +254,36 @@ class CpgNode(NodeBase):
             gc.enable()
 
     def run_lockstep(self) -> None:
-        # Let the simulator (and a recorder) connect before tick 0.
-        wait_for_subscribers(self.pub_bundle, 1, self.timeout_s, self.stop)
-        wait_connections(self._all_pubs, self.name, 5.0, self.stop)
+        # Startup, with its own grace period: the simulator connected both ways (it takes
+        # our bundle, we take its /clock), then a moment for a recorder, then tick 0.
+        deadline = time.monotonic() + self.startup_timeout_s
+        if not self.connect_peer("the simulator", self.pub_bundle, self.topics.clock,
+                                 lambda: self.sub_clock, self._resubscribe_clock, self.startup_timeout_s):
+            return
+        self.connect_others(self._all_pubs, min(5.0, max(deadline - time.monotonic(), 1.0)))
         k = 0
         self.wall_start = time.monotonic()
         while not self.stop.is_set() and (self.n_ticks is None or k < self.n_ticks):
+            # The simulator publishes tick 0 once it has seen us connected (and waited
+            # for its own recorder): still the startup phase.
+            timeout = max(self.timeout_s, deadline - time.monotonic()) if k == 0 else self.timeout_s
             try:
-                msg = self.clock_box.wait_for(k, self.timeout_s, self.stop)
+                msg = self.clock_box.wait_for(k, timeout, self.stop)
             except LookupError as e:
                 self.rospy.logerr(f"{self.name}: lockstep out of step: {e}; stopping")
                 self.request_stop("out of step", EXIT_PEER_LOST)
                 break
             if msg is None:
                 if not self.stop.is_set():
-                    m = (f"{self.name}: no {self.topics.clock} for tick {k} within {self.timeout_s:g} s: "
-                         "the simulator stopped; stopping cleanly")
+                    if k == 0:
+                        m = (f"{self.name}: startup: connected to the simulator, but no {self.topics.clock} "
+                             f"for tick 0 within {timeout:.3g} s; stopping")
+                        self.request_stop("no first tick from the simulator", EXIT_NO_PEER)
+                    else:
+                        m = (f"{self.name}: no {self.topics.clock} for tick {k} within {timeout:g} s: "
+                             "the simulator stopped; stopping cleanly")
+                        self.request_stop("simulator stopped", EXIT_PEER_LOST)
                     self.rospy.logerr(m)
-                    self.request_stop("simulator stopped", EXIT_PEER_LOST)
                 break
             t = time.perf_counter()
             self.tick(k, msg.clock)
@@ -273,7 +293,8 @@ class CpgNode(NodeBase):
         self.wall_end = time.monotonic()
 
     def before_paced(self) -> None:
-        # Give subscribers a moment to connect so the first ticks are not lost.
+        # Paced: the robot may come later (open loop until then); give subscribers a
+        # moment to connect so the first ticks are not lost.
         wait_for_subscribers(self.pub_bundle, 1, 2.0, self.stop)
         wait_connections(self._all_pubs, self.name, 5.0, self.stop)
 
@@ -298,5 +319,6 @@ class CpgNode(NodeBase):
 def main(args) -> int:
     node = CpgNode(ns=args.ns, mode=args.mode, duration_s=args.duration, seed=args.seed,
                    params_path=args.params, schedule=args.schedule, initial_rate=args.initial_rate,
-                   timeout_s=args.timeout, stats_path=args.stats, log_path=args.log)
+                   timeout_s=args.timeout, stats_path=args.stats, log_path=args.log,
+                   startup_timeout_s=args.startup_timeout)
     return node.run()

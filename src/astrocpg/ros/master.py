@@ -74,6 +74,100 @@ def master_up(uri: str | None = None, timeout: float = 1.0) -> bool:
         return False
 
 
+#: Parameters that rospy subscribes to by itself (rospy.impl.rosout reads this one with
+#: get_param_cached at the first log line) and never unsubscribes from. While such a
+#: subscription stands, the master keeps the node's entry after a clean exit.
+ROSPY_CACHED_PARAMS = ("/rosout_disable_topics_generation",)
+
+
+def unsubscribe_params(node: str, node_api: str, keys=ROSPY_CACHED_PARAMS, uri: str | None = None) -> None:
+    """End `node`'s parameter subscriptions at the master, so that once its topics and
+    services are unregistered the master forgets the node entirely."""
+    try:
+        m = master_proxy(uri, timeout=1.0)
+        multi = xmlrpc.client.MultiCall(m)
+        for key in keys:
+            multi.unsubscribeParam(node, node_api, key)
+        multi()
+    except (OSError, xmlrpc.client.Error, socket.timeout):
+        pass
+
+
+def node_answers(api: str, timeout: float = 1.0) -> bool:
+    """True if a ROS node's XML-RPC server answers at `api`."""
+    try:
+        code, _msg, _pid = master_proxy(api, timeout).getPid("/astrocpg_probe")
+        return code == 1
+    except (OSError, xmlrpc.client.Error, socket.timeout, ValueError):
+        return False
+
+
+def hold_port(host: str, port: int) -> socket.socket | None:
+    """Bind (never listen on) host:port, so that no server of this process is given that
+    port and a connection to it is refused at once; None if something is bound there."""
+    try:
+        s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    except OSError:
+        return None
+    try:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # past TIME_WAIT, not past a listener
+        s.bind((host, port))
+        return s
+    except OSError:
+        s.close()
+        return None
+
+
+def forget_dead_node(node: str, uri: str | None = None, probe_timeout: float = 1.0):
+    """Before a node registers under the name `node`: if the master still has an entry for
+    that name whose XML-RPC server is gone, remove the entry on its behalf.
+
+    Why: when a node registers under a name the master knows with another XML-RPC URI,
+    the master calls `shutdown` on the old URI. If the old node is dead and the kernel has
+    given its port to the new node's TCPROS server, that HTTP request lands on rospy's
+    single-threaded TCPROS accept loop, which reads "POST" as a 1.4 GB header length and
+    waits for it: no subscriber can connect to the new node for its whole life.
+
+    Returns (state, guard): state is "absent", "alive" (a live node of that name answers;
+    the master will shut it down, as ROS does), "forgotten", "stale" (an entry is left) or
+    "unknown" (the master did not answer);
+    guard is a socket holding the old port (see `hold_port`) or None. Keep the guard open
+    for the node's life: the kernel then cannot give the old port to the new node.
+    """
+    caller = "/astrocpg_startup"
+    guard = None
+    try:
+        m = master_proxy(uri, timeout=2.0)
+        code, _msg, api = m.lookupNode(caller, node)
+        if code != 1 or not api:
+            return "absent", None
+        u = urlparse(api)
+        guard = hold_port(u.hostname, u.port) if u.hostname and u.port else None
+        # Bound: nothing listens there, so the old node is gone; else ask it.
+        if guard is None and node_answers(api, probe_timeout):
+            return "alive", None
+        _code, _msg, (pubs, subs, srvs) = m.getSystemState(caller)
+        multi = xmlrpc.client.MultiCall(m)
+        for topic, nodes in pubs:
+            if node in nodes:
+                multi.unregisterPublisher(node, topic, api)
+        for topic, nodes in subs:
+            if node in nodes:
+                multi.unregisterSubscriber(node, topic, api)
+        for srv, nodes in srvs:
+            if node in nodes:
+                c, _m, srv_api = m.lookupService(caller, srv)
+                if c == 1:
+                    multi.unregisterService(node, srv, srv_api)
+        for key in ROSPY_CACHED_PARAMS:
+            multi.unsubscribeParam(node, api, key)
+        multi()
+        code, _msg, _api = m.lookupNode(caller, node)
+        return ("stale" if code == 1 else "forgotten"), guard
+    except (OSError, xmlrpc.client.Error, socket.timeout, ValueError, TypeError):
+        return "unknown", guard
+
+
 def require_rospy():
     """Import rospy or raise RuntimeError with the setup command."""
     try:

@@ -1,18 +1,118 @@
-"""What both nodes share: rospy start-up on loopback, signals, the master watchdog."""
+"""What both nodes share: rospy start-up on loopback, signals, the master watchdog, and
+the start of a lockstep run (the peer connected both ways before the first tick)."""
 
 from __future__ import annotations
 
 import signal
+import socket
+import struct
 import sys
 import threading
 import time
 
-from .master import apply_loopback_env, master_up, require_rospy
+from .master import (apply_loopback_env, forget_dead_node, master_proxy, master_up, require_rospy,
+                     unsubscribe_params)
 from .protocol import OnceLog
 from .timing import PERIOD_S
 
 #: Exit status of a node that stopped cleanly because a peer or the master went away.
 EXIT_PEER_LOST = 3
+#: Exit status of a lockstep node whose peer never connected within the startup grace.
+EXIT_NO_PEER = 4
+#: Seconds a lockstep node waits for its peer to connect (both ways) and send its first
+#: tick, before the per-tick timeout applies. Starting a node (the CPG node compiles its
+#: network first) can take several seconds on a loaded machine.
+STARTUP_GRACE_S = 30.0
+#: Seconds after which a subscription that has not connected to the registered peer is
+#: dropped and made again (a new connection and handshake).
+RESUBSCRIBE_S = 5.0
+#: Seconds an inbound TCPROS connection gets to send its whole handshake header.
+HANDSHAKE_TIMEOUT_S = 3.0
+#: Larger than any TCPROS handshake header: a length above it is not TCPROS (an HTTP
+#: request reads as 0x54534f50, "POST", about 1.4 GB).
+MAX_HEADER_BYTES = 1 << 20
+
+
+def _await_handshake(sock, timeout_s: float) -> str | None:
+    """Wait until the whole TCPROS handshake header is in `sock`'s receive buffer (read
+    with MSG_PEEK, so rospy reads it as usual); None then, else why not. The socket is
+    left in blocking mode, as rospy expects it."""
+    deadline = time.monotonic() + timeout_s
+    need, sized = 4, False
+    try:
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return f"no complete handshake header within {timeout_s:g} s"
+            sock.settimeout(remaining)
+            data = sock.recv(need, socket.MSG_PEEK)
+            if not data:
+                return None  # closed by the peer: rospy reports it
+            if not sized and len(data) >= 4:
+                (size,) = struct.unpack("<I", data[:4])
+                if size > MAX_HEADER_BYTES:
+                    return f"not a TCPROS handshake (it starts with {data[:4]!r})"
+                need, sized = 4 + size, True
+            if sized and len(data) >= need:
+                return None
+            time.sleep(0.002)  # part of the header so far
+    except socket.timeout:
+        return f"no complete handshake header within {timeout_s:g} s"
+    except OSError as e:
+        return str(e)
+    finally:
+        try:
+            sock.settimeout(None)
+        except OSError:
+            pass
+
+
+def guard_tcpros_handshakes(timeout_s: float = HANDSHAKE_TIMEOUT_S) -> bool:
+    """Keep one bad inbound connection from blocking every later one.
+
+    rospy accepts TCPROS connections in one thread and reads each handshake header there
+    with a blocking socket (rospy.impl.tcpros_base.TCPServer.run), so a connection that
+    never sends a complete header, e.g. an HTTP request sent to a port that an earlier
+    node's XML-RPC server had, stops this node's publishers from ever getting another
+    subscriber. This makes the accept thread first wait, at most `timeout_s`, for the
+    whole header, and drop a connection that does not send one (its sender, if it is a
+    ROS subscriber, connects again). Call before rospy.init_node (which starts the
+    server). Returns False where rospy's internals differ (nothing changed)."""
+    try:
+        from rospy.impl import tcpros_base
+
+        cls = tcpros_base.TCPROSServer
+        original = cls._tcp_server_callback
+    except (ImportError, AttributeError):  # pragma: no cover - another rospy
+        return False
+    if getattr(original, "_astrocpg_guarded", False):
+        return True
+
+    def _tcp_server_callback(self, sock, client_addr):
+        why = _await_handshake(sock, timeout_s)
+        if why is not None:
+            try:
+                import rospy
+
+                rospy.logwarn(f"dropped an inbound TCPROS connection from {client_addr[0]}:{client_addr[1]}: {why}")
+                sock.close()
+            except Exception:  # pragma: no cover - shutting down
+                pass
+            return
+        original(self, sock, client_addr)
+
+    _tcp_server_callback._astrocpg_guarded = True
+    cls._tcp_server_callback = _tcp_server_callback
+    return True
+
+
+def _resolved(name: str) -> str:
+    try:
+        import rosgraph.names
+
+        return rosgraph.names.ns_join(rosgraph.names.get_ros_namespace(), name)
+    except Exception:  # pragma: no cover
+        return "/" + name.lstrip("/")
 
 
 class NodeBase:
@@ -29,11 +129,23 @@ class NodeBase:
                 f"no ROS master answers at {self.master_uri}; start one with "
                 "`bash scripts/with_roscore.sh CMD` or `astrocpg ros launch`"
             )
+        guard_tcpros_handshakes()
+        # A dead node of the same name still known to the master would be sent `shutdown`
+        # on its old XML-RPC port when we register (see forget_dead_node).
+        earlier, self._port_guard = (("absent", None) if anonymous
+                                     else forget_dead_node(_resolved(name), self.master_uri))
         # Our own signal handling: stop the loop, then shut rospy down in order.
         self.rospy.init_node(name, anonymous=anonymous, disable_signals=True)
         self.name = self.rospy.get_name()
+        self.node_uri = self.rospy.get_node_uri()
         self.warn_once = OnceLog(self.rospy.logwarn)
         self.err_once = OnceLog(self.rospy.logerr)
+        if earlier == "forgotten":
+            self.rospy.loginfo(f"{self.name}: removed the master's entry of an earlier {self.name} that is gone")
+        elif earlier == "stale":
+            self.rospy.logwarn(f"{self.name}: the master keeps an entry of an earlier {self.name} that is gone")
+        elif earlier == "alive":
+            self.rospy.logwarn(f"{self.name}: another node named {self.name} was running; the master stops it")
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._on_signal)
         self._grace = master_grace_s
@@ -94,13 +206,81 @@ class NodeBase:
         s.update(mode=self.mode, ticks=ticks, stop_reason=self.stop_reason or "done", exit_code=self.exit_code)
         return s
 
+    # -- the start of a lockstep run -------------------------------------------------------
+    def connect_peer(self, peer: str, pub, in_topic: str, get_sub, resubscribe,
+                     grace_s: float = STARTUP_GRACE_S, retry_s: float = RESUBSCRIBE_S) -> bool:
+        """Wait until the peer is connected both ways: a node that subscribes to `pub`'s
+        topic and publishes `in_topic` has completed its TCPROS handshake with `pub`, and
+        our subscription `get_sub()` to `in_topic` has completed its handshake with it.
+
+        The per-tick timeout does not run meanwhile; this phase has its own grace period.
+        If the peer is registered but our subscription has not connected to it after
+        `retry_s`, the subscription is made again (`resubscribe()`). After `grace_s`, the
+        node stops with an error naming what never connected (exit status 4). True once
+        connected; False if stopped."""
+        out_topic = pub.resolved_name
+        t0 = time.monotonic()
+        deadline, retry_at = t0 + grace_s, t0 + retry_s
+        pubs_of, subs_of, peers, out_ok, in_ok = {}, {}, set(), set(), set()
+        while not self.stop.is_set():
+            pubs_of, subs_of = system_state()
+            peers = (subs_of.get(out_topic, set()) & pubs_of.get(in_topic, set())) - {self.name}
+            out_ok = connected_subscribers(pub) & peers
+            in_ok = connected_publishers(get_sub()) & peers
+            both = out_ok & in_ok
+            now = time.monotonic()
+            if both:
+                self.rospy.loginfo(f"{self.name}: connected to {', '.join(sorted(both))} ({peer}) "
+                                   f"after {now - t0:.1f} s")
+                return True
+            if not peers or in_ok:
+                retry_at = now + retry_s
+            elif now >= retry_at:
+                self.rospy.logwarn(f"{self.name}: our {in_topic} subscription has not connected to "
+                                   f"{', '.join(sorted(peers))} in {retry_s:g} s; subscribing again")
+                resubscribe()
+                retry_at = now + retry_s
+            if now >= deadline:
+                break
+            self.stop.wait(0.1)
+        if self.stop.is_set():
+            return False
+        if not peers:
+            what = (f"no node subscribes to {out_topic} and publishes {in_topic} (registered: "
+                    f"{out_topic} subscribers {sorted(subs_of.get(out_topic, ()))}, "
+                    f"{in_topic} publishers {sorted(pubs_of.get(in_topic, ()))})")
+        else:
+            what = "; ".join(
+                f"{p}: {'connected' if p in out_ok else 'NOT connected'} to our {out_topic}, "
+                f"our {in_topic} subscription {'connected' if p in in_ok else 'NOT connected'} to it"
+                for p in sorted(peers))
+        msg = f"{self.name}: startup: {peer} never connected within {grace_s:g} s: {what}; stopping"
+        self.rospy.logerr(msg)
+        self.request_stop(f"{peer} never connected", EXIT_NO_PEER)
+        return False
+
+    def connect_others(self, pubs, timeout: float) -> None:
+        """Give every other registered subscriber (a recorder) up to `timeout` to connect
+        before the first tick, so that it gets the whole run; go on without one that does
+        not (a registration left by a node that is gone never connects), and say so."""
+        for topic, node in wait_connections(pubs, self.name, timeout, self.stop):
+            self.warn_once(f"unconnected:{topic}:{node}",
+                           f"{self.name}: {node} is registered for {topic} but did not connect "
+                           f"within {timeout:g} s; starting without it")
+
     def shutdown(self) -> int:
         self.stop.set()
         reason = self.stop_reason or "done"
         try:
-            self.rospy.signal_shutdown(reason)
+            self.rospy.signal_shutdown(reason)  # unregisters our topics and services
         except Exception:  # pragma: no cover - rospy shutting down without a master
             pass
+        # ... and rospy's own parameter subscription, so the master forgets this node:
+        # a later node of the same name is then not preceded by a stale entry.
+        unsubscribe_params(self.name, self.node_uri, uri=self.master_uri)
+        if self._port_guard is not None:
+            self._port_guard.close()
+            self._port_guard = None
         return self.exit_code
 
 
@@ -115,32 +295,52 @@ def make_publisher(rospy, topic: str, msg_type, latch: bool = False):
         return rospy.Publisher(topic, msg_type, queue_size=None, latch=latch)
 
 
-def registered_subscribers(topic: str, exclude: str = "") -> list[str]:
-    from .master import master_proxy
-
+def system_state() -> tuple[dict, dict]:
+    """({topic: publishers}, {topic: subscribers}) registered at the master (node names)."""
     try:
-        _code, _msg, (_pubs, subs, _srvs) = master_proxy(timeout=1.0).getSystemState("/astrocpg")
+        _code, _msg, (pubs, subs, _srvs) = master_proxy(timeout=1.0).getSystemState("/astrocpg")
     except Exception:
-        return []
-    for t, nodes in subs:
-        if t == topic:
-            return [n for n in nodes if n != exclude]
-    return []
+        return {}, {}
+    return {t: set(n) for t, n in pubs}, {t: set(n) for t, n in subs}
 
 
-def wait_connections(pubs, own_name: str, timeout: float, stop: threading.Event) -> bool:
+def connected_subscribers(pub) -> set[str]:
+    """Names of the nodes whose subscription to `pub` has completed its handshake (rospy
+    adds a publisher's connection only then)."""
+    conns = list(getattr(getattr(pub, "impl", None), "connections", None) or ())
+    return {str(c.endpoint_id) for c in conns if not getattr(c, "done", False)}
+
+
+def connected_publishers(sub) -> set[str]:
+    """Names of the publishers that `sub` has completed its handshake with (rospy adds a
+    subscriber's connection before it connects; the header it read names the publisher)."""
+    conns = list(getattr(getattr(sub, "impl", None), "connections", None) or ())
+    return {str(c.callerid_pub) for c in conns
+            if not getattr(c, "done", False) and getattr(c, "socket", None) is not None
+            and getattr(c, "md5sum", None) is not None}
+
+
+def missing_connections(pubs, own_name: str) -> list[tuple[str, str]]:
+    """(topic, node) for each subscriber registered at the master for one of `pubs`'
+    topics that is not connected to it."""
+    _pubs, subs = system_state()
+    out = []
+    for p in pubs:
+        want = subs.get(p.resolved_name, set()) - {own_name}
+        out += [(p.resolved_name, n) for n in sorted(want - connected_subscribers(p))]
+    return out
+
+
+def wait_connections(pubs, own_name: str, timeout: float, stop: threading.Event) -> list[tuple[str, str]]:
     """Wait until every subscriber registered at the master for each publisher's topic
-    is connected to it (so that the first messages of a run are not lost)."""
+    is connected to it (so that the first messages of a run are not lost). Returns what
+    is still missing ([] when all are connected)."""
     deadline = time.monotonic() + timeout
-    while not stop.is_set():
-        pending = [p for p in pubs
-                   if p.get_num_connections() < len(registered_subscribers(p.resolved_name, own_name))]
-        if not pending:
-            return True
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.02)
-    return False
+    while True:
+        missing = missing_connections(pubs, own_name)
+        if not missing or stop.is_set() or time.monotonic() > deadline:
+            return missing
+        stop.wait(0.05)
 
 
 def wait_for_subscribers(pub, n: int, timeout: float, stop: threading.Event) -> bool:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .node import EXIT_PEER_LOST, NodeBase, make_publisher, wait_connections
+from .node import EXIT_NO_PEER, EXIT_PEER_LOST, STARTUP_GRACE_S, NodeBase, make_publisher
 from .protocol import DEFAULT_NS, Topics
 from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
 
@@ -38,7 +38,7 @@ def _quat_conj_rotate(q_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
 class SimNode(NodeBase):
     def __init__(self, ns: str = DEFAULT_NS, mode: str = "paced", duration_s: float = 0.0,
                  timeout_s: float = 10.0, hold_s: float = 0.5, log_path: str | None = None,
-                 name: str = "astrocpg_sim"):
+                 name: str = "astrocpg_sim", startup_timeout_s: float = STARTUP_GRACE_S):
         if mode not in ("paced", "lockstep"):
             raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
         from astrocpg.robot import JOINT_NAMES, Hexapod
@@ -58,6 +58,7 @@ class SimNode(NodeBase):
         self._index = {n: i for i, n in enumerate(self.joint_names)}
         self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
         self.timeout_s, self.hold_s = timeout_s, hold_s
+        self.startup_timeout_s = startup_timeout_s
         self.log_path = log_path
 
         self._lock = threading.Lock()
@@ -80,7 +81,8 @@ class SimNode(NodeBase):
 
         for i, j in enumerate(self.joint_names):
             rospy.Subscriber(self.topics.command(j), Float64, self._on_joint_cmd, callback_args=i, queue_size=10)
-        rospy.Subscriber(self.topics.joint_command, JointState, self._on_bundle, queue_size=100)
+        self._JointState = JointState
+        self.sub_bundle = rospy.Subscriber(self.topics.joint_command, JointState, self._on_bundle, queue_size=100)
 
         self.tick_index = 0
         self._log = {"time_s": [], "qpos": [], "qvel": [], "targets": [], "position": [], "heading": [],
@@ -101,6 +103,11 @@ class SimNode(NodeBase):
         with self._lock:
             self.targets[i] = q
             self._last_cmd_wall = time.monotonic()
+
+    def _resubscribe_bundle(self) -> None:
+        self.sub_bundle.unregister()
+        self.sub_bundle = self.rospy.Subscriber(self.topics.joint_command, self._JointState, self._on_bundle,
+                                                queue_size=100)
 
     def _parse_bundle(self, msg):
         names, pos = list(msg.name), list(msg.position)
@@ -216,23 +223,37 @@ class SimNode(NodeBase):
         self.wall_end = time.monotonic()
 
     def run_lockstep(self) -> None:
-        wait_connections(self._all_pubs, self.name, 5.0, self.stop)
+        # Startup, with its own grace period: the CPG node connected both ways (it takes
+        # our /clock, we take its bundle), then a moment for a recorder, then tick 0.
+        deadline = time.monotonic() + self.startup_timeout_s
+        if not self.connect_peer("the CPG node", self.pub_clock, self.topics.joint_command,
+                                 lambda: self.sub_bundle, self._resubscribe_bundle, self.startup_timeout_s):
+            return
+        self.connect_others(self._all_pubs, min(5.0, max(deadline - time.monotonic(), 1.0)))
         self.wall_start = time.monotonic()
         self.publish_state(stamp_for_tick(0))
         while not self.stop.is_set() and (self.n_ticks is None or self.tick_index < self.n_ticks):
             k = self.tick_index
+            # The CPG node ticks once it has seen us connected and waited for its own
+            # recorder: tick 0 is still the startup phase.
+            timeout = max(self.timeout_s, deadline - time.monotonic()) if k == 0 else self.timeout_s
             try:
-                parsed = self.bundle_box.wait_for(k, self.timeout_s, self.stop)
+                parsed = self.bundle_box.wait_for(k, timeout, self.stop)
             except LookupError as e:
                 self.rospy.logerr(f"{self.name}: lockstep out of step: {e}; stopping")
                 self.request_stop("out of step", EXIT_PEER_LOST)
                 break
             if parsed is None:
                 if not self.stop.is_set():
-                    m = (f"{self.name}: no {self.topics.joint_command} for tick {k} within "
-                         f"{self.timeout_s:g} s: the CPG node stopped; stopping cleanly")
+                    if k == 0:
+                        m = (f"{self.name}: startup: connected to the CPG node, but no "
+                             f"{self.topics.joint_command} for tick 0 within {timeout:.3g} s; stopping")
+                        self.request_stop("no first tick from the CPG node", EXIT_NO_PEER)
+                    else:
+                        m = (f"{self.name}: no {self.topics.joint_command} for tick {k} within "
+                             f"{timeout:g} s: the CPG node stopped; stopping cleanly")
+                        self.request_stop("CPG node stopped", EXIT_PEER_LOST)
                     self.rospy.logerr(m)
-                    self.request_stop("CPG node stopped", EXIT_PEER_LOST)
                 break
             t = time.perf_counter()
             idx, vals = parsed
@@ -266,5 +287,5 @@ class SimNode(NodeBase):
 
 def main(args) -> int:
     node = SimNode(ns=args.ns, mode=args.mode, duration_s=args.duration, timeout_s=args.timeout,
-                   hold_s=args.hold, log_path=args.log)
+                   hold_s=args.hold, log_path=args.log, startup_timeout_s=args.startup_timeout)
     return node.run()

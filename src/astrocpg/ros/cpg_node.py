@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .node import (EXIT_NO_PEER, EXIT_PEER_LOST, STARTUP_GRACE_S, NodeBase, make_publisher, wait_connections,
+from .node import (STARTUP_GRACE_S, NodeBase, make_publisher, wait_connections,
                    wait_for_subscribers)
 from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, RateSchedule, Topics, check_rate
 from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
@@ -266,24 +266,8 @@ class CpgNode(NodeBase):
         while not self.stop.is_set() and (self.n_ticks is None or k < self.n_ticks):
             # The simulator publishes tick 0 once it has seen us connected (and waited
             # for its own recorder): still the startup phase.
-            timeout = max(self.timeout_s, deadline - time.monotonic()) if k == 0 else self.timeout_s
-            try:
-                msg = self.clock_box.wait_for(k, timeout, self.stop)
-            except LookupError as e:
-                self.rospy.logerr(f"{self.name}: lockstep out of step: {e}; stopping")
-                self.request_stop("out of step", EXIT_PEER_LOST)
-                break
+            msg = self.await_peer_tick(self.clock_box, k, deadline, self.topics.clock, "the simulator")
             if msg is None:
-                if not self.stop.is_set():
-                    if k == 0:
-                        m = (f"{self.name}: startup: connected to the simulator, but no {self.topics.clock} "
-                             f"for tick 0 within {timeout:.3g} s; stopping")
-                        self.request_stop("no first tick from the simulator", EXIT_NO_PEER)
-                    else:
-                        m = (f"{self.name}: no {self.topics.clock} for tick {k} within {timeout:g} s: "
-                             "the simulator stopped; stopping cleanly")
-                        self.request_stop("simulator stopped", EXIT_PEER_LOST)
-                    self.rospy.logerr(m)
                 break
             t = time.perf_counter()
             self.tick(k, msg.clock)

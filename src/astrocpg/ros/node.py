@@ -268,6 +268,30 @@ class NodeBase:
                            f"{self.name}: {node} is registered for {topic} but did not connect "
                            f"within {timeout:g} s; starting without it")
 
+    def await_peer_tick(self, box, k: int, deadline: float, topic: str, peer: str):
+        """The peer's message for lockstep tick k, or None after a stop request.
+
+        Tick 0 may still wait out the startup grace (until `deadline`); later ticks wait
+        `timeout_s`. A peer that moved past k, or that sends nothing, stops this node
+        with a message naming the topic and the tick."""
+        timeout = max(self.timeout_s, deadline - time.monotonic()) if k == 0 else self.timeout_s
+        try:
+            msg = box.wait_for(k, timeout, self.stop)
+        except LookupError as e:
+            self.rospy.logerr(f"{self.name}: lockstep out of step: {e}; stopping")
+            self.request_stop("out of step", EXIT_PEER_LOST)
+            return None
+        if msg is None and not self.stop.is_set():
+            if k == 0:
+                m = (f"{self.name}: startup: connected to {peer}, but no {topic} for tick 0 "
+                     f"within {timeout:.3g} s; stopping")
+                self.request_stop(f"no first tick from {peer}", EXIT_NO_PEER)
+            else:
+                m = f"{self.name}: no {topic} for tick {k} within {timeout:g} s: {peer} stopped; stopping cleanly"
+                self.request_stop(f"{peer} stopped", EXIT_PEER_LOST)
+            self.rospy.logerr(m)
+        return msg
+
     def shutdown(self) -> int:
         self.stop.set()
         reason = self.stop_reason or "done"

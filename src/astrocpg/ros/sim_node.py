@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .node import EXIT_NO_PEER, EXIT_PEER_LOST, STARTUP_GRACE_S, NodeBase, make_publisher
+from .node import STARTUP_GRACE_S, NodeBase, make_publisher
 from .protocol import DEFAULT_NS, Topics
 from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
 
@@ -236,24 +236,8 @@ class SimNode(NodeBase):
             k = self.tick_index
             # The CPG node ticks once it has seen us connected and waited for its own
             # recorder: tick 0 is still the startup phase.
-            timeout = max(self.timeout_s, deadline - time.monotonic()) if k == 0 else self.timeout_s
-            try:
-                parsed = self.bundle_box.wait_for(k, timeout, self.stop)
-            except LookupError as e:
-                self.rospy.logerr(f"{self.name}: lockstep out of step: {e}; stopping")
-                self.request_stop("out of step", EXIT_PEER_LOST)
-                break
+            parsed = self.await_peer_tick(self.bundle_box, k, deadline, self.topics.joint_command, "the CPG node")
             if parsed is None:
-                if not self.stop.is_set():
-                    if k == 0:
-                        m = (f"{self.name}: startup: connected to the CPG node, but no "
-                             f"{self.topics.joint_command} for tick 0 within {timeout:.3g} s; stopping")
-                        self.request_stop("no first tick from the CPG node", EXIT_NO_PEER)
-                    else:
-                        m = (f"{self.name}: no {self.topics.joint_command} for tick {k} within "
-                             f"{timeout:g} s: the CPG node stopped; stopping cleanly")
-                        self.request_stop("CPG node stopped", EXIT_PEER_LOST)
-                    self.rospy.logerr(m)
                 break
             t = time.perf_counter()
             idx, vals = parsed

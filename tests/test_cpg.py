@@ -35,10 +35,13 @@ END_MARGIN_MS = 250
 
 
 # --------------------------------------------------------------------------- noise
-def test_noise_rejection_5hz_60s_16_seeds():
-    """5 Hz sensory noise for 60 s: AM never flags, no BN spikes at all, no motor spikes."""
+def test_noise_rejection_5hz_60s_128_seeds():
+    """5 Hz sensory noise for 60 s: AM never flags, no BN spikes at all, no motor spikes.
+
+    128 seeds: AM's margin is thin (its highest voltage reaches ~0.93 of threshold over
+    these runs, docs/cpg.md), so a change that lowers it shows here."""
     net, _ = build_cpg(rate_hz=5.0)
-    seeds = list(range(100, 116))
+    seeds = list(range(100, 228))
     probes = ["BN_L.AM.flag", "BN_R.AM.flag"]
     emu = Emulator(net, batch=len(seeds), probes=probes, seeds={SENSORY: seeds})
     emu.run(60_000)

@@ -67,6 +67,10 @@ def test_tripod_gait(walks: dict[float, WalkLog], rate: float) -> None:
     feet_down = log.foot_contacts.sum(axis=1)
     assert feet_down.min() >= 3, (f"{int((feet_down < 3).sum())} ticks with < 3 feet down at {rate} Hz, "
                                   f"first at {log.time_s[np.argmax(feet_down < 3)]:.2f} s")
+    # ... with margin: the third most loaded foot carries well above the 0.1 N contact
+    # threshold at every tick (measured >= 1.08 N; a tripod foot's weight share is 3.9 N).
+    third = np.sort(log.foot_forces, axis=1)[:, -3]
+    assert third.min() > 0.5, f"least loaded support foot down to {third.min():.2f} N at {rate} Hz"
 
 
 def test_speed_rises_with_rate(walks: dict[float, WalkLog]) -> None:
@@ -122,6 +126,10 @@ def test_walk_writes_its_files(tmp_path) -> None:
     assert s["fell"] is False and s["real_time_factor"] > 0
     rows = (out / "ticks.csv").read_text().splitlines()
     assert len(rows) == 1 + 300
+    header = rows[0].split(",")
+    assert {"contact_LF", "force_LF_N", "spikes_E_T_RH"} <= set(header)
+    forces = [float(rows[1].split(",")[header.index(f"force_{leg}_N")]) for leg in LEGS]
+    assert sum(forces) > 5.0, "standing at the first tick, the feet carry the weight"
     assert (out / "walk.png").stat().st_size > 10_000
     frames = iio.imread(out / "video.mp4")
     assert frames.shape[0] >= 80 and frames.shape[-1] == 3

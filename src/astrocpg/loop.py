@@ -39,6 +39,7 @@ class WalkLog:
     forward_velocity_m_s: np.ndarray
     lateral_velocity_m_s: np.ndarray
     foot_contacts: np.ndarray  # (n, 6) bool, LEGS order
+    foot_forces: np.ndarray  # (n, 6) N, normal force of each foot's floor contact, LEGS order
     fallen: np.ndarray  # (n,) bool
     targets: np.ndarray  # (n, 12) rad
     joint_positions: np.ndarray  # (n, 12) rad
@@ -81,7 +82,8 @@ def run_walk(
         "time_s": np.empty(n), "rate_hz": np.empty(n), "position": np.empty((n, 3)),
         "heading_rad": np.empty(n), "body_height_m": np.empty(n),
         "forward_velocity_m_s": np.empty(n), "lateral_velocity_m_s": np.empty(n),
-        "foot_contacts": np.empty((n, len(LEGS)), bool), "fallen": np.empty(n, bool),
+        "foot_contacts": np.empty((n, len(LEGS)), bool), "foot_forces": np.empty((n, len(LEGS))),
+        "fallen": np.empty(n, bool),
         "targets": np.empty((n, len(JOINTS))), "joint_positions": np.empty((n, len(JOINTS))),
         "counts": np.empty((n, len(MOTOR_NEURONS)), np.int32),
     }
@@ -113,6 +115,7 @@ def run_walk(
         log["forward_velocity_m_s"][k] = m.forward_velocity_m_s
         log["lateral_velocity_m_s"][k] = m.lateral_velocity_m_s
         log["foot_contacts"][k] = m.foot_contacts
+        log["foot_forces"][k] = hx.foot_forces()
         log["fallen"][k] = m.fallen
         log["targets"][k] = targets
         log["joint_positions"][k] = hx.joint_positions()

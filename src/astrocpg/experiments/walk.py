@@ -113,11 +113,13 @@ def write_ticks_csv(path: Path, log: WalkLog) -> None:
     with path.open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["time_s", "rate_hz", "x_m", "y_m", "z_m", "heading_rad", "forward_velocity_m_s",
-                    *[f"contact_{leg}" for leg in LEGS], "fallen", *[f"spikes_{m}" for m in MOTOR_NEURONS]])
+                    *[f"contact_{leg}" for leg in LEGS], *[f"force_{leg}_N" for leg in LEGS], "fallen",
+                    *[f"spikes_{m}" for m in MOTOR_NEURONS]])
         for k in range(len(log.time_s)):
             w.writerow([f"{log.time_s[k]:.2f}", f"{log.rate_hz[k]:g}", *(f"{v:.6f}" for v in log.position[k]),
                         f"{log.heading_rad[k]:.6f}", f"{log.forward_velocity_m_s[k]:.6f}",
-                        *(int(c) for c in log.foot_contacts[k]), int(log.fallen[k]), *(int(c) for c in log.counts[k])])
+                        *(int(c) for c in log.foot_contacts[k]), *(f"{v:.3f}" for v in log.foot_forces[k]),
+                        int(log.fallen[k]), *(int(c) for c in log.counts[k])])
 
 
 def moving_average(x: np.ndarray, n: int) -> np.ndarray:

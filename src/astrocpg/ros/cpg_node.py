@@ -254,13 +254,10 @@ class CpgNode(NodeBase):
             gc.enable()
 
     def run_lockstep(self) -> None:
-        # Startup, with its own grace period: the simulator connected both ways (it takes
-        # our bundle, we take its /clock), then a moment for a recorder, then tick 0.
-        deadline = time.monotonic() + self.startup_timeout_s
-        if not self.connect_peer("the simulator", self.pub_bundle, self.topics.clock,
-                                 lambda: self.sub_clock, self._resubscribe_clock, self.startup_timeout_s):
+        deadline = self.start_lockstep("the simulator", self.pub_bundle, self.topics.clock,
+                                       lambda: self.sub_clock, self._resubscribe_clock)
+        if deadline is None:
             return
-        self.connect_others(self._all_pubs, min(5.0, max(deadline - time.monotonic(), 1.0)))
         k = 0
         self.wall_start = time.monotonic()
         while not self.stop.is_set() and (self.n_ticks is None or k < self.n_ticks):

@@ -268,6 +268,17 @@ class NodeBase:
                            f"{self.name}: {node} is registered for {topic} but did not connect "
                            f"within {timeout:g} s; starting without it")
 
+    def start_lockstep(self, peer: str, pub, in_topic: str, get_sub, resubscribe) -> float | None:
+        """The startup of a lockstep run, with its own grace period: the peer connected
+        both ways (it takes `pub`, we take its `in_topic`), then a moment for a recorder.
+        Returns the startup deadline (tick 0 may wait until then), or None if the peer
+        never connected (the node is then stopping, with the reason logged)."""
+        deadline = time.monotonic() + self.startup_timeout_s
+        if not self.connect_peer(peer, pub, in_topic, get_sub, resubscribe, self.startup_timeout_s):
+            return None
+        self.connect_others(self._all_pubs, min(5.0, max(deadline - time.monotonic(), 1.0)))
+        return deadline
+
     def await_peer_tick(self, box, k: int, deadline: float, topic: str, peer: str):
         """The peer's message for lockstep tick k, or None after a stop request.
 

@@ -223,13 +223,10 @@ class SimNode(NodeBase):
         self.wall_end = time.monotonic()
 
     def run_lockstep(self) -> None:
-        # Startup, with its own grace period: the CPG node connected both ways (it takes
-        # our /clock, we take its bundle), then a moment for a recorder, then tick 0.
-        deadline = time.monotonic() + self.startup_timeout_s
-        if not self.connect_peer("the CPG node", self.pub_clock, self.topics.joint_command,
-                                 lambda: self.sub_bundle, self._resubscribe_bundle, self.startup_timeout_s):
+        deadline = self.start_lockstep("the CPG node", self.pub_clock, self.topics.joint_command,
+                                       lambda: self.sub_bundle, self._resubscribe_bundle)
+        if deadline is None:
             return
-        self.connect_others(self._all_pubs, min(5.0, max(deadline - time.monotonic(), 1.0)))
         self.wall_start = time.monotonic()
         self.publish_state(stamp_for_tick(0))
         while not self.stop.is_set() and (self.n_ticks is None or self.tick_index < self.n_ticks):

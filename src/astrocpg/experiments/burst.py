@@ -21,7 +21,7 @@ from ..cpg.schedule import RateSchedule
 from ..loihi import Emulator, Network
 from ..loihi.registers import threshold
 from .network_summary import load_param_arg
-from .outdir import prepare_outdir, write_json
+from .outdir import prepare_outdir, save_figure, write_json
 
 FIG3_SCHEDULE = "0:5,0.5:40,3.5:5"
 FIG3_DURATION_S = 4.0
@@ -135,9 +135,7 @@ def _plot(path: Path, data: dict[str, np.ndarray], params: CpgParams, schedule: 
         f"{len(summary['bursts'])} bursts",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def _cmd(a: argparse.Namespace) -> int:

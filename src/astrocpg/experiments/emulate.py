@@ -9,7 +9,7 @@ from typing import Sequence
 import numpy as np
 
 from ..loihi import Emulator, NetworkError, load_network
-from .outdir import prepare_outdir
+from .outdir import prepare_outdir, save_figure
 
 
 def run_emulate(net_path: str, steps: int, probes: Sequence[str], out: str, plot: bool = True) -> Path:
@@ -56,6 +56,4 @@ def _plot(path: Path, probes: Sequence[str], data: dict[str, np.ndarray], steps:
         ax.set_ylabel(p, rotation=0, ha="right", fontsize=8)
     axes[-1, 0].set_xlabel("step (1 step = 1 ms)")
     fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

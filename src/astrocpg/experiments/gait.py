@@ -20,7 +20,7 @@ from ..loihi import Emulator
 from ..loihi.network import check_rate
 from .burst import check_seed
 from .network_summary import load_param_arg
-from .outdir import prepare_outdir, write_json
+from .outdir import prepare_outdir, save_figure, write_json
 
 #: Default run: two gait cycles at the slowest rhythmic rate (~1 s at 20 Hz) plus start-up.
 DEFAULT_DURATION_S = 3.0
@@ -123,9 +123,7 @@ def _plot(path: Path, data: dict[str, np.ndarray], bursts: dict[str, list[Burst]
         + f", {summary['motor_spikes']} motor spikes",
         fontsize=10,
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def _cmd(a: argparse.Namespace) -> int:

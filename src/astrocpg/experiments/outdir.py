@@ -30,3 +30,12 @@ def prepare_outdir(path: str | Path) -> Path:
 def write_json(path: Path, data: dict[str, Any]) -> None:
     """Deterministic JSON (sorted keys) so that the same seed gives the same file."""
     path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def save_figure(fig, path: Path, dpi: int = 110) -> None:
+    """Lay out, write (PNG) and close a matplotlib figure: every plot of the experiments."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)

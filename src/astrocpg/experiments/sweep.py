@@ -14,7 +14,7 @@ import numpy as np
 from ..cpg.schedule import RateSchedule
 from ..loihi.network import NetworkError, check_rate
 from ..cpg.schedule import check_duration
-from .outdir import prepare_outdir, write_json
+from .outdir import prepare_outdir, save_figure, write_json
 from .walk import BODY_LENGTH_M
 
 
@@ -125,6 +125,4 @@ def _plot(path: Path, s: dict[str, Any]) -> None:
     ax.set_xlabel("input rate (Hz)")
     ax.set_ylabel("mean speed (cm/s)")
     ax.set_title(f"{s['trials']} trials of {s['duration_s']:g} s per rate (bars: min-max)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

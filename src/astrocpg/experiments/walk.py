@@ -14,7 +14,7 @@ from ..cpg.params import load_params
 from ..cpg.schedule import FIG5_DURATION_S, FIG5_SCHEDULE, RateSchedule
 from ..cpg.schedule import check_duration
 from ..loop import TICK_S, WalkLog, run_walk, segment_speeds
-from .outdir import prepare_outdir, write_json
+from .outdir import prepare_outdir, save_figure, write_json
 
 #: Body length of the MJCF hexapod (m), for speeds in body lengths per second.
 BODY_LENGTH_M = 0.22
@@ -157,6 +157,4 @@ def plot_walk(path: Path, log: WalkLog, schedule: RateSchedule) -> None:
         ax[row].set_ylabel("FMN" if kind == "F" else "EMN")
     ax[-1].set_xlabel("time (s)")
     fig.suptitle(f"walk under schedule {schedule}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

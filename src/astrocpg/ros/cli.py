@@ -51,6 +51,16 @@ def _drive(args):
     return main(args)
 
 
+def _urdf(args):
+    from astrocpg.robot.urdf import generate_urdf, write_urdf
+
+    if args.out in (None, "-"):
+        sys.stdout.write(generate_urdf())
+    else:
+        print(f"[urdf] wrote {write_urdf(args.out)}")
+    return 0
+
+
 def _common(p: argparse.ArgumentParser, duration_default: float) -> None:
     p.add_argument("--ns", default=DEFAULT_NS, help=f"topic namespace (default {DEFAULT_NS})")
     p.add_argument("--mode", choices=("paced", "lockstep"), default="paced",
@@ -109,6 +119,10 @@ def add_ros_subcommands(subparsers) -> None:
     la.add_argument("--record", default=None, metavar="FILE.bag", help="record a ROS 1 bag")
     la.add_argument("--out", default=None, help="folder for the nodes' logs and timing")
     la.set_defaults(func=_guard(_launch))
+
+    u = sub.add_parser("urdf", help="write the robot's URDF, generated from the MuJoCo model")
+    u.add_argument("--out", default=None, metavar="FILE", help="output file (default: standard output)")
+    u.set_defaults(func=_guard(_urdf))
 
     r = sub.add_parser("rtf", help="the real-time figure (Fig. 7): iteration times, misses, RTF")
     r.add_argument("--ns", default=DEFAULT_NS, help=f"topic namespace (default {DEFAULT_NS})")

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -267,43 +268,90 @@ def _axis_angle(axis: np.ndarray, q: float) -> np.ndarray:
     return t
 
 
+@dataclass(frozen=True)
+class UrdfJoint:
+    """One joint of a URDF: ``parent -> child`` is ``origin @ motion(q)``."""
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray  # 4x4
+    axis: np.ndarray  # unit vector, joint frame
+
+    def transform(self, q: float = 0.0) -> np.ndarray:
+        """Pose of the child link in the parent link's frame at joint position q."""
+        if self.type in ("revolute", "continuous"):
+            return self.origin @ _axis_angle(self.axis, q)
+        if self.type == "prismatic":
+            m = np.eye(4)
+            m[:3, 3] = self.axis * q
+            return self.origin @ m
+        return self.origin
+
+
+def _floats(el: ET.Element | None, attr: str, default: str) -> list[float]:
+    return [float(v) for v in (el.get(attr, default) if el is not None else default).split()]
+
+
+def urdf_joints(urdf: str) -> tuple[str, list[UrdfJoint]]:
+    """(root link, joints in parent-before-child order), read from the URDF text alone."""
+    root_el = ET.fromstring(urdf)
+    by_parent: dict[str, list[UrdfJoint]] = {}
+    child_links = set()
+    for j in root_el.findall("joint"):
+        parent_el, child_el = j.find("parent"), j.find("child")
+        if parent_el is None or child_el is None:
+            raise ValueError(f"joint {j.get('name')!r} lacks a parent or a child")
+        o = j.find("origin")
+        axis = np.array(_floats(j.find("axis"), "xyz", "1 0 0"))
+        uj = UrdfJoint(name=j.get("name", ""), type=j.get("type", "fixed"), parent=parent_el.get("link", ""),
+                       child=child_el.get("link", ""),
+                       origin=_transform(_floats(o, "xyz", "0 0 0"), _floats(o, "rpy", "0 0 0")),
+                       axis=axis / np.linalg.norm(axis))
+        by_parent.setdefault(uj.parent, []).append(uj)
+        child_links.add(uj.child)
+    roots = [str(lk.get("name")) for lk in root_el.findall("link") if lk.get("name") not in child_links]
+    if len(roots) != 1:
+        raise ValueError(f"a URDF has one root link, found {roots}")
+    ordered: list[UrdfJoint] = []
+    stack = [roots[0]]
+    while stack:
+        for uj in by_parent.get(stack.pop(), []):
+            ordered.append(uj)
+            stack.append(uj.child)
+    return roots[0], ordered
+
+
 def urdf_forward_kinematics(urdf: str, joint_positions: dict[str, float]) -> dict[str, np.ndarray]:
     """4x4 pose of every link in the root link's frame, from the URDF text alone.
 
     Revolute/continuous joints rotate about their axis by the given angle (0 if not
     given); prismatic ones translate; fixed ones do not move.
     """
-    root_el = ET.fromstring(urdf)
-    children: dict[str, list[ET.Element]] = {}
-    child_links = set()
-    for j in root_el.findall("joint"):
-        parent = j.find("parent").get("link")  # type: ignore[union-attr]
-        child = j.find("child").get("link")  # type: ignore[union-attr]
-        children.setdefault(parent, []).append(j)  # type: ignore[arg-type]
-        child_links.add(child)
-    roots = [lk.get("name") for lk in root_el.findall("link") if lk.get("name") not in child_links]
-    if len(roots) != 1:
-        raise ValueError(f"a URDF has one root link, found {roots}")
-    poses: dict[str, np.ndarray] = {roots[0]: np.eye(4)}  # type: ignore[dict-item]
-    stack = [roots[0]]
-    while stack:
-        parent = stack.pop()
-        for j in children.get(parent, []):  # type: ignore[arg-type]
-            o = j.find("origin")
-            xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
-            rpy = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
-            t = poses[parent] @ _transform(xyz, rpy)  # type: ignore[index]
-            kind = j.get("type")
-            q = float(joint_positions.get(j.get("name", ""), 0.0))
-            ax = j.find("axis")
-            axis = np.array([float(v) for v in (ax.get("xyz", "1 0 0") if ax is not None else "1 0 0").split()])
-            if kind in ("revolute", "continuous"):
-                t = t @ _axis_angle(axis, q)
-            elif kind == "prismatic":
-                m = np.eye(4)
-                m[:3, 3] = axis / np.linalg.norm(axis) * q
-                t = t @ m
-            child = j.find("child").get("link")  # type: ignore[union-attr]
-            poses[child] = t  # type: ignore[index]
-            stack.append(child)  # type: ignore[arg-type]
+    root, joints = urdf_joints(urdf)
+    poses: dict[str, np.ndarray] = {root: np.eye(4)}
+    for j in joints:
+        poses[j.child] = poses[j.parent] @ j.transform(float(joint_positions.get(j.name, 0.0)))
     return poses
+
+
+def matrix_to_quat(r: np.ndarray) -> tuple[float, float, float, float]:
+    """(w, x, y, z) unit quaternion of a rotation matrix."""
+    m = np.asarray(r, dtype=float)
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2
+        w, x, y, z = 0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+        w, x, y, z = (m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s
+    elif m[1, 1] > m[2, 2]:
+        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+        w, x, y, z = (m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s
+    else:
+        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+        w, x, y, z = (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s
+    if w < 0:
+        w, x, y, z = -w, -x, -y, -z
+    return float(w), float(x), float(y), float(z)

@@ -23,7 +23,8 @@ from astrocpg.cpg.hexapod import LEGS, MOTOR_NEURONS, SENSORY, TRIPLETS
 from astrocpg.cpg.params import params_from_dict
 from astrocpg.cpg.schedule import RateSchedule
 from astrocpg.experiments.burst import FIG3_SCHEDULE, INPUT, run_schedule, single_bn_network
-from astrocpg.experiments.gait import triplet_cycle_ms
+from astrocpg.cpg.analysis import cycle_period_ms
+from astrocpg.errors import AstrocpgError
 from astrocpg.loihi import Emulator, NetworkError
 
 BN_NAMES = ("BN_L", "BN_R") + tuple(f"BN_T_{leg}" for leg in LEGS)
@@ -79,7 +80,7 @@ def fig3() -> dict[int, tuple[list[Burst], float | None]]:
 
 
 def test_fig3_no_burst_before_05s_and_bursts_at_40hz(fig3):
-    n = default_params()["triplet_bn"]["burst_spikes"]
+    n = default_params().triplet_bn.burst_spikes
     bad = []
     for s, (bursts, am_ms) in fig3.items():
         during = [b for b in bursts if 500 < b.start_ms <= 3500]
@@ -198,7 +199,7 @@ def rhythm_table(rhythms) -> tuple[list[float], tuple[float, float, float]]:
     """Mean triplet-cycle period (ms) per rate over the seeds, and the fit a + b / rate."""
     periods = []
     for r in RHYTHM_RATES:
-        per = [triplet_cycle_ms(rhythms[(r, s)]["BN_L"], rhythms[(r, s)]["BN_R"]) for s in RHYTHM_SEEDS]
+        per = [cycle_period_ms(rhythms[(r, s)]["BN_L"], rhythms[(r, s)]["BN_R"]) for s in RHYTHM_SEEDS]
         assert all(x is not None for x in per), f"{r} Hz: no rhythm for seeds {[s for s, x in zip(RHYTHM_SEEDS, per) if x is None]}"
         periods.append(float(np.mean(per)))
     return periods, fit_inverse(np.array(RHYTHM_RATES, float), np.array(periods))
@@ -250,43 +251,43 @@ def _dict():
 def test_params_unknown_name_is_named(tmp_path):
     d = _dict()
     d["triplet_bn"]["burst_spikez"] = 3
-    with pytest.raises(NetworkError, match=r"triplet_bn\.burst_spikez"):
+    with pytest.raises(AstrocpgError, match=r"triplet_bn\.burst_spikez"):
         params_from_dict(d)
     f = tmp_path / "bad.toml"
     f.write_text(tomli_w.dumps(d))
-    with pytest.raises(NetworkError, match=r"triplet_bn\.burst_spikez"):
+    with pytest.raises(AstrocpgError, match=r"triplet_bn\.burst_spikez"):
         load_params(f)
-    with pytest.raises(NetworkError, match=r"motor\.nope"):
-        default_params().with_updates({"motor": {"nope": 1}})
+    with pytest.raises(AstrocpgError, match=r"motor\.nope"):
+        default_params().replace({"motor.nope": 1})
 
 
 def test_params_missing_one_is_named():
     d = _dict()
     del d["motor"]["tonic_bias_mant"]
-    with pytest.raises(NetworkError, match=r"motor\.tonic_bias_mant"):
+    with pytest.raises(AstrocpgError, match=r"motor\.tonic_bias_mant"):
         params_from_dict(d)
     d = _dict()
     del d["network"]
-    with pytest.raises(NetworkError, match=r"network"):
+    with pytest.raises(AstrocpgError, match=r"network"):
         params_from_dict(d)
 
 
 def test_params_out_of_range_register():
     d = _dict()
     d["triplet_bn"]["am"]["decay_u"] = 5000
-    with pytest.raises(NetworkError, match="decay_u"):
+    with pytest.raises(AstrocpgError, match="decay_u"):
         params_from_dict(d)
     d = _dict()
     d["tibia_bn"]["ci"]["vth"] = 5
-    with pytest.raises(NetworkError, match="vth"):
+    with pytest.raises(AstrocpgError, match="vth"):
         params_from_dict(d)
-    with pytest.raises(NetworkError, match="burst_spikes"):
-        default_params().with_updates({"triplet_bn": {"burst_spikes": 0}})
+    with pytest.raises(AstrocpgError, match="burst_spikes"):
+        default_params().replace({"triplet_bn.burst_spikes": 0})
 
 
 def test_default_params_file_is_the_documented_one():
-    from astrocpg.cpg.params import DEFAULT_PATH
-    raw = tomllib.loads(DEFAULT_PATH.read_text())
+    from astrocpg.cpg.params import DEFAULT_VERSION, SETS_DIR
+    raw = tomllib.loads((SETS_DIR / f"{DEFAULT_VERSION}.toml").read_text())
     assert raw["version"] == default_params().version
 
 
@@ -305,7 +306,7 @@ def test_default_params_file_is_the_documented_one():
     ("", "t:rate"),
 ])
 def test_schedule_errors(text, match):
-    with pytest.raises(NetworkError, match=match):
+    with pytest.raises(AstrocpgError, match=match):
         RateSchedule.parse(text)
 
 
@@ -319,7 +320,7 @@ def test_schedule_parse_and_segments():
 @pytest.mark.parametrize("rate", [math.nan, -1.0, math.inf, 1001.0])
 def test_controller_rejects_bad_rate(rate):
     c = CpgController(seed=1)
-    with pytest.raises(NetworkError, match="rate"):
+    with pytest.raises(AstrocpgError, match="rate"):
         c.tick(rate)
     assert c.ticks == 0
 

@@ -10,10 +10,10 @@ from astrocpg.cpg.hexapod import JOINTS, MOTOR_NEURONS
 from astrocpg.cpg.params import default_params
 
 P = default_params()
-COXA = P["decoder"]["coxa_range"]
-TIBIA = P["decoder"]["tibia_range"]
-D_COXA = (COXA[1] - COXA[0]) / P["decoder"]["coxa_tolerance"]
-D_TIBIA = (TIBIA[1] - TIBIA[0]) / P["decoder"]["tibia_tolerance"]
+COXA = P.decoder.coxa_range
+TIBIA = P.decoder.tibia_range
+D_COXA = (COXA[1] - COXA[0]) / P.decoder.coxa_tolerance
+D_TIBIA = (TIBIA[1] - TIBIA[0]) / P.decoder.tibia_tolerance
 
 
 def counts(**spikes: int) -> np.ndarray:

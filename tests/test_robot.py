@@ -18,11 +18,11 @@ import mujoco
 import numpy as np
 import pytest
 
+from astrocpg.anatomy import TRIPLETS
 from astrocpg.robot import (
     JOINT_NAMES,
     LEG_NAMES,
     MJCF_PATH,
-    TRIPLETS,
     Hexapod,
     Measurement,
     VideoRecorder,
@@ -41,7 +41,7 @@ def tripod_targets(
     """
     q = np.zeros(12)
     for i, leg in enumerate(LEG_NAMES):
-        phase = 2.0 * math.pi * freq_hz * t + (0.0 if leg in TRIPLETS["left"] else math.pi)
+        phase = 2.0 * math.pi * freq_hz * t + (0.0 if leg in TRIPLETS["BN_L"] else math.pi)
         q[2 * i] = -coxa_amp * math.cos(phase)
         q[2 * i + 1] = lift * max(0.0, (math.sin(phase) - gap) / (1.0 - gap))
     return q
@@ -85,8 +85,8 @@ def test_model_layout_and_conventions() -> None:
     assert m.nu == 12 and len(JOINT_NAMES) == 12
     assert [m.actuator(i).name for i in range(12)] == list(JOINT_NAMES)
     assert 1.0 <= mujoco.mj_getTotalmass(m) <= 1.5
-    assert set(TRIPLETS["right"]) == {"RF", "RH", "LM"}
-    assert set(TRIPLETS["left"]) == {"LF", "LH", "RM"}
+    assert set(TRIPLETS["BN_R"]) == {"RF", "RH", "LM"}
+    assert set(TRIPLETS["BN_L"]) == {"LF", "LH", "RM"}
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
     for leg in LEG_NAMES:

@@ -132,7 +132,7 @@ def test_lockstep_over_ros_equals_the_in_process_loop(roscore, tmp_path):
     res = run_launch(mode="lockstep", duration_s=duration, schedule="walk", seed=3,
                      out_dir=str(tmp_path), quiet=True)
     assert res.ok, f"exit codes {res.exit_codes}; logs in {tmp_path}"
-    ref = run_walk(RateSchedule.walk(duration).schedule, duration, seed=3)
+    ref = run_walk(RateSchedule.from_spec("walk", duration), duration, seed=3)
     sim, cpg = np.load(tmp_path / "sim.npz"), np.load(tmp_path / "cpg.npz")
     assert cpg["targets"].shape == ref.targets.shape == (400, 12)
     np.testing.assert_array_equal(cpg["rates"], ref.rate_hz)
@@ -154,7 +154,7 @@ def lockstep_reference(duration: float, seed: int):
     from astrocpg.loop import run_walk
     from astrocpg.ros.protocol import RateSchedule
 
-    return run_walk(RateSchedule.walk(duration).schedule, duration, seed=seed)
+    return run_walk(RateSchedule.from_spec("walk", duration), duration, seed=seed)
 
 
 @pytest.mark.parametrize("first", ["sim", "cpg"])
@@ -168,7 +168,7 @@ def test_lockstep_peer_that_starts_late_still_gives_the_exact_run(roscore, tmp_p
     args = {"sim": ["--ns", ns, "--mode", "lockstep", "--duration", str(duration), "--timeout", "2",
                     "--log", str(tmp_path / "sim.npz")],
             "cpg": ["--ns", ns, "--mode", "lockstep", "--duration", str(duration), "--timeout", "2",
-                    "--seed", str(seed), "--schedule", RateSchedule.walk(duration).spec(),
+                    "--seed", str(seed), "--schedule", RateSchedule.from_spec("walk", duration).spec(),
                     "--log", str(tmp_path / "cpg.npz")]}
     second = "cpg" if first == "sim" else "sim"
     procs = {first: spawn(first, *args[first], log=logs[first])}

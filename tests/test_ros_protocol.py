@@ -13,11 +13,11 @@ from astrocpg.ros.timing import (PERIOD_NS, IterationStats, PacedClock, TickMail
                                  tick_to_nsec)
 
 
-@pytest.mark.parametrize("bad,why", [(math.nan, "NaN"), (math.inf, "infinite"), (-1.0, "negative"),
-                                     (MAX_RATE_HZ + 1, "above"), ("x", "not a number"), (None, "not a number")])
+@pytest.mark.parametrize("bad,why", [(math.nan, "finite rate"), (math.inf, "finite rate"), (-1.0, "0..1000 Hz"),
+                                     (MAX_RATE_HZ + 1, "0..1000 Hz"), ("x", "not a number"), (None, "not a number")])
 def test_check_rate_rejects(bad, why):
     rate, reason = check_rate(bad)
-    assert rate is None and why in reason
+    assert rate is None and why in reason and repr(bad) in reason
 
 
 @pytest.mark.parametrize("good", [0.0, 5.0, 30.0, MAX_RATE_HZ])
@@ -33,27 +33,27 @@ def test_topics_follow_ros_control_convention():
 
 
 def test_walk_schedule_is_fig5_compressed_and_round_trips():
-    s = RateSchedule.parse("walk", 10.0)
-    assert s.steps == [(0.0, 5.0), (2.0, 20.0), (4.0, 30.0), (6.0, 45.0), (8.0, 20.0)]
-    assert RateSchedule.parse(s.spec()).steps == s.steps
-    odd = RateSchedule.parse("walk", 7.0)  # times that %g would round
-    assert RateSchedule.parse(odd.spec()).steps == odd.steps
+    s = RateSchedule.from_spec("walk", 10.0)
+    assert list(zip(s.times_s, s.rates_hz)) == [(0.0, 5.0), (2.0, 20.0), (4.0, 30.0), (6.0, 45.0), (8.0, 20.0)]
+    assert RateSchedule.from_spec(s.spec()) == s
+    odd = RateSchedule.from_spec("walk", 7.0)  # times that %g would round
+    assert RateSchedule.from_spec(odd.spec()) == odd
 
 
 def test_schedule_ticks_match_the_in_process_loop():
     """rate_at_tick resolves segment edges exactly as astrocpg.loop.run_walk does."""
-    s = RateSchedule.parse("0:5,0.3:20,1.7:45")
+    s = RateSchedule.from_spec("0:5,0.3:20,1.7:45")
     n = 300
     times = np.arange(n) * 0.01
-    starts = np.asarray(s.schedule.times_s)
-    ref = np.asarray(s.schedule.rates_hz)[np.searchsorted(starts, times + 1e-12, side="right") - 1]
-    assert [s.rate_at_tick(k) for k in range(n)] == ref.tolist()
+    starts = np.asarray(s.times_s)
+    ref = np.asarray(s.rates_hz)[np.searchsorted(starts, times + 1e-12, side="right") - 1]
+    assert [s.rate_at_tick(k, 0.01) for k in range(n)] == ref.tolist() == s.rates_at_ticks(n, 0.01).tolist()
 
 
 @pytest.mark.parametrize("spec", ["0:-5", "0:nan", "1:20", "0:20,0:30", "fast"])
 def test_bad_schedules_are_value_errors(spec):
     with pytest.raises(ValueError):
-        RateSchedule.parse(spec)
+        RateSchedule.from_spec(spec)
 
 
 def test_tick_stamps_are_exact():

@@ -1,4 +1,10 @@
-"""The `astrocpg` command line: one subcommand per job, errors as one clear line."""
+"""The `astrocpg` command line: parse, call the library, save, map errors to flags and exit codes.
+
+Every check lives in the library and raises `AstrocpgError` naming the parameter in
+library terms (``duration_s``); this module only renames it to the command's flag
+(``--duration``) and prints one line with exit status 2. The output folder is
+checked before any work starts, so a bad run leaves nothing behind.
+"""
 
 from __future__ import annotations
 
@@ -6,16 +12,11 @@ import argparse
 import sys
 from typing import Callable, Sequence
 
-from .experiments.outdir import OutputError
-from .loihi import NetworkError
+from .errors import AstrocpgError
+from .experiments.outdir import check_outdir
 
-
-def _cmd_emulate(a: argparse.Namespace) -> int:
-    from .experiments.emulate import run_emulate
-
-    path = run_emulate(a.network, a.steps, a.probe or [], a.out, plot=not a.no_plot)
-    print(f"wrote {path} and {path.with_suffix('.png')}")
-    return 0
+#: Library parameter names carry their unit; the flags do not (``duration_s`` -> ``--duration``).
+UNIT_SUFFIXES = ("_s", "_hz", "_m", "_ms")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -24,21 +25,12 @@ def build_parser() -> argparse.ArgumentParser:
         description="Loihi 1 emulator, astrocyte-gated spiking CPG, MuJoCo hexapod, ROS 1 interface.",
     )
     sub = p.add_subparsers(dest="command", required=True)
-
-    e = sub.add_parser("emulate", help="run a TOML network and write its probes (CSV and PNG)")
-    e.add_argument("network", help="network file (TOML; see docs/network-format.md)")
-    e.add_argument("--steps", type=int, required=True, help="number of 1 ms steps")
-    e.add_argument("--probe", action="append", help="NAME.u, NAME.v, NAME.spikes or NAME.flag; repeatable")
-    e.add_argument("--out", required=True, help="output folder")
-    e.add_argument("--no-plot", action="store_true", help="write the CSV only")
-    e.set_defaults(func=_cmd_emulate)
-
-    for register in _extra_commands():
+    for register in _commands():
         register(sub)
     return p
 
 
-def _extra_commands() -> list[Callable[[argparse._SubParsersAction], None]]:
+def _commands() -> list[Callable[[argparse._SubParsersAction], None]]:
     """Subcommands of the higher layers (each module imports its heavy parts when run)."""
     from .experiments.commands import add_experiment_commands
     from .ros.cli import add_ros_subcommands  # imports no rospy until a ros command runs
@@ -46,12 +38,39 @@ def _extra_commands() -> list[Callable[[argparse._SubParsersAction], None]]:
     return [add_experiment_commands, add_ros_subcommands]
 
 
+def flag_names(parser: argparse.ArgumentParser, argv: Sequence[str]) -> dict[str, str]:
+    """Library parameter name -> the flag of the command that ``argv`` runs."""
+    flags: dict[str, str] = {}
+    p: argparse.ArgumentParser | None = parser
+    words = list(argv)
+    while p is not None:
+        nxt = None
+        for action in p._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for w in words:
+                    if w in action.choices:
+                        nxt = action.choices[w]
+                        break
+            elif action.option_strings:
+                flag = max(action.option_strings, key=len)
+                for name in (action.dest, *(action.dest + u for u in UNIT_SUFFIXES)):
+                    flags[name] = flag
+            elif action.dest not in ("help",):
+                flags[action.dest] = action.dest.upper()
+        p = nxt
+    return flags
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
     try:
+        if getattr(args, "out", None) is not None:
+            check_outdir(args.out)
         return int(args.func(args) or 0)
-    except (NetworkError, OutputError, ValueError) as e:
-        print(f"astrocpg {args.command}: error: {e}", file=sys.stderr)
+    except AstrocpgError as e:
+        print(f"astrocpg {args.command}: error: {e.for_flags(flag_names(parser, argv))}", file=sys.stderr)
         return 2
 
 

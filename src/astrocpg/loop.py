@@ -13,18 +13,16 @@ from typing import Callable
 
 import numpy as np
 
+from .anatomy import JOINTS, LEGS, MOTOR_NEURONS
+from .checks import check_duration, check_seed
 from .cpg.controller import CpgController
-from .cpg.hexapod import JOINTS, LEGS, MOTOR_NEURONS
-from .cpg.params import CpgParams
-from .cpg.schedule import RateSchedule, check_duration
+from .cpg.params import SUPPORTED_STEP_MS, SUPPORTED_T_EPOCH, CpgParams
+from .cpg.schedule import RateSchedule
 from .loihi.energy import energy_estimate
-from .loihi.network import NetworkError
-from .robot import JOINT_NAMES, LEG_NAMES, Hexapod
+from .robot import Hexapod
 
-TICK_S = 0.01  # one control period: T_epoch steps of 1 ms
-
-if tuple(JOINT_NAMES) != tuple(JOINTS) or tuple(LEG_NAMES) != tuple(LEGS):
-    raise ImportError("the CPG's joint order and the robot's joint order differ")
+#: One control period: T_epoch steps of 1 ms (the parameter set refuses any other timing).
+TICK_S = SUPPORTED_T_EPOCH * SUPPORTED_STEP_MS / 1000.0
 
 
 @dataclass
@@ -44,6 +42,7 @@ class WalkLog:
     targets: np.ndarray  # (n, 12) rad
     joint_positions: np.ndarray  # (n, 12) rad
     counts: np.ndarray  # (n, 24) motor-neuron spikes per tick
+    qpos: np.ndarray  # (n, nq) MuJoCo generalized positions at the end of each tick (for replay and video)
     timing_s: dict[str, float] = field(default_factory=dict)
     wall_s: float = 0.0
     energy: dict[str, float | int | str] = field(default_factory=dict)
@@ -72,7 +71,8 @@ def run_walk(
     progress: Callable[[int, int], None] | None = None,
 ) -> WalkLog:
     """Walk the robot under ``schedule`` for ``duration_s`` seconds."""
-    duration_s = check_duration(duration_s)
+    duration_s = check_duration(duration_s, min_s=TICK_S, who="walk")
+    seed = check_seed(seed)
     n = int(round(duration_s / TICK_S))
     ctl = CpgController(params, seed=seed)
     hx = Hexapod()
@@ -86,11 +86,9 @@ def run_walk(
         "fallen": np.empty(n, bool),
         "targets": np.empty((n, len(JOINTS))), "joint_positions": np.empty((n, len(JOINTS))),
         "counts": np.empty((n, len(MOTOR_NEURONS)), np.int32),
+        "qpos": np.empty((n, hx.model.nq)),
     }
-    # The schedule's rate for every tick, resolved once.
-    tick_times = np.arange(n) * TICK_S
-    starts = np.asarray(schedule.times_s)
-    rates = np.asarray(schedule.rates_hz)[np.searchsorted(starts, tick_times + 1e-12, side="right") - 1]
+    rates = schedule.rates_at_ticks(n, TICK_S)  # every tick's rate, resolved once
     t_emu = t_dec = t_phys = 0.0
     clock = time.perf_counter
     wall0 = clock()
@@ -120,6 +118,7 @@ def run_walk(
         log["targets"][k] = targets
         log["joint_positions"][k] = hx.joint_positions()
         log["counts"][k] = counts
+        log["qpos"][k] = hx.data.qpos
         if on_tick is not None:
             on_tick(k, hx)
         if progress is not None and (k % 100 == 99 or k == n - 1):

@@ -1,7 +1,8 @@
 """The neuronal-astrocytic CPG: bursting neuron, joint decoder, hexapod network, parameters."""
 
+from ..anatomy import JOINTS, LEGS, MOTOR_NEURONS, TRIPLETS
 from .bursting import BurstingNeuron, add_bursting_neuron
-from .hexapod import JOINTS, LEGS, MOTOR_NEURONS, TRIPLETS, build_cpg
+from .hexapod import build_cpg
 from .params import CpgParams, default_params, load_params
 
 __all__ = [

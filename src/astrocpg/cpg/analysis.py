@@ -59,12 +59,15 @@ def alternates(a: list[Burst], b: list[Burst]) -> bool:
     return all(s1[1] != s2[1] for s1, s2 in zip(seq, seq[1:]))
 
 
-def cycle_period_ms(bursts: list[Burst], skip: int = 1) -> float | None:
-    """Median interval between burst starts, skipping the first ``skip`` (start-up)."""
-    starts = np.array([b.start_ms for b in bursts[skip:]], dtype=float)
-    if starts.size < 2:
-        return None
-    return float(np.median(np.diff(starts)))
+def cycle_period_ms(*burst_trains: list[Burst], skip: int = 1) -> float | None:
+    """The rhythm's period: the median interval between successive burst starts of each
+    train, pooled over the trains, skipping each train's first ``skip`` bursts (start-up);
+    None if there is no rhythm. The one period rule of the project (gait, tests, studies)."""
+    iv: list[float] = []
+    for bursts in burst_trains:
+        starts = np.array([b.start_ms for b in bursts[skip:]], dtype=float)
+        iv += np.diff(starts).tolist()
+    return float(np.median(iv)) if iv else None
 
 
 def bursts_within(outer: Burst, inner: list[Burst], slack_ms: float = 0.0) -> int:

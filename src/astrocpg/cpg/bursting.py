@@ -12,9 +12,8 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
-
 from ..loihi import Join, Network
+from .params import BurstingNeuronParams
 
 PARTS = ("Inp", "AM", "CI", "S", "IN")
 
@@ -44,22 +43,18 @@ def in_threshold_mant(burst_spikes: int, w_s_in: int) -> int:
     return burst_spikes * w_s_in - 1
 
 
-def add_bursting_neuron(net: Network, name: str, p: dict[str, Any]) -> BurstingNeuron:
+def add_bursting_neuron(net: Network, name: str, p: BurstingNeuronParams) -> BurstingNeuron:
     """Add one BN with the registers of a parameter section (``triplet_bn`` or ``tibia_bn``)."""
     bn = BurstingNeuron(name)
-    net.add_compartment(bn.Inp, threshold="pass", **_regs(p["inp"]))
-    net.add_compartment(bn.AM, threshold="pass", **_regs(p["am"]))
-    net.add_compartment(bn.CI, threshold="pass", join=Join("pass", gate=bn.AM, value=bn.Inp), **_regs(p["ci"]))
-    net.add_compartment(bn.S, threshold="spike", join=Join("or", dendrites=(bn.CI,)), **_regs(p["s"]))
+    net.add_compartment(bn.Inp, threshold="pass", **p.inp.as_kwargs())
+    net.add_compartment(bn.AM, threshold="pass", **p.am.as_kwargs())
+    net.add_compartment(bn.CI, threshold="pass", join=Join("pass", gate=bn.AM, value=bn.Inp), **p.ci.as_kwargs())
+    net.add_compartment(bn.S, threshold="spike", join=Join("or", dendrites=(bn.CI,)), **p.s.as_kwargs())
     net.add_compartment(
         bn.IN,
         threshold="spike",
-        **{**_regs(p["in"]), "vth_mant": in_threshold_mant(p["burst_spikes"], p["w_s_in"])},
+        **{**p.in_.as_kwargs(), "vth_mant": in_threshold_mant(p.burst_spikes, p.w_s_in)},
     )
-    net.add_synapse(bn.S, bn.IN, p["w_s_in"])
-    net.add_synapse(bn.IN, bn.CI, p["w_in_ci"], exp=p["exp_in_ci"])
+    net.add_synapse(bn.S, bn.IN, p.w_s_in)
+    net.add_synapse(bn.IN, bn.CI, p.w_in_ci, exp=p.exp_in_ci)
     return bn
-
-
-def _regs(r: dict[str, Any]) -> dict[str, Any]:
-    return {"vth_mant": 0, **r}

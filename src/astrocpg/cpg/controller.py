@@ -11,9 +11,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..loihi import Emulator
-from ..loihi.network import check_rate
+from ..checks import check_rate
 from .decoder import JointDecoder
-from .hexapod import JOINTS, MOTOR_NEURONS, SENSORY, build_cpg
+from ..anatomy import JOINTS, MOTOR_NEURONS
+from .hexapod import SENSORY, build_cpg
 from .params import CpgParams, default_params
 
 
@@ -49,7 +50,7 @@ class CpgController:
     def step_counts(self, rate_hz: float) -> np.ndarray:
         """The chip side of a tick: T_epoch steps at ``rate_hz``, one read of the motor counts."""
         if rate_hz != self._rate:
-            r = check_rate("controller", "rate_hz", rate_hz)
+            r = check_rate(rate_hz, "rate_hz", "controller")
             self.emulator.set_rate(SENSORY, r)
             self._rate = r
         self.ticks += 1

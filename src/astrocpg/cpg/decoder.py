@@ -5,7 +5,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from .hexapod import JOINTS, LEGS, MOTOR_NEURONS
+from ..anatomy import JOINTS, LEGS, MOTOR_NEURONS
 from .params import CpgParams
 
 
@@ -17,15 +17,15 @@ class JointDecoder:
     """
 
     def __init__(self, params: CpgParams) -> None:
-        d = params["decoder"]
+        d = params.decoder
         lo = np.empty(len(JOINTS))
         hi = np.empty(len(JOINTS))
         step = np.empty(len(JOINTS))
         for k, j in enumerate(JOINTS):
             kind = j.split("_")[1]
-            r = d[f"{kind}_range"]
+            r = getattr(d, f"{kind}_range")
             lo[k], hi[k] = r
-            step[k] = (r[1] - r[0]) / d[f"{kind}_tolerance"]
+            step[k] = (r[1] - r[0]) / getattr(d, f"{kind}_tolerance")
         self.lo, self.hi, self.dtheta = lo, hi, step
         # counts index of each joint's flexor and extensor
         idx = {n: i for i, n in enumerate(MOTOR_NEURONS)}

@@ -1,166 +1,390 @@
-"""The CPG's one parameter set: every register, weight, burst length, tolerance and range.
+"""The CPG's one parameter set, typed: a frozen dataclass per section, a doc per field.
 
-The default set is `default_params.toml` beside this file (versioned by its
-``version`` key); docs/parameters.md explains each value's role. A set is loaded
-strictly: an unknown name or a missing one is an error naming it.
+The schema *is* the dataclasses below: the TOML loader, the strictness (unknown or
+missing names are errors), the range checks, dotted access for studies
+(``params.get("motor.coxa_delay")``) and the tables of docs/parameters.md all come
+from their fields. Shipped sets live in ``sets/<version>.toml`` and load by version
+(``load_params("astrocpg-cpg-1.2")``); any other TOML file loads by path.
 """
 
 from __future__ import annotations
 
-import copy
+import dataclasses
+import math
 import tomllib
-from dataclasses import dataclass
+import typing
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import tomli_w
 
-from ..loihi.network import Compartment, NetworkError
+from ..errors import AstrocpgError
+from ..loihi import registers as R
 
-DEFAULT_PATH = Path(__file__).with_name("default_params.toml")
-REGISTER_KEYS = {f for f in Compartment.__dataclass_fields__ if f not in ("name", "join", "threshold")}
+SETS_DIR = Path(__file__).with_name("sets")
+#: The set every command uses unless told otherwise.
+DEFAULT_VERSION = "astrocpg-cpg-1.2"
+#: The only values the loop, the decoder and the ROS nodes honour (see TimingParams).
+SUPPORTED_T_EPOCH = 10
+SUPPORTED_STEP_MS = 1.0
 
-# The shape of a parameter set: section -> key -> kind ("reg" = a compartment's
-# registers, "int", "float", "range" = [lo, hi] in radians).
-SCHEMA: dict[str, dict[str, str]] = {
-    "timing": {"t_epoch": "int", "step_ms": "float"},
-    "input": {"w_inp": "int", "w_am": "int", "exp": "int", "delay_r": "int"},
-    "triplet_bn": {
-        "inp": "reg", "am": "reg", "ci": "reg", "s": "reg", "in": "reg",
-        "burst_spikes": "int", "w_s_in": "int", "w_in_ci": "int", "exp_in_ci": "int",
-    },
-    "tibia_bn": {
-        "inp": "reg", "am": "reg", "ci": "reg", "s": "reg", "in": "reg",
-        "burst_spikes": "int", "w_s_in": "int", "w_in_ci": "int", "exp_in_ci": "int",
-        "w_drive_inp": "int", "w_drive_am": "int", "exp_drive": "int",
-    },
-    "network": {"w_mutual": "int", "exp_mutual": "int", "w_handover": "int", "exp_handover": "int"},
-    "motor": {
-        "fmn": "reg", "emn": "reg", "et": "reg", "tonic_bias_mant": "int",
-        "w_bnt_fmn": "int", "w_bnt_emn": "int", "w_bnt_coxa": "int",
-        "w_contra_emn": "int", "w_lower": "int", "exp_lower": "int", "exp": "int", "exp_inh": "int",
-        "coxa_delay": "int",
-    },
-    "decoder": {
-        "coxa_range": "range", "tibia_range": "range",
-        "coxa_tolerance": "int", "tibia_tolerance": "int",
-    },
+
+class ParamsError(AstrocpgError):
+    """A parameter set that is malformed, incomplete or out of range; names the key."""
+
+
+def doc(text: str, *, lo: float | None = None, hi: float | None = None, toml: str | None = None,
+        rng: R.Range | None = None) -> Any:
+    """A dataclass field carrying its one-line doc, its allowed range and its TOML name."""
+    if rng is not None:
+        lo, hi = rng.lo, rng.hi
+    return field(metadata={"doc": text, "lo": lo, "hi": hi, "toml": toml})
+
+
+# -- registers of one compartment kind ------------------------------------------------
+
+@dataclass(frozen=True, kw_only=True)
+class Registers:
+    """A compartment's Loihi 1 registers (docs/loihi.md); unset ones take the chip's defaults."""
+
+    decay_u: int = doc("current decay, 0 (keep) .. 4096 (forget each step)", rng=R.DECAY)
+    decay_v: int = doc("voltage decay, 0 (perfect integrator) .. 4096", rng=R.DECAY)
+    vth_mant: int = doc("threshold mantissa (threshold = vth_mant << 6)", rng=R.VTH_MANT)
+    bias_mant: int = doc("constant input mantissa added every step", rng=R.BIAS_MANT)
+    bias_exp: int = doc("bias exponent", rng=R.BIAS_EXP)
+    refractory: int = doc("steps held after a spike (1 = no hold)", rng=R.REFRACTORY)
+    vmin: int = doc("lower voltage limit", rng=R.VMIN)
+    vmax: int = doc("upper voltage limit", rng=R.VMAX)
+
+    def as_kwargs(self) -> dict[str, int]:
+        """Keyword arguments for `Network.add_compartment`."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def to_toml(self) -> dict[str, int]:
+        """Only the registers that differ from the chip's defaults (decays always)."""
+        d = REGISTER_DEFAULTS
+        return {k: v for k, v in self.as_kwargs().items() if k in ("decay_u", "decay_v") or v != d[k]}
+
+
+#: The chip's defaults of the optional registers (decay_u and decay_v are required).
+REGISTER_DEFAULTS: dict[str, int] = {
+    "vth_mant": 0, "bias_mant": 0, "bias_exp": 0, "refractory": 1, "vmin": -R.V_LIMIT, "vmax": R.V_LIMIT,
+}
+REQUIRED_REGISTERS = ("decay_u", "decay_v")
+
+
+# -- the sections ----------------------------------------------------------------------
+
+@dataclass(frozen=True, kw_only=True)
+class TimingParams:
+    """The chip's clock against the control loop."""
+
+    t_epoch: int = doc("emulator steps per control tick (the paper's T_epoch); only 10 is supported: "
+                       "the loop, decoder and ROS nodes tick at 100 Hz", lo=SUPPORTED_T_EPOCH, hi=SUPPORTED_T_EPOCH)
+    step_ms: float = doc("one Loihi step in ms; only 1.0 is supported: Poisson rates are per 1 ms step",
+                         lo=SUPPORTED_STEP_MS, hi=SUPPORTED_STEP_MS)
+
+
+@dataclass(frozen=True, kw_only=True)
+class InputParams:
+    """The sensory Poisson input onto BN_L and BN_R."""
+
+    w_inp: int = doc("weight onto each triplet BN's Inp (the fast drive CI integrates)", rng=R.WEIGHT_MANT)
+    w_am: int = doc("weight onto each triplet BN's AM (the slow astrocytic drive)", rng=R.WEIGHT_MANT)
+    exp: int = doc("weight exponent of both", rng=R.WEIGHT_EXP)
+    delay_r: int = doc("extra delay (steps) of BN_R's copy: breaks the start-up symmetry", rng=R.DELAY)
+
+
+@dataclass(frozen=True, kw_only=True)
+class BurstingNeuronParams:
+    """One astrocyte-gated bursting neuron: Inp, AM, CI, S, IN (docs/cpg.md)."""
+
+    inp: Registers = doc("Inp: filters the input into a voltage")
+    am: Registers = doc("AM: the astrocyte, a slow integrator that gates CI")
+    ci: Registers = doc("CI: integrates Inp's voltage while AM flags; bursts while above threshold")
+    s: Registers = doc("S: spikes via OR whenever CI flags")
+    in_: Registers = doc("IN: counts S spikes; its threshold is burst_spikes * w_s_in - 1", toml="in")
+    burst_spikes: int = doc("N: S spikes per burst (IN fires on the N-th)", lo=1, hi=R.VTH_MANT.hi)
+    w_s_in: int = doc("S -> IN weight (one count per spike)", lo=1, hi=R.WEIGHT_MANT.hi)
+    w_in_ci: int = doc("IN -| CI weight: the burst reset", rng=R.WEIGHT_MANT)
+    exp_in_ci: int = doc("exponent of the reset weight", rng=R.WEIGHT_EXP)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TibiaBnParams(BurstingNeuronParams):
+    """The six BN_T, paced by their triplet's BN."""
+
+    w_drive_inp: int = doc("triplet BN's S -> BN_T's Inp (the pacing drive)", rng=R.WEIGHT_MANT)
+    w_drive_am: int = doc("triplet BN's S -> BN_T's AM", rng=R.WEIGHT_MANT)
+    exp_drive: int = doc("exponent of both drive weights", rng=R.WEIGHT_EXP)
+
+
+@dataclass(frozen=True, kw_only=True)
+class NetworkParams:
+    """The half-centres' coupling."""
+
+    w_mutual: int = doc("BN_L.S -| BN_R.CI and back: mutual inhibition during a burst", rng=R.WEIGHT_MANT)
+    exp_mutual: int = doc("its exponent", rng=R.WEIGHT_EXP)
+    w_handover: int = doc("BN_L.IN -> BN_R.CI and back: the ending burst hands over", rng=R.WEIGHT_MANT)
+    exp_handover: int = doc("its exponent", rng=R.WEIGHT_EXP)
+
+
+@dataclass(frozen=True, kw_only=True)
+class MotorParams:
+    """The 24 motor neurons and their drive."""
+
+    fmn: Registers = doc("flexor motor neurons F_C, F_T")
+    emn: Registers = doc("coxa extensor E_C")
+    et: Registers = doc("tibia extensor E_T (a slow current: one input spike fires a train)")
+    tonic_bias_mant: int = doc("tonic depolarization of every extensor, below threshold alone", rng=R.BIAS_MANT)
+    w_bnt_fmn: int = doc("BN_T.S -> F_T (lift)", rng=R.WEIGHT_MANT)
+    w_bnt_emn: int = doc("BN_T.S -| E_T: no extension while lifting", rng=R.WEIGHT_MANT)
+    w_bnt_coxa: int = doc("BN_T.S -> own F_C and the opposite leg's E_C", rng=R.WEIGHT_MANT)
+    w_contra_emn: int = doc("F_T and E_T -| the opposite leg's E_T", rng=R.WEIGHT_MANT)
+    w_lower: int = doc("triplet BN's IN -> E_T of its legs: lower the feet at the end of the phase",
+                       rng=R.WEIGHT_MANT)
+    exp_lower: int = doc("exponent of w_lower", rng=R.WEIGHT_EXP)
+    exp: int = doc("exponent of the excitatory motor weights", rng=R.WEIGHT_EXP)
+    exp_inh: int = doc("exponent of the inhibitory motor weights", rng=R.WEIGHT_EXP)
+    coxa_delay: int = doc("axonal delay (steps) of BN_T -> F_C and E_C", rng=R.DELAY)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DecoderParams:
+    """The paper's eq. 4: each spike moves a joint by range / T_j."""
+
+    coxa_range: tuple[float, float] = doc("coxa range [lo, hi] in rad; + swings the foot forward", lo=-1.0, hi=1.0)
+    tibia_range: tuple[float, float] = doc("tibia range [lo, hi] in rad; + lifts the foot", lo=-1.0, hi=1.0)
+    coxa_tolerance: int = doc("T_j: F_C/E_C spikes for the full coxa range", lo=1, hi=1000)
+    tibia_tolerance: int = doc("T_j: F_T/E_T spikes for the full tibia range", lo=1, hi=1000)
+
+
+#: Section name in the TOML file -> its dataclass, in file order.
+SECTIONS: dict[str, type] = {
+    "timing": TimingParams,
+    "input": InputParams,
+    "triplet_bn": BurstingNeuronParams,
+    "tibia_bn": TibiaBnParams,
+    "network": NetworkParams,
+    "motor": MotorParams,
+    "decoder": DecoderParams,
 }
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class CpgParams:
-    """A checked parameter set; ``data`` holds the tables, ``version`` names the set."""
+    """A checked, immutable parameter set; ``version`` names it in every summary."""
 
     version: str
-    data: dict[str, dict[str, Any]]
-
-    def section(self, name: str) -> dict[str, Any]:
-        return self.data[name]
-
-    def __getitem__(self, name: str) -> dict[str, Any]:
-        return self.data[name]
+    timing: TimingParams
+    input: InputParams
+    triplet_bn: BurstingNeuronParams
+    tibia_bn: TibiaBnParams
+    network: NetworkParams
+    motor: MotorParams
+    decoder: DecoderParams
 
     @property
     def t_epoch(self) -> int:
-        return int(self.data["timing"]["t_epoch"])
+        return self.timing.t_epoch
+
+    def get(self, key: str) -> Any:
+        """A value by dotted key: ``"motor.coxa_delay"``, ``"triplet_bn.am.vth_mant"``."""
+        sec, rest = _split_key(key)
+        obj: Any = getattr(self, sec)
+        for part in rest:
+            obj = getattr(obj, _attr(type(obj), part, key))
+        return obj
+
+    def replace(self, updates: dict[str, Any], version: str | None = None) -> "CpgParams":
+        """A checked copy with values replaced by dotted key; the version stays unless given."""
+        d = self.to_dict()
+        for key, value in updates.items():
+            sec, rest = _split_key(key)
+            if not rest:
+                raise ParamsError(f"parameters: {key!r} names a section, not a value")
+            node, cls = d[sec], SECTIONS[sec]
+            for part in rest[:-1]:  # into a register table
+                cls = _field_type(cls, _attr(cls, part, key))
+                if cls is not Registers:
+                    raise ParamsError(f"parameters: {key!r}: {part!r} is not a table")
+                node = node[part]
+            _attr(cls, rest[-1], key)  # the name exists
+            node[rest[-1]] = list(value) if isinstance(value, tuple) else value
+        if version is not None:
+            d["version"] = version
+        return params_from_dict(d)
+
+    def items(self) -> Iterator[tuple[str, Any]]:
+        """Every scalar value by dotted key, in file order (registers expanded)."""
+        for sec in SECTIONS:
+            yield from _flatten(sec, getattr(self, sec))
 
     def to_dict(self) -> dict[str, Any]:
-        return {"version": self.version, **copy.deepcopy(self.data)}
-
-    def with_updates(self, updates: dict[str, dict[str, Any]]) -> "CpgParams":
-        """A copy with some values replaced (``{"section": {"key": value}}``), checked again."""
-        d = self.to_dict()
-        for sec, kv in updates.items():
-            if sec not in SCHEMA:
-                raise NetworkError(f"parameters: unknown section {sec!r}")
-            for k, v in kv.items():
-                if k not in SCHEMA[sec]:
-                    raise NetworkError(f"parameters: unknown parameter {sec}.{k}")
-                if SCHEMA[sec][k] == "reg" and isinstance(v, dict):
-                    d[sec][k] = {**d[sec][k], **v}
-                else:
-                    d[sec][k] = v
-        return params_from_dict(d)
+        """The TOML tables (plain dicts and lists), ``version`` first."""
+        out: dict[str, Any] = {"version": self.version}
+        for sec in SECTIONS:
+            out[sec] = _section_to_dict(getattr(self, sec))
+        return out
 
     def dump(self, path: str | Path) -> None:
         Path(path).write_text(tomli_w.dumps(self.to_dict()))
 
 
-def _check(sec: str, key: str, kind: str, val: Any) -> Any:
-    where = f"parameters: {sec}.{key}"
-    if kind == "reg":
-        if not isinstance(val, dict):
-            raise NetworkError(f"{where} must be a table of compartment registers")
-        extra = sorted(set(val) - REGISTER_KEYS)
-        if extra:
-            raise NetworkError(f"{where}: unknown register(s) {extra}; allowed: {sorted(REGISTER_KEYS)}")
-        for req in ("decay_u", "decay_v"):
-            if req not in val:
-                raise NetworkError(f"{where}: needs {req}")
-        Compartment(f"{sec}.{key}", **{"vth_mant": 0, **val})  # range checks
-        return dict(val)
-    if kind == "int":
+# -- loading and checking --------------------------------------------------------------
+
+def _fields(cls: type) -> dict[str, dataclasses.Field]:
+    return {f.name: f for f in dataclasses.fields(cls)}
+
+
+def _toml_key(f: dataclasses.Field) -> str:
+    return f.metadata.get("toml") or f.name
+
+
+def _attr(cls: type, toml_key: str, full: str) -> str:
+    """The attribute behind a TOML key of ``cls`` (``in`` -> ``in_``), or an error."""
+    for f in dataclasses.fields(cls):
+        if _toml_key(f) == toml_key:
+            return f.name
+    raise ParamsError(f"parameters: unknown parameter {full!r}")
+
+
+def _field_type(cls: type, name: str) -> type:
+    return typing.get_type_hints(cls)[name]
+
+
+def _split_key(key: str) -> tuple[str, list[str]]:
+    if not isinstance(key, str) or not key:
+        raise ParamsError(f"parameters: key {key!r} is not 'section.name'")
+    sec, *rest = key.split(".")
+    if sec not in SECTIONS:
+        raise ParamsError(f"parameters: unknown section {sec!r} in {key!r}; known: {', '.join(SECTIONS)}")
+    return sec, rest
+
+
+def _section_to_dict(obj: Any) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if isinstance(v, Registers):
+            out[_toml_key(f)] = v.to_toml()
+        elif isinstance(v, tuple):
+            out[_toml_key(f)] = list(v)
+        else:
+            out[_toml_key(f)] = v
+    return out
+
+
+def _flatten(prefix: str, obj: Any) -> Iterator[tuple[str, Any]]:
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        key = f"{prefix}.{_toml_key(f)}"
+        if isinstance(v, Registers):
+            yield from _flatten(key, v)
+        else:
+            yield key, v
+
+
+def _check_number(where: str, f: dataclasses.Field, kind: type, val: Any) -> Any:
+    lo, hi = f.metadata.get("lo"), f.metadata.get("hi")
+    rng = f" in {lo:g}..{hi:g}" if lo is not None and hi is not None else ""
+    if lo is not None and lo == hi:
+        rng = f" equal to {lo:g}"
+    if kind is int:
         if isinstance(val, bool) or not isinstance(val, int):
-            raise NetworkError(f"{where} = {val!r} must be an integer")
-        return val
-    if kind == "float":
-        if isinstance(val, bool) or not isinstance(val, (int, float)):
-            raise NetworkError(f"{where} = {val!r} must be a number")
-        return float(val)
-    if kind == "range":
-        if (
-            not isinstance(val, list)
-            or len(val) != 2
-            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in val)
-            or not val[0] < val[1]
-        ):
-            raise NetworkError(f"{where} = {val!r} must be [lo, hi] with lo < hi (radians)")
-        return [float(val[0]), float(val[1])]
-    raise AssertionError(kind)
+            raise ParamsError(param=where, value=val, reason=f"must be an integer{rng}", who="parameters")
+    else:
+        if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
+            raise ParamsError(param=where, value=val, reason=f"must be a finite number{rng}", who="parameters")
+        val = float(val)
+    if (lo is not None and val < lo) or (hi is not None and val > hi):
+        reason = f"is out of range {lo:g}..{hi:g}"
+        if lo == hi:
+            reason = f"is not supported; {f.metadata['doc'].split(';', 1)[-1].strip()}"
+        raise ParamsError(param=where, value=val, reason=reason, who="parameters")
+    return val
+
+
+def _build(cls: type, where: str, table: Any) -> Any:
+    """One dataclass from its TOML table, every key checked; errors name the dotted key."""
+    if not isinstance(table, dict):
+        raise ParamsError(f"parameters: {where} must be a table, not {table!r}")
+    hints = typing.get_type_hints(cls)
+    fields = dataclasses.fields(cls)
+    known = {_toml_key(f) for f in fields}
+    unknown = sorted(set(table) - known)
+    if unknown:
+        raise ParamsError(f"parameters: unknown parameter(s) {[f'{where}.{k}' for k in unknown]}")
+    if cls is Registers:
+        missing = [k for k in REQUIRED_REGISTERS if k not in table]
+        table = {**REGISTER_DEFAULTS, **table}
+    else:
+        missing = sorted(known - set(table))
+    if missing:
+        raise ParamsError(f"parameters: missing parameter(s) {[f'{where}.{k}' for k in missing]}")
+    kw: dict[str, Any] = {}
+    for f in fields:
+        key, kind, val = _toml_key(f), hints[f.name], table[_toml_key(f)]
+        sub = f"{where}.{key}"
+        if kind is Registers:
+            kw[f.name] = _build(Registers, sub, val)
+        elif kind in (int, float):
+            kw[f.name] = _check_number(sub, f, kind, val)
+        else:  # tuple[float, float]: a range in radians
+            ok = isinstance(val, (list, tuple)) and len(val) == 2
+            if ok:
+                lo, hi = (_check_number(sub, f, float, x) for x in val)
+                ok = lo < hi
+            if not ok:
+                raise ParamsError(param=sub, value=val, reason="must be [lo, hi] with lo < hi (radians, within -1..1)",
+                                  who="parameters")
+            kw[f.name] = (lo, hi)
+    return cls(**kw)
 
 
 def params_from_dict(d: dict[str, Any]) -> CpgParams:
-    """Check every section and key; unknown or missing names are errors."""
+    """Check every section and key; unknown or missing names are errors naming them."""
+    if not isinstance(d, dict):
+        raise ParamsError(f"parameters: expected tables, not {type(d).__name__}")
     d = dict(d)
     version = d.pop("version", None)
-    if not isinstance(version, str) or not version:
-        raise NetworkError("parameters: a non-empty string 'version' is required")
-    extra = sorted(set(d) - set(SCHEMA))
+    if not isinstance(version, str) or not version.strip():
+        raise ParamsError("parameters: a non-empty string 'version' is required")
+    extra = sorted(set(d) - set(SECTIONS))
     if extra:
-        raise NetworkError(f"parameters: unknown section(s) {extra}; known: {sorted(SCHEMA)}")
-    out: dict[str, dict[str, Any]] = {}
-    for sec, keys in SCHEMA.items():
-        got = d.get(sec)
-        if not isinstance(got, dict):
-            raise NetworkError(f"parameters: missing section [{sec}]")
-        unknown = sorted(set(got) - set(keys))
-        if unknown:
-            raise NetworkError(f"parameters: unknown parameter(s) {[f'{sec}.{k}' for k in unknown]}")
-        missing = sorted(set(keys) - set(got))
-        if missing:
-            raise NetworkError(f"parameters: missing parameter(s) {[f'{sec}.{k}' for k in missing]}")
-        out[sec] = {k: _check(sec, k, kind, got[k]) for k, kind in keys.items()}
-    if out["timing"]["t_epoch"] < 1:
-        raise NetworkError(f"parameters: timing.t_epoch = {out['timing']['t_epoch']} must be >= 1")
-    for sec in ("triplet_bn", "tibia_bn"):
-        if out[sec]["burst_spikes"] < 1 or out[sec]["w_s_in"] < 1:
-            raise NetworkError(f"parameters: {sec}.burst_spikes and w_s_in must be >= 1")
-    for k in ("coxa_tolerance", "tibia_tolerance"):
-        if out["decoder"][k] < 1:
-            raise NetworkError(f"parameters: decoder.{k} = {out['decoder'][k]} must be >= 1")
-    return CpgParams(version=version, data=out)
+        raise ParamsError(f"parameters: unknown section(s) {extra}; known: {sorted(SECTIONS)}")
+    missing = [s for s in SECTIONS if s not in d]
+    if missing:
+        raise ParamsError(f"parameters: missing section(s) {['[' + s + ']' for s in missing]}")
+    built = {sec: _build(cls, sec, d[sec]) for sec, cls in SECTIONS.items()}
+    return CpgParams(version=version, **built)
 
 
-def load_params(path: str | Path | None = None) -> CpgParams:
-    """Load a parameter set (default: the package's `default_params.toml`)."""
-    p = Path(path) if path is not None else DEFAULT_PATH
+def shipped_versions() -> list[str]:
+    """The versions of the sets that ship with the package."""
+    return sorted(p.stem for p in SETS_DIR.glob("*.toml"))
+
+
+def load_params(source: str | Path | None = None) -> CpgParams:
+    """A parameter set: None = the default, a shipped version name, or a TOML file's path."""
+    if source is None:
+        source = DEFAULT_VERSION
+    p = Path(source)
+    if isinstance(source, str) and (SETS_DIR / f"{source}.toml").is_file():
+        p = SETS_DIR / f"{source}.toml"
     try:
-        d = tomllib.loads(p.read_text())
+        text = p.read_bytes().decode("utf-8")
     except OSError as e:
-        raise NetworkError(f"cannot read parameter file {str(p)!r}: {e.strerror}") from None
+        known = ", ".join(shipped_versions())
+        raise ParamsError(param="params", value=str(source),
+                          reason=f"is neither a readable file ({e.strerror}) nor a shipped set ({known})") from None
+    except UnicodeDecodeError as e:
+        raise ParamsError(param="params", value=str(source), reason=f"is not UTF-8 text (byte {e.start})") from None
+    try:
+        d = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise NetworkError(f"{p.name}: not valid TOML: {e}") from None
+        raise ParamsError(param="params", value=str(source), reason=f"is not valid TOML: {e}") from None
     return params_from_dict(d)
 
 
@@ -168,7 +392,28 @@ _DEFAULT: CpgParams | None = None
 
 
 def default_params() -> CpgParams:
+    """The default set (loaded once; it is immutable)."""
     global _DEFAULT
     if _DEFAULT is None:
         _DEFAULT = load_params()
     return _DEFAULT
+
+
+def markdown_tables(params: CpgParams | None = None) -> str:
+    """docs/parameters.md's tables, generated from the dataclasses and a set's values."""
+    p = params or default_params()
+    lines: list[str] = []
+    for sec, cls in SECTIONS.items():
+        lines += [f"## `[{sec}]`: {(cls.__doc__ or '').strip()}", "", "| key | value | role |", "|---|---|---|"]
+        obj = getattr(p, sec)
+        for f in dataclasses.fields(cls):
+            v = getattr(obj, f.name)
+            shown = ", ".join(f"{k} {x}" for k, x in v.to_toml().items()) if isinstance(v, Registers) else (
+                f"[{v[0]:g}, {v[1]:g}]" if isinstance(v, tuple) else f"{v:g}" if isinstance(v, float) else str(v))
+            text = f.metadata["doc"].replace("|", "\\|")
+            lines.append(f"| `{_toml_key(f)}` | {shown} | {text} |")
+        lines.append("")
+    lines += ["## Registers (`inp`, `am`, ... tables)", "", "| register | range | role |", "|---|---|---|"]
+    for f in dataclasses.fields(Registers):
+        lines.append(f"| `{f.name}` | {f.metadata['lo']}..{f.metadata['hi']} | {f.metadata['doc']} |")
+    return "\n".join(lines) + "\n"

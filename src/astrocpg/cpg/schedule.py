@@ -5,23 +5,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..loihi.network import NetworkError
+from ..checks import MAX_RATE_HZ, check_duration, check_rate
+from ..errors import AstrocpgError
 
-MAX_RATE_HZ = 1000.0  # one spike per 1 ms step at most
-MAX_DURATION_S = 24 * 3600.0
+__all__ = ["FIG5_DURATION_S", "FIG5_SCHEDULE", "MAX_RATE_HZ", "RateSchedule", "check_duration"]
 
 
-def check_duration(duration_s: object, max_s: float = MAX_DURATION_S) -> float:
-    """A run's length in seconds: a finite number in (0, max_s]; the error names --duration."""
-    try:
-        d = float(duration_s)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise NetworkError(f"--duration = {duration_s!r} is not a number of seconds") from None
-    if not math.isfinite(d) or d <= 0:
-        raise NetworkError(f"--duration = {duration_s!r} must be a positive number of seconds")
-    if d > max_s:
-        raise NetworkError(f"--duration = {duration_s!r} s is more than the {max_s:g} s this command allows")
-    return d
+#: The paper's Fig. 5 protocol: 5 Hz noise, then 20, 30 and 45 Hz, 20 s each (plus a return to 20 Hz).
+FIG5_SCHEDULE = "0:5,20:20,40:30,60:45,80:20"
+FIG5_DURATION_S = 100.0
 
 
 @dataclass(frozen=True)
@@ -33,39 +25,78 @@ class RateSchedule:
 
     def __post_init__(self) -> None:
         if not self.times_s or len(self.times_s) != len(self.rates_hz):
-            raise NetworkError("schedule: needs one or more time:rate pairs")
+            raise AstrocpgError("schedule: needs one or more time:rate pairs")
         if self.times_s[0] != 0:
-            raise NetworkError(f"schedule: the first segment must start at 0 s, not {self.times_s[0]}")
+            raise AstrocpgError(f"schedule: the first segment must start at 0 s, not {self.times_s[0]}")
         for t in self.times_s:
             if not math.isfinite(t) or t < 0:
-                raise NetworkError(f"schedule: time {t!r} must be a finite, non-negative number of seconds")
+                raise AstrocpgError(f"schedule: time {t!r} must be a finite, non-negative number of seconds")
         for a, b in zip(self.times_s, self.times_s[1:]):
             if not b > a:
-                raise NetworkError(f"schedule: times must increase, but {b} follows {a}")
+                raise AstrocpgError(f"schedule: times must increase, but {b} follows {a}")
         for r in self.rates_hz:
-            if not math.isfinite(r) or r < 0 or r > MAX_RATE_HZ:
-                raise NetworkError(f"schedule: rate {r!r} Hz must be finite and in 0..{MAX_RATE_HZ:g}")
+            check_rate(r, "rate", "schedule")
 
     @classmethod
     def parse(cls, text: str) -> "RateSchedule":
         """Parse ``"t:rate,t:rate,..."`` (seconds and Hz)."""
         times, rates = [], []
         if not isinstance(text, str) or not text.strip():
-            raise NetworkError(f"schedule {text!r}: expected 't:rate,t:rate,...'")
+            raise AstrocpgError(f"schedule {text!r}: expected 't:rate,t:rate,...'")
         for part in text.split(","):
             bits = part.strip().split(":")
             if len(bits) != 2:
-                raise NetworkError(f"schedule {text!r}: segment {part.strip()!r} is not 't:rate'")
+                raise AstrocpgError(f"schedule {text!r}: segment {part.strip()!r} is not 't:rate'")
             try:
                 times.append(float(bits[0]))
                 rates.append(float(bits[1]))
             except ValueError:
-                raise NetworkError(f"schedule {text!r}: segment {part.strip()!r} has a non-number") from None
+                raise AstrocpgError(f"schedule {text!r}: segment {part.strip()!r} has a non-number") from None
         return cls(tuple(times), tuple(rates))
 
     @classmethod
     def constant(cls, rate_hz: float) -> "RateSchedule":
         return cls((0.0,), (float(rate_hz),))
+
+    @classmethod
+    def from_spec(cls, spec: str, duration_s: float = FIG5_DURATION_S) -> "RateSchedule":
+        """A schedule from any of the spec strings the commands take.
+
+        ``"walk"``: the Fig. 5 protocol compressed in time to ``duration_s`` (100 s: the
+        original times); ``"fig5"``: the Fig. 5 protocol; ``"30"``: a constant rate;
+        ``"t:rate,t:rate,..."``: explicit segments.
+        """
+        text = str(spec).strip()
+        if text == "walk":
+            base = cls.parse(FIG5_SCHEDULE)
+            scale = float(duration_s) / FIG5_DURATION_S
+            return cls(tuple(t * scale for t in base.times_s), base.rates_hz)
+        if text == "fig5":
+            return cls.parse(FIG5_SCHEDULE)
+        if ":" not in text:
+            try:
+                rate = float(text)
+            except ValueError:
+                raise AstrocpgError(param="schedule", value=spec,
+                                    reason="is not 'walk', 'fig5', a rate or 't:rate,...'") from None
+            return cls.constant(rate)
+        return cls.parse(text)
+
+    def spec(self) -> str:
+        """A spec string that parses back to the same floats (repr, not %g)."""
+        return ",".join(f"{t!r}:{r!r}" for t, r in zip(self.times_s, self.rates_hz))
+
+    def rates_at_ticks(self, n: int, tick_s: float) -> "np.ndarray":
+        """The rate of each of ``n`` ticks (tick k starts at k * tick_s): one rule for every loop."""
+        import numpy as np
+
+        starts = np.asarray(self.times_s)
+        tick_times = np.arange(n) * tick_s
+        return np.asarray(self.rates_hz)[np.searchsorted(starts, tick_times + 1e-12, side="right") - 1]
+
+    def rate_at_tick(self, k: int, tick_s: float) -> float:
+        """The rate of tick k, by the same rule as `rates_at_ticks`."""
+        return self.rate_at(k * tick_s + 1e-12)
 
     def rate_at(self, t_s: float) -> float:
         r = self.rates_hz[0]
@@ -86,8 +117,3 @@ class RateSchedule:
 
     def __str__(self) -> str:
         return ",".join(f"{t:g}:{r:g}" for t, r in zip(self.times_s, self.rates_hz))
-
-
-#: The paper's Fig. 5 protocol: 5 Hz noise, then 20, 30 and 45 Hz, 20 s each (plus a return to 20 Hz).
-FIG5_SCHEDULE = "0:5,20:20,40:30,60:45,80:20"
-FIG5_DURATION_S = 100.0

@@ -1,27 +1,29 @@
-"""`astrocpg burst`: the paper's Fig. 3 protocol on one astrocyte-gated bursting neuron.
+"""`astrocpg burst` / `astrocpg.burst()`: the paper's Fig. 3 protocol on one bursting neuron.
 
 One BN (the ``triplet_bn`` parameters) under a seeded Poisson input: 5 Hz for
 0-0.5 s, 40 Hz for 0.5-3.5 s, 5 Hz after, 4 s in all. The rate changes with
-`Emulator.set_rate` at the segment boundaries (the run is stepped segment by
-segment). Writes ``fig3.png`` (the five compartments' traces) and ``summary.json``.
+`Emulator.set_rate` at the segment boundaries. The result holds the five
+compartments' traces; ``save`` writes ``fig3.png`` and ``summary.json``.
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..checks import check_seed
 from ..cpg.analysis import find_bursts
 from ..cpg.bursting import BurstingNeuron, add_bursting_neuron
 from ..cpg.params import CpgParams
 from ..cpg.schedule import RateSchedule
 from ..loihi import Emulator, Network
 from ..loihi.registers import threshold
-from .network_summary import load_param_arg
-from .outdir import prepare_outdir, save_figure, write_json
+from .outdir import pyplot, save_figure
+from .results import ExperimentResult, resolve_params
 
 FIG3_SCHEDULE = "0:5,0.5:40,3.5:5"
 FIG3_DURATION_S = 4.0
@@ -31,20 +33,14 @@ BN_NAME = "BN"
 PROBES = ("BN.S.spikes", "BN.IN.spikes", "BN.CI.v", "BN.CI.u", "BN.Inp.v", "BN.AM.v", "BN.AM.flag")
 
 
-def check_seed(seed: object) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**63:
-        raise ValueError(f"--seed = {seed!r} must be an integer in 0..2**63-1")
-    return int(seed)
-
-
 def single_bn_network(params: CpgParams, seed: int, rate_hz: float = 0.0) -> tuple[Network, BurstingNeuron]:
     """One triplet BN driven by one Poisson input through the input section's weights."""
-    inp = params["input"]
+    inp = params.input
     net = Network()
     net.add_input(INPUT, rate_hz=rate_hz, seed=seed)
-    bn = add_bursting_neuron(net, BN_NAME, params["triplet_bn"])
-    net.add_synapse(INPUT, [bn.Inp], inp["w_inp"], exp=inp["exp"])
-    net.add_synapse(INPUT, [bn.AM], inp["w_am"], exp=inp["exp"])
+    bn = add_bursting_neuron(net, BN_NAME, params.triplet_bn)
+    net.add_synapse(INPUT, [bn.Inp], inp.w_inp, exp=inp.exp)
+    net.add_synapse(INPUT, [bn.AM], inp.w_am, exp=inp.exp)
     return net, bn
 
 
@@ -65,12 +61,26 @@ def first_flag_ms(flag: np.ndarray, step_ms: float = 1.0) -> float | None:
     return None if on.size == 0 else float((on[0] + 1) * step_ms)
 
 
-def run_burst(seed: int, params: CpgParams, out: str | Path, plot: bool = True) -> dict[str, Any]:
+@dataclass(kw_only=True)
+class BurstResult(ExperimentResult):
+    """Fig. 3: the traces of one BN's compartments (``traces[probe]``, one value per 1 ms step)."""
+
+    traces: dict[str, np.ndarray]
+    params: CpgParams
+    schedule: RateSchedule
+    files = ("fig3.png",)
+
+    def write_files(self, outdir: Path) -> None:
+        _plot(outdir / "fig3.png", self)
+
+
+def burst(*, seed: int = 0, params: CpgParams | str | Path | None = None) -> BurstResult:
+    """Run the Fig. 3 protocol on one bursting neuron; writes nothing."""
     seed = check_seed(seed)
+    p = resolve_params(params)
     schedule = RateSchedule.parse(FIG3_SCHEDULE)
-    outdir = prepare_outdir(out)
-    step_ms = float(params["timing"]["step_ms"])
-    net, _ = single_bn_network(params, seed, schedule.rates_hz[0])
+    step_ms = p.timing.step_ms
+    net, _ = single_bn_network(p, seed, schedule.rates_hz[0])
     emu = Emulator(net, probes=PROBES)
     steps = run_schedule(emu, INPUT, schedule, FIG3_DURATION_S, step_ms)
     data = {k: v[0] for k, v in emu.probe_data().items()}
@@ -84,34 +94,28 @@ def run_burst(seed: int, params: CpgParams, out: str | Path, plot: bool = True) 
         "steps": steps,
         "step_ms": step_ms,
         "seed": seed,
-        "params_version": params.version,
+        "params_version": p.version,
         "s_spikes": int(data["BN.S.spikes"].sum()),
         "in_spikes": int(data["BN.IN.spikes"].sum()),
+        "figure": "fig3.png",
     }
-    if plot:
-        summary["figure"] = "fig3.png"
-        _plot(outdir / "fig3.png", data, params, schedule, steps, step_ms, summary)
-    write_json(outdir / "summary.json", summary)
-    return summary
+    return BurstResult(summary=summary, traces=data, params=p, schedule=schedule)
 
 
-def _plot(path: Path, data: dict[str, np.ndarray], params: CpgParams, schedule: RateSchedule,
-          steps: int, step_ms: float, summary: dict[str, Any]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    tb = params["triplet_bn"]
+def _plot(path: Path, r: BurstResult) -> None:
+    plt = pyplot()
+    data, summary, schedule = r.traces, r.summary, r.schedule
+    tb = r.params.triplet_bn
+    steps, step_ms = summary["steps"], summary["step_ms"]
     t = np.arange(1, steps + 1) * step_ms / 1000.0
     fig, axes = plt.subplots(6, 1, figsize=(9, 10), sharex=True)
     rows = [
         ("S spikes", "BN.S.spikes", None),
         ("IN spikes", "BN.IN.spikes", None),
-        ("CI v", "BN.CI.v", threshold(tb["ci"].get("vth_mant", 0))),
+        ("CI v", "BN.CI.v", threshold(tb.ci.vth_mant)),
         ("CI u", "BN.CI.u", None),
         ("Inp v", "BN.Inp.v", None),
-        ("AM v", "BN.AM.v", threshold(tb["am"].get("vth_mant", 0))),
+        ("AM v", "BN.AM.v", threshold(tb.am.vth_mant)),
     ]
     for ax, (label, key, vth) in zip(axes, rows):
         y = data[key]
@@ -139,10 +143,10 @@ def _plot(path: Path, data: dict[str, np.ndarray], params: CpgParams, schedule: 
 
 
 def _cmd(a: argparse.Namespace) -> int:
-    check_seed(a.seed)
-    params = load_param_arg(a.params)
-    s = run_burst(a.seed, params, a.out)
-    print(f"wrote {Path(a.out) / 'summary.json'} and fig3.png: {len(s['bursts'])} bursts, "
+    r = burst(seed=a.seed, params=a.params)
+    out = r.save(a.out)
+    s = r.summary
+    print(f"wrote {out / 'summary.json'} and fig3.png: {len(s['bursts'])} bursts, "
           f"AM crossed at {s['am_crossing_ms']} ms")
     return 0
 
@@ -150,6 +154,7 @@ def _cmd(a: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("burst", help="the paper's Fig. 3 protocol on one bursting neuron (plot and summary.json)")
     p.add_argument("--seed", type=int, default=0, help="Poisson input seed (default 0)")
-    p.add_argument("--params", metavar="FILE", help="a TOML parameter set (default: the package's)")
+    p.add_argument("--params", metavar="FILE", help="a parameter set: a TOML file or a shipped version (default: "
+                   "the package's)")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd)

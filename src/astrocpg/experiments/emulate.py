@@ -1,53 +1,75 @@
-"""`astrocpg emulate`: run a TOML network, write its probes as CSV and a plot."""
+"""`astrocpg emulate` / `astrocpg.emulate()`: run a network file, keep its probes (CSV and a plot)."""
 
 from __future__ import annotations
 
+import argparse
 import csv
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from ..loihi import Emulator, NetworkError, load_network
-from .outdir import prepare_outdir, save_figure
+from ..checks import check_count
+from ..loihi import Emulator, Network, load_network
+from .outdir import pyplot, save_figure
+from .results import ExperimentResult
+
+#: The most steps one command runs (probe memory grows with steps x probes).
+MAX_STEPS = 100_000_000
 
 
-def run_emulate(net_path: str, steps: int, probes: Sequence[str], out: str, plot: bool = True) -> Path:
-    """Check everything, then step; returns the CSV path."""
-    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
-        raise NetworkError(f"--steps = {steps!r} must be a non-negative integer")
-    net = load_network(net_path)
-    if not probes:
-        probes = [f"{n}.v" for n in net.compartments] + [
-            f"{n}.spikes" for n, c in net.compartments.items() if c.threshold == "spike"
-        ]
+@dataclass(kw_only=True)
+class EmulateResult(ExperimentResult):
+    """Every probe's trace (``traces[probe]``, one value per step, steps numbered from 1)."""
+
+    traces: dict[str, np.ndarray]
+    probes: tuple[str, ...]
+    title: str
+    plot: bool = True
+    files = ("probes.csv", "probes.png")
+
+    def write_files(self, outdir: Path) -> None:
+        steps = self.summary["steps"]
+        with (outdir / "probes.csv").open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["step", *self.probes])
+            cols = [self.traces[p] for p in self.probes]
+            for k in range(steps):
+                w.writerow([k + 1, *(int(c[k]) for c in cols)])
+        if self.plot:
+            _plot(outdir / "probes.png", self.probes, self.traces, steps, self.title)
+
+
+def default_probes(net: Network) -> list[str]:
+    """Every compartment's v, and the spikes of those that spike."""
+    return [f"{n}.v" for n in net.compartments] + [
+        f"{n}.spikes" for n, c in net.compartments.items() if c.threshold == "spike"
+    ]
+
+
+def emulate(network: Network | str | Path, steps: int, *, probe: Sequence[str] | None = None,
+            plot: bool = True) -> EmulateResult:
+    """Step a network (or a TOML file of one) ``steps`` times and keep its probes; writes nothing."""
+    steps = check_count(steps, "steps", 0, MAX_STEPS, who="emulate")
+    net = network if isinstance(network, Network) else load_network(network)
+    title = "network" if isinstance(network, Network) else Path(network).name
+    probes = tuple(probe) if probe else tuple(default_probes(net))
     emu = Emulator(net, probes=probes)
-    outdir = prepare_outdir(out)
     emu.run(steps)
-    data = emu.probe_data()
-    csv_path = outdir / "probes.csv"
-    with csv_path.open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["step", *probes])
-        cols = [data[p][0] for p in probes]
-        for k in range(steps):
-            w.writerow([k + 1, *(int(c[k]) for c in cols)])
-    if plot:
-        _plot(outdir / "probes.png", probes, data, steps, Path(net_path).name)
-    return csv_path
+    traces = {p: v[0] for p, v in emu.probe_data().items()}
+    summary = {"network": title, "steps": steps, "probes": list(probes),
+               "spikes": {p: int(traces[p].sum()) for p in probes if p.endswith(".spikes")}}
+    return EmulateResult(summary=summary, traces=traces, probes=probes, title=title, plot=plot)
 
 
 def _plot(path: Path, probes: Sequence[str], data: dict[str, np.ndarray], steps: int, title: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     n = len(probes)
     fig, axes = plt.subplots(n, 1, figsize=(8, 1.6 * n + 0.6), sharex=True, squeeze=False)
     t = np.arange(1, steps + 1)
     for ax, p in zip(axes[:, 0], probes):
-        y = data[p][0]
+        y = data[p]
         if p.endswith((".spikes", ".flag")):
             ax.vlines(t[y > 0], 0, 1, lw=0.8)
             ax.set_yticks([])
@@ -57,3 +79,20 @@ def _plot(path: Path, probes: Sequence[str], data: dict[str, np.ndarray], steps:
     axes[-1, 0].set_xlabel("step (1 step = 1 ms)")
     fig.suptitle(title)
     save_figure(fig, path)
+
+
+def _cmd(a: argparse.Namespace) -> int:
+    r = emulate(a.network, a.steps, probe=a.probe, plot=not a.no_plot)
+    out = r.save(a.out)
+    print(f"wrote {out / 'probes.csv'}" + ("" if a.no_plot else f" and {out / 'probes.png'}"))
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    e = sub.add_parser("emulate", help="run a TOML network and write its probes (CSV and PNG)")
+    e.add_argument("network", help="network file (TOML; see docs/network-format.md)")
+    e.add_argument("--steps", type=int, required=True, help="number of 1 ms steps")
+    e.add_argument("--probe", action="append", help="NAME.u, NAME.v, NAME.spikes or NAME.flag; repeatable")
+    e.add_argument("--out", required=True, help="output folder")
+    e.add_argument("--no-plot", action="store_true", help="write the CSV only")
+    e.set_defaults(func=_cmd)

@@ -1,26 +1,27 @@
-"""`astrocpg gait`: the whole 64-compartment CPG under a constant input rate (the paper's Fig. 4).
+"""`astrocpg gait` / `astrocpg.gait()`: the whole CPG under a constant input rate (the paper's Fig. 4).
 
-Writes ``raster.png`` (BN_L, BN_R, the six BN_T and the 24 motor neurons) and
-``summary.json`` (bursts of every BN, the triplet-cycle period, motor spike counts).
+The result holds the spike trains of BN_L, BN_R, the six BN_T and the 24 motor
+neurons; ``save`` writes ``raster.png`` and ``summary.json`` (bursts of every BN,
+the triplet-cycle period, motor spike counts).
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..cpg.analysis import Burst, find_bursts
-from ..cpg.hexapod import LEGS, MOTOR_NEURONS, SENSORY, TRIPLETS, TRIPLET_OF, build_cpg
+from ..anatomy import LEGS, MOTOR_NEURONS, TRIPLET_OF, TRIPLETS
+from ..checks import check_duration, check_rate, check_seed
+from ..cpg.analysis import Burst, cycle_period_ms, find_bursts
+from ..cpg.hexapod import build_cpg
 from ..cpg.params import CpgParams
-from ..cpg.schedule import check_duration
 from ..loihi import Emulator
-from ..loihi.network import check_rate
-from .burst import check_seed
-from .network_summary import load_param_arg
-from .outdir import prepare_outdir, save_figure, write_json
+from .outdir import pyplot, save_figure
+from .results import ExperimentResult, resolve_params
 
 #: Default run: two gait cycles at the slowest rhythmic rate (~1 s at 20 Hz) plus start-up.
 DEFAULT_DURATION_S = 3.0
@@ -29,37 +30,33 @@ BN_PROBES = ("BN_L.S.spikes", "BN_R.S.spikes") + tuple(f"BN_T_{leg}.S.spikes" fo
 MOTOR_PROBES = tuple(f"{m}.spikes" for m in MOTOR_NEURONS)
 
 
-def check_rate_arg(rate: object) -> float:
-    return check_rate("gait", "--rate", rate)
+@dataclass(kw_only=True)
+class GaitResult(ExperimentResult):
+    """Fig. 4: spike trains (``trains[probe]``, one value per 1 ms step) and each BN's bursts."""
+
+    trains: dict[str, np.ndarray]
+    bursts: dict[str, list[Burst]]
+    files = ("raster.png",)
+
+    def write_files(self, outdir: Path) -> None:
+        _plot(outdir / "raster.png", self.trains, self.bursts, self.summary["steps"], self.summary["step_ms"],
+              self.summary)
 
 
-def check_duration_arg(duration: object) -> float:
-    return check_duration(duration, MAX_DURATION_S)
-
-
-def triplet_cycle_ms(bn_l: list[Burst], bn_r: list[Burst], skip: int = 1) -> float | None:
-    """The triplet cycle: median interval between successive burst starts of BN_L, and of
-    BN_R, pooled, skipping each one's first ``skip`` bursts (start-up); None if no rhythm."""
-    iv: list[float] = []
-    for bursts in (bn_l, bn_r):
-        starts = [b.start_ms for b in bursts[skip:]]
-        iv += list(np.diff(starts).astype(float))
-    return float(np.median(iv)) if iv else None
-
-
-def run_gait(rate_hz: float, duration_s: float, seed: int, params: CpgParams, out: str | Path,
-             plot: bool = True) -> dict[str, Any]:
-    rate_hz = check_rate_arg(rate_hz)
-    duration_s = check_duration_arg(duration_s)
+def gait(rate_hz: float, *, duration_s: float = DEFAULT_DURATION_S, seed: int = 0,
+         params: CpgParams | str | Path | None = None) -> GaitResult:
+    """Run the 64-compartment CPG at a constant sensory rate; writes nothing."""
+    rate_hz = check_rate(rate_hz, "rate_hz", "gait")
+    duration_s = check_duration(duration_s, MAX_DURATION_S, who="gait")
     seed = check_seed(seed)
-    outdir = prepare_outdir(out)
-    step_ms = float(params["timing"]["step_ms"])
+    p = resolve_params(params)
+    step_ms = p.timing.step_ms
     steps = int(round(duration_s * 1000.0 / step_ms))
-    net, _ = build_cpg(params, rate_hz=rate_hz, seed=seed)
+    net, _ = build_cpg(p, rate_hz=rate_hz, seed=seed)
     emu = Emulator(net, probes=BN_PROBES + MOTOR_PROBES)
     emu.run(steps)
     data = {k: v[0] for k, v in emu.probe_data().items()}
-    bursts = {p.removesuffix(".S.spikes"): find_bursts(data[p]) for p in BN_PROBES}
+    bursts = {k.removesuffix(".S.spikes"): find_bursts(data[k]) for k in BN_PROBES}
     motor = {m: int(data[f"{m}.spikes"].sum()) for m in MOTOR_NEURONS}
     summary: dict[str, Any] = {
         "rate_hz": rate_hz,
@@ -67,27 +64,21 @@ def run_gait(rate_hz: float, duration_s: float, seed: int, params: CpgParams, ou
         "steps": steps,
         "step_ms": step_ms,
         "seed": seed,
-        "params_version": params.version,
-        "cycle_period_ms": triplet_cycle_ms(bursts["BN_L"], bursts["BN_R"]),
+        "params_version": p.version,
+        "cycle_period_ms": cycle_period_ms(bursts["BN_L"], bursts["BN_R"]),
         "bn_l_bursts": [[b.start_ms, b.end_ms] for b in bursts["BN_L"]],
         "bn_r_bursts": [[b.start_ms, b.end_ms] for b in bursts["BN_R"]],
         "bn_t_bursts": {leg: [[b.start_ms, b.end_ms] for b in bursts[f"BN_T_{leg}"]] for leg in LEGS},
         "motor_spikes": int(sum(motor.values())),
         "motor_spikes_per_neuron": motor,
+        "figure": "raster.png",
     }
-    if plot:
-        summary["figure"] = "raster.png"
-        _plot(outdir / "raster.png", data, bursts, steps, step_ms, summary)
-    write_json(outdir / "summary.json", summary)
-    return summary
+    return GaitResult(summary=summary, trains=data, bursts=bursts)
 
 
 def _plot(path: Path, data: dict[str, np.ndarray], bursts: dict[str, list[Burst]], steps: int,
           step_ms: float, summary: dict[str, Any]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     colour = {"BN_L": "tab:blue", "BN_R": "tab:orange"}
     t = np.arange(1, steps + 1) * step_ms / 1000.0
@@ -127,12 +118,10 @@ def _plot(path: Path, data: dict[str, np.ndarray], bursts: dict[str, list[Burst]
 
 
 def _cmd(a: argparse.Namespace) -> int:
-    check_rate_arg(a.rate)
-    check_duration_arg(a.duration)
-    check_seed(a.seed)
-    params = load_param_arg(a.params)
-    s = run_gait(a.rate, a.duration, a.seed, params, a.out)
-    print(f"wrote {Path(a.out) / 'summary.json'} and raster.png: cycle {s['cycle_period_ms']} ms, "
+    r = gait(a.rate, duration_s=a.duration, seed=a.seed, params=a.params)
+    out = r.save(a.out)
+    s = r.summary
+    print(f"wrote {out / 'summary.json'} and raster.png: cycle {s['cycle_period_ms']} ms, "
           f"{len(s['bn_l_bursts'])} BN_L / {len(s['bn_r_bursts'])} BN_R bursts, {s['motor_spikes']} motor spikes")
     return 0
 
@@ -143,6 +132,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--duration", type=float, default=DEFAULT_DURATION_S,
                    help=f"seconds (default {DEFAULT_DURATION_S:g}: two gait cycles at 20 Hz plus start-up)")
     p.add_argument("--seed", type=int, default=0, help="Poisson input seed (default 0)")
-    p.add_argument("--params", metavar="FILE", help="a TOML parameter set (default: the package's)")
+    p.add_argument("--params", metavar="FILE", help="a parameter set: a TOML file or a shipped version")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd)

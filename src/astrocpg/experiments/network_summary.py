@@ -6,15 +6,11 @@ import argparse
 from typing import TextIO
 
 from ..cpg.hexapod import Connection, build_cpg
-from ..cpg.params import CpgParams, default_params, load_params
+from ..cpg.params import CpgParams
+from .results import resolve_params
 
 #: The connection count the paper reports for its Fig. 2C network.
 PAPER_CONNECTIONS = 68
-
-
-def load_param_arg(path: str | None) -> CpgParams:
-    """The ``--params FILE`` option: a TOML parameter set, or the package default."""
-    return default_params() if path is None else load_params(path)
 
 
 def summary_text(params: CpgParams) -> str:
@@ -37,7 +33,7 @@ def _row(k: int, c: Connection) -> str:
 
 
 def run_network(a: argparse.Namespace, out: TextIO | None = None) -> int:
-    params = load_param_arg(a.params)
+    params = resolve_params(a.params)
     print(summary_text(params), file=out)
     return 0
 

@@ -1,4 +1,4 @@
-"""Output folders: checked before any work is done, so a run never dies at the end."""
+"""Output folders and files: checked before any work, written only by a result's ``save``."""
 
 from __future__ import annotations
 
@@ -7,23 +7,43 @@ import os
 from pathlib import Path
 from typing import Any
 
+from ..errors import AstrocpgError
 
-class OutputError(ValueError):
+
+class OutputError(AstrocpgError):
     """An output folder that cannot be written."""
+
+
+def check_outdir(path: str | Path) -> Path:
+    """Prove that ``path`` could be created and written, creating nothing (so a bad run leaves no trace)."""
+    p = Path(path)
+    if str(path) == "" or "\x00" in str(path):
+        raise OutputError(param="out", value=str(path), reason="is not a folder name")
+    if p.exists():
+        if not p.is_dir():
+            raise OutputError(param="out", value=str(p), reason="exists and is not a folder")
+        probe = p
+    else:
+        probe = p.absolute().parent
+        while not probe.exists():
+            probe = probe.parent
+        if not probe.is_dir():
+            raise OutputError(param="out", value=str(p), reason=f"cannot be created: {str(probe)!r} is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise OutputError(param="out", value=str(p), reason=f"is not writable ({str(probe)!r} is read-only)")
+    return p
 
 
 def prepare_outdir(path: str | Path) -> Path:
     """Create ``path`` if needed and prove it writable; raise OutputError naming it otherwise."""
-    p = Path(path)
+    p = check_outdir(path)
     try:
         p.mkdir(parents=True, exist_ok=True)
         probe = p / ".astrocpg-write-test"
         probe.write_text("")
         probe.unlink()
     except OSError as e:
-        raise OutputError(f"--out {str(p)!r} is not a writable folder: {e.strerror or e}") from None
-    if not os.access(p, os.W_OK):
-        raise OutputError(f"--out {str(p)!r} is not a writable folder")
+        raise OutputError(param="out", value=str(p), reason=f"is not a writable folder: {e.strerror or e}") from None
     return p
 
 
@@ -32,10 +52,20 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
     path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
-def save_figure(fig, path: Path, dpi: int = 110) -> None:
+def save_figure(fig: Any, path: Path, dpi: int = 110) -> None:
     """Lay out, write (PNG) and close a matplotlib figure: every plot of the experiments."""
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
+
+
+def pyplot() -> Any:
+    """matplotlib's pyplot on the file-only Agg backend (no display needed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt

@@ -1,20 +1,27 @@
-"""`astrocpg walk`: the paper's Fig. 5, a hexapod walking under a schedule of input rates."""
+"""`astrocpg walk` / `astrocpg.walk()`: the paper's Fig. 5, the hexapod walking under a rate schedule.
+
+The result holds the per-tick log of the closed loop (`astrocpg.loop.WalkLog`);
+``save`` writes ``summary.json``, ``ticks.csv``, ``walk.png`` and, when asked,
+``video.mp4`` (rendered offscreen by replaying the logged poses).
+"""
 
 from __future__ import annotations
 
 import argparse
 import csv
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
-from ..cpg.hexapod import LEGS, MOTOR_NEURONS
-from ..cpg.params import load_params
+from ..anatomy import LEGS, MOTOR_NEURONS
+from ..checks import check_duration, check_seed
+from ..cpg.params import CpgParams
 from ..cpg.schedule import FIG5_DURATION_S, FIG5_SCHEDULE, RateSchedule
-from ..cpg.schedule import check_duration
 from ..loop import TICK_S, WalkLog, run_walk, segment_speeds
-from .outdir import prepare_outdir, save_figure, write_json
+from .outdir import pyplot, save_figure
+from .results import ExperimentResult, resolve_params
 
 #: Body length of the MJCF hexapod (m), for speeds in body lengths per second.
 BODY_LENGTH_M = 0.22
@@ -22,68 +29,74 @@ BODY_LENGTH_M = 0.22
 SMOOTH_S = 2.0
 
 
-def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("walk", help="walk the hexapod under an input-rate schedule (Fig. 5)")
-    p.add_argument("--schedule", default=FIG5_SCHEDULE, help="'t:rate,...' seconds:Hz (default: the Fig. 5 protocol)")
-    p.add_argument("--duration", type=float, default=FIG5_DURATION_S, help="seconds of simulated time")
-    p.add_argument("--seed", type=int, default=1, help="seed of the sensory Poisson input")
-    p.add_argument("--params", help="CPG parameter set (TOML); default: the package's")
-    p.add_argument("--out", default="results/walk", help="output folder")
-    p.add_argument("--video", action="store_true", help="also render video.mp4 offscreen")
-    p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(func=_main)
+@dataclass(kw_only=True)
+class WalkResult(ExperimentResult):
+    """Fig. 5: the closed loop's per-tick log and the schedule that drove it."""
+
+    log: WalkLog
+    schedule: RateSchedule
+    video: bool = False
+    files = ("ticks.csv", "walk.png")
+
+    def write_files(self, outdir: Path) -> None:
+        write_ticks_csv(outdir / "ticks.csv", self.log)
+        plot_walk(outdir / "walk.png", self.log, self.schedule)
+        if self.video:
+            render_video(self.log, outdir / "video.mp4")
 
 
-def _main(a: argparse.Namespace) -> int:
-    schedule = RateSchedule.parse(a.schedule)
-    duration = check_duration(a.duration)
-    params = load_params(a.params) if a.params else None
-    out = prepare_outdir(a.out)
-    summary = walk_experiment(schedule, duration, a.seed, out, params=params, video=a.video, progress=not a.no_progress)
-    segs = ", ".join(f"{s['rate_hz']:g} Hz: {100 * s['mean_speed_m_s']:.1f} cm/s" for s in summary["segments"])
-    print(f"walked {summary['distance_m']:.2f} m in {duration:g} s ({segs}); fell: {summary['fell']}; "
-          f"real-time factor {summary['real_time_factor']:.1f}; results in {out}")
-    return 0
+def as_schedule(schedule: RateSchedule | str) -> RateSchedule:
+    """A schedule object, or one parsed from ``"t:rate,..."``."""
+    return schedule if isinstance(schedule, RateSchedule) else RateSchedule.parse(schedule)
 
 
-def walk_experiment(schedule: RateSchedule, duration: float, seed: int, out: Path, *,
-                    params: Any = None, video: bool = False, progress: bool = True) -> dict[str, Any]:
-    """Run, then write summary.json, ticks.csv, walk.png (and video.mp4)."""
-    recorder = None
+def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FIG5_DURATION_S, seed: int = 1,
+         params: CpgParams | str | Path | None = None, video: bool = False, progress: bool = True) -> WalkResult:
+    """Walk the robot under ``schedule`` (``"t:rate,..."`` in s:Hz); writes nothing.
+
+    ``video=True`` makes ``save`` also render ``video.mp4``; ``progress`` shows a bar on stderr.
+    """
+    sched = as_schedule(schedule)
+    duration_s = check_duration(duration_s, min_s=TICK_S, who="walk")
+    seed = check_seed(seed)
+    p = resolve_params(params)
     bar = None
-    if video:
-        from ..robot import VideoRecorder
+    on_progress: Callable[[int, int], None] | None = None
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=int(round(duration / TICK_S)), unit="tick", desc="walk", leave=False)
+        bar = tqdm(total=int(round(duration_s / TICK_S)), unit="tick", desc="walk", leave=False)
 
-    def on_progress(done: int, total: int) -> None:
-        if bar is not None:
+        def on_progress(done: int, total: int) -> None:
+            assert bar is not None
             bar.update(done - bar.n)
-
-    def on_tick(k: int, hx: Any) -> None:
-        nonlocal recorder
-        if recorder is None:
-            recorder = VideoRecorder(hx, out / "video.mp4")
-        recorder.capture()
-
     try:
-        log = run_walk(schedule, duration, seed=seed, params=params,
-                       on_tick=on_tick if video else None, progress=on_progress)
+        log = run_walk(sched, duration_s, seed=seed, params=p, progress=on_progress)
     finally:
-        if recorder is not None:
-            recorder.close()
         if bar is not None:
             bar.close()
-    summary = summarize(log, schedule, seed)
-    write_json(out / "summary.json", summary)
-    write_ticks_csv(out / "ticks.csv", log)
-    plot_walk(out / "walk.png", log, schedule)
-    return summary
+    return WalkResult(summary=summarize(log, sched, seed, p.version), log=log, schedule=sched, video=video)
 
 
-def summarize(log: WalkLog, schedule: RateSchedule, seed: int) -> dict[str, Any]:
+def render_video(log: WalkLog, path: Path) -> None:
+    """Replay the logged poses in a fresh model and record them (30 fps, the tracking camera)."""
+    import mujoco
+
+    from ..robot import Hexapod, VideoRecorder
+
+    hx = Hexapod()
+    hx.data.qpos[:] = log.qpos[0]
+    hx.data.time = log.time_s[0]
+    mujoco.mj_forward(hx.model, hx.data)
+    with VideoRecorder(hx, path) as rec:
+        for k in range(len(log.time_s)):
+            hx.data.qpos[:] = log.qpos[k]
+            hx.data.time = log.time_s[k]
+            mujoco.mj_forward(hx.model, hx.data)
+            rec.capture()
+
+
+def summarize(log: WalkLog, schedule: RateSchedule, seed: int, params_version: str) -> dict[str, Any]:
     segs = segment_speeds(log, schedule)
     for s in segs:
         s["mean_speed_body_lengths_s"] = s["mean_speed_m_s"] / BODY_LENGTH_M
@@ -93,6 +106,7 @@ def summarize(log: WalkLog, schedule: RateSchedule, seed: int) -> dict[str, Any]
     return {
         "schedule": str(schedule),
         "seed": seed,
+        "params_version": params_version,
         "duration_s": log.duration_s,
         "segments": segs,
         "fell": log.fell,
@@ -132,10 +146,7 @@ def moving_average(x: np.ndarray, n: int) -> np.ndarray:
 
 
 def plot_walk(path: Path, log: WalkLog, schedule: RateSchedule) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     t = log.time_s
     fig, ax = plt.subplots(4, 1, figsize=(10, 8), sharex=True, gridspec_kw={"height_ratios": [1, 1.4, 1.2, 1.2]})
@@ -158,3 +169,26 @@ def plot_walk(path: Path, log: WalkLog, schedule: RateSchedule) -> None:
     ax[-1].set_xlabel("time (s)")
     fig.suptitle(f"walk under schedule {schedule}")
     save_figure(fig, path)
+
+
+def _main(a: argparse.Namespace) -> int:
+    r = walk(a.schedule, duration_s=a.duration, seed=a.seed, params=a.params, video=a.video,
+             progress=not a.no_progress)
+    out = r.save(a.out)
+    s = r.summary
+    segs = ", ".join(f"{g['rate_hz']:g} Hz: {100 * g['mean_speed_m_s']:.1f} cm/s" for g in s["segments"])
+    print(f"walked {s['distance_m']:.2f} m in {s['duration_s']:g} s ({segs}); fell: {s['fell']}; "
+          f"real-time factor {s['real_time_factor']:.1f}; results in {out}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("walk", help="walk the hexapod under an input-rate schedule (Fig. 5)")
+    p.add_argument("--schedule", default=FIG5_SCHEDULE, help="'t:rate,...' seconds:Hz (default: the Fig. 5 protocol)")
+    p.add_argument("--duration", type=float, default=FIG5_DURATION_S, help="seconds of simulated time")
+    p.add_argument("--seed", type=int, default=1, help="seed of the sensory Poisson input")
+    p.add_argument("--params", help="a parameter set: a TOML file or a shipped version (default: the package's)")
+    p.add_argument("--out", default="results/walk", help="output folder")
+    p.add_argument("--video", action="store_true", help="also render video.mp4 offscreen")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_main)

@@ -133,7 +133,7 @@ class Emulator:
             )
         arr = np.broadcast_to(arr, (self.batch,))
         for b in range(self.batch):
-            r = check_rate(f"input {name!r}", "rate_hz", arr[b])
+            r = check_rate(arr[b], "rate_hz", f"input {name!r}")
             self._rates[b, j] = r
             self._pthr[b, j] = poisson_threshold(r)
 

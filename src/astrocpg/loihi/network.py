@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from typing import Iterable, Sequence
 
 from . import registers as R
+from ..checks import check_rate
 from .registers import NetworkError
 
 THRESHOLDS = ("spike", "pass")
@@ -124,23 +125,12 @@ class Input:
         if self.spikes is not None:
             object.__setattr__(self, "spikes", check_spike_steps(who, self.spikes))
         else:
-            object.__setattr__(self, "rate_hz", check_rate(who, "rate_hz", self.rate_hz))
+            object.__setattr__(self, "rate_hz", check_rate(self.rate_hz, "rate_hz", who))
         R.Range(0, 2**63 - 1).check(who, "seed", self.seed)
 
     @property
     def poisson(self) -> bool:
         return self.rate_hz is not None
-
-
-def check_rate(who: str, fld: str, rate: object) -> float:
-    """A Poisson rate in Hz: finite, 0..1000 (1 step = 1 ms, at most one spike a step)."""
-    try:
-        r = float(rate)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise NetworkError(f"{who}: {fld} = {rate!r} is not a number") from None
-    if not math.isfinite(r) or r < 0 or r > 1000:
-        raise NetworkError(f"{who}: {fld} = {rate!r} must be a finite rate in 0..1000 Hz")
-    return r
 
 
 def check_spike_steps(who: str, steps: Iterable[object]) -> tuple[int, ...]:

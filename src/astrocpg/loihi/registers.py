@@ -10,6 +10,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+# The one project exception lives in a leaf module that imports nothing of astrocpg,
+# so the chip still depends on no other layer.
+from ..errors import AstrocpgError
+
 #: Decays are the *effective* values: 0 keeps everything, 4096 forgets everything.
 DECAY_MAX = 4096
 #: Fixed-point scaling of thresholds and weights (``x << 6``).
@@ -22,7 +26,7 @@ Q_BITS = 21
 V_LIMIT = 2**23 - 1
 
 
-class NetworkError(ValueError):
+class NetworkError(AstrocpgError):
     """A network description that the chip could not hold; names the field and value."""
 
 

@@ -11,7 +11,6 @@ from astrocpg.robot.physics import (
     JOINT_NAMES,
     LEG_NAMES,
     MJCF_PATH,
-    TRIPLETS,
     Hexapod,
     Measurement,
 )
@@ -23,6 +22,5 @@ __all__ = [
     "LEG_NAMES",
     "MJCF_PATH",
     "Measurement",
-    "TRIPLETS",
     "VideoRecorder",
 ]

@@ -15,17 +15,14 @@ from typing import Sequence
 import mujoco
 import numpy as np
 
+from ..anatomy import JOINTS, LEGS
+
 MJCF_PATH: Path = Path(__file__).with_name("hexapod.xml")
 
-LEG_NAMES: tuple[str, ...] = ("LF", "LM", "LH", "RF", "RM", "RH")
-JOINT_NAMES: tuple[str, ...] = tuple(
-    f"{leg}_{joint}" for leg in LEG_NAMES for joint in ("coxa", "tibia")
-)
-# The paper's two triplets: each stands on a stable tripod while the other swings.
-TRIPLETS: dict[str, tuple[str, str, str]] = {
-    "right": ("RF", "RH", "LM"),
-    "left": ("LF", "LH", "RM"),
-}
+# Body names have one home, shared with the controller: `astrocpg.anatomy`. The robot's
+# historical names are the same objects.
+LEG_NAMES: tuple[str, ...] = LEGS
+JOINT_NAMES: tuple[str, ...] = JOINTS
 
 #: Torso centre below this height (m) counts as fallen (standing height is ~0.087 m).
 FALL_HEIGHT_M: float = 0.045

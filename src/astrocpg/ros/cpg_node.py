@@ -71,7 +71,7 @@ class CpgNode(NodeBase):
         self.mode = mode
         self.topics = Topics(ns)
         self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
-        self.schedule = RateSchedule.parse(schedule, duration_s or 60.0) if schedule else None
+        self.schedule = RateSchedule.from_spec(schedule, duration_s or 60.0) if schedule else None
         self.timeout_s = timeout_s
         self.startup_timeout_s = startup_timeout_s
         self.stats_path, self.log_path = stats_path, log_path
@@ -175,7 +175,7 @@ class CpgNode(NodeBase):
             if self._sensory_rate is not None:
                 return self._sensory_rate
         if self.schedule is not None:
-            return self.schedule.rate_at_tick(k)
+            return self.schedule.rate_at_tick(k, PERIOD_S)
         return self._rate
 
     def tick(self, k: int, stamp) -> None:

@@ -14,7 +14,7 @@ from .protocol import DEFAULT_NS, RateSchedule, Topics
 
 
 def main(args) -> int:
-    sched = RateSchedule.parse(args.schedule, args.duration or 60.0)
+    sched = RateSchedule.from_spec(args.schedule, args.duration or 60.0)
     node = NodeBase("astrocpg_drive", anonymous=True)
     from std_msgs.msg import Float64
 

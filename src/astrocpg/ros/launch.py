@@ -101,7 +101,7 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
     if not duration_s or duration_s <= 0:
         raise ValueError("--duration must be positive")
     require_rospy()
-    sched = RateSchedule.parse(schedule, duration_s)
+    sched = RateSchedule.from_spec(schedule, duration_s)
     topics = Topics(ns)
     tmp = None
     if out_dir is None:

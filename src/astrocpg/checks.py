@@ -1,0 +1,66 @@
+"""One check per kind of user value: rates, durations, seeds, step counts.
+
+Each returns the value normalised or raises `AstrocpgError` naming the parameter
+(library name) and the value; the CLI maps the name to its flag. A leaf module
+(it imports only `astrocpg.errors`), used by every layer above the chip.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import AstrocpgError
+
+#: A Poisson input emits at most one spike per 1 ms step.
+MAX_RATE_HZ = 1000.0
+#: The longest run any command accepts (a day of simulated time).
+MAX_DURATION_S = 24 * 3600.0
+#: Seeds are unsigned 63-bit integers (they key the counter-based Poisson generator).
+MAX_SEED = 2**63 - 1
+
+
+def check_rate(rate_hz: object, param: str = "rate_hz", who: str | None = None) -> float:
+    """A Poisson rate in Hz: a finite number in 0..MAX_RATE_HZ."""
+    try:
+        r = float(rate_hz)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise AstrocpgError(param=param, value=rate_hz, reason="is not a number of Hz", who=who) from None
+    if isinstance(rate_hz, bool) or not math.isfinite(r) or r < 0 or r > MAX_RATE_HZ:
+        raise AstrocpgError(param=param, value=rate_hz,
+                            reason=f"must be a finite rate in 0..{MAX_RATE_HZ:g} Hz", who=who)
+    return r
+
+
+def check_duration(duration_s: object, max_s: float = MAX_DURATION_S, param: str = "duration_s",
+                   min_s: float = 0.0, who: str | None = None) -> float:
+    """A run's length in seconds: finite, above ``min_s`` (and > 0), at most ``max_s``."""
+    try:
+        d = float(duration_s)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise AstrocpgError(param=param, value=duration_s, reason="is not a number of seconds", who=who) from None
+    if isinstance(duration_s, bool) or not math.isfinite(d) or d <= 0:
+        raise AstrocpgError(param=param, value=duration_s, reason="must be a positive, finite number of seconds",
+                            who=who)
+    if d < min_s:
+        raise AstrocpgError(param=param, value=duration_s, reason=f"is shorter than the {min_s:g} s this needs",
+                            who=who)
+    if d > max_s:
+        raise AstrocpgError(param=param, value=duration_s, reason=f"is more than the {max_s:g} s allowed", who=who)
+    return d
+
+
+def check_seed(seed: object, param: str = "seed", who: str | None = None) -> int:
+    """A seed: an integer in 0..2**63-1."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) <= MAX_SEED:
+        raise AstrocpgError(param=param, value=seed, reason="must be an integer in 0..2**63-1", who=who)
+    return int(seed)
+
+
+def check_count(n: object, param: str, lo: int = 1, hi: int | None = None, who: str | None = None) -> int:
+    """A whole number in lo..hi (trials, workers, steps)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < lo or (hi is not None and n > hi):
+        rng = f"{lo}..{hi}" if hi is not None else f">= {lo}"
+        raise AstrocpgError(param=param, value=n, reason=f"must be an integer {rng}", who=who)
+    return int(n)

@@ -32,6 +32,7 @@ import math
 import multiprocessing
 import os
 import socket
+import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -179,9 +180,8 @@ class StudySpec:
         }
 
     def digest(self) -> str:
-        """A hash of the study's definition and of the code that computes it."""
-        blob = json.dumps({"spec": self.to_dict(), "code": code_fingerprint()}, sort_keys=True)
-        return hashlib.sha256(blob.encode()).hexdigest()
+        """A hash of the study's definition (a resume must be of the same study)."""
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
 
     def payload(self, index: int) -> dict[str, Any]:
         """What a worker needs to run trial ``index`` (plain data: it crosses to any cluster)."""
@@ -348,7 +348,7 @@ class DaskExecutor:
             self.client = Client(self.scheduler, timeout="30s")
         else:
             self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                        host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
+                                        host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
         return self
 
@@ -588,9 +588,16 @@ def run_study(spec: StudySpec, out: str | Path, executor: LocalExecutor | DaskEx
     if meta_path.exists() and (d / "results.csv").exists():
         old = json.loads(meta_path.read_text())
         if old.get("digest") != meta["digest"]:
-            raise AstrocpgError(f"--out {str(d)!r} holds results of another study (or of other code); "
+            raise AstrocpgError(f"--out {str(d)!r} holds results of another study; "
                                 "use a new --out, or delete results.csv to start over")
+        codes = list(old.get("codes", []))
+        if codes and codes[-1] != meta["code"]:
+            print(f"study: warning: resuming {d / 'results.csv'} made by code {codes[-1]}, now {meta['code']}; "
+                  "study.json lists both", file=sys.stderr)
+        meta["codes"] = codes if codes and codes[-1] == meta["code"] else [*codes, meta["code"]]
         results.load()
+    else:
+        meta["codes"] = [meta["code"]]
     write_json(meta_path, meta)
     results.write_all()  # drops a row cut short by an interruption
     reused = len(results.rows)
@@ -682,7 +689,7 @@ def add_study_arguments(p: argparse.ArgumentParser, *, rates: str = "20:50:5", t
     p.add_argument("--duration", type=float, default=duration, help="seconds per trial")
     p.add_argument("--seed", type=int, default=1, help="the study's seed (trial i: SeedSequence(seed).spawn()[i])")
     p.add_argument("--params", metavar="FILE", help="base parameter set (TOML or shipped version)")
-    g = p.add_mutually_exclusive_group()
+    g = p  # one of the three (checked by make_executor: a one-line error, not argparse's usage)
     g.add_argument("--processes", type=int, help="local processes (the default: one per core)")
     g.add_argument("--workers", type=int, help="run on a local Dask cluster of N workers")
     g.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
@@ -693,7 +700,10 @@ def spec_from_args(a: argparse.Namespace) -> StudySpec:
     from ..cpg.params import load_params
 
     axes = [parse_param(t) for t in a.param]
-    axes.append(Axis("rate_hz", parse_values(a.rates, "--rates")))
+    rates = parse_values(a.rates, "--rates")
+    if not all(isinstance(r, (int, float)) for r in rates):
+        raise AstrocpgError(f"--rates {a.rates!r}: rates are numbers of Hz")
+    axes.append(Axis("rate_hz", tuple(float(r) for r in rates)))
     base = load_params(a.params).to_dict() if a.params else None
     spec = StudySpec(axes=tuple(axes), trials=a.trials, duration_s=a.duration, seed=a.seed, base_params=base)
     check_spec(spec)
@@ -706,8 +716,6 @@ def executor_from_args(a: argparse.Namespace) -> LocalExecutor | DaskExecutor:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m astrocpg.experiments.study --out DIR ...``: the study alone."""
-    import sys
-
     p = argparse.ArgumentParser(prog="astrocpg-study", description=__doc__.splitlines()[0])
     add_study_arguments(p)
     p.add_argument("--out", required=True)

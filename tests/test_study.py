@@ -1,0 +1,253 @@
+"""Studies: seeds by trial index, results.csv the same however the study is spread (local
+processes, a real 2-worker Dask cluster on loopback), resumed after an interruption, and a
+dead worker costing one trial's rerun."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+import pytest
+
+from astrocpg.errors import AstrocpgError
+from astrocpg.experiments.study import (
+    TIMING_COLUMNS, WALK_COLUMNS, Axis, StudySpec, make_executor, parse_param, parse_values, run_study,
+    trial_seed,
+)
+
+TESTS = Path(__file__).resolve().parent
+VENV_BIN = Path(sys.executable).parent
+#: The two-parameter study of the identity and resume tests: 2 coxa delays x 2 rates x 2 trials of 2 s.
+STUDY_ARGS = ["--param", "motor.coxa_delay=2:4:2", "--rates", "30,45", "--trials", "2", "--duration", "2",
+              "--seed", "11"]
+
+
+def study_spec() -> StudySpec:
+    return StudySpec(axes=(parse_param("motor.coxa_delay=2:4:2"), Axis("rate_hz", (30.0, 45.0))),
+                     trials=2, duration_s=2.0, seed=11)
+
+
+def without_timing(path: Path) -> str:
+    """results.csv minus the timing columns (who ran a trial and how long it took)."""
+    lines = path.read_text().splitlines()
+    n = len(lines[0].split(",")) - len(TIMING_COLUMNS)
+    assert lines[0].split(",")[n:] == list(TIMING_COLUMNS)
+    return "\n".join(",".join(line.split(",")[:n]) for line in lines) + "\n"
+
+
+# -- the grid and the seeds ---------------------------------------------------------------
+
+def test_seeds_come_from_seedsequence_by_trial_index() -> None:
+    children = np.random.SeedSequence(11).spawn(8)
+    for i, child in enumerate(children):
+        assert trial_seed(11, i) == int(child.generate_state(1, np.uint64)[0] >> np.uint64(1))
+    spec = study_spec()
+    assert spec.n_trials == 8
+    seeds = [spec.trial(i)["seed"] for i in range(8)]
+    assert len(set(seeds)) == 8 and all(0 <= s < 2**63 for s in seeds)
+    # Row-major grid, replicates innermost: trial 5 = delay 4, 30 Hz, replicate 1.
+    assert spec.trial(5)["inputs"] == {"motor.coxa_delay": 4, "rate_hz": 30.0, "rep": 1}
+    # A bigger study keeps the seeds of the trials it shares by index.
+    assert StudySpec(axes=spec.axes, trials=5, duration_s=2.0, seed=11).trial(5)["seed"] == seeds[5]
+
+
+def test_parse_values() -> None:
+    assert parse_values("2:10:4", "x") == (2, 6, 10)
+    assert parse_values("20:50:5", "x") == tuple(range(20, 51, 5))
+    assert parse_values("0.5:1.5:0.5", "x") == (0.5, 1.0, 1.5)
+    assert parse_values("tripod,wave", "x") == ("tripod", "wave")
+    assert parse_param("triplet_bn.am.vth_mant=100,200") == Axis("triplet_bn.am.vth_mant", (100, 200))
+    for bad in ("1:0:1", "1:2:0", "1:2", "a:b:c", "", "1,,2"):
+        with pytest.raises(AstrocpgError):
+            parse_values(bad, "x")
+    with pytest.raises(AstrocpgError):
+        parse_param("novalue")
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--param", "motor.nosuch=1:2:1"], "motor.nosuch"),
+    (["--param", "motor.coxa_delay=1:99999:50000"], "motor.coxa_delay"),
+    (["--rates", "30,2000"], "2000"),
+    (["--trials", "0"], "trials"),
+    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler"),
+])
+def test_bad_study_is_refused_before_any_output(tmp_path: Path, argv: list[str], words: str) -> None:
+    out = tmp_path / "o"
+    r = subprocess.run([sys.executable, "-m", "astrocpg.experiments.study", "--out", str(out), "--no-progress",
+                        "--duration", "1", *argv], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not out.exists()
+
+
+# -- spread over processes and over a real Dask cluster -------------------------------------
+
+@pytest.fixture(scope="module")
+def dask_cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]:
+    """A `dask scheduler` and two `dask worker` processes on loopback, started here."""
+    d = tmp_path_factory.mktemp("dask")
+    sched_file = d / "scheduler.json"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")]),
+           "ASTROCPG_TEST_MARKERS": str(d / "markers"), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    (d / "markers").mkdir()
+    procs = [subprocess.Popen([str(VENV_BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
+                               "--no-dashboard", "--scheduler-file", str(sched_file)],
+                              env=env, stdout=subprocess.DEVNULL, stderr=open(d / "scheduler.log", "w"))]
+    try:
+        for _ in range(600):
+            if sched_file.exists() and sched_file.stat().st_size:
+                break
+            time.sleep(0.1)
+        address = json.loads(sched_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        for k in range(2):
+            procs.append(subprocess.Popen(
+                [str(VENV_BIN / "dask"), "worker", address, "--nthreads", "1", "--nworkers", "1",
+                 "--host", "127.0.0.1", "--no-dashboard", "--death-timeout", "60", "--name", f"w{k}"],
+                env=env, stdout=subprocess.DEVNULL, stderr=open(d / f"worker{k}.log", "w")))
+        from distributed import Client
+
+        with Client(address, timeout="60s") as c:
+            c.wait_for_workers(2, timeout=120)
+        yield {"address": address, "markers": d / "markers"}
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("local")
+    res = run_study(study_spec(), out, make_executor(processes=2), progress=False)
+    assert res.trials_run == 8 and res.trials_reused == 0
+    res.save(out)
+    return out / "results.csv"
+
+
+def test_local_study_rows(local_run: Path) -> None:
+    lines = local_run.read_text().splitlines()
+    header = lines[0].split(",")
+    assert header[:5] == ["trial", "seed", "motor.coxa_delay", "rate_hz", "rep"]
+    assert set(WALK_COLUMNS) <= set(header)
+    rows = [dict(zip(header, line.split(","))) for line in lines[1:]]
+    assert [int(r["trial"]) for r in rows] == list(range(8))
+    for r in rows:
+        assert r["fell"] == "0"
+        assert float(r["speed_m_s"]) > 0.01  # walking at 30 and 45 Hz
+        assert float(r["energy_sanafe2025_uJ_per_s"]) > float(r["energy_davies2018_uJ_per_s"]) > 0
+        assert float(r["energy_davies2018_uJ_per_m"]) > 0
+    # Faster at 45 Hz than at 30 Hz, for both delays (mean of the trials).
+    for delay in ("2", "4"):
+        v = {rate: np.mean([float(r["speed_m_s"]) for r in rows if r["motor.coxa_delay"] == delay
+                            and r["rate_hz"] == rate]) for rate in ("30.0", "45.0")}
+        assert v["45.0"] > v["30.0"], v
+    summary = json.loads((local_run.parent / "summary.json").read_text())
+    assert summary["trials_total"] == 8 and summary["falls"] == 0
+    for name in ("study_motor_coxa_delay.png", "study_rate_hz.png", "study_heatmap.png"):
+        assert (local_run.parent / name).stat().st_size > 1000
+
+
+def test_dask_cluster_gives_the_same_results_csv(local_run: Path, dask_cluster: dict[str, Any],
+                                                 tmp_path: Path) -> None:
+    res = run_study(study_spec(), tmp_path, make_executor(scheduler=dask_cluster["address"]), progress=False)
+    assert res.trials_run == 8
+    assert without_timing(tmp_path / "results.csv") == without_timing(local_run)
+    workers = {line.rsplit(",", 1)[1] for line in (tmp_path / "results.csv").read_text().splitlines()[1:]}
+    assert len(workers) == 2, f"both workers ran trials: {workers}"
+
+
+def test_local_dask_cluster_gives_the_same_results_csv(local_run: Path, tmp_path: Path) -> None:
+    run_study(study_spec(), tmp_path, make_executor(workers=2), progress=False)
+    assert without_timing(tmp_path / "results.csv") == without_timing(local_run)
+
+
+def test_interrupted_study_resumes(local_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "resumed"
+    cmd = [sys.executable, "-m", "astrocpg.experiments.study", *STUDY_ARGS, "--processes", "1", "--no-progress",
+           "--out", str(out)]
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    csv_path = out / "results.csv"
+    try:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline and p.poll() is None:
+            if csv_path.exists() and len(csv_path.read_text().splitlines()) >= 4:  # header + 3 trials
+                break
+            time.sleep(0.05)
+        assert p.poll() is None, "the study finished before it could be interrupted"
+    finally:
+        os.killpg(p.pid, signal.SIGKILL)  # the study and its worker process, mid-trial
+        p.wait()
+    done_before = len(csv_path.read_text().splitlines()) - 1
+    assert 3 <= done_before < 8
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["trials_reused"] == done_before and s["trials_run"] == 8 - done_before
+    assert without_timing(csv_path) == without_timing(local_run)
+    # Nothing left to do: a third run reuses everything.
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert "0 trials run, 8 reused" in r.stdout
+
+
+def test_resume_refuses_another_study(local_run: Path, tmp_path: Path) -> None:
+    import shutil
+
+    shutil.copy(local_run, tmp_path / "results.csv")
+    shutil.copy(local_run.parent / "study.json", tmp_path / "study.json")
+    other = StudySpec(axes=study_spec().axes, trials=2, duration_s=2.0, seed=12)
+    with pytest.raises(AstrocpgError, match="another study"):
+        run_study(other, tmp_path, make_executor(processes=1), progress=False)
+
+
+# -- a worker that dies mid-trial ------------------------------------------------------------
+
+def crash_once_trial(inputs: dict[str, Any], seed: int, duration_s: float,
+                     base_params: dict[str, Any] | None = None) -> dict[str, Any]:
+    """A stand-in trial: records each attempt; trial with rep 1 at 30 Hz kills its process the first time."""
+    markers = Path(os.environ["ASTROCPG_TEST_MARKERS"])
+    key = f"{inputs['rate_hz']}-{inputs['rep']}"
+    attempt = len(list(markers.glob(f"{key}.*")))
+    (markers / f"{key}.{attempt}").write_text(str(os.getpid()))
+    time.sleep(0.2)
+    if key == "30.0-1" and attempt == 0:
+        os._exit(17)  # the worker process dies mid-trial
+    return {"speed_m_s": float(seed % 1000) / 1000, "fell": 0}
+
+
+def crash_spec() -> StudySpec:
+    return StudySpec(axes=(Axis("rate_hz", (30.0, 45.0)),), trials=4, duration_s=1.0, seed=3,
+                     trial_fn="test_study:crash_once_trial", columns=("speed_m_s", "fell"))
+
+
+def test_dead_dask_worker_costs_one_trial_rerun(dask_cluster: dict[str, Any], tmp_path: Path) -> None:
+    markers = dask_cluster["markers"]
+    res = run_study(crash_spec(), tmp_path, make_executor(scheduler=dask_cluster["address"]), progress=False)
+    assert res.trials_run == 8 and len(res.rows) == 8
+    attempts = sorted(p.name for p in markers.iterdir())
+    assert attempts.count("30.0-1.1") == 1 and len(attempts) == 9, attempts  # 8 trials + one rerun
+
+
+def test_dead_local_process_reruns_only_unfinished_trials(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    markers = tmp_path / "markers"
+    markers.mkdir()
+    monkeypatch.setenv("ASTROCPG_TEST_MARKERS", str(markers))
+    monkeypatch.syspath_prepend(str(TESTS))
+    res = run_study(crash_spec(), tmp_path / "out", make_executor(processes=2), progress=False)
+    assert len(res.rows) == 8
+    finished_first = {p.name.rsplit(".", 1)[0] for p in markers.glob("*.0")}
+    assert len(finished_first) == 8
+    # The crash breaks the pool: the dead trial and at most the one running beside it run again.
+    reruns = [p for p in markers.iterdir() if not p.name.endswith(".0")]
+    assert 1 <= len(reruns) <= 2 and any(p.name == "30.0-1.1" for p in reruns)

@@ -214,7 +214,7 @@ def resolve(fn: str) -> Callable[..., dict[str, Any]]:
     f = getattr(importlib.import_module(mod), name, None)
     if not callable(f):
         raise AstrocpgError(f"trial function {fn!r} not found")
-    return f  # type: ignore[no-any-return]
+    return f
 
 
 def execute_trial(payload: dict[str, Any]) -> dict[str, Any]:
@@ -581,7 +581,7 @@ def run_study(spec: StudySpec, out: str | Path, executor: LocalExecutor | DaskEx
     check_spec(spec)
     d = prepare_outdir(out)
     executor = executor or LocalExecutor(os.cpu_count() or 1)
-    meta = {"study": spec.to_dict(), "digest": spec.digest(), "code": code_fingerprint(),
+    meta: dict[str, Any] = {"study": spec.to_dict(), "digest": spec.digest(), "code": code_fingerprint(),
             "header": list(spec.header), "timing_columns": list(TIMING_COLUMNS)}
     meta_path = d / "study.json"
     results = ResultsFile(d / "results.csv", spec)
@@ -603,7 +603,7 @@ def run_study(spec: StudySpec, out: str | Path, executor: LocalExecutor | DaskEx
     reused = len(results.rows)
     todo = [spec.payload(i) for i in range(spec.n_trials) if i not in results.rows]
     t0 = time.perf_counter()
-    from tqdm import tqdm  # type: ignore[import-untyped]
+    from tqdm import tqdm
 
     bar = tqdm(total=spec.n_trials, initial=reused, unit="trial", desc="study", disable=not progress)
     try:

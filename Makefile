@@ -4,23 +4,34 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= results
 
-.PHONY: demo test setup oracles ros bench clean
+.PHONY: demo test setup test-deps oracles ros browser typecheck docs bench clean
 
+# The runtime: what `make demo` needs and nothing more.
 $(BIN)/astrocpg: pyproject.toml
 	"$$(bash scripts/python_for_venv.sh)" -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e ".[test]"
+	$(BIN)/pip install --quiet -e .
 	@touch $@
 
 setup: $(BIN)/astrocpg
+
+# The test tools (pytest, hypothesis, mypy, pdoc, Dask, the ROS 2 bag libraries, playwright).
+$(VENV)/.test-deps: $(BIN)/astrocpg pyproject.toml
+	$(BIN)/pip install --quiet -e ".[test]"
+	@touch $@
+
+test-deps: $(VENV)/.test-deps
 
 ## The main job: the walking robot (the paper's Fig. 5 protocol), in-process, no ROS.
 demo: setup
 	MUJOCO_GL=egl $(BIN)/astrocpg walk --out $(OUT)/walk
 
-## Every test, oracle comparisons and the ROS tests included.
-test: setup oracles ros
+## Every test, oracle comparisons, ROS and browser tests included, after the type check.
+test: test-deps oracles ros browser typecheck
 	MUJOCO_GL=egl bash scripts/with_roscore.sh $(BIN)/python -m pytest
+
+typecheck: test-deps
+	$(BIN)/mypy
 
 ## Reference simulators, each in its own virtual environment (.venv-oracles/).
 oracles:
@@ -30,7 +41,15 @@ oracles:
 ros: setup
 	bash scripts/setup_ros.sh $(VENV)
 
-bench: setup oracles
+## Debian's Chromium, for the report's browser test.
+browser:
+	bash scripts/setup_browser.sh
+
+## The API reference, from the docstrings, into build/api.
+docs: test-deps
+	$(BIN)/pdoc -o build/api astrocpg
+
+bench: test-deps oracles
 	$(BIN)/python benchmarks/emulator.py
 
 clean:

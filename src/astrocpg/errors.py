@@ -28,11 +28,11 @@ class AstrocpgError(ValueError):
         self.who = who
         super().__init__(message or self.render(param))
 
-    def render(self, name: str | None) -> str:
+    def render(self, name: str | None, who: bool = True) -> str:
         """The message with the parameter called ``name`` (the CLI passes its flag)."""
         if self.reason is None:
             return self.args[0] if self.args else ""
-        head = f"{self.who}: " if self.who else ""
+        head = f"{self.who}: " if self.who and who else ""
         if name is None:
             return f"{head}{self.reason}"
         if self.has_value:
@@ -41,9 +41,15 @@ class AstrocpgError(ValueError):
 
     def for_flags(self, flags: dict[str, str]) -> str:
         """The message with the library name replaced by its command-line flag."""
-        if self.reason is not None and self.param in flags:
-            return self.render(flags[self.param])
-        return str(self)
+        if self.param is None or self.param not in flags:
+            return str(self)
+        if self.reason is not None:
+            return self.render(flags[self.param], who=False)
+        text = str(self)
+        for prefix in (f"{self.param} = ", f"{self.param} "):
+            if text.startswith(prefix):
+                return flags[self.param] + text[len(self.param):]
+        return text
 
 
 def param_error(param: str, value: Any, reason: str, who: str | None = None) -> AstrocpgError:

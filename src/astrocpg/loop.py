@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -43,6 +43,12 @@ class WalkLog:
     joint_positions: np.ndarray  # (n, 12) rad
     counts: np.ndarray  # (n, 24) motor-neuron spikes per tick
     qpos: np.ndarray  # (n, nq) MuJoCo generalized positions at the end of each tick (for replay and video)
+    joint_velocities: np.ndarray  # (n, 12) rad/s, JOINTS order
+
+    @property
+    def orientation_wxyz(self) -> np.ndarray:
+        """(n, 4) torso orientation quaternions (w, x, y, z), from the logged free joint."""
+        return self.qpos[:, 3:7]
     timing_s: dict[str, float] = field(default_factory=dict)
     wall_s: float = 0.0
     energy: dict[str, float | int | str] = field(default_factory=dict)
@@ -78,7 +84,7 @@ def run_walk(
     hx = Hexapod()
     hx.reset()
     t0_sim = hx.data.time
-    log = {
+    log: dict[str, Any] = {
         "time_s": np.empty(n), "rate_hz": np.empty(n), "position": np.empty((n, 3)),
         "heading_rad": np.empty(n), "body_height_m": np.empty(n),
         "forward_velocity_m_s": np.empty(n), "lateral_velocity_m_s": np.empty(n),
@@ -87,6 +93,7 @@ def run_walk(
         "targets": np.empty((n, len(JOINTS))), "joint_positions": np.empty((n, len(JOINTS))),
         "counts": np.empty((n, len(MOTOR_NEURONS)), np.int32),
         "qpos": np.empty((n, hx.model.nq)),
+        "joint_velocities": np.empty((n, len(JOINTS))),
     }
     rates = schedule.rates_at_ticks(n, TICK_S)  # every tick's rate, resolved once
     t_emu = t_dec = t_phys = 0.0
@@ -119,6 +126,7 @@ def run_walk(
         log["joint_positions"][k] = hx.joint_positions()
         log["counts"][k] = counts
         log["qpos"][k] = hx.data.qpos
+        log["joint_velocities"][k] = hx.joint_velocities()
         if on_tick is not None:
             on_tick(k, hx)
         if progress is not None and (k % 100 == 99 or k == n - 1):

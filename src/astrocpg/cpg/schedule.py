@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..checks import MAX_RATE_HZ, check_duration, check_rate
 from ..errors import AstrocpgError
 
@@ -86,10 +88,8 @@ class RateSchedule:
         """A spec string that parses back to the same floats (repr, not %g)."""
         return ",".join(f"{t!r}:{r!r}" for t, r in zip(self.times_s, self.rates_hz))
 
-    def rates_at_ticks(self, n: int, tick_s: float) -> "np.ndarray":
+    def rates_at_ticks(self, n: int, tick_s: float) -> np.ndarray:
         """The rate of each of ``n`` ticks (tick k starts at k * tick_s): one rule for every loop."""
-        import numpy as np
-
         starts = np.asarray(self.times_s)
         tick_times = np.arange(n) * tick_s
         return np.asarray(self.rates_hz)[np.searchsorted(starts, tick_times + 1e-12, side="right") - 1]

@@ -36,6 +36,8 @@ class WalkResult(ExperimentResult):
     log: WalkLog
     schedule: RateSchedule
     video: bool = False
+    #: A ROS 2 bag (rosbag2 directory, MCAP storage) to write, relative to the working folder.
+    bag: str | None = None
     files = ("ticks.csv", "walk.png")
 
     def write_files(self, outdir: Path) -> None:
@@ -43,6 +45,15 @@ class WalkResult(ExperimentResult):
         plot_walk(outdir / "walk.png", self.log, self.schedule)
         if self.video:
             render_video(self.log, outdir / "video.mp4")
+        if self.bag is not None:
+            self.save_bag(self.bag)
+
+    def save_bag(self, path: str | Path) -> Path:
+        """Write the run as a ROS 2 bag (MCAP) with the URDF on /robot_description."""
+        from ..robot.urdf import URDF_PATH
+        from ..ros.bag2 import write_bag2
+
+        return write_bag2(self.log, path, urdf=URDF_PATH.read_text())
 
 
 def as_schedule(schedule: RateSchedule | str) -> RateSchedule:
@@ -51,12 +62,18 @@ def as_schedule(schedule: RateSchedule | str) -> RateSchedule:
 
 
 def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FIG5_DURATION_S, seed: int = 1,
-         params: CpgParams | str | Path | None = None, video: bool = False, progress: bool = True) -> WalkResult:
+         params: CpgParams | str | Path | None = None, video: bool = False, bag: str | None = None,
+         progress: bool = True) -> WalkResult:
     """Walk the robot under ``schedule`` (``"t:rate,..."`` in s:Hz); writes nothing.
 
-    ``video=True`` makes ``save`` also render ``video.mp4``; ``progress`` shows a bar on stderr.
+    ``video=True`` makes ``save`` also render ``video.mp4``; ``bag="run.mcap"`` makes it
+    write a ROS 2 bag there; ``progress`` shows a bar on stderr.
     """
     sched = as_schedule(schedule)
+    if bag is not None:
+        from ..ros.bag2 import check_bag2_path
+
+        check_bag2_path(bag)
     duration_s = check_duration(duration_s, min_s=TICK_S, who="walk")
     seed = check_seed(seed)
     p = resolve_params(params)
@@ -75,7 +92,7 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
     finally:
         if bar is not None:
             bar.close()
-    return WalkResult(summary=summarize(log, sched, seed, p.version), log=log, schedule=sched, video=video)
+    return WalkResult(summary=summarize(log, sched, seed, p.version), log=log, schedule=sched, video=video, bag=bag)
 
 
 def render_video(log: WalkLog, path: Path) -> None:
@@ -172,7 +189,7 @@ def plot_walk(path: Path, log: WalkLog, schedule: RateSchedule) -> None:
 
 
 def _main(a: argparse.Namespace) -> int:
-    r = walk(a.schedule, duration_s=a.duration, seed=a.seed, params=a.params, video=a.video,
+    r = walk(a.schedule, duration_s=a.duration, seed=a.seed, params=a.params, video=a.video, bag=a.bag,
              progress=not a.no_progress)
     out = r.save(a.out)
     s = r.summary
@@ -190,5 +207,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--params", help="a parameter set: a TOML file or a shipped version (default: the package's)")
     p.add_argument("--out", default="results/walk", help="output folder")
     p.add_argument("--video", action="store_true", help="also render video.mp4 offscreen")
+    p.add_argument("--bag", metavar="FILE.mcap", help="also write a ROS 2 bag (rosbag2 directory, MCAP storage)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_main)

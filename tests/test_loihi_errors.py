@@ -1,5 +1,6 @@
-"""Bad input: each a clear NetworkError (a ValueError) naming the field and the value,
-raised while the network is described, loaded or compiled, before any step runs."""
+"""Bad input: each a clear NetworkError (the project's AstrocpgError, a ValueError) naming
+the field and the value, raised while the network is described, loaded or compiled, before
+any step runs. Rates are checked by the project's one `check_rate` (an AstrocpgError)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from astrocpg.errors import AstrocpgError
 from astrocpg.loihi import Emulator, Join, Network, NetworkError, compile_network, load_network
 
 OK = dict(decay_u=4096, decay_v=0, vth_mant=10)
@@ -24,13 +26,13 @@ def base() -> Network:
     return net
 
 
-def raises(*words: str):
+def raises(*words: str, error: type[Exception] = NetworkError):
     """pytest.raises(NetworkError) whose message contains every word (literally)."""
-    return pytest.raises(NetworkError, match="(?s)" + "".join(f"(?=.*{re.escape(w)})" for w in words))
+    return pytest.raises(error, match="(?s)" + "".join(f"(?=.*{re.escape(w)})" for w in words))
 
 
 def test_network_error_is_a_value_error():
-    assert issubclass(NetworkError, ValueError)
+    assert issubclass(NetworkError, AstrocpgError) and issubclass(NetworkError, ValueError)
 
 
 # --- registers ---------------------------------------------------------------------
@@ -200,14 +202,14 @@ def test_bad_names(name):
 # --- inputs and rates ----------------------------------------------------------------
 @pytest.mark.parametrize("rate", [math.nan, -1.0, math.inf, 1000.5, "fast"])
 def test_bad_rate(rate):
-    with raises("rate_hz", repr(rate)):
+    with raises("rate_hz", repr(rate), error=AstrocpgError):
         Network().add_input("p", rate_hz=rate)
     emu = Emulator(base())
-    with raises("rate_hz", repr(rate)):
+    with raises("rate_hz", repr(rate), error=AstrocpgError):
         emu.set_rate("p", rate)
-    with raises("rate_hz"):
+    with raises("rate_hz", error=AstrocpgError):
         emu.set_rate("p", [rate])
-    with raises("rate_hz"):
+    with raises("rate_hz", error=AstrocpgError):
         Emulator(base(), rates={"p": rate})
 
 
@@ -375,3 +377,69 @@ def test_out_of_range_seed_is_a_network_error():
     # an Input's seed must be in 0..2**63-1; a per-copy seed should be checked the same way
     with raises("seed", str(2**64)):
         Emulator(base(), seeds={"p": [2**64]})
+
+
+# --- hostile files: a number where a list belongs, wrong types, bytes, truncation (issue 12) --
+@pytest.mark.parametrize(
+    "old, new, words",
+    [
+        ('post = "a"', "post = 5", ["post", "5"]),
+        ('post = "a"', "post = [5]", ["post", "5"]),
+        ('post = "a"', "post = {x = 1}", ["post", "{'x': 1}"]),
+        ("spikes = [1]", "spikes = 5", ["'i'", "spikes", "5"]),
+        ("spikes = [1]", 'spikes = "12"', ["'i'", "spikes", "'12'"]),
+        ("spikes = [1]", "spikes = [99999999999999999999]", ["spikes", "99999999999999999999"]),
+        ('pre = "i"', "pre = 5", ["pre", "5"]),
+        ("weight = 3", 'weight = "3"', ["weight", "'3'"]),
+        ("weight = 3", "weight = {a = 1}", ["weight"]),
+        ('dendrites = ["a"]', "dendrites = 5", ["'b'", "dendrites", "5"]),
+        ('op = "add", dendrites = ["a"]', 'op = "pass", gate = [1], value = "a"', ["'b'", "gate", "[1]"]),
+        ('op = "add"', "op = 7", ["'b'", "op", "7"]),
+        ("vth_mant = 10", "vth_mant = nan", ["'a'", "vth_mant", "nan"]),
+        ("vth_mant = 10", "vth_mant = inf", ["'a'", "vth_mant", "inf"]),
+        ("vth_mant = 10", "vth_mant = 1979-05-27", ["'a'", "vth_mant", "1979"]),
+        ("spikes = [1]", "rate_hz = 3.0\nseed = 1e30", ["seed"]),
+    ],
+)
+def test_wrong_types_in_a_toml_file(tmp_path, old, new, words):
+    p = write(tmp_path)
+    text = p.read_text()
+    assert old in text
+    p.write_text(text.replace(old, new, 1))
+    with raises(*words):
+        load_network(p)
+
+
+def test_not_utf8_truncated_deep_and_missing_files(tmp_path):
+    text = write(tmp_path).read_text().encode()
+    p = tmp_path / "bytes.toml"
+    p.write_bytes(text[:30] + b"\xff\xfe" + text[30:])
+    with raises("bytes.toml", "UTF-8", "0xff", "offset 30"):
+        load_network(p)
+    for cut in (7, len(text) // 2, len(text) - 3):
+        p.write_bytes(text[:cut])
+        try:
+            load_network(p)  # a cut at a line end can still be a valid, smaller file
+        except NetworkError as e:
+            assert "bytes.toml" in str(e) or "'" in str(e)
+    p.write_bytes(text[: text.index(b"decay_v") + 4])
+    with raises("bytes.toml", "TOML"):
+        load_network(p)
+    p.write_text("x = " + "[" * 5000 + "]" * 5000)
+    with raises("bytes.toml"):
+        load_network(p)
+    with raises("cannot read", "nothing.toml"):
+        load_network(tmp_path / "nothing.toml")
+    with raises("cannot read"):
+        load_network(tmp_path)  # a folder
+
+
+def test_huge_step_counts_are_refused_from_the_memory_they_need():
+    from astrocpg.loihi.network import check_steps
+
+    with raises("steps", "10000000000", "373 GiB", "available"):
+        check_steps(10**10, n_probes=5, available=2**34)
+    with raises("steps", "2**62"):
+        check_steps(2**63)
+    assert check_steps(10**10, n_probes=0) == 10**10  # no traces to hold
+    assert check_steps(1000, batch=4, n_probes=3, available=2**20) == 1000

@@ -8,8 +8,11 @@ steps, and checks the structure as a whole (unknown names, cycles, two parents).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Iterable, Sequence
+
+import numpy as np
 
 from . import registers as R
 from ..checks import check_rate
@@ -36,7 +39,11 @@ class Join:
     def __post_init__(self) -> None:
         if self.op not in JOIN_OPS:
             raise NetworkError(f"join: op = {self.op!r} is not one of {', '.join(JOIN_OPS)}")
-        object.__setattr__(self, "dendrites", tuple(self.dendrites))
+        object.__setattr__(self, "dendrites", _names("join", "dendrites", self.dendrites))
+        for fld in ("gate", "value"):
+            v = getattr(self, fld)
+            if v is not None and not isinstance(v, str):
+                raise NetworkError(f"join: {fld} = {v!r} must be a compartment name (a string)")
         if self.op in ("pass", "block"):
             if self.gate is None or self.value is None:
                 raise NetworkError(
@@ -133,8 +140,24 @@ class Input:
         return self.rate_hz is not None
 
 
+#: The largest step number an explicit spike may name (kept well inside int64).
+MAX_STEP = 2**62
+
+
+def _names(who: str, fld: str, names: object) -> tuple[str, ...]:
+    """A list (or tuple) of names, each a string; anything else names the field and value."""
+    if isinstance(names, str) or not isinstance(names, (list, tuple)):
+        raise NetworkError(f"{who}: {fld} = {names!r} must be a list of names")
+    for n in names:
+        if not isinstance(n, str):
+            raise NetworkError(f"{who}: {fld} contains {n!r}, not a name (a string)")
+    return tuple(names)
+
+
 def check_spike_steps(who: str, steps: Iterable[object]) -> tuple[int, ...]:
     """Spike steps: positive integers, strictly increasing once sorted (no duplicates)."""
+    if isinstance(steps, (str, bytes, dict)) or not hasattr(steps, "__iter__"):
+        raise NetworkError(f"{who}: spikes = {steps!r} must be a list of integer steps")
     out = []
     for s in steps:
         if isinstance(s, bool) or not isinstance(s, int):
@@ -144,6 +167,8 @@ def check_spike_steps(who: str, steps: Iterable[object]) -> tuple[int, ...]:
                 raise NetworkError(f"{who}: spikes contains {s!r}, not an integer step")
         if s < 1:
             raise NetworkError(f"{who}: spikes contains step {s}; steps are numbered from 1")
+        if s > MAX_STEP:
+            raise NetworkError(f"{who}: spikes contains step {s}, beyond the last step 2**62")
         out.append(int(s))
     out.sort()
     for a, b in zip(out, out[1:]):
@@ -163,7 +188,12 @@ class Synapse:
     delay: int = 0
 
     def __post_init__(self) -> None:
+        if not isinstance(self.pre, str):
+            raise NetworkError(f"synapse: pre = {self.pre!r} must be a compartment or input name (a string)")
         who = f"synapse {self.pre!r} -> {list(self.post)!r}"
+        object.__setattr__(self, "post", _names(who, "post", self.post))
+        if not isinstance(self.weight, tuple):
+            raise NetworkError(f"{who}: weight = {self.weight!r} must be an integer or a list of them")
         if not self.post:
             raise NetworkError(f"{who}: post is empty")
         if len(self.weight) != len(self.post):
@@ -217,6 +247,8 @@ class Network:
     ) -> Input:
         """Add a spike generator."""
         self._new_name(name)
+        if spikes is not None:
+            spikes = check_spike_steps(f"input {name!r}", spikes)
         i = Input(name, None if spikes is None else tuple(spikes), rate_hz, seed)
         self.inputs[name] = i
         return i
@@ -231,9 +263,20 @@ class Network:
         delay: int = 0,
     ) -> Synapse:
         """Connect ``pre`` (a compartment or input) to one or more compartments."""
-        posts = (post,) if isinstance(post, str) else tuple(post)
-        weights = (weight,) * len(posts) if isinstance(weight, (int, float)) else tuple(weight)
-        s = Synapse(pre, posts, weights, exp, delay)  # type: ignore[arg-type]
+        if isinstance(post, str):
+            posts: tuple[str, ...] = (post,)
+        elif isinstance(post, (list, tuple)):
+            posts = tuple(post)
+        else:
+            raise NetworkError(f"synapse {pre!r}: post = {post!r} must be a compartment name or a list of them")
+        if isinstance(weight, (int, float)):
+            weights = (weight,) * len(posts)
+        elif isinstance(weight, (list, tuple)):
+            weights = tuple(weight)
+        else:
+            raise NetworkError(f"synapse {pre!r} -> {list(posts)!r}: weight = {weight!r} must be an integer "
+                               "or a list of them")
+        s = Synapse(pre, posts, weights, exp, delay)
         self.synapses.append(s)
         return s
 
@@ -255,9 +298,62 @@ def join_from_dict(owner: str, d: dict[str, object]) -> Join:
     dend = d.get("dendrites", ())
     if isinstance(dend, str):
         dend = (dend,)
-    return Join(
-        op=str(d["op"]),
-        dendrites=tuple(dend),  # type: ignore[arg-type]
-        gate=d.get("gate"),  # type: ignore[arg-type]
-        value=d.get("value"),  # type: ignore[arg-type]
-    )
+    if not isinstance(d["op"], str):
+        raise NetworkError(f"compartment {owner!r}: join op = {d['op']!r} is not one of {', '.join(JOIN_OPS)}")
+    if not isinstance(dend, (list, tuple)):
+        raise NetworkError(f"compartment {owner!r}: join dendrites = {dend!r} must be a list of names")
+    try:
+        return Join(
+            op=d["op"],
+            dendrites=tuple(dend),
+            gate=d.get("gate"),  # type: ignore[arg-type]
+            value=d.get("value"),  # type: ignore[arg-type]
+        )
+    except NetworkError as e:
+        raise NetworkError(f"compartment {owner!r}: {e}") from None
+
+
+#: A probe trace holds one int64 per probe, step and copy.
+PROBE_BYTES = 8
+
+
+def available_memory_bytes() -> int:
+    """Memory the system can still give this process (MemAvailable), or 1/2 of RAM if unknown."""
+    try:
+        with open("/proc/meminfo", "rb") as f:
+            for line in f:
+                if line.startswith(b"MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")) // 2
+    except (OSError, ValueError, AttributeError):
+        return 2**34
+
+
+def check_steps(steps: object, *, batch: int = 1, n_probes: int = 0, param: str = "steps",
+                available: int | None = None) -> int:
+    """A step count: a non-negative integer whose probe traces fit in memory.
+
+    ``batch * steps * n_probes * 8`` bytes are allocated for the traces; a count
+    that needs more than the memory available is refused before any step, stating
+    both figures.
+    """
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+        raise NetworkError(f"{param} = {steps!r} must be a non-negative integer")
+    n = int(steps)
+    if n > MAX_STEP:
+        raise NetworkError(f"{param} = {n} is more than the 2**62 steps a run can count")
+    need = int(batch) * n * int(n_probes) * PROBE_BYTES
+    have = available_memory_bytes() if available is None else available
+    if need > have:
+        raise NetworkError(
+            f"{param} = {n} would need {_gib(need)} of memory for {n_probes} probe trace(s) "
+            f"x {batch} cop{'y' if batch == 1 else 'ies'} (8 bytes a step), more than the {_gib(have)} available"
+        )
+    return n
+
+
+def _gib(n: int) -> str:
+    return f"{n / 2**30:.3g} GiB" if n >= 2**27 else f"{n / 2**20:.3g} MiB"

@@ -43,6 +43,8 @@ def _named_tables(d: dict[str, Any], kind: str, allowed: set[str], source: str) 
 
 def network_from_dict(d: dict[str, Any], source: str = "network") -> Network:
     """Build a Network from the parsed TOML tables."""
+    if not isinstance(d, dict):
+        raise NetworkError(f"{source}: a network must be a table, not {type(d).__name__}")
     _unknown(source, d, TOP_KEYS)
     net = Network()
     for name, regs in _named_tables(d, "compartment", COMPARTMENT_KEYS, source):
@@ -66,15 +68,38 @@ def network_from_dict(d: dict[str, Any], source: str = "network") -> Network:
 def load_network(path: str | Path) -> Network:
     """Read a network from a TOML file; errors name the file, the field and the value."""
     p = Path(path)
+    return network_from_dict(read_toml(p, "network file"), source=p.name)
+
+
+#: Files larger than this are refused before they are read (a network of 10,000
+#: compartments is ~1 MB of TOML).
+MAX_FILE_BYTES = 64 * 2**20
+
+
+def read_toml(path: str | Path, what: str = "file") -> dict[str, Any]:
+    """Parse a TOML file; a missing, unreadable, huge, non-UTF-8 or malformed (truncated)
+    file is a NetworkError naming the file and what is wrong with it."""
+    p = Path(path)
     try:
-        text = p.read_text()
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise NetworkError(f"{what} {str(p)!r}: {size} bytes is more than the {MAX_FILE_BYTES} allowed")
+        raw = p.read_bytes()
     except OSError as e:
-        raise NetworkError(f"cannot read network file {str(p)!r}: {e.strerror}") from None
+        raise NetworkError(f"cannot read {what} {str(p)!r}: {e.strerror or e}") from None
     try:
-        d = tomllib.loads(text)
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = raw[: e.start].count(b"\n") + 1
+        raise NetworkError(
+            f"{p.name}: not UTF-8 text (byte 0x{raw[e.start]:02x} at offset {e.start}, line {line})"
+        ) from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise NetworkError(f"{p.name}: not valid TOML: {e}") from None
-    return network_from_dict(d, source=p.name)
+        raise NetworkError(f"{p.name}: not valid TOML (truncated or malformed): {e}") from None
+    except RecursionError:
+        raise NetworkError(f"{p.name}: not valid TOML: nested too deeply") from None
 
 
 def network_to_dict(net: Network) -> dict[str, Any]:

@@ -3,6 +3,10 @@
 The controller only ever sees this surface: 12 position targets in, a
 ``Measurement`` out. Everything MuJoCo-specific (names, indices, contacts)
 is resolved once at construction so the 100 Hz loop stays cheap.
+
+The ground is the MJCF's plane (``terrain="flat"``, the default, the model loaded
+as written) or a height field built from a ``Terrain`` spec, which replaces the
+plane geom under the same name, so the feet's contact sensors keep working.
 """
 
 from __future__ import annotations
@@ -16,6 +20,8 @@ import mujoco
 import numpy as np
 
 from ..anatomy import JOINTS, LEGS
+from ..errors import AstrocpgError
+from .terrain import HeightField, Terrain
 
 MJCF_PATH: Path = Path(__file__).with_name("hexapod.xml")
 
@@ -33,6 +39,13 @@ FALL_TILT_RAD: float = math.radians(60.0)
 CONTACT_FORCE_N: float = 0.1
 #: How long ``reset`` lets the body settle on its feet under zero targets (s).
 SETTLE_S: float = 1.5
+#: Contacts per foot that a foot's force sensor sums on a height field: a foot sphere
+#: on the triangulated ground touches up to ~6 triangles at once (the plane: one).
+HFIELD_CONTACT_SLOTS: int = 12
+#: Servo faults that ``Hexapod.set_joint_fault`` can inject.
+FAULT_KINDS: tuple[str, ...] = ("stuck", "limp")
+#: Thickness of a height field's solid base below its lowest point (m).
+HFIELD_BASE_M: float = 0.05
 
 
 @dataclass(frozen=True)
@@ -49,7 +62,7 @@ class Measurement:
     heading_rad: float
     roll_rad: float
     pitch_rad: float
-    body_height_m: float
+    body_height_m: float  # torso centre above the ground under it (on flat: position z)
     forward_velocity_m_s: float
     lateral_velocity_m_s: float
     foot_contacts: tuple[bool, bool, bool, bool, bool, bool]
@@ -84,8 +97,19 @@ class Hexapod:
     saturates at its end stops; ``set_targets`` does not clip or warn.
     """
 
-    def __init__(self, mjcf_path: str | Path = MJCF_PATH) -> None:
-        self._model = mujoco.MjModel.from_xml_path(str(mjcf_path))
+    def __init__(
+        self,
+        mjcf_path: str | Path = MJCF_PATH,
+        *,
+        terrain: Terrain | str | None = None,
+        terrain_seed: int = 1,
+    ) -> None:
+        self._terrain = Terrain.parse(terrain)
+        self._field: HeightField | None = self._terrain.heightfield(terrain_seed)
+        if self._field is None:
+            self._model = mujoco.MjModel.from_xml_path(str(mjcf_path))
+        else:
+            self._model = _model_on_heightfield(mjcf_path, self._field)
         self._data = mujoco.MjData(self._model)
         m = self._model
         self._timestep = float(m.opt.timestep)
@@ -99,17 +123,43 @@ class Hexapod:
         self._root_qadr = int(m.joint("root").qposadr[0])
         self._root_vadr = int(m.joint("root").dofadr[0])
         # Contact sensors (MJCF <sensor>): per foot the normal force of its contact with
-        # the floor, then whether the torso touches the floor. Read as one slice.
+        # the floor, then whether the torso touches the floor. Read as one slice. On a
+        # height field each foot sensor has HFIELD_CONTACT_SLOTS contacts (3 values
+        # each, normal force first, unused slots 0) whose normal forces are summed.
+        slots = 1 if self._field is None else HFIELD_CONTACT_SLOTS
         names = [f"{leg}_foot_force" for leg in LEG_NAMES] + ["torso_touch"]
         adr = [int(m.sensor_adr[m.sensor(n).id]) for n in names]
         dims = [int(m.sensor_dim[m.sensor(n).id]) for n in names]
-        if dims[:6] != [3] * 6 or dims[6] != 1:
+        if dims[:6] != [3 * slots] * 6 or dims[6] != 1:
             raise ValueError(f"unexpected contact sensor dimensions {dims}")
         self._foot_fn_adr = np.array(adr[:6], dtype=np.intp)  # normal force comes first
+        self._foot_slots = slots
+        self._foot_fn_idx = (np.array(adr[:6], dtype=np.intp)[:, None]
+                             + 3 * np.arange(slots, dtype=np.intp)[None, :])
         self._torso_adr = adr[6]
         self._ctrl_lo = m.actuator_ctrlrange[:, 0].copy()
         self._ctrl_hi = m.actuator_ctrlrange[:, 1].copy()
+        # Servo faults (set_joint_fault): the healthy gains and biases, the stuck joints' angles.
+        self._gain0 = m.actuator_gainprm[:, :3].copy()
+        self._bias0 = m.actuator_biasprm[:, :3].copy()
+        self._faults: dict[int, str] = {}
+        self._stuck_idx = np.zeros(0, dtype=np.intp)
+        self._stuck_q = np.zeros(0)
+        self._start_lift = 0.0 if self._field is None else self._start_height()
         self.reset()
+
+    def _start_height(self) -> float:
+        """How far to raise the standing pose so that no foot starts inside the ground."""
+        assert self._field is not None
+        m = self._model
+        d = mujoco.MjData(m)
+        mujoco.mj_forward(m, d)
+        lift = -math.inf
+        for leg in LEG_NAMES:
+            x, y, _ = d.site_xpos[m.site(f"{leg}_foot_site").id]
+            r = float(m.geom_size[m.geom(f"{leg}_foot").id][0])
+            lift = max(lift, self._field.max_height_near(float(x), float(y), r))
+        return lift
 
     # -- properties -------------------------------------------------------------------
     @property
@@ -123,6 +173,20 @@ class Hexapod:
         return self._data
 
     @property
+    def terrain(self) -> Terrain:
+        """The ground this body stands on (``flat``: the plane)."""
+        return self._terrain
+
+    @property
+    def heightfield(self) -> HeightField | None:
+        """The ground's height field (None on the plane)."""
+        return self._field
+
+    def ground_height(self, x: float, y: float) -> float:
+        """Height of the ground (m) at world (x, y): 0 on the plane."""
+        return 0.0 if self._field is None else self._field.height_at(x, y)
+
+    @property
     def timestep(self) -> float:
         """Physics step (s); ``advance`` only takes whole multiples of it."""
         return self._timestep
@@ -134,9 +198,16 @@ class Hexapod:
 
     # -- control ----------------------------------------------------------------------
     def reset(self, settle_s: float = SETTLE_S) -> Measurement:
-        """Standing pose (all joints zero) at the origin, settled; time restarts at 0."""
+        """Standing pose (all joints zero) at the origin, settled; time restarts at 0.
+
+        On a height field the pose starts raised by the highest ground under its feet
+        and drops onto the terrain while it settles.
+        """
         m, d = self._model, self._data
+        self._clear_faults()
         mujoco.mj_resetData(m, d)
+        if self._start_lift != 0.0:
+            d.qpos[self._root_qadr + 2] += self._start_lift
         d.ctrl[:] = 0.0
         n = int(round(settle_s / self._timestep))
         if n > 0:
@@ -155,6 +226,51 @@ class Hexapod:
             i = int(np.flatnonzero(bad)[0])
             raise ValueError(f"targets[{i}] ({JOINT_NAMES[i]}) is not finite: {arr[i]!r}")
         self._data.ctrl[:] = arr
+        if self._stuck_idx.size:
+            self._data.ctrl[self._stuck_idx] = self._stuck_q
+
+    # -- servo faults -----------------------------------------------------------------
+    def set_joint_fault(self, joint: str, kind: str | None) -> None:
+        """Break (or heal) one servo until ``reset``.
+
+        ``"stuck"``: the servo holds the angle its joint has now and ignores later
+        targets. ``"limp"``: no torque at all (the actuator's gain and bias are zeroed,
+        so its force is 0; the joint's passive damping and friction remain). ``None``: healthy again (a stuck servo then
+        follows the next ``set_targets``).
+        """
+        if joint not in JOINT_NAMES:
+            raise AstrocpgError(param="joint", value=joint, reason=f"is not a joint: one of {', '.join(JOINT_NAMES)}")
+        if kind not in (None,) + FAULT_KINDS:
+            raise AstrocpgError(param="fault", value=kind, reason=f"is not a servo fault: {', '.join(FAULT_KINDS)} or None")
+        i = JOINT_NAMES.index(joint)
+        m, d = self._model, self._data
+        limp = kind == "limp"
+        m.actuator_gainprm[i, :3] = 0.0 if limp else self._gain0[i]
+        m.actuator_biasprm[i, :3] = 0.0 if limp else self._bias0[i]
+        if kind is None:
+            self._faults.pop(i, None)
+        else:
+            self._faults[i] = kind
+        if kind == "stuck":
+            q = float(d.qpos[self._qadr[i]])
+            d.ctrl[i] = q
+            adr = int(m.actuator_actadr[i])
+            if adr >= 0:  # the servo's command filter holds the same angle
+                d.act[adr] = q
+        stuck = sorted(j for j, k in self._faults.items() if k == "stuck")
+        self._stuck_idx = np.array(stuck, dtype=np.intp)
+        self._stuck_q = d.ctrl[self._stuck_idx].copy()
+
+    def joint_faults(self) -> dict[str, str]:
+        """The broken servos: joint name -> ``"stuck"`` or ``"limp"``."""
+        return {JOINT_NAMES[i]: k for i, k in sorted(self._faults.items())}
+
+    def _clear_faults(self) -> None:
+        self._model.actuator_gainprm[:, :3] = self._gain0
+        self._model.actuator_biasprm[:, :3] = self._bias0
+        self._faults.clear()
+        self._stuck_idx = np.zeros(0, dtype=np.intp)
+        self._stuck_q = np.zeros(0)
 
     def steps_for(self, dt: float) -> int:
         """Number of physics steps in ``dt``; ValueError unless a positive multiple."""
@@ -192,9 +308,12 @@ class Hexapod:
         """Normal force (N) of each foot's contact with the floor, LEG_NAMES order (a copy).
 
         Computed by MuJoCo's contact sensors during the last physics step (0 when the
-        foot has no contact with the floor).
+        foot has no contact with the floor). On a height field, the sum over the foot's
+        contacts with the ground's triangles.
         """
-        return self._data.sensordata[self._foot_fn_adr].copy()
+        if self._foot_slots == 1:
+            return self._data.sensordata[self._foot_fn_adr].copy()
+        return self._data.sensordata[self._foot_fn_idx].sum(axis=1)
 
     def contacts(self) -> tuple[tuple[bool, ...], bool]:
         """(foot contacts in LEG_NAMES order, torso touching the floor).
@@ -204,7 +323,7 @@ class Hexapod:
         contact) is not down.
         """
         sd = self._data.sensordata
-        feet = sd[self._foot_fn_adr] > CONTACT_FORCE_N
+        feet = self.foot_forces() > CONTACT_FORCE_N
         return tuple(feet.tolist()), bool(sd[self._torso_adr] > 0.0)
 
     def measure(self) -> Measurement:
@@ -215,10 +334,11 @@ class Hexapod:
         vx, vy = d.qvel[va : va + 2].tolist()
         roll, pitch, yaw = _quat_to_rpy(qw, qx, qy, qz)
         sd = d.sensordata
-        feet = tuple((sd[self._foot_fn_adr] > CONTACT_FORCE_N).tolist())
+        feet = tuple((self.foot_forces() > CONTACT_FORCE_N).tolist())
         torso = sd[self._torso_adr] > 0.0
+        h = z if self._field is None else z - self._field.height_at(x, y)
         fallen = (
-            z < FALL_HEIGHT_M
+            h < FALL_HEIGHT_M
             or abs(roll) > FALL_TILT_RAD
             or abs(pitch) > FALL_TILT_RAD
             or torso
@@ -229,10 +349,36 @@ class Hexapod:
             heading_rad=yaw,
             roll_rad=roll,
             pitch_rad=pitch,
-            body_height_m=z,
+            body_height_m=h,
             forward_velocity_m_s=vx,
             lateral_velocity_m_s=vy,
-            foot_contacts=feet,  # type: ignore[arg-type]
+            foot_contacts=feet,
             torso_contact=bool(torso),
             fallen=bool(fallen),
         )
+
+
+def _model_on_heightfield(mjcf_path: str | Path, hf: HeightField) -> mujoco.MjModel:
+    """The MJCF with its plane ``floor`` replaced by a height field geom of ``hf``."""
+    spec = mujoco.MjSpec.from_file(str(mjcf_path))
+    lo, hi = float(hf.heights.min()), float(hf.heights.max())
+    elevation = hi - lo
+    if elevation > 0.0:
+        data = ((hf.heights - lo) / elevation).astype(np.float32)
+    else:  # a flat height field: MuJoCo needs a positive elevation scale
+        elevation = 1e-3
+        data = np.zeros(hf.heights.shape, dtype=np.float32)
+    rx, ry = hf.half_size
+    spec.add_hfield(name="terrain", size=[rx, ry, elevation, HFIELD_BASE_M],
+                    nrow=hf.nrow, ncol=hf.ncol, userdata=data.ravel().tolist())
+    floor = spec.geom("floor")
+    floor.type = mujoco.mjtGeom.mjGEOM_HFIELD
+    floor.hfieldname = "terrain"
+    cx, cy = hf.centre
+    floor.pos = [cx, cy, lo]
+    for leg in LEG_NAMES:
+        sensor = spec.sensor(f"{leg}_foot_force")
+        prm = np.array(sensor.intprm, dtype=int)
+        prm[2] = HFIELD_CONTACT_SLOTS  # (data spec, reduce, num): keep the first two
+        sensor.intprm = prm.tolist()
+    return spec.compile()

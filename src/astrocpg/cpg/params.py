@@ -2,8 +2,8 @@
 
 The schema *is* the dataclasses below: the TOML loader, the strictness (unknown or
 missing names are errors), the range checks, dotted access for studies
-(``params.get("motor.coxa_delay")``) and the tables of docs/parameters.md all come
-from their fields. Shipped sets live in ``sets/<version>.toml`` and load by version
+(``params.get("motor.coxa_delay")``) come from their fields, and a test checks
+docs/parameters.md against them. Shipped sets live in ``sets/<version>.toml`` and load by version
 (``load_params("astrocpg-cpg-1.2")``); any other TOML file loads by path.
 """
 
@@ -397,23 +397,3 @@ def default_params() -> CpgParams:
     if _DEFAULT is None:
         _DEFAULT = load_params()
     return _DEFAULT
-
-
-def markdown_tables(params: CpgParams | None = None) -> str:
-    """docs/parameters.md's tables, generated from the dataclasses and a set's values."""
-    p = params or default_params()
-    lines: list[str] = []
-    for sec, cls in SECTIONS.items():
-        lines += [f"## `[{sec}]`: {(cls.__doc__ or '').strip()}", "", "| key | value | role |", "|---|---|---|"]
-        obj = getattr(p, sec)
-        for f in dataclasses.fields(cls):
-            v = getattr(obj, f.name)
-            shown = ", ".join(f"{k} {x}" for k, x in v.to_toml().items()) if isinstance(v, Registers) else (
-                f"[{v[0]:g}, {v[1]:g}]" if isinstance(v, tuple) else f"{v:g}" if isinstance(v, float) else str(v))
-            text = f.metadata["doc"].replace("|", "\\|")
-            lines.append(f"| `{_toml_key(f)}` | {shown} | {text} |")
-        lines.append("")
-    lines += ["## Registers (`inp`, `am`, ... tables)", "", "| register | range | role |", "|---|---|---|"]
-    for f in dataclasses.fields(Registers):
-        lines.append(f"| `{f.name}` | {f.metadata['lo']}..{f.metadata['hi']} | {f.metadata['doc']} |")
-    return "\n".join(lines) + "\n"

@@ -47,7 +47,7 @@ browser:
 
 ## The API reference, from the docstrings, into build/api.
 docs: test-deps
-	$(BIN)/pdoc -o build/api astrocpg
+	PY=$(BIN)/python bash scripts/build_docs.sh
 
 bench: test-deps oracles
 	$(BIN)/python benchmarks/emulator.py

@@ -104,10 +104,10 @@ def test_bad_values_are_refused_by_name(updates, needle):
 def test_bad_files_are_refused_by_name(tmp_path):
     f = tmp_path / "bin.toml"
     f.write_bytes(b"version = '\xff\xfe'")
-    with pytest.raises(ParamsError, match="not UTF-8"):
+    with pytest.raises(AstrocpgError, match="not UTF-8"):
         load_params(f)
     f.write_text("version = 'x'\n[timing")
-    with pytest.raises(ParamsError, match="not valid TOML"):
+    with pytest.raises(AstrocpgError, match="not valid TOML"):
         load_params(f)
     with pytest.raises(ParamsError, match="neither a readable file"):
         load_params(tmp_path / "missing.toml")

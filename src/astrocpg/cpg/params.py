@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +20,7 @@ import tomli_w
 
 from ..errors import AstrocpgError
 from ..loihi import registers as R
+from ..loihi.toml_io import read_toml
 
 SETS_DIR = Path(__file__).with_name("sets")
 #: The set every command uses unless told otherwise.
@@ -373,18 +373,11 @@ def load_params(source: str | Path | None = None) -> CpgParams:
     p = Path(source)
     if isinstance(source, str) and (SETS_DIR / f"{source}.toml").is_file():
         p = SETS_DIR / f"{source}.toml"
-    try:
-        text = p.read_bytes().decode("utf-8")
-    except OSError as e:
+    elif not p.is_file():
         known = ", ".join(shipped_versions())
         raise ParamsError(param="params", value=str(source),
-                          reason=f"is neither a readable file ({e.strerror}) nor a shipped set ({known})") from None
-    except UnicodeDecodeError as e:
-        raise ParamsError(param="params", value=str(source), reason=f"is not UTF-8 text (byte {e.start})") from None
-    try:
-        d = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise ParamsError(param="params", value=str(source), reason=f"is not valid TOML: {e}") from None
+                          reason=f"is neither a readable file nor a shipped set ({known})")
+    d = read_toml(p, "parameter file")  # the project's one TOML reader: size, UTF-8, truncation
     return params_from_dict(d)
 
 

@@ -94,7 +94,8 @@ def parse_values(text: str, what: str) -> tuple[Any, ...]:
             raise ValueError
         return tuple(_number_or_name(x) for x in items)
     except ValueError:
-        raise AstrocpgError(f"{what} {text!r}: expected LO:HI:STEP (HI >= LO, STEP > 0) or a list a,b,...") from None
+        raise AstrocpgError(param=what, value=text,
+                            reason="expected LO:HI:STEP (HI >= LO, STEP > 0) or a list a,b,...") from None
 
 
 def _is_int(s: str) -> bool:
@@ -122,8 +123,12 @@ def parse_param(text: str) -> Axis:
     key, sep, values = text.partition("=")
     key = key.strip()
     if not sep or not key:
-        raise AstrocpgError(f"--param {text!r}: expected KEY=LO:HI:STEP, e.g. motor.coxa_delay=2:10:2")
-    return Axis(key, parse_values(values, f"--param {key}"))
+        raise AstrocpgError(param="param", value=text, reason="expected KEY=LO:HI:STEP, e.g. motor.coxa_delay=2:10:2")
+    try:
+        return Axis(key, parse_values(values, "param"))
+    except AstrocpgError:
+        raise AstrocpgError(param="param", value=text,
+                            reason="expected KEY=LO:HI:STEP (HI >= LO, STEP > 0) or KEY=a,b,...") from None
 
 
 def trial_seed(study_seed: int, index: int) -> int:
@@ -373,10 +378,11 @@ class DaskExecutor:
 def make_executor(processes: int | None = None, workers: int | None = None,
                   scheduler: str | None = None) -> LocalExecutor | DaskExecutor:
     """At most one of: ``processes`` (local pool, the default), ``workers`` (local Dask), ``scheduler``."""
-    given = [n for n, v in (("processes", processes), ("workers", workers), ("scheduler", scheduler))
-             if v is not None]
+    chosen = {"processes": processes, "workers": workers, "scheduler": scheduler}
+    given = [n for n, v in chosen.items() if v is not None]
     if len(given) > 1:
-        raise AstrocpgError(f"choose one of --processes, --workers, --scheduler (given: {', '.join(given)})")
+        raise AstrocpgError(param=given[-1], value=chosen[given[-1]],
+                            reason=f"cannot be combined with {given[0]}: choose one of processes, workers, scheduler")
     for name, v in (("processes", processes), ("workers", workers)):
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
             raise AstrocpgError(param=name, value=v, reason="must be an integer >= 1")
@@ -429,7 +435,8 @@ class ResultsFile:
         if not lines:
             return
         if next(csv.reader([lines[0]])) != list(self.header):
-            raise AstrocpgError(f"--out: {self.path} holds another study's columns; use a new --out")
+            raise AstrocpgError(param="out", value=str(self.path.parent),
+                                reason="holds another study's results.csv (other columns); use a new folder")
         for line in lines[1:]:
             if not line.endswith("\n"):
                 break  # cut short mid-write
@@ -554,23 +561,23 @@ def check_spec(spec: StudySpec) -> None:
     check_seed(spec.seed)
     names = [a.name for a in spec.axes]
     if len(set(names)) != len(names):
-        raise AstrocpgError(f"an input is swept twice: {names}")
+        raise AstrocpgError(param="param", value=names, reason="sweep an input twice")
     for a in spec.axes:
         if not a.values:
-            raise AstrocpgError(f"{a.name}: no values")
+            raise AstrocpgError(param="param", value=a.name, reason="has no values")
         if a.name == "rate_hz":
             for v in a.values:
                 check_rate(v, param="rates")
     if spec.trial_fn == WALK_TRIAL:
         if "rate_hz" not in names:
-            raise AstrocpgError("a walk study needs rates (--rates)")
+            raise AstrocpgError(param="rates", reason="are needed by a walk study")
         keys = [a for a in spec.axes if "." in a.name]
         for a in keys:
             for v in (a.values[0], a.values[-1]) + tuple(a.values[1:-1]):
                 try:
                     params_for({a.name: v}, spec.base_params)
                 except AstrocpgError as e:
-                    raise AstrocpgError(f"--param {a.name}={v!r}: {e}") from None
+                    raise AstrocpgError(param="param", value=f"{a.name}={v}", reason=f"is refused: {e}") from None
 
 
 def run_study(spec: StudySpec, out: str | Path, executor: LocalExecutor | DaskExecutor | None = None,
@@ -588,8 +595,8 @@ def run_study(spec: StudySpec, out: str | Path, executor: LocalExecutor | DaskEx
     if meta_path.exists() and (d / "results.csv").exists():
         old = json.loads(meta_path.read_text())
         if old.get("digest") != meta["digest"]:
-            raise AstrocpgError(f"--out {str(d)!r} holds results of another study; "
-                                "use a new --out, or delete results.csv to start over")
+            raise AstrocpgError(param="out", value=str(d), reason="holds results of another study; use a new folder, "
+                                "or delete its results.csv to start over")
         codes = list(old.get("codes", []))
         if codes and codes[-1] != meta["code"]:
             print(f"study: warning: resuming {d / 'results.csv'} made by code {codes[-1]}, now {meta['code']}; "
@@ -700,9 +707,9 @@ def spec_from_args(a: argparse.Namespace) -> StudySpec:
     from ..cpg.params import load_params
 
     axes = [parse_param(t) for t in a.param]
-    rates = parse_values(a.rates, "--rates")
+    rates = parse_values(a.rates, "rates")
     if not all(isinstance(r, (int, float)) for r in rates):
-        raise AstrocpgError(f"--rates {a.rates!r}: rates are numbers of Hz")
+        raise AstrocpgError(param="rates", value=a.rates, reason="must be numbers of Hz")
     axes.append(Axis("rate_hz", tuple(float(r) for r in rates)))
     base = load_params(a.params).to_dict() if a.params else None
     spec = StudySpec(axes=tuple(axes), trials=a.trials, duration_s=a.duration, seed=a.seed, base_params=base)
@@ -719,13 +726,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="astrocpg-study", description=__doc__.splitlines()[0])
     add_study_arguments(p)
     p.add_argument("--out", required=True)
-    a = p.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    a = p.parse_args(words)
     try:
         spec = spec_from_args(a)
         ex = executor_from_args(a)
         res = run_study(spec, a.out, ex, progress=not a.no_progress)
     except AstrocpgError as e:
-        print(f"study: error: {e}", file=sys.stderr)
+        from ..cli import flag_names
+
+        print(f"study: error: {e.for_flags(flag_names(p, words))}", file=sys.stderr)
         return 2
     res.save(a.out)
     print(f"{res.trials_run} trials run, {res.trials_reused} reused, on {res.executor}; results in {a.out}")

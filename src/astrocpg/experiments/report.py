@@ -1,0 +1,200 @@
+"""The reproduction report: one self-contained HTML page, its Markdown twin, and claims.json.
+
+``render_html`` embeds every image as a ``data:`` URI and loads nothing else (no scripts,
+no fonts, no style sheets from elsewhere), so the page can be mailed or archived as one
+file. Each figure stands beside the paper's claims in the paper's words, with what was
+measured and whether the claim holds; then one table of every claim, the parameter set,
+the seeds, the versions, the machine and the run times.
+
+The report is a plain dict (``reproduce.py`` builds it):
+
+    {"title", "created_utc", "quick", "total_s", "parts": [part, ...], "params": {"version", "values"},
+     "versions": {...}, "machine": {...}, "command": str}
+    part = {"name", "figure", "title", "status" ("ran" | "reused" | "not run" | "failed"), "reason",
+            "run_s", "seeds", "inputs", "images": [{"file", "caption"}], "claims": [claim, ...], "dir"}
+    claim = {"figure", "claim", "measured", "holds" (True | False | None = not checked)}
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+from typing import Any
+
+CSS = """
+body { font-family: system-ui, -apple-system, 'Segoe UI', sans-serif; margin: 2em auto; max-width: 1200px;
+       color: #222; line-height: 1.45; padding: 0 1em; }
+h1 { font-size: 1.6em; margin-bottom: 0.2em; }
+h2 { border-bottom: 1px solid #ccc; padding-bottom: 0.2em; margin-top: 2em; }
+.meta { color: #555; font-size: 0.9em; }
+.part { display: flex; flex-wrap: wrap; gap: 1.5em; align-items: flex-start; }
+.part figure { flex: 1 1 520px; margin: 0; }
+.part figure img { max-width: 100%; border: 1px solid #ddd; }
+.part .claims { flex: 1 1 360px; }
+blockquote { margin: 0.4em 0 0.2em 0; padding: 0.3em 0.8em; border-left: 4px solid #8aa; background: #f4f8f8;
+             font-style: italic; }
+.measured { margin: 0.2em 0 1em 0; font-size: 0.95em; }
+.holds { font-weight: bold; padding: 0 0.4em; border-radius: 3px; }
+.yes { background: #d8f3d8; color: #185218; } .no { background: #f8d8d8; color: #7a1414; }
+.na { background: #eee; color: #555; }
+table { border-collapse: collapse; width: 100%; font-size: 0.92em; margin: 0.6em 0; }
+th, td { border: 1px solid #ccc; padding: 0.3em 0.5em; text-align: left; vertical-align: top; }
+th { background: #f0f0f0; }
+code { font-size: 0.9em; }
+details { margin: 0.6em 0; }
+.notrun { color: #7a5a00; background: #fff6dc; padding: 0.4em 0.8em; border: 1px solid #ecd9a0; }
+"""
+
+
+def holds_text(h: bool | None) -> str:
+    return "yes" if h is True else "no" if h is False else "not checked"
+
+
+def _holds_html(h: bool | None) -> str:
+    cls = "yes" if h is True else "no" if h is False else "na"
+    return f'<span class="holds {cls}">{holds_text(h)}</span>'
+
+
+def data_uri(path: Path) -> str:
+    mime = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg", ".svg": "image/svg+xml"}
+    kind = mime.get(path.suffix.lower(), "application/octet-stream")
+    return f"data:{kind};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
+
+
+def all_claims(report: dict[str, Any]) -> list[dict[str, Any]]:
+    """claims.json: every claim checked, and one entry per part that did not run (holds null)."""
+    out: list[dict[str, Any]] = []
+    for p in report["parts"]:
+        if p["status"] in ("not run", "failed") and not p.get("claims"):
+            out.append({"figure": p["figure"], "claim": p.get("claim_summary") or p["title"],
+                        "measured": f"{p['status']}: {p.get('reason') or ''}".strip(), "holds": None})
+        for c in p.get("claims", []):
+            out.append({"figure": c["figure"], "claim": c["claim"], "measured": c["measured"],
+                        "holds": c["holds"]})
+    return out
+
+
+def _kv_table(d: dict[str, Any], head: tuple[str, str]) -> str:
+    rows = "".join(f"<tr><td><code>{html.escape(str(k))}</code></td><td>{html.escape(_fmt(v))}</td></tr>"
+                   for k, v in d.items())
+    return f"<table><tr><th>{head[0]}</th><th>{head[1]}</th></tr>{rows}</table>"
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, (list, tuple)):
+        return ", ".join(_fmt(x) for x in v)
+    if isinstance(v, dict):
+        return ", ".join(f"{k}: {_fmt(x)}" for k, x in v.items())
+    return str(v)
+
+
+def render_html(report: dict[str, Any], root: Path) -> str:
+    """The whole page; image files are read from ``root / part["dir"] / image["file"]``."""
+    e = html.escape
+    parts_html = []
+    for p in report["parts"]:
+        head = f'<h2 id="{e(p["name"])}">{e(p["figure"])}: {e(p["title"])}</h2>'
+        status = (f'<p class="meta">{e(p["status"])} in {p.get("run_s", 0.0):.1f} s'
+                  + (f'; seeds {e(_fmt(p["seeds"]))}' if p.get("seeds") else "")
+                  + (f'; {e(_fmt(p["inputs"]))}' if p.get("inputs") else "") + "</p>")
+        if p["status"] in ("not run", "failed"):
+            note = f'<p class="notrun">{e(p["status"].capitalize())}: {e(p.get("reason") or "")}</p>'
+        else:
+            note = ""
+        figs = []
+        for im in p.get("images", []):
+            path = root / p["dir"] / im["file"]
+            if path.is_file():
+                figs.append(f'<figure><img src="{data_uri(path)}" alt="{e(im.get("caption", im["file"]))}">'
+                            f'<figcaption class="meta">{e(im.get("caption", ""))}</figcaption></figure>')
+        claims = "".join(
+            f'<blockquote>{e(c["claim"])}</blockquote>'
+            f'<p class="measured">Measured: {e(c["measured"])} &mdash; holds: {_holds_html(c["holds"])}</p>'
+            for c in p.get("claims", []))
+        body = f'<div class="part">{"".join(figs)}<div class="claims">{claims}</div></div>'
+        parts_html.append(head + status + note + body)
+
+    rows = "".join(
+        f'<tr><td>{e(c["figure"])}</td><td>{e(c["claim"])}</td><td>{e(c["measured"])}</td>'
+        f'<td>{_holds_html(c["holds"])}</td></tr>' for c in all_claims(report))
+    claims_table = (f'<table id="claims-table"><tr><th>figure</th><th>claim (the paper\'s words)</th>'
+                    f'<th>measured</th><th>holds</th></tr>{rows}</table>')
+    checked = [c for c in all_claims(report) if c["holds"] is not None]
+    n_hold = sum(1 for c in checked if c["holds"])
+    times = {p["figure"] + " " + p["name"]: f'{p.get("run_s", 0.0):.1f} s ({p["status"]})' for p in report["parts"]}
+    seeds = {p["figure"]: p.get("seeds", []) for p in report["parts"] if p.get("seeds")}
+    params = report.get("params", {})
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>{e(report["title"])}</title>
+<style>{CSS}</style></head>
+<body>
+<h1>{e(report["title"])}</h1>
+<p class="meta">{e(report.get("subtitle", ""))}</p>
+<p class="meta">Made {e(report.get("created_utc", ""))} by <code>{e(report.get("command", ""))}</code>
+{"(quick: fewer trials than the paper)" if report.get("quick") else "(the paper's trial counts)"};
+{n_hold} of {len(checked)} claims checked hold; total run time {report.get("total_s", 0.0):.1f} s.</p>
+<h2 id="claims">Claims</h2>
+{claims_table}
+{"".join(parts_html)}
+<h2 id="parameters">Parameter set {e(str(params.get("version", "")))}</h2>
+<details><summary>every value of the set ({len(params.get("values", {}))} values)</summary>
+{_kv_table(params.get("values", {}), ("key", "value"))}
+</details>
+<h2 id="seeds">Seeds</h2>
+{_kv_table(seeds, ("figure", "seeds"))}
+<h2 id="versions">Versions</h2>
+{_kv_table(report.get("versions", {}), ("package", "version"))}
+<h2 id="machine">Machine</h2>
+{_kv_table(report.get("machine", {}), ("", ""))}
+<h2 id="times">Run times</h2>
+{_kv_table(times, ("part", "wall time"))}
+</body></html>
+"""
+
+
+def render_markdown(report: dict[str, Any]) -> str:
+    """The same report in Markdown; images are linked (relative to the report's folder)."""
+    def cell(s: Any) -> str:
+        return str(s).replace("|", "\\|").replace("\n", " ")
+
+    lines = [f"# {report['title']}", "", report.get("subtitle", ""), "",
+             f"Made {report.get('created_utc', '')} by `{report.get('command', '')}`"
+             + (" (quick: fewer trials than the paper)." if report.get("quick") else " (the paper's trial counts)."),
+             f"Total run time {report.get('total_s', 0.0):.1f} s.", "", "## Claims", "",
+             "| figure | claim (the paper's words) | measured | holds |", "|---|---|---|---|"]
+    for c in all_claims(report):
+        lines.append(f"| {cell(c['figure'])} | {cell(c['claim'])} | {cell(c['measured'])} | {holds_text(c['holds'])} |")
+    for p in report["parts"]:
+        lines += ["", f"## {p['figure']}: {p['title']}", "",
+                  f"{p['status']} in {p.get('run_s', 0.0):.1f} s"
+                  + (f"; seeds {_fmt(p['seeds'])}" if p.get("seeds") else "")
+                  + (f"; {_fmt(p['inputs'])}" if p.get("inputs") else "") + "."]
+        if p["status"] in ("not run", "failed"):
+            lines += ["", f"**{p['status'].capitalize()}**: {p.get('reason') or ''}"]
+        for im in p.get("images", []):
+            lines += ["", f"![{im.get('caption', im['file'])}]({p['dir']}/{im['file']})"]
+        for c in p.get("claims", []):
+            lines += ["", f"> {c['claim']}", "", f"Measured: {c['measured']} (holds: {holds_text(c['holds'])})"]
+    params = report.get("params", {})
+    lines += ["", f"## Parameter set {params.get('version', '')}", "", "| key | value |", "|---|---|"]
+    lines += [f"| `{k}` | {cell(_fmt(v))} |" for k, v in params.get("values", {}).items()]
+    for title, key in (("Versions", "versions"), ("Machine", "machine")):
+        lines += ["", f"## {title}", "", "| | |", "|---|---|"]
+        lines += [f"| {k} | {cell(_fmt(v))} |" for k, v in report.get(key, {}).items()]
+    lines += ["", "## Run times", "", "| part | wall time |", "|---|---|"]
+    lines += [f"| {p['figure']} {p['name']} | {p.get('run_s', 0.0):.1f} s ({p['status']}) |" for p in report["parts"]]
+    return "\n".join(lines) + "\n"
+
+
+def write_report(report: dict[str, Any], out: Path) -> dict[str, str]:
+    """report.html, report.md and claims.json in ``out`` (the folder that holds the parts)."""
+    (out / "report.html").write_text(render_html(report, out))
+    (out / "report.md").write_text(render_markdown(report))
+    (out / "claims.json").write_text(json.dumps(all_claims(report), indent=2) + "\n")
+    return {"html": "report.html", "markdown": "report.md", "claims": "claims.json"}

@@ -18,8 +18,10 @@ from .checks import check_duration, check_seed
 from .cpg.controller import CpgController
 from .cpg.params import SUPPORTED_STEP_MS, SUPPORTED_T_EPOCH, CpgParams
 from .cpg.schedule import RateSchedule
+from .faults import FaultSchedule
 from .loihi.energy import energy_estimate
 from .robot import Hexapod
+from .robot.terrain import Terrain
 
 #: One control period: T_epoch steps of 1 ms (the parameter set refuses any other timing).
 TICK_S = SUPPORTED_T_EPOCH * SUPPORTED_STEP_MS / 1000.0
@@ -52,6 +54,8 @@ class WalkLog:
     timing_s: dict[str, float] = field(default_factory=dict)
     wall_s: float = 0.0
     energy: dict[str, float | int | str] = field(default_factory=dict)
+    terrain: str = "flat"  # the ground's spec (robot.terrain); rough bumps come from terrain_seed
+    terrain_seed: int = 1
 
     @property
     def duration_s(self) -> float:
@@ -75,13 +79,22 @@ def run_walk(
     params: CpgParams | None = None,
     on_tick: Callable[[int, Hexapod], None] | None = None,
     progress: Callable[[int, int], None] | None = None,
+    faults: FaultSchedule | None = None,
+    terrain: Terrain | str | None = None,
 ) -> WalkLog:
-    """Walk the robot under ``schedule`` for ``duration_s`` seconds."""
+    """Walk the robot under ``schedule`` for ``duration_s`` seconds.
+
+    ``faults`` (`astrocpg.faults.FaultSchedule`) are checked against the run and the
+    network before the first tick, then applied at their times (docs/reliability.md).
+    ``terrain``: the ground, ``"flat"`` (default), ``"rough:H_MM"`` (bumps placed by
+    ``seed``), ``"slope:DEG"`` or ``"steps:H_MM"`` (robot.terrain).
+    """
+    ground = Terrain.parse(terrain)
     duration_s = check_duration(duration_s, min_s=TICK_S, who="walk")
     seed = check_seed(seed)
     n = int(round(duration_s / TICK_S))
     ctl = CpgController(params, seed=seed)
-    hx = Hexapod()
+    hx = Hexapod(terrain=ground, terrain_seed=seed)
     hx.reset()
     t0_sim = hx.data.time
     log: dict[str, Any] = {
@@ -96,10 +109,14 @@ def run_walk(
         "joint_velocities": np.empty((n, len(JOINTS))),
     }
     rates = schedule.rates_at_ticks(n, TICK_S)  # every tick's rate, resolved once
+    if faults is not None:
+        rates = faults.prepare(ctl.emulator, duration_s, TICK_S, rates)
     t_emu = t_dec = t_phys = 0.0
     clock = time.perf_counter
     wall0 = clock()
     for k in range(n):
+        if faults is not None:
+            faults.before_tick(k, k * TICK_S, ctl.emulator, hx)
         a = clock()
         counts = ctl.step_counts(float(rates[k]))
         b = clock()
@@ -127,12 +144,14 @@ def run_walk(
         log["counts"][k] = counts
         log["qpos"][k] = hx.data.qpos
         log["joint_velocities"][k] = hx.joint_velocities()
+        if faults is not None:
+            faults.after_tick(k, ctl.emulator)
         if on_tick is not None:
             on_tick(k, hx)
         if progress is not None and (k % 100 == 99 or k == n - 1):
             progress(k + 1, n)
     wall = time.perf_counter() - wall0
-    w = WalkLog(**log)
+    w = WalkLog(**log, terrain=str(ground), terrain_seed=seed)
     w.energy = energy_estimate(ctl.emulator)
     w.wall_s = wall
     w.timing_s = {

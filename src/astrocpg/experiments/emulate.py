@@ -12,6 +12,7 @@ import numpy as np
 
 from ..checks import check_count
 from ..loihi import Emulator, Network, load_network
+from ..loihi.network import check_steps
 from .outdir import pyplot, save_figure
 from .results import ExperimentResult
 
@@ -51,11 +52,13 @@ def default_probes(net: Network) -> list[str]:
 def emulate(network: Network | str | Path, steps: int, *, probe: Sequence[str] | None = None,
             plot: bool = True) -> EmulateResult:
     """Step a network (or a TOML file of one) ``steps`` times and keep its probes; writes nothing."""
-    steps = check_count(steps, "steps", 0, MAX_STEPS, who="emulate")
     net = network if isinstance(network, Network) else load_network(network)
     title = "network" if isinstance(network, Network) else Path(network).name
     probes = tuple(probe) if probe else tuple(default_probes(net))
     emu = Emulator(net, probes=probes)
+    # the memory the traces need first (a huge count is refused stating it), then the cap
+    check_steps(steps, n_probes=len(probes))
+    steps = check_count(steps, "steps", 0, MAX_STEPS, who="emulate")
     emu.run(steps)
     traces = {p: v[0] for p, v in emu.probe_data().items()}
     summary = {"network": title, "steps": steps, "probes": list(probes),

@@ -11,7 +11,7 @@ import argparse
 import csv
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -19,7 +19,10 @@ from ..anatomy import LEGS, MOTOR_NEURONS
 from ..checks import check_duration, check_seed
 from ..cpg.params import CpgParams
 from ..cpg.schedule import FIG5_DURATION_S, FIG5_SCHEDULE, RateSchedule
+from ..faults import Fault, FaultSchedule
 from ..loop import TICK_S, WalkLog, run_walk, segment_speeds
+from ..robot.terrain import Terrain
+from .faults import fault_summary
 from .outdir import pyplot, save_figure
 from .results import ExperimentResult, resolve_params
 
@@ -63,19 +66,27 @@ def as_schedule(schedule: RateSchedule | str) -> RateSchedule:
 
 def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FIG5_DURATION_S, seed: int = 1,
          params: CpgParams | str | Path | None = None, video: bool = False, bag: str | None = None,
-         progress: bool = True) -> WalkResult:
+         progress: bool = True, terrain: Terrain | str | None = None,
+         faults: Sequence[str | Fault] | FaultSchedule | None = None) -> WalkResult:
     """Walk the robot under ``schedule`` (``"t:rate,..."`` in s:Hz); writes nothing.
 
+    ``terrain``: ``"flat"`` (default), ``"rough:H_MM"``, ``"slope:DEG"`` or ``"steps:H_MM"``.
+
     ``video=True`` makes ``save`` also render ``video.mp4``; ``bag="run.mcap"`` makes it
-    write a ROS 2 bag there; ``progress`` shows a bar on stderr.
+    write a ROS 2 bag there; ``progress`` shows a bar on stderr. ``faults``: specs
+    ``"T:KIND:TARGET[:VALUE]"`` (`astrocpg.faults`); summary.json then lists them and
+    the segments between them (docs/reliability.md).
     """
     sched = as_schedule(schedule)
+    fs = faults if isinstance(faults, FaultSchedule) else FaultSchedule(faults or ())
+    ground = Terrain.parse(terrain)
     if bag is not None:
         from ..ros.bag2 import check_bag2_path
 
         check_bag2_path(bag)
     duration_s = check_duration(duration_s, min_s=TICK_S, who="walk")
     seed = check_seed(seed)
+    fs.check_run(duration_s)
     p = resolve_params(params)
     bar = None
     on_progress: Callable[[int, int], None] | None = None
@@ -88,11 +99,15 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
             assert bar is not None
             bar.update(done - bar.n)
     try:
-        log = run_walk(sched, duration_s, seed=seed, params=p, progress=on_progress)
+        log = run_walk(sched, duration_s, seed=seed, params=p, progress=on_progress, terrain=ground,
+                       faults=fs if fs else None)
     finally:
         if bar is not None:
             bar.close()
-    return WalkResult(summary=summarize(log, sched, seed, p.version), log=log, schedule=sched, video=video, bag=bag)
+    summary = summarize(log, sched, seed, p.version)
+    if fs:
+        summary.update(fault_summary(log, fs))
+    return WalkResult(summary=summary, log=log, schedule=sched, video=video, bag=bag)
 
 
 def render_video(log: WalkLog, path: Path) -> None:
@@ -101,7 +116,7 @@ def render_video(log: WalkLog, path: Path) -> None:
 
     from ..robot import Hexapod, VideoRecorder
 
-    hx = Hexapod()
+    hx = Hexapod(terrain=log.terrain, terrain_seed=log.terrain_seed)
     hx.data.qpos[:] = log.qpos[0]
     hx.data.time = log.time_s[0]
     mujoco.mj_forward(hx.model, hx.data)
@@ -122,6 +137,7 @@ def summarize(log: WalkLog, schedule: RateSchedule, seed: int, params_version: s
     feet = log.foot_contacts.sum(axis=1)
     return {
         "schedule": str(schedule),
+        "terrain": log.terrain,
         "seed": seed,
         "params_version": params_version,
         "duration_s": log.duration_s,
@@ -190,7 +206,7 @@ def plot_walk(path: Path, log: WalkLog, schedule: RateSchedule) -> None:
 
 def _main(a: argparse.Namespace) -> int:
     r = walk(a.schedule, duration_s=a.duration, seed=a.seed, params=a.params, video=a.video, bag=a.bag,
-             progress=not a.no_progress)
+             progress=not a.no_progress, terrain=a.terrain, faults=a.fault)
     out = r.save(a.out)
     s = r.summary
     segs = ", ".join(f"{g['rate_hz']:g} Hz: {100 * g['mean_speed_m_s']:.1f} cm/s" for g in s["segments"])
@@ -205,8 +221,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--duration", type=float, default=FIG5_DURATION_S, help="seconds of simulated time")
     p.add_argument("--seed", type=int, default=1, help="seed of the sensory Poisson input")
     p.add_argument("--params", help="a parameter set: a TOML file or a shipped version (default: the package's)")
+    p.add_argument("--terrain", default="flat", help="flat (default), rough:H_MM, slope:DEG or steps:H_MM")
     p.add_argument("--out", default="results/walk", help="output folder")
     p.add_argument("--video", action="store_true", help="also render video.mp4 offscreen")
     p.add_argument("--bag", metavar="FILE.mcap", help="also write a ROS 2 bag (rosbag2 directory, MCAP storage)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--fault", action="append", metavar="T:KIND:TARGET[:VALUE]",
+                   help="inject a fault (repeatable): silence, stuck, limp, dropout, noise; see docs/reliability.md")
     p.set_defaults(func=_main)

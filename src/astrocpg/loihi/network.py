@@ -341,16 +341,17 @@ def check_steps(steps: object, *, batch: int = 1, n_probes: int = 0, param: str 
     both figures.
     """
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
-        raise NetworkError(f"{param} = {steps!r} must be a non-negative integer")
+        raise NetworkError(param=param, value=steps, reason="must be a non-negative integer")
     n = int(steps)
     if n > MAX_STEP:
-        raise NetworkError(f"{param} = {n} is more than the 2**62 steps a run can count")
+        raise NetworkError(param=param, value=n, reason="is more than the 2**62 steps a run can count")
     need = int(batch) * n * int(n_probes) * PROBE_BYTES
     have = available_memory_bytes() if available is None else available
     if need > have:
         raise NetworkError(
-            f"{param} = {n} would need {_gib(need)} of memory for {n_probes} probe trace(s) "
-            f"x {batch} cop{'y' if batch == 1 else 'ies'} (8 bytes a step), more than the {_gib(have)} available"
+            param=param, value=n,
+            reason=f"would need {_gib(need)} of memory for {n_probes} probe trace(s) x {batch} "
+                   f"cop{'y' if batch == 1 else 'ies'} (8 bytes a step), more than the {_gib(have)} available",
         )
     return n
 

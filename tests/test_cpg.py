@@ -286,9 +286,16 @@ def test_params_out_of_range_register():
 
 
 def test_default_params_file_is_the_documented_one():
+    import re
+    from pathlib import Path
+
     from astrocpg.cpg.params import DEFAULT_VERSION, SETS_DIR
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "parameters.md").read_text()
+    documented = re.search(r"the default is `([^`]+)`", doc)
+    assert documented, "docs/parameters.md names no default set"
     raw = tomllib.loads((SETS_DIR / f"{DEFAULT_VERSION}.toml").read_text())
-    assert raw["version"] == default_params().version
+    # the documented name, the file's own version key and the loaded set agree
+    assert documented.group(1) == DEFAULT_VERSION == raw["version"] == default_params().version
 
 
 # --------------------------------------------------------------------------- schedules

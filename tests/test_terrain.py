@@ -16,7 +16,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from astrocpg.cpg.schedule import RateSchedule
 from astrocpg.errors import AstrocpgError
+from astrocpg.loop import TICK_S, WalkLog, run_walk
 from astrocpg.robot import Hexapod
 from astrocpg.robot.physics import HFIELD_CONTACT_SLOTS, JOINT_NAMES
 from astrocpg.robot.terrain import (
@@ -279,3 +281,36 @@ def test_bad_fault_raises_by_name() -> None:
     with pytest.raises(AstrocpgError, match=r"fault = 'broken' is not a servo fault"):
         hx.set_joint_fault("LF_tibia", "broken")
     assert hx.joint_faults() == {}
+
+
+# -- the closed loop on terrain (issue 10 item 4) ------------------------------------
+
+SEEDS = range(1, 11)
+TERRAIN_RATE_HZ = 35.0
+TERRAIN_S = 60.0
+
+
+def ground_speed(log: WalkLog, skip_s: float = 5.0) -> float:
+    """Horizontal straight-line displacement from ``skip_s`` to the end, over the time (m/s)."""
+    i0 = int(round(skip_s / TICK_S))
+    d = log.position[-1, :2] - log.position[i0, :2]
+    return float(math.hypot(d[0], d[1]) / (log.time_s[-1] - log.time_s[i0]))
+
+
+@pytest.fixture(scope="module")
+def flat_tripod_speed() -> float:
+    logs = [run_walk(RateSchedule.constant(TERRAIN_RATE_HZ), TERRAIN_S, seed=s) for s in SEEDS]
+    assert not any(log.fell for log in logs)
+    return float(np.mean([ground_speed(log) for log in logs]))
+
+
+@pytest.mark.parametrize("spec", ["rough:15", "slope:10"])
+def test_tripod_walks_rough_ground_and_slope(spec: str, flat_tripod_speed: float) -> None:
+    """60 s at 35 Hz without a fall on >= 9 of 10 seeds, at >= half the flat speed
+    (measured: 10/10 on both; 0.76-0.90 of flat on rough:15, 0.95-0.98 on slope:10)."""
+    good = []
+    for s in SEEDS:
+        log = run_walk(RateSchedule.constant(TERRAIN_RATE_HZ), TERRAIN_S, seed=s, terrain=spec)
+        assert log.terrain == spec
+        good.append(not log.fell and ground_speed(log) >= 0.5 * flat_tripod_speed)
+    assert sum(good) >= 9, f"{spec}: {sum(good)}/10 seeds walked 60 s without a fall at >= half flat speed"

@@ -1,0 +1,121 @@
+"""Terrain table: falls and speed of each gait on each terrain, over seeds (docs/terrain.md).
+
+Every run is the real closed loop (`astrocpg.loop.run_walk`) at a constant input rate
+for ``--duration`` seconds; seed k drives the Poisson input and places the rough
+terrain's bumps. Speed is the torso's horizontal straight-line displacement from
+``--skip`` seconds to the end (or to the fall) divided by that time, so a robot that
+drifts off its heading is credited for its distance, not for its x progress (which is
+reported too). "Relative" divides by the same gait's mean flat-ground speed.
+
+Usage: python benchmarks/terrain.py [--gaits tripod] [--terrains flat,rough:15,...]
+       [--rate 35] [--seeds 10] [--duration 60] [--workers 1] [--out FILE.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+DEFAULT_TERRAINS = "flat,rough:0,rough:15,rough:25,slope:10,slope:-10,steps:15"
+
+
+def one_run(gait: str, terrain: str, seed: int, rate_hz: float, duration_s: float, skip_s: float) -> dict[str, Any]:
+    from astrocpg.cpg.schedule import RateSchedule
+    from astrocpg.loop import TICK_S, run_walk
+
+    kw: dict[str, Any] = {}
+    if gait != "tripod":
+        kw["gait"] = gait  # the multi-gait network (issue 9)
+    t0 = time.perf_counter()
+    log = run_walk(RateSchedule.constant(rate_hz), duration_s, seed=seed, terrain=terrain, progress=None, **kw)
+    wall = time.perf_counter() - t0
+    n = len(log.time_s)
+    end = int(np.argmax(log.fallen)) if log.fell else n - 1
+    i0 = min(int(round(skip_s / TICK_S)), end)
+    span = float(log.time_s[end] - log.time_s[i0])
+    d = log.position[end, :2] - log.position[i0, :2]
+    feet = log.foot_contacts.sum(axis=1)
+    return {
+        "gait": gait, "terrain": terrain, "seed": seed, "fell": log.fell,
+        "fall_time_s": float(log.time_s[end]) if log.fell else None,
+        "speed_m_s": float(math.hypot(d[0], d[1]) / span) if span > 0 else 0.0,
+        "x_speed_m_s": float(d[0] / span) if span > 0 else 0.0,
+        "final_y_m": float(log.position[-1, 1]),
+        "min_body_height_m": float(log.body_height_m.min()),
+        "ticks_under_3_feet": int((feet < 3).sum()),
+        "wall_s": wall,
+    }
+
+
+def table(runs: list[dict[str, Any]], gait: str, terrains: list[str], seeds: int) -> list[str]:
+    flat = [r["speed_m_s"] for r in runs if r["gait"] == gait and r["terrain"] == "flat"]
+    ref = float(np.mean(flat)) if flat else float("nan")
+    out = [f"**{gait}** (flat-ground mean speed {100 * ref:.2f} cm/s)", "",
+           "| terrain | falls | speed (cm/s), mean [min-max] | relative to flat, mean [min] | x speed (cm/s) "
+           "| runs without a fall at >= 1/2 flat speed | ticks with < 3 feet down |",
+           "|---|---|---|---|---|---|---|"]
+    for t in terrains:
+        rs = [r for r in runs if r["gait"] == gait and r["terrain"] == t]
+        if not rs:
+            continue
+        v = np.array([r["speed_m_s"] for r in rs])
+        rel = v / ref
+        falls = sum(r["fell"] for r in rs)
+        ok = sum((not r["fell"]) and r["speed_m_s"] >= 0.5 * ref for r in rs)
+        out.append(f"| `{t}` | {falls}/{len(rs)} | {100 * v.mean():.2f} [{100 * v.min():.2f}-{100 * v.max():.2f}] "
+                   f"| {rel.mean():.2f} [{rel.min():.2f}] | {100 * np.mean([r['x_speed_m_s'] for r in rs]):.2f} "
+                   f"| {ok}/{len(rs)} | {np.mean([r['ticks_under_3_feet'] for r in rs]):.0f} |")
+    out.append("")
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--gaits", default="tripod")
+    ap.add_argument("--terrains", default=DEFAULT_TERRAINS)
+    ap.add_argument("--rate", type=float, default=35.0)
+    ap.add_argument("--seeds", type=int, default=10, help="seeds 1..N")
+    ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--skip", type=float, default=5.0, help="start-up seconds left out of the speed")
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--out", help="write the markdown table here (and the runs as .json beside it)")
+    a = ap.parse_args(argv)
+    gaits = [g.strip() for g in a.gaits.split(",") if g.strip()]
+    terrains = [t.strip() for t in a.terrains.split(",") if t.strip()]
+    if "flat" not in terrains:
+        terrains.insert(0, "flat")
+    from astrocpg.robot.terrain import Terrain
+
+    for t in terrains:
+        Terrain.parse(t)
+    jobs = [(g, t, s, a.rate, a.duration, a.skip) for g in gaits for t in terrains for s in range(1, a.seeds + 1)]
+    t0 = time.perf_counter()
+    if a.workers > 1:
+        with ProcessPoolExecutor(a.workers) as ex:
+            runs = list(ex.map(one_run, *zip(*jobs)))
+    else:
+        runs = [one_run(*j) for j in jobs]
+    lines = [f"Command: `python benchmarks/terrain.py --gaits {a.gaits} --terrains {','.join(terrains)} "
+             f"--rate {a.rate:g} --seeds {a.seeds} --duration {a.duration:g}` "
+             f"({len(runs)} runs, {time.perf_counter() - t0:.0f} s wall, {a.workers} worker(s))", ""]
+    for g in gaits:
+        lines += table(runs, g, terrains, a.seeds)
+    text = "\n".join(lines)
+    print(text)
+    if a.out:
+        Path(a.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.out).write_text(text + "\n")
+        Path(a.out).with_suffix(".json").write_text(json.dumps(runs, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,179 @@
+"""Faults injected on purpose (issue 12.1): the walk keeps going, or says it fell.
+
+Targets (docs/reliability.md): one stuck coxa or one silenced motor neuron: no fall on
+10 of 10 seeds and at least 30 % of the fault-free speed; a 1 s dropout of the sensory
+input: the robot stops (astrocyte off) and walks again within 2 s of the input's
+return; never a NaN, never a crash; a fall is reported.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from astrocpg.cli import main
+from astrocpg.cpg.controller import CpgController
+from astrocpg.cpg.schedule import RateSchedule
+from astrocpg.errors import AstrocpgError
+from astrocpg.experiments.faults import SETTLE_S, dropout_recovery, segment_metrics
+from astrocpg.faults import FaultSchedule, parse_fault
+from astrocpg.loihi.faults import is_silenced, silence, spiking_compartments
+from astrocpg.loop import WalkLog, run_walk
+
+RATE = 30.0
+T_FAULT = 3.0
+DURATION = 13.0
+SEEDS = range(1, 11)
+
+
+def walk(specs: list[str], seed: int, duration: float = DURATION) -> tuple[WalkLog, FaultSchedule]:
+    fs = FaultSchedule(specs)
+    return run_walk(RateSchedule.constant(RATE), duration, seed=seed, faults=fs), fs
+
+
+def steady_speed(log: WalkLog) -> float:
+    return segment_metrics(log, T_FAULT + SETTLE_S, log.duration_s)["speed_m_s"]
+
+
+def all_finite(log: WalkLog) -> bool:
+    return all(np.isfinite(a).all() for a in (log.position, log.heading_rad, log.targets, log.joint_positions,
+                                               log.foot_forces, log.qpos))
+
+
+@pytest.fixture(scope="module")
+def fault_free() -> dict[int, float]:
+    return {s: steady_speed(walk([], s)[0]) for s in SEEDS}
+
+
+# The worst legs of the table in docs/reliability.md: a middle coxa stuck (74 % of the
+# fault-free speed, the most drift of the coxas), a middle tibia extensor silenced (the
+# slowest motor neuron fault, 48 %), a middle tibia flexor silenced (the most drift).
+@pytest.mark.parametrize("spec", [f"{T_FAULT:g}:stuck:LM_coxa", f"{T_FAULT:g}:silence:E_T_LM",
+                                  f"{T_FAULT:g}:silence:F_T_RM"])
+def test_one_stuck_coxa_or_one_silenced_motor_neuron_walks_on(spec: str, fault_free: dict[int, float]) -> None:
+    shares = []
+    for seed in SEEDS:
+        log, fs = walk([spec], seed)
+        assert [str(f) for _, f in fs.applied] == [spec]
+        assert not log.fell, f"{spec}: fell on seed {seed}"
+        assert all_finite(log)
+        shares.append(steady_speed(log) / fault_free[seed])
+    assert min(shares) >= 0.30, f"{spec}: speed down to {100 * min(shares):.0f} % of fault-free"
+
+
+def test_a_one_second_dropout_stops_the_robot_and_it_walks_again_within_2s() -> None:
+    for seed in range(1, 6):
+        log, fs = walk(["6:dropout:sensory:1"], seed, duration=12.0)
+        before = segment_metrics(log, SETTLE_S, 6.0)["progress_x_m_s"]
+        d = dropout_recovery(log, fs.faults[0], fs.astrocyte_on, before)
+        assert d["astrocyte_off_after_s"] is not None and d["astrocyte_off_after_s"] < 1.0, d
+        assert d["stopped"], f"seed {seed}: did not stop: {d}"
+        assert d["walking_again_after_return_s"] is not None and d["walking_again_after_return_s"] < 2.0, d
+        t = log.time_s
+        # no motor spike once the astrocyte is off and the last burst has ended, until the input is back
+        quiet = (t > 6.0 + d["astrocyte_off_after_s"] + 0.3) & (t <= 7.0)
+        assert log.counts[quiet].sum() == 0
+        assert fs.astrocyte_on[(t > 7.0 + d["astrocyte_on_again_after_return_s"])].mean() > 0.8
+
+
+def test_a_fall_is_reported_and_the_loop_keeps_going(tmp_path) -> None:
+    specs = [f"2:limp:{leg}_tibia" for leg in ("LF", "LM", "LH", "RF", "RM", "RH")]
+    out = tmp_path / "fall"
+    args = ["walk", "--schedule", "0:30", "--duration", "6", "--no-progress", "--out", str(out)]
+    for s in specs:
+        args += ["--fault", s]
+    assert main(args) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["fell"] is True
+    assert [f["spec"] for f in s["faults"]] == specs
+    before, after = s["fault_segments"]
+    assert (before["t0_s"], before["t1_s"], after["t0_s"], after["t1_s"]) == (0.0, 2.0, 2.0, 6.0)
+    assert before["fell"] is False and before["faults_acting"] == []
+    assert after["fell"] is True and after["first_fall_s"] > 2.0 and after["faults_acting"] == specs
+    assert before["finite"] and after["finite"]
+    rows = (out / "ticks.csv").read_text().splitlines()
+    assert len(rows) == 1 + 600 and "nan" not in (out / "ticks.csv").read_text().lower()
+
+
+def test_summary_lists_faults_and_segments(tmp_path) -> None:
+    out = tmp_path / "w"
+    assert main(["walk", "--schedule", "0:30", "--duration", "5", "--no-progress", "--out", str(out),
+                 "--fault", "3:noise:sensory:10", "--fault", "1:dropout:sensory:0.5"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert [f["spec"] for f in s["faults"]] == ["1:dropout:sensory:0.5", "3:noise:sensory:10"]
+    assert [(g["t0_s"], g["t1_s"]) for g in s["fault_segments"]] == [(0, 1), (1, 1.5), (1.5, 3), (3, 5)]
+    assert s["fault_segments"][1]["faults_acting"] == ["1:dropout:sensory:0.5"]
+    assert s["fault_segments"][3]["faults_acting"] == ["3:noise:sensory:10"]
+    ticks = (out / "ticks.csv").read_text().splitlines()[1:]
+    rates = [float(r.split(",")[1]) for r in ticks]
+    assert rates[50] == 30 and rates[120] == 0 and rates[200] == 30 and rates[400] == 40
+    assert len(s["dropouts"]) == 1
+
+
+def test_silence_acts_on_the_live_emulator_only() -> None:
+    ctl = CpgController(None, seed=1)
+    emu = ctl.emulator
+    shared = emu.net.cparams
+    before = shared.copy()
+    assert "F_C_LF" in spiking_compartments(emu) and "BN_L.CI" not in spiking_compartments(emu)
+    for _ in range(300):
+        ctl.step_counts(40.0)
+    silence(emu, "BN_T_LF.S")
+    silence(emu, "F_T_RM")
+    assert is_silenced(emu, "F_T_RM") and not is_silenced(emu, "F_T_LF")
+    assert np.array_equal(shared, before), "the compiled network it started from is not modified"
+    i, j = emu.index("BN_T_LF.S"), emu.index("F_T_RM")
+    c0 = emu.total_counts[0, [i, j]].copy()
+    for _ in range(300):
+        ctl.step_counts(40.0)
+    assert (emu.total_counts[0, [i, j]] == c0).all(), "a silenced compartment never spikes again"
+    assert emu.total_counts[0, emu.index("F_T_LM")] > 0
+    with pytest.raises(AstrocpgError, match="BN_L.CI"):
+        silence(emu, "BN_L.CI")
+    with pytest.raises(AstrocpgError, match="ghost"):
+        silence(emu, "ghost")
+
+
+@pytest.mark.parametrize("spec, words", [
+    ("2:stuck:LF_cox", ["LF_cox", "joint"]),
+    ("2:melt:LF_coxa", ["melt", "silence"]),
+    ("2:dropout:sensory", ["needs a value"]),
+    ("2:dropout:sensory:-1", ["positive"]),
+    ("2:noise:sensory:inf", ["finite"]),
+    ("2:noise:sensory:5000", ["1000"]),
+    ("2:stuck:LF_coxa:3", ["takes none"]),
+    ("-1:limp:LF_coxa", ["-1"]),
+    ("nan:limp:LF_coxa", ["nan"]),
+    ("2:dropout:motor:1", ["sensory"]),
+    ("2:stuck", ["T:KIND:TARGET"]),
+])
+def test_bad_fault_specs(spec: str, words: list[str]) -> None:
+    with pytest.raises(AstrocpgError) as e:
+        parse_fault(spec)
+    assert e.value.param == "fault" and all(w in str(e.value) for w in words), str(e.value)
+
+
+@pytest.mark.parametrize("fault, needle", [
+    ("2:stuck:LF_cox", "LF_cox"),
+    ("9:stuck:LF_coxa", "after the end"),
+    ("2:silence:F_C_XX", "F_C_XX"),
+    ("2:silence:BN_L.CI", "pass compartment"),
+    ("2:dropout:sensory", "needs a value"),
+])
+def test_walk_rejects_a_bad_fault_before_any_output(tmp_path, capsys, fault: str, needle: str) -> None:
+    out = tmp_path / "never"
+    rc = main(["walk", "--schedule", "0:30", "--duration", "4", "--no-progress", "--out", str(out),
+               "--fault", fault])
+    err = capsys.readouterr().err
+    assert rc == 2 and needle in err and "--fault" in err and len(err.strip().splitlines()) == 1, err
+    assert not out.exists()
+
+
+def test_the_same_servo_or_neuron_faulted_twice_is_refused() -> None:
+    with pytest.raises(AstrocpgError, match="already"):
+        FaultSchedule(["2:stuck:LF_coxa", "3:limp:LF_coxa"])
+    with pytest.raises(AstrocpgError, match="already"):
+        FaultSchedule(["2:silence:F_C_LF", "3:silence:F_C_LF"])
+    assert len(FaultSchedule(["2:noise:sensory:5", "3:noise:sensory:5"])) == 2

@@ -46,9 +46,11 @@ def node(roscore):
     """This test process as a rospy node (to publish bad input and to listen)."""
     import rospy
 
-    rospy.init_node("astrocpg_test", anonymous=True, disable_signals=True)
+    if not rospy.core.is_initialized():  # one node per process, shared with test_ros_tools.py
+        rospy.init_node("astrocpg_test", anonymous=True, disable_signals=True)
     yield rospy
-    rospy.signal_shutdown("tests done")
+    if not rospy.is_shutdown():
+        rospy.signal_shutdown("tests done")
 
 
 def spawn(kind: str, *args: str, log: Path, env: dict | None = None) -> subprocess.Popen:
@@ -97,7 +99,7 @@ def paced_run(roscore, tmp_path_factory):
     from astrocpg.ros.launch import run_launch
 
     out = tmp_path_factory.mktemp("paced")
-    res = run_launch(mode="paced", duration_s=30.0, schedule="0:30", out_dir=str(out), quiet=True)
+    res = run_launch(mode="paced", duration_s=30.0, schedule="0:30", out_dir=str(out), quiet=True, realtime=True)
     assert res.ok, f"exit codes {res.exit_codes}; logs in {out}"
     return res
 
@@ -317,6 +319,8 @@ def test_launch_cli_records_a_bag_and_leaves_nothing_behind(roscore, tmp_path):
                        env=loopback_env(), capture_output=True, text=True, timeout=180)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "robot at x=" in r.stdout
+    # A master it did not start (the session's) is not used without --master.
+    assert "not using it" in r.stdout
     info = subprocess.run(["rosbag", "info", "--yaml", str(bag)], capture_output=True, text=True, timeout=60)
     assert info.returncode == 0, info.stderr
     import yaml
@@ -326,7 +330,8 @@ def test_launch_cli_records_a_bag_and_leaves_nothing_behind(roscore, tmp_path):
     assert topics["/hexapod/LF_coxa_position_controller/command"] == 200
     assert topics["/hexapod/motor_spike_counts"] == 200
     assert topics["/joint_states"] == 201 and topics["/clock"] == 201
-    assert master_up()  # the session's roscore was reused, not stopped
+    assert topics["/tf"] >= 201 and topics["/tf_static"] >= 1  # the simulator's and robot_state_publisher's
+    assert master_up()  # the session's roscore was left alone
     time.sleep(0.3)
     assert our_processes() == []
 

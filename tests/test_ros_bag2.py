@@ -80,8 +80,9 @@ def test_every_tick_reads_back_with_the_other_library(walk_bag):
     assert odom[0][1] == "nav_msgs/msg/Odometry"
     p = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z] for _, _, m in odom])
     np.testing.assert_array_equal(p, log.position)
-    yaw = np.array([2 * np.arctan2(m.pose.pose.orientation.z, m.pose.pose.orientation.w) for _, _, m in odom])
-    np.testing.assert_allclose(yaw, log.heading_rad, atol=1e-12)
+    q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
+                   m.pose.pose.orientation.z] for _, _, m in odom])
+    np.testing.assert_array_equal(q, log.orientation_wxyz)
 
 
 def test_tf_reaches_every_foot_and_the_urdf_is_on_robot_description(walk_bag):

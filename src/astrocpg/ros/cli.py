@@ -9,16 +9,46 @@ import sys
 from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS
 
 
+def _flag(param: str | None) -> str | None:
+    """The flag of a library parameter name: duration_s -> --duration, ros_ip -> --ros-ip."""
+    if param is None:
+        return None
+    for unit in ("_s", "_hz"):
+        if param.endswith(unit) and param not in ("ros_ip",):
+            param = param[: -len(unit)]
+    return "--" + param.replace("_", "-")
+
+
 def _guard(fn):
     def run(args: argparse.Namespace) -> int:
+        from astrocpg.errors import AstrocpgError
+
         try:
+            _check_common(args)
             return int(fn(args) or 0)
+        except AstrocpgError as e:
+            print(f"astrocpg ros {args.ros_command}: error: {e.render(_flag(e.param))}", file=sys.stderr)
+            return 2
         except RuntimeError as e:
             print(f"astrocpg ros {args.ros_command}: error: {e}", file=sys.stderr)
             return 2
         except KeyboardInterrupt:
             return 130
     return run
+
+
+def _check_common(args: argparse.Namespace) -> None:
+    """Arguments every ROS command shares, checked before anything starts: a node's
+    --duration is 0 (until stopped) or a positive, finite number of seconds; --ros-ip an
+    IP address (it then applies to this process's nodes)."""
+    from astrocpg.checks import check_duration
+
+    from .master import choose_ros_ip
+
+    if args.ros_command in ("cpg", "sim", "drive") and getattr(args, "duration", None) != 0:
+        check_duration(args.duration)
+    if hasattr(args, "ros_ip"):
+        choose_ros_ip(args.ros_ip)
 
 
 def _cpg(args):
@@ -54,10 +84,10 @@ def _drive(args):
 def _urdf(args):
     from astrocpg.robot.urdf import generate_urdf, write_urdf
 
-    if args.out in (None, "-"):
+    if args.urdf_out in (None, "-"):
         sys.stdout.write(generate_urdf())
     else:
-        print(f"[urdf] wrote {write_urdf(args.out)}")
+        print(f"[urdf] wrote {write_urdf(args.urdf_out)}")
     return 0
 
 
@@ -67,6 +97,8 @@ def _common(p: argparse.ArgumentParser, duration_default: float) -> None:
                    help="paced: wall clock at 100 Hz; lockstep: simulated time, exact")
     p.add_argument("--duration", type=float, default=duration_default,
                    help="seconds of simulated time (0: until stopped)")
+    p.add_argument("--ros-ip", default=None, metavar="IP",
+                   help="address the nodes bind to and advertise (default 127.0.0.1, whatever ROS_IP says)")
 
 
 def _startup(p: argparse.ArgumentParser, peer: str) -> None:
@@ -75,6 +107,17 @@ def _startup(p: argparse.ArgumentParser, peer: str) -> None:
     p.add_argument("--startup-timeout", type=float, default=STARTUP_GRACE_S,
                    help=f"lockstep: seconds for {peer} to connect and send its first tick before "
                         "stopping with exit status 4 (default %(default)s)")
+
+
+def _isolation(p: argparse.ArgumentParser, ros_ip: bool = True) -> None:
+    p.add_argument("--master", default=None, metavar="URI",
+                   help="use the ROS master at URI (default: start a roscore of its own on loopback, "
+                        "never one it finds running)")
+    if ros_ip:
+        p.add_argument("--ros-ip", default=None, metavar="IP",
+                       help="address the master and nodes bind to (default 127.0.0.1, whatever ROS_IP says)")
+    p.add_argument("--realtime", action="store_true",
+                   help="the CPG node's ticking thread asks for SCHED_FIFO (root or CAP_SYS_NICE); off by default")
 
 
 def add_ros_subcommands(subparsers) -> None:
@@ -96,6 +139,9 @@ def add_ros_subcommands(subparsers) -> None:
     _startup(c, "the simulator")
     c.add_argument("--stats", default=None, help="write per-iteration timing: FILE.json (+ FILE.npz)")
     c.add_argument("--log", default=None, help="write targets, counts and rates per tick: FILE.npz")
+    c.add_argument("--realtime", action="store_true",
+                   help="paced: ask for the SCHED_FIFO real-time policy for the ticking thread (root or "
+                        "CAP_SYS_NICE; otherwise it says so and runs at normal priority). Off by default")
     c.set_defaults(func=_guard(_cpg))
 
     s = sub.add_parser("sim", help="the MuJoCo hexapod as a ROS node (commands in, joint states out)")
@@ -106,6 +152,11 @@ def add_ros_subcommands(subparsers) -> None:
     s.add_argument("--hold", type=float, default=0.5,
                    help="paced: seconds without a command before it logs that it holds")
     s.add_argument("--log", default=None, help="write the trajectory per tick: FILE.npz (+ FILE.json)")
+    s.add_argument("--max-speed", type=float, default=None, metavar="X",
+                   help="lockstep: at most X times real time (to watch a run; the trajectory is the same)")
+    s.add_argument("--command-tf", action="store_true",
+                   help="also publish base_link -> command/base_link on /tf_static (RViz's ghost of the "
+                        "commanded pose)")
     s.set_defaults(func=_guard(_sim))
 
     from .driver import add_parser as _add_drive
@@ -116,12 +167,25 @@ def add_ros_subcommands(subparsers) -> None:
     _common(la, 60.0)
     la.add_argument("--seed", type=int, default=1)
     la.add_argument("--schedule", default="walk", help='input-rate schedule (default "walk")')
-    la.add_argument("--record", default=None, metavar="FILE.bag", help="record a ROS 1 bag")
-    la.add_argument("--out", default=None, help="folder for the nodes' logs and timing")
+    la.add_argument("--record", default=None, metavar="FILE",
+                    help="record the run: FILE.bag a ROS 1 bag (rosbag record), FILE.mcap a ROS 2 bag "
+                         "(rosbag2 directory FILE/ with MCAP storage)")
+    la.add_argument("--format", default=None, choices=("ros1", "ros2"),
+                    help="the bag's format, whatever FILE's extension")
+    la.add_argument("--out", default=None, help="folder for the nodes' logs, timing and ROS logs")
+    _isolation(la, ros_ip=False)
+    la.add_argument("--rviz", action="store_true",
+                    help="open RViz with the shipped configuration (robot model, TF, odometry trail, the "
+                         "commanded pose); needs DISPLAY")
+    la.add_argument("--rviz-linger", type=float, default=None, metavar="S",
+                    help="with --rviz: close RViz S seconds after the run (default: when you close it)")
+    la.add_argument("--max-speed", type=float, default=None, metavar="X",
+                    help="lockstep: at most X times real time (e.g. 1 to watch it in RViz)")
     la.set_defaults(func=_guard(_launch))
 
     u = sub.add_parser("urdf", help="write the robot's URDF, generated from the MuJoCo model")
-    u.add_argument("--out", default=None, metavar="FILE", help="output file (default: standard output)")
+    u.add_argument("--out", dest="urdf_out", default=None, metavar="FILE",
+                   help="output file (default: standard output)")
     u.set_defaults(func=_guard(_urdf))
 
     r = sub.add_parser("rtf", help="the real-time figure (Fig. 7): iteration times, misses, RTF")
@@ -132,6 +196,7 @@ def add_ros_subcommands(subparsers) -> None:
     r.add_argument("--out", required=True, help="output folder (summary.json, rtf.png)")
     r.add_argument("--lockstep-duration", type=float, default=10.0,
                    help="seconds of a lockstep run measuring the fastest sim/wall ratio (0: skip)")
+    _isolation(r)
     r.set_defaults(func=_guard(_rtf))
 
 

@@ -55,7 +55,7 @@ class CpgNode(NodeBase):
                  initial_rate: float = DEFAULT_INITIAL_RATE_HZ, timeout_s: float = 10.0,
                  stats_path: str | None = None, log_path: str | None = None,
                  sim_stale_s: float = 1.0, name: str = "astrocpg_cpg",
-                 startup_timeout_s: float = STARTUP_GRACE_S):
+                 startup_timeout_s: float = STARTUP_GRACE_S, realtime: bool = False):
         if mode not in ("paced", "lockstep"):
             raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
         # Build (and JIT-compile) the controller before joining the graph.
@@ -76,6 +76,7 @@ class CpgNode(NodeBase):
         self.startup_timeout_s = startup_timeout_s
         self.stats_path, self.log_path = stats_path, log_path
         self.sim_stale_s = sim_stale_s
+        self.realtime = realtime
         self.joint_names = tuple(self.ctl.joint_names)
         self.motor_names = tuple(self.ctl.motor_names)
 
@@ -214,14 +215,13 @@ class CpgNode(NodeBase):
             self.rospy.loginfo(f"{self.name}: {self.topics.joint_states} resumed")
 
     def _realtime(self) -> None:
-        """Best effort for a paced run: a short GIL switch interval (rospy's threads
-        hand the interpreter back within 0.5 ms, not 5 ms) and, where permitted, the
-        SCHED_FIFO real-time policy for the ticking thread."""
+        """For a paced run: a short GIL switch interval (rospy's threads hand the
+        interpreter back within 0.5 ms, not 5 ms) and, only if asked (``--realtime``) and
+        where permitted, the SCHED_FIFO real-time policy for the ticking thread."""
         import os
 
         sys.setswitchinterval(0.0005)
-        mode = os.environ.get("ASTROCPG_RT", "fifo")
-        if mode == "fifo" and hasattr(os, "sched_setscheduler"):
+        if self.realtime and hasattr(os, "sched_setscheduler"):
             try:
                 os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))
                 self.rospy.loginfo(f"{self.name}: ticking thread runs SCHED_FIFO")
@@ -301,5 +301,5 @@ def main(args) -> int:
     node = CpgNode(ns=args.ns, mode=args.mode, duration_s=args.duration, seed=args.seed,
                    params_path=args.params, schedule=args.schedule, initial_rate=args.initial_rate,
                    timeout_s=args.timeout, stats_path=args.stats, log_path=args.log,
-                   startup_timeout_s=args.startup_timeout)
+                   startup_timeout_s=args.startup_timeout, realtime=args.realtime)
     return node.run()

@@ -1,28 +1,59 @@
-"""`astrocpg ros launch`: a roscore on loopback (unless one answers), the simulator node,
-the CPG node and the walk protocol, optionally a bag; everything stopped cleanly.
+"""`astrocpg ros launch`: its own roscore on loopback, the simulator node, the CPG node and
+the walk protocol, optionally robot_state_publisher (TF), RViz and a bag; everything
+stopped cleanly, also when the launcher itself is told to stop.
 
 Paced mode: `astrocpg ros drive` publishes the input-rate schedule to ``<ns>/input_rate``
 on the wall clock (as an operator or an upstream sensor would). Lockstep mode: simulated time
 must be exact, and an unstamped rate message cannot say which tick it belongs to, so
 the launcher hands the schedule to the CPG node (``--schedule``), which applies it by
 tick index; a rate arriving on the input topic would still take over from it.
+
+Isolation: the launcher starts its own roscore, on the port of ``ROS_MASTER_URI`` if
+nothing answers there, else on a free loopback port; a master it did not start is used
+only when named with ``master=`` (``--master URI``). Every node binds to 127.0.0.1
+unless ``ros_ip`` (``--ros-ip``) says otherwise. ROS logs (``ROS_LOG_DIR``) go to the
+run's output folder, ``<out>/ros_log``.
+
+Shutdown: SIGTERM, SIGINT or SIGHUP to the launcher stop every child (SIGINT to each
+child's process group, then SIGTERM, then SIGKILL), the recorder last so the bag is
+closed and indexed, then the roscore it started; the temporary folder is removed, and
+the launcher exits with 128 + the signal's number after one line saying why.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import xmlrpc.client
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Iterator
 
-from .master import Roscore, loopback_env, master_proxy, master_uri, require_rospy, stop_process_group
+import numpy as np
+
+from .master import (Roscore, check_master_uri, check_ros_ip, free_port, loopback_env, master_proxy, master_up,
+                     master_uri, require_rospy, stop_process_group)
 from .protocol import DEFAULT_NS, RateSchedule, Topics
+
+#: Signals that stop a launch cleanly.
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
+
+
+class LaunchInterrupted(Exception):
+    """The launcher received a stop signal; its children have been (or are being) stopped."""
+
+    def __init__(self, signum: int):
+        self.signum = signum
+        super().__init__(f"stopped by {signal.Signals(signum).name}")
 
 
 @dataclass
@@ -34,42 +65,160 @@ class LaunchResult:
     cpg: dict = field(default_factory=dict)
     sim: dict = field(default_factory=dict)
     bag: str | None = None
+    bag_format: str | None = None
     wall_s: float = 0.0
+    master_uri: str = ""
+    master_owned: bool = False
+    problems: list[str] = field(default_factory=list)
+    signal: int | None = None
 
     @property
     def ok(self) -> bool:
-        return all(c == 0 for c in self.exit_codes.values())
+        return not self.problems and self.signal is None and all(c == 0 for c in self.exit_codes.values())
+
+
+
+@dataclass(frozen=True)
+class LaunchPlan:
+    """A launch's arguments, checked before anything is created or started."""
+
+    mode: str
+    duration_s: float
+    seed: int
+    schedule: RateSchedule
+    record: Path | None
+    record_format: str | None
+    master: str | None
+    ros_ip: str
+    rviz: bool
+    max_speed: float | None
+
+
+def record_format_of(record: str | os.PathLike, fmt: str | None = None) -> str:
+    """``ros1`` or ``ros2``: `fmt` if given, else by the file's extension (``.bag``: ROS 1,
+    ``.mcap``: a ROS 2 bag, a rosbag2 directory with MCAP storage)."""
+    from astrocpg.errors import AstrocpgError
+
+    if fmt is not None:
+        if fmt not in ("ros1", "ros2"):
+            raise AstrocpgError(param="format", value=fmt, reason="must be ros1 or ros2")
+        return fmt
+    suffix = Path(record).suffix
+    if suffix == ".bag":
+        return "ros1"
+    if suffix == ".mcap":
+        return "ros2"
+    raise AstrocpgError(param="record", value=str(record),
+                        reason="needs the extension .bag (ROS 1) or .mcap (ROS 2), or say --format ros1|ros2")
+
+
+def check_launch(mode: str = "paced", duration_s: float = 60.0, seed: int = 1, schedule: str = "walk",
+                 record: str | None = None, record_format: str | None = None, master: str | None = None,
+                 ros_ip: str | None = None, rviz: bool = False, max_speed: float | None = None) -> LaunchPlan:
+    """Check every argument of a launch; AstrocpgError (one line naming it) on the first bad one."""
+    from astrocpg.checks import check_duration, check_seed
+    from astrocpg.errors import AstrocpgError
+
+    if mode not in ("paced", "lockstep"):
+        raise AstrocpgError(param="mode", value=mode, reason="must be paced or lockstep")
+    duration_s = check_duration(duration_s)
+    seed = check_seed(seed)
+    sched = RateSchedule.from_spec(schedule, duration_s)
+    rec, fmt = None, None
+    if record is not None:
+        fmt = record_format_of(record, record_format)
+        if fmt == "ros2":
+            from .bag2 import check_bag2_path
+
+            rec = check_bag2_path(record, param="record").resolve()
+        else:
+            rec = Path(record).resolve()
+            if rec.is_dir():
+                raise AstrocpgError(param="record", value=str(record), reason="is a folder; a ROS 1 bag is a file")
+            probe = rec.parent
+            while not probe.exists():
+                probe = probe.parent
+            if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+                raise AstrocpgError(param="record", value=str(record), reason=f"cannot be written ({probe} is not a "
+                                    "writable folder)")
+    elif record_format is not None:
+        record_format_of("", record_format)  # checks the value
+    if master is not None:
+        master = check_master_uri(master)
+    ip = check_ros_ip(ros_ip) if ros_ip else "127.0.0.1"
+    if rviz:
+        if not os.environ.get("DISPLAY"):
+            raise AstrocpgError(param="rviz", value=True, reason="needs an X display and DISPLAY is not set "
+                                "(without a screen: Xvfb :99 & DISPLAY=:99 astrocpg ros launch --rviz ...)")
+        from .viz import rviz_cmd
+
+        try:
+            rviz_cmd()
+        except RuntimeError as e:
+            raise AstrocpgError(param="rviz", value=True, reason=str(e)) from None
+    if max_speed is not None:
+        try:
+            ms = float(max_speed)
+        except (TypeError, ValueError):
+            ms = float("nan")
+        if not math.isfinite(ms) or ms <= 0:
+            raise AstrocpgError(param="max_speed", value=max_speed, reason="must be a positive, finite factor")
+        if mode != "lockstep":
+            raise AstrocpgError(param="max_speed", value=max_speed, reason="applies to --mode lockstep only")
+        max_speed = ms
+    return LaunchPlan(mode=mode, duration_s=duration_s, seed=seed, schedule=sched, record=rec, record_format=fmt,
+                      master=master, ros_ip=ip, rviz=rviz, max_speed=max_speed)
 
 
 def _node_cmd(kind: str, *args: str) -> list[str]:
     return [sys.executable, "-m", "astrocpg.ros", kind, *args]
 
 
-def _spawn(cmd: list[str], env: dict, log_path: Path | None = None) -> subprocess.Popen:
+def _die_with_parent() -> None:
+    """In a child before exec: SIGTERM when the launcher dies, even by SIGKILL (Linux)."""
+    try:
+        import ctypes
+
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+
+
+def _spawn(procs: dict[str, subprocess.Popen], name: str, cmd: list[str], env: dict,
+           log_path: Path | None = None) -> subprocess.Popen:
+    """Start `cmd` in its own process group and register it under `name` at once."""
     out = open(log_path, "w") if log_path else None
     try:
-        return subprocess.Popen(cmd, env=env, stdin=subprocess.DEVNULL, stdout=out,
-                                stderr=subprocess.STDOUT if out else None, start_new_session=True)
+        proc = subprocess.Popen(cmd, env=env, stdin=subprocess.DEVNULL, stdout=out,
+                                stderr=subprocess.STDOUT if out else None, start_new_session=True,
+                                preexec_fn=_die_with_parent)
+        procs[name] = proc
+        return proc
     finally:
         if out:
             out.close()
 
 
-def _subscribers(topic: str) -> list[str]:
+def _system_state(uri: str) -> tuple[list, list]:
     try:
-        code, _, (_pubs, subs, _srvs) = master_proxy(timeout=1.0).getSystemState("/astrocpg_launch")
-    except (OSError, xmlrpc.client.Error):
-        return []
-    for t, nodes in subs:
+        _code, _msg, (pubs, subs, _srvs) = master_proxy(uri, timeout=1.0).getSystemState("/astrocpg_launch")
+        return pubs, subs
+    except (OSError, xmlrpc.client.Error, ValueError, TypeError):
+        return [], []
+
+
+def _subscribers(topic: str, uri: str) -> list[str]:
+    for t, nodes in _system_state(uri)[1]:
         if t == topic:
             return nodes
     return []
 
 
-def _wait_subscribed(topic: str, node: str, timeout: float, proc: subprocess.Popen | None = None) -> bool:
+def _wait_subscribed(topic: str, node: str, timeout: float, uri: str, proc: subprocess.Popen | None = None) -> bool:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        if node in _subscribers(topic):
+        if node in _subscribers(topic, uri):
             return True
         if proc is not None and proc.poll() is not None:
             return False
@@ -77,31 +226,150 @@ def _wait_subscribed(topic: str, node: str, timeout: float, proc: subprocess.Pop
     return False
 
 
-def _set_param(name: str, value) -> None:
-    master_proxy(timeout=2.0).setParam("/astrocpg_launch", name, value)
+def _set_param(uri: str, name: str, value) -> None:
+    master_proxy(uri, timeout=2.0).setParam("/astrocpg_launch", name, value)
 
 
-def _get_param(name: str):
-    code, _, value = master_proxy(timeout=2.0).getParam("/astrocpg_launch", name)
+def _get_param(uri: str, name: str):
+    code, _, value = master_proxy(uri, timeout=2.0).getParam("/astrocpg_launch", name)
     return value if code == 1 else None
 
 
-def _delete_param(name: str) -> None:
+def _delete_param(uri: str, name: str) -> None:
     try:
-        master_proxy(timeout=2.0).deleteParam("/astrocpg_launch", name)
+        master_proxy(uri, timeout=2.0).deleteParam("/astrocpg_launch", name)
     except (OSError, xmlrpc.client.Error):
         pass
 
 
+@contextmanager
+def stop_signals() -> Iterator[dict]:
+    """While inside: the first SIGTERM/SIGINT/SIGHUP raises LaunchInterrupted in the main
+    thread; once ``state["cleanup"]`` is set (the caller is stopping its children), a
+    signal is only recorded, so that the clean-up itself is never cut short."""
+    state: dict = {"cleanup": False, "signum": None}
+    if threading.current_thread() is not threading.main_thread():
+        yield state
+        return
+
+    def handler(signum, _frame):
+        if state["signum"] is None:
+            state["signum"] = signum
+        if not state["cleanup"]:
+            state["cleanup"] = True
+            raise LaunchInterrupted(signum)
+
+    old = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    try:
+        yield state
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+def _stop_all(procs: dict[str, subprocess.Popen], names: list[str], timeout: float) -> dict[str, int | None]:
+    """Stop these children at the same time (each: SIGINT to its group, then SIGTERM, SIGKILL)."""
+    codes: dict[str, int | None] = {}
+    todo = [(n, procs.pop(n)) for n in names if n in procs]
+
+    def stop(n: str, p: subprocess.Popen) -> None:
+        codes[n] = stop_process_group(p, timeout=timeout)
+
+    threads = [threading.Thread(target=stop, args=item, daemon=True) for item in todo]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return codes
+
+
+def _choose_master(plan: LaunchPlan, log_dir: Path) -> tuple[Roscore, str | None]:
+    """The master of the run and a note for the user: ``--master`` if given (it must
+    answer), else a roscore of our own (on ROS_MASTER_URI's port if nothing answers there,
+    else on a free loopback port)."""
+    from astrocpg.errors import AstrocpgError
+
+    if plan.master is not None:
+        if not master_up(plan.master, timeout=2.0):
+            raise AstrocpgError(param="master", value=plan.master, reason="does not answer as a ROS master")
+        return Roscore(plan.master), None
+    from urllib.parse import urlparse
+
+    env_uri = master_uri()
+    port = urlparse(env_uri).port or 11311
+    note = None
+    if master_up(env_uri, timeout=1.0):
+        note = (f"a ROS master that this launch did not start answers at {env_uri}; not using it "
+                f"(say --master {env_uri} to)")
+        port = free_port(plan.ros_ip)
+    return Roscore(f"http://{plan.ros_ip}:{port}", reuse=False, log_dir=str(log_dir), ros_ip=plan.ros_ip), note
+
+
+def _bag_readable(path: Path) -> str | None:
+    """None if `rosbag info` can read the ROS 1 bag at `path`, else why not."""
+    if Path(str(path) + ".active").exists():
+        return f"{path}.active was left: the recorder did not close the bag"
+    if not path.exists():
+        return f"no bag at {path}"
+    exe = shutil.which("rosbag")
+    if exe is None:
+        return "rosbag not found"
+    r = subprocess.run([exe, "info", str(path)], capture_output=True, text=True, timeout=60,
+                       stdin=subprocess.DEVNULL)
+    return None if r.returncode == 0 else f"`rosbag info {path}` failed: {r.stderr.strip()[-200:]}"
+
+
+@dataclass
+class _RunTicks:
+    """A launch's per-tick log (from the nodes' logs), in astrocpg.loop.WalkLog's convention:
+    entry k is the state after the physics tick k."""
+
+    time_s: np.ndarray
+    position: np.ndarray
+    heading_rad: np.ndarray
+    joint_positions: np.ndarray
+    joint_velocities: np.ndarray
+    orientation_wxyz: np.ndarray
+    targets: np.ndarray
+    rate_hz: np.ndarray
+
+
+def run_ticks(out: Path) -> _RunTicks:
+    """The run's ticks from the simulator's and the CPG node's logs in `out`."""
+    sim = np.load(out / "sim.npz")
+    n = len(sim["targets"])
+    rates = np.load(out / "cpg.npz")["rates"] if (out / "cpg.npz").exists() else np.zeros(0)
+    rate = np.full(n, np.nan)
+    m = min(n, len(rates))
+    rate[:m] = rates[:m]
+    if 0 < m < n:
+        rate[m:] = rates[m - 1]
+    return _RunTicks(time_s=sim["time_s"][1:n + 1], position=sim["position"][1:n + 1],
+                     heading_rad=sim["heading"][1:n + 1], joint_positions=sim["qpos"][1:n + 1],
+                     joint_velocities=sim["qvel"][1:n + 1], orientation_wxyz=sim["quat"][1:n + 1],
+                     targets=sim["targets"][:n], rate_hz=rate)
+
+
 def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_NS, seed: int = 1,
                schedule: str = "walk", record: str | None = None, out_dir: str | None = None,
-               quiet: bool = False, extra_cpg_args: tuple = ()) -> LaunchResult:
-    if mode not in ("paced", "lockstep"):
-        raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
-    if not duration_s or duration_s <= 0:
-        raise ValueError("--duration must be positive")
+               quiet: bool = False, extra_cpg_args: tuple = (), *, record_format: str | None = None,
+               master: str | None = None, ros_ip: str | None = None, tf: bool = True, rviz: bool = False,
+               rviz_linger_s: float | None = 0.0, max_speed: float | None = None,
+               realtime: bool = False) -> LaunchResult:
+    """Run the two nodes (and the tools asked for) once; see the module's docstring.
+
+    ``record``: FILE.bag (ROS 1, recorded live by ``rosbag record``) or FILE.mcap / any
+    name with ``record_format="ros2"`` (a rosbag2 directory written from the nodes' logs
+    after the run). ``tf``: robot_state_publisher with the URDF as ``/robot_description``.
+    ``rviz``: RViz with the shipped configuration (needs DISPLAY); ``rviz_linger_s``:
+    seconds RViz stays open after the run (None: until it is closed). ``max_speed``
+    (lockstep): at most this many times real time. ``realtime``: SCHED_FIFO for the CPG
+    node's ticking thread (paced). Raises AstrocpgError on a bad argument before anything
+    starts, LaunchInterrupted (its ``result`` attached) after a stop signal.
+    """
+    plan = check_launch(mode, duration_s, seed, schedule, record, record_format, master, ros_ip, rviz, max_speed)
     require_rospy()
-    sched = RateSchedule.from_spec(schedule, duration_s)
+    sched, duration_s, mode = plan.schedule, plan.duration_s, plan.mode
     topics = Topics(ns)
     tmp = None
     if out_dir is None:
@@ -110,94 +378,187 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
     else:
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-    res = LaunchResult(mode=mode, duration_s=duration_s, out_dir=out)
+    ros_log = out / "ros_log"
+    res = LaunchResult(mode=mode, duration_s=duration_s, out_dir=out, bag_format=plan.record_format)
     t_start = time.monotonic()
-
-    core = Roscore()
     procs: dict[str, subprocess.Popen] = {}
     saved_sim_time = None
     set_sim_time = False
-    try:
-        core.start()
-        env = loopback_env(master_uri=core.uri)
-        os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP")})
-        if not quiet:
-            print(f"[launch] ROS master {'started' if core.owned else 'found'} at {core.uri}", flush=True)
-        # Our nodes never read rospy's clock in lockstep (they stamp by tick index), and
-        # the recorder stamps receipt by wall time; /use_sim_time must be off for both.
-        saved_sim_time = _get_param("/use_sim_time")
-        if saved_sim_time:
-            _set_param("/use_sim_time", False)
-            set_sim_time = True
+    core: Roscore | None = None
+    interrupted: LaunchInterrupted | None = None
+    with stop_signals() as sig:
+        try:
+            core, note = _choose_master(plan, ros_log)
+            if note and not quiet:
+                print(f"[launch] {note}", flush=True)
+            core.start()
+            uri = core.uri
+            res.master_uri, res.master_owned = uri, core.owned
+            env = loopback_env(master_uri=uri, ros_ip=plan.ros_ip)
+            env["ROS_LOG_DIR"] = str(ros_log)
+            env["ROS_HOME"] = str(out / "ros_home")  # rospack's cache, nothing in ~/.ros
+            ip_args = ("--ros-ip", plan.ros_ip)
+            if not quiet:
+                print(f"[launch] ROS master {'started' if core.owned else 'given'} at {uri}; "
+                      f"ROS logs in {ros_log}", flush=True)
+            # Our nodes never read rospy's clock in lockstep (they stamp by tick index), and
+            # the recorder stamps receipt by wall time; /use_sim_time must be off for both.
+            saved_sim_time = _get_param(uri, "/use_sim_time")
+            if saved_sim_time:
+                _set_param(uri, "/use_sim_time", False)
+                set_sim_time = True
+            if tf or rviz:
+                from astrocpg.robot.urdf import robot_description
 
-        if record:
-            exe = shutil.which("rosbag")
-            if exe is None:
-                raise RuntimeError("rosbag not found; run `bash scripts/setup_ros.sh .venv`")
-            bag = Path(record).resolve()
-            bag.parent.mkdir(parents=True, exist_ok=True)
-            rec_topics = [topics.input_rate, topics.applied_rate, topics.motor_counts, topics.joint_command,
-                          topics.joint_states, topics.odom, topics.clock,
-                          *[topics.command(j) for j in _joint_names()]]
-            procs["record"] = _spawn([exe, "record", "-O", str(bag), "__name:=astrocpg_record", *rec_topics],
-                                     env, out / "record.log")
-            if not _wait_subscribed(topics.joint_command, "/astrocpg_record", 15.0, procs["record"]):
-                raise RuntimeError(f"rosbag record did not start; see {out / 'record.log'}")
-            res.bag = str(bag)
+                from .viz import state_publisher_cmd
 
-        sim_args = ["--ns", ns, "--mode", mode, "--log", str(out / "sim.npz")]
-        # Paced: the simulator runs until stopped (it starts before the CPG node has
-        # compiled its network); lockstep: exactly the run's ticks.
-        sim_args += ["--duration", str(duration_s if mode == "lockstep" else 0)]
-        procs["sim"] = _spawn(_node_cmd("sim", *sim_args), env, None if not quiet else out / "sim.log")
-        cpg_args = ["--ns", ns, "--mode", mode, "--duration", str(duration_s), "--seed", str(seed),
-                    "--stats", str(out / "cpg_stats.json"), "--log", str(out / "cpg.npz"), *extra_cpg_args]
-        if mode == "lockstep":
-            cpg_args += ["--schedule", sched.spec()]
-        else:
-            cpg_args += ["--initial-rate", str(sched.rate_at(0.0))]
-        procs["cpg"] = _spawn(_node_cmd("cpg", *cpg_args), env, None if not quiet else out / "cpg.log")
+                _set_param(uri, "/robot_description", robot_description())
+                _spawn(procs, "state_publisher", state_publisher_cmd(), env, out / "state_publisher.log")
+                if rviz:
+                    _spawn(procs, "command_state_publisher",
+                           state_publisher_cmd("astrocpg_command_state_publisher", topics.joint_command,
+                                               _command_prefix()), env, out / "command_state_publisher.log")
 
-        if mode == "paced":
-            procs["drive"] = _spawn(_node_cmd("drive", "--ns", ns, "--schedule", sched.spec(), "--duration", "0"),
-                                    env, None if not quiet else out / "drive.log")
-        limit = time.monotonic() + max(120.0, 5 * duration_s)
-        while procs["cpg"].poll() is None and time.monotonic() < limit:
-            time.sleep(0.05)
-        if procs["cpg"].poll() is None:
-            print("[launch] the CPG node did not finish in time; stopping it", file=sys.stderr)
-        res.exit_codes["cpg"] = stop_process_group(procs.pop("cpg"), timeout=5.0)
-        if "drive" in procs:
-            res.exit_codes["drive"] = stop_process_group(procs.pop("drive"), timeout=5.0)
-        if mode == "lockstep":
+            if plan.record is not None and plan.record_format == "ros1":
+                exe = shutil.which("rosbag")
+                if exe is None:
+                    raise RuntimeError("rosbag not found; run `bash scripts/setup_ros.sh .venv`")
+                bag = plan.record
+                bag.parent.mkdir(parents=True, exist_ok=True)
+                rec_topics = [topics.input_rate, topics.applied_rate, topics.motor_counts, topics.joint_command,
+                              topics.joint_states, topics.odom, topics.clock, "/tf", "/tf_static",
+                              *[topics.command(j) for j in _joint_names()]]
+                rec = _spawn(procs, "record", [exe, "record", "-O", str(bag), "__name:=astrocpg_record", *rec_topics],
+                             env, out / "record.log")
+                if not _wait_subscribed(topics.joint_command, "/astrocpg_record", 15.0, uri, rec):
+                    raise RuntimeError(f"rosbag record did not start; see {out / 'record.log'}")
+                res.bag = str(bag)
+            elif plan.record is not None:
+                res.bag = str(plan.record)
+
+            if rviz:
+                from .viz import rviz_cmd
+
+                rv = _spawn(procs, "rviz", rviz_cmd(), env, out / "rviz.log")
+                if not _wait_subscribed(topics.odom, "/astrocpg_rviz", 60.0, uri, rv):
+                    raise RuntimeError(f"RViz did not start (no /odom subscription within 60 s); see {out / 'rviz.log'}")
+
+            sim_args = ["--ns", ns, "--mode", mode, "--log", str(out / "sim.npz"), *ip_args]
+            # Paced: the simulator runs until stopped (it starts before the CPG node has
+            # compiled its network); lockstep: exactly the run's ticks.
+            sim_args += ["--duration", str(duration_s if mode == "lockstep" else 0)]
+            if plan.max_speed is not None:
+                sim_args += ["--max-speed", str(plan.max_speed)]
+            if rviz:
+                sim_args += ["--command-tf"]
+            _spawn(procs, "sim", _node_cmd("sim", *sim_args), env, None if not quiet else out / "sim.log")
+            cpg_args = ["--ns", ns, "--mode", mode, "--duration", str(duration_s), "--seed", str(plan.seed),
+                        "--stats", str(out / "cpg_stats.json"), "--log", str(out / "cpg.npz"), *ip_args,
+                        *extra_cpg_args]
+            if realtime:
+                cpg_args += ["--realtime"]
+            if mode == "lockstep":
+                cpg_args += ["--schedule", sched.spec()]
+            else:
+                cpg_args += ["--initial-rate", str(sched.rate_at(0.0))]
+            cpg = _spawn(procs, "cpg", _node_cmd("cpg", *cpg_args), env, None if not quiet else out / "cpg.log")
+
+            if mode == "paced":
+                _spawn(procs, "drive", _node_cmd("drive", "--ns", ns, "--schedule", sched.spec(), "--duration", "0",
+                                                 *ip_args), env, None if not quiet else out / "drive.log")
+            limit = time.monotonic() + max(120.0, 5 * duration_s)
+            while cpg.poll() is None and time.monotonic() < limit:
+                time.sleep(0.05)
+            if cpg.poll() is None:
+                print("[launch] the CPG node did not finish in time; stopping it", file=sys.stderr)
+            res.exit_codes.update(_stop_all(procs, ["cpg", "drive"], 5.0))
+            if mode == "lockstep" and "sim" in procs:
+                try:
+                    procs["sim"].wait(30.0)
+                except subprocess.TimeoutExpired:
+                    pass
+            res.exit_codes.update(_stop_all(procs, ["sim"], 5.0))
+            if rviz and "rviz" in procs:
+                if not quiet:
+                    print("[launch] the run is over; RViz stays open "
+                          + ("until it is closed (or Ctrl-C)" if rviz_linger_s is None else f"for {rviz_linger_s:g} s"),
+                          flush=True)
+                try:
+                    procs["rviz"].wait(None if rviz_linger_s is None else max(rviz_linger_s, 0.0))
+                except subprocess.TimeoutExpired:
+                    pass
+        except LaunchInterrupted as e:
+            interrupted = e
+        finally:
+            sig["cleanup"] = True
+            # Everything at once, the recorder last (so it sees the last messages and
+            # closes the bag), then the master.
+            for name, rc in _stop_all(procs, [n for n in procs if n != "record"], 5.0).items():
+                if name in ("cpg", "sim", "drive", "record"):
+                    res.exit_codes[name] = rc
+            if "record" in procs:
+                rc = _stop_all(procs, ["record"], 10.0)["record"]
+                res.exit_codes["record"] = 0 if rc in (0, -signal.SIGINT, 128 + signal.SIGINT) else rc
+                if rc not in (0, -signal.SIGINT, 128 + signal.SIGINT):
+                    res.problems.append(f"rosbag record exited with status {rc}; see {out / 'record.log'}")
+            if set_sim_time and core is not None:
+                try:
+                    if saved_sim_time is None:
+                        _delete_param(core.uri, "/use_sim_time")
+                    else:
+                        _set_param(core.uri, "/use_sim_time", saved_sim_time)
+                except (OSError, xmlrpc.client.Error):
+                    pass
+            if core is not None:
+                if not core.owned and (tf or rviz):
+                    _delete_param(core.uri, "/robot_description")
+                core.stop()
+            if sig["signum"] is not None and interrupted is None:
+                interrupted = LaunchInterrupted(sig["signum"])
             try:
-                procs["sim"].wait(30.0)
-            except subprocess.TimeoutExpired:
-                pass
-        res.exit_codes["sim"] = stop_process_group(procs.pop("sim"), timeout=5.0)
-    finally:
-        for name in ("cpg", "drive", "sim"):
-            if name in procs:
-                res.exit_codes[name] = stop_process_group(procs.pop(name), timeout=3.0)
-        if "record" in procs:
-            rc = stop_process_group(procs.pop("record"), timeout=10.0)
-            res.exit_codes["record"] = 0 if rc in (0, -2, 130, 1) else rc  # SIGINT is its normal stop
-        if set_sim_time:
-            try:
-                if saved_sim_time is None:
-                    _delete_param("/use_sim_time")
-                else:
-                    _set_param("/use_sim_time", saved_sim_time)
-            except (OSError, xmlrpc.client.Error):
-                pass
-        core.stop()
-    res.wall_s = time.monotonic() - t_start
+                _finish(res, out, plan, interrupted)
+            finally:
+                if tmp is not None:
+                    shutil.rmtree(tmp, ignore_errors=True)
+                res.wall_s = time.monotonic() - t_start
+    if interrupted is not None:
+        res.signal = interrupted.signum
+        interrupted.result = res  # type: ignore[attr-defined]
+        raise interrupted
+    return res
+
+
+def _finish(res: LaunchResult, out: Path, plan: LaunchPlan, interrupted: LaunchInterrupted | None) -> None:
+    """After every process is stopped: read the nodes' summaries, check or write the bag."""
     for name, fn in (("cpg", out / "cpg_stats.json"), ("sim", out / "sim.json")):
         if fn.exists():
             setattr(res, name, json.loads(fn.read_text()))
-    if res.bag and not Path(res.bag).exists():
-        res.exit_codes["record"] = 1
-    return res
+    if plan.record is None:
+        return
+    if plan.record_format == "ros1":
+        if res.bag is not None:
+            why = _bag_readable(Path(res.bag))
+            if why:
+                res.problems.append(why)
+                res.exit_codes["record"] = res.exit_codes.get("record") or 1
+        return
+    if not (out / "sim.npz").exists():
+        res.problems.append("no simulator log: the ROS 2 bag was not written")
+        return
+    from astrocpg.robot.urdf import robot_description
+
+    from .bag2 import write_bag2
+
+    try:
+        write_bag2(run_ticks(out), plan.record, urdf=robot_description())
+    except (OSError, ValueError) as e:
+        res.problems.append(f"the ROS 2 bag could not be written: {e}")
+
+
+def _command_prefix() -> str:
+    from .viz import COMMAND_PREFIX
+
+    return COMMAND_PREFIX
 
 
 def _joint_names() -> tuple[str, ...]:
@@ -206,9 +567,7 @@ def _joint_names() -> tuple[str, ...]:
     return tuple(JOINT_NAMES)
 
 
-def main(args) -> int:
-    res = run_launch(mode=args.mode, duration_s=args.duration, ns=args.ns, seed=args.seed,
-                     schedule=args.schedule, record=args.record, out_dir=args.out)
+def _print_result(res: LaunchResult, out_given: bool) -> None:
     cpg, sim = res.cpg, res.sim
     if cpg:
         print(f"[launch] CPG node: {cpg.get('ticks')} ticks, iteration p50 {cpg.get('p50_ms', float('nan')):.3f} ms, "
@@ -219,12 +578,27 @@ def main(args) -> int:
         print(f"[launch] robot at x={x:.3f} m, y={y:.3f} m after {sim.get('ticks')} ticks"
               f"{' (fallen)' if sim.get('fallen') else ''}")
     if res.bag:
-        print(f"[launch] bag: {res.bag}")
-    if args.out:
+        print(f"[launch] bag ({'ROS 2, MCAP' if res.bag_format == 'ros2' else 'ROS 1'}): {res.bag}")
+    if out_given:
         print(f"[launch] logs in {res.out_dir}")
-    else:
-        shutil.rmtree(res.out_dir, ignore_errors=True)
+
+
+def main(args) -> int:
+    try:
+        res = run_launch(mode=args.mode, duration_s=args.duration, ns=args.ns, seed=args.seed,
+                         schedule=args.schedule, record=args.record, out_dir=args.out,
+                         record_format=args.format, master=args.master, ros_ip=args.ros_ip,
+                         rviz=args.rviz, rviz_linger_s=args.rviz_linger, max_speed=args.max_speed,
+                         realtime=args.realtime)
+    except LaunchInterrupted as e:
+        r: LaunchResult | None = getattr(e, "result", None)
+        left = "" if r is None or not r.problems else f"; {'; '.join(r.problems)}"
+        print(f"astrocpg ros launch: {e}: stopped every process it started"
+              f"{' (bag closed: ' + r.bag + ')' if r is not None and r.bag else ''}{left}", file=sys.stderr)
+        return 128 + e.signum
+    _print_result(res, args.out is not None)
     if not res.ok:
-        print(f"[launch] exit codes: {res.exit_codes}", file=sys.stderr)
+        why = "; ".join(res.problems) if res.problems else f"exit codes {res.exit_codes}"
+        print(f"astrocpg ros launch: the run failed: {why}", file=sys.stderr)
         return 1
     return 0

@@ -15,6 +15,7 @@ import subprocess
 import tempfile
 import time
 import xmlrpc.client
+from typing import IO, Any
 from urllib.parse import urlparse
 
 DEFAULT_MASTER_URI = "http://127.0.0.1:11311"
@@ -28,11 +29,55 @@ SETUP_HINT = (
 )
 
 
-def loopback_env(env: dict | None = None, master_uri: str | None = None) -> dict:
-    """Return a copy of `env` (default os.environ) set up for a loopback-only ROS graph."""
+#: The address this process's ROS nodes bind to and advertise: loopback unless the user
+#: asked otherwise (``--ros-ip``, see `choose_ros_ip`). An inherited ROS_IP is not used.
+_ros_ip: str = LOOPBACK_IP
+
+
+def check_ros_ip(ip: str, param: str = "ros_ip") -> str:
+    """An IP address for ROS_IP; AstrocpgError naming `param` otherwise."""
+    import ipaddress
+
+    from astrocpg.errors import AstrocpgError
+
+    try:
+        return str(ipaddress.ip_address(str(ip).strip()))
+    except ValueError:
+        raise AstrocpgError(param=param, value=ip, reason="is not an IP address") from None
+
+
+def check_master_uri(uri: str, param: str = "master") -> str:
+    """A ROS master URI, http://HOST:PORT; AstrocpgError naming `param` otherwise."""
+    from astrocpg.errors import AstrocpgError
+
+    u = urlparse(str(uri))
+    try:
+        port = u.port
+    except ValueError:
+        port = None
+    if u.scheme != "http" or not u.hostname or port is None:
+        raise AstrocpgError(param=param, value=uri, reason="is not a ROS master URI (http://HOST:PORT)")
+    return str(uri)
+
+
+def choose_ros_ip(ip: str | None) -> str:
+    """Set the address for this process's nodes and the children it starts (default
+    127.0.0.1). Returns it."""
+    global _ros_ip
+    _ros_ip = check_ros_ip(ip) if ip else LOOPBACK_IP
+    return _ros_ip
+
+
+def ros_ip() -> str:
+    return _ros_ip
+
+
+def loopback_env(env: dict | None = None, master_uri: str | None = None, ros_ip: str | None = None) -> dict:
+    """Return a copy of `env` (default os.environ) set up for a loopback-only ROS graph:
+    ROS_IP is `ros_ip` (default: `choose_ros_ip`'s, 127.0.0.1), never an inherited one."""
     out = dict(os.environ if env is None else env)
     out["ROS_MASTER_URI"] = master_uri or out.get("ROS_MASTER_URI") or DEFAULT_MASTER_URI
-    out["ROS_IP"] = out.get("ROS_IP") or LOOPBACK_IP
+    out["ROS_IP"] = ros_ip or _ros_ip
     out.pop("ROS_HOSTNAME", None)
     return out
 
@@ -44,6 +89,13 @@ def apply_loopback_env(master_uri: str | None = None) -> str:
     os.environ["ROS_IP"] = env["ROS_IP"]
     os.environ.pop("ROS_HOSTNAME", None)
     return env["ROS_MASTER_URI"]
+
+
+def free_port(host: str = LOOPBACK_IP) -> int:
+    """A TCP port that nothing listens on at `host` right now."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind((host, 0))
+        return int(s.getsockname()[1])
 
 
 def master_uri() -> str:
@@ -61,7 +113,11 @@ class _TimeoutTransport(xmlrpc.client.Transport):
         return conn
 
 
-def master_proxy(uri: str | None = None, timeout: float = 1.0) -> xmlrpc.client.ServerProxy:
+def master_proxy(uri: str | None = None, timeout: float = 1.0) -> Any:
+    """An XML-RPC proxy of the ROS master (or of a node's API at `uri`).
+
+    Typed ``Any``: the ROS master API is dynamically typed (each call returns a
+    ``[code, message, value]`` list whose value depends on the call)."""
     return xmlrpc.client.ServerProxy(uri or master_uri(), transport=_TimeoutTransport(timeout))
 
 
@@ -184,12 +240,17 @@ class Roscore:
     ...     core.uri
     """
 
-    def __init__(self, uri: str | None = None, startup_timeout: float = 15.0):
+    def __init__(self, uri: str | None = None, startup_timeout: float = 15.0, reuse: bool = True,
+                 log_dir: str | None = None, ros_ip: str | None = None):
         self.uri = uri or master_uri()
+        self.ros_ip = ros_ip
         self.startup_timeout = startup_timeout
+        self.reuse = reuse
+        self.log_dir = log_dir
         self.proc: subprocess.Popen | None = None
         self.log_path: str | None = None
-        self._log_file = None
+        self._log_file: IO[str] | None = None
+        self._keep_log = False
 
     @property
     def owned(self) -> bool:
@@ -197,14 +258,26 @@ class Roscore:
 
     def start(self) -> "Roscore":
         if master_up(self.uri):
+            if not self.reuse:
+                raise RuntimeError(f"a ROS master that this command did not start answers at {self.uri}")
             return self
         exe = shutil.which("roscore")
         if exe is None:
             raise RuntimeError("roscore not found. " + SETUP_HINT)
         port = urlparse(self.uri).port or 11311
-        env = loopback_env(master_uri=self.uri)
-        fd, self.log_path = tempfile.mkstemp(prefix=f"astrocpg_roscore_{port}_", suffix=".log")
-        self._log_file = os.fdopen(fd, "w")
+        env = loopback_env(master_uri=self.uri, ros_ip=self.ros_ip)
+        if self.log_dir:
+            env["ROS_LOG_DIR"] = self.log_dir
+            env["ROS_HOME"] = os.path.join(os.path.dirname(self.log_dir.rstrip("/")), "ros_home")
+        if self.log_dir:
+            os.makedirs(self.log_dir, exist_ok=True)
+            self.log_path = os.path.join(self.log_dir, "roscore.log")
+            self._log_file = open(self.log_path, "w")
+            self._keep_log = True
+        else:
+            fd, self.log_path = tempfile.mkstemp(prefix=f"astrocpg_roscore_{port}_", suffix=".log")
+            self._log_file = os.fdopen(fd, "w")
+            self._keep_log = False
         self.proc = subprocess.Popen(
             [exe, "-p", str(port)], env=env, stdout=self._log_file, stderr=subprocess.STDOUT,
             stdin=subprocess.DEVNULL, start_new_session=True,
@@ -222,6 +295,8 @@ class Roscore:
         raise RuntimeError(f"roscore did not answer at {self.uri} within {self.startup_timeout} s")
 
     def _log_tail(self, n: int = 20) -> str:
+        if self.log_path is None:
+            return ""
         try:
             with open(self.log_path) as fh:
                 return "".join(fh.readlines()[-n:])
@@ -236,7 +311,7 @@ class Roscore:
         if self._log_file is not None:
             self._log_file.close()
             self._log_file = None
-        if self.log_path and os.path.exists(self.log_path):
+        if self.log_path and os.path.exists(self.log_path) and not self._keep_log:
             os.unlink(self.log_path)
             self.log_path = None
 

@@ -13,7 +13,7 @@ import time
 from .master import (apply_loopback_env, forget_dead_node, master_proxy, master_up, require_rospy,
                      unsubscribe_params)
 from .protocol import OnceLog
-from .timing import PERIOD_S
+from .timing import PERIOD_S, PacedClock
 
 #: Exit status of a node that stopped cleanly because a peer or the master went away.
 EXIT_PEER_LOST = 3
@@ -101,7 +101,7 @@ def guard_tcpros_handshakes(timeout_s: float = HANDSHAKE_TIMEOUT_S) -> bool:
             return
         original(self, sock, client_addr)
 
-    _tcp_server_callback._astrocpg_guarded = True
+    setattr(_tcp_server_callback, "_astrocpg_guarded", True)
     cls._tcp_server_callback = _tcp_server_callback
     return True
 
@@ -116,7 +116,19 @@ def _resolved(name: str) -> str:
 
 
 class NodeBase:
-    """rospy node with a stop event set by SIGINT/SIGTERM or by the master going away."""
+    """rospy node with a stop event set by SIGINT/SIGTERM/SIGHUP or by the master going away.
+
+    Subclasses set the attributes declared below and implement run_paced, run_lockstep
+    and write_outputs."""
+
+    mode: str
+    n_ticks: int | None
+    wall_start: float | None
+    wall_end: float | None
+    clock: PacedClock
+    timeout_s: float
+    startup_timeout_s: float
+    _all_pubs: list
 
     def __init__(self, name: str, master_grace_s: float = 2.0, anonymous: bool = False):
         self.rospy = require_rospy()
@@ -132,6 +144,7 @@ class NodeBase:
         guard_tcpros_handshakes()
         # A dead node of the same name still known to the master would be sent `shutdown`
         # on its old XML-RPC port when we register (see forget_dead_node).
+        self._port_guard: socket.socket | None
         earlier, self._port_guard = (("absent", None) if anonymous
                                      else forget_dead_node(_resolved(name), self.master_uri))
         # Our own signal handling: stop the loop, then shut rospy down in order.
@@ -146,7 +159,7 @@ class NodeBase:
             self.rospy.logwarn(f"{self.name}: the master keeps an entry of an earlier {self.name} that is gone")
         elif earlier == "alive":
             self.rospy.logwarn(f"{self.name}: another node named {self.name} was running; the master stops it")
-        for sig in (signal.SIGINT, signal.SIGTERM):
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
             signal.signal(sig, self._on_signal)
         self._grace = master_grace_s
         self._watch = threading.Thread(target=self._watch_master, daemon=True)
@@ -186,6 +199,15 @@ class NodeBase:
     def before_paced(self) -> None:
         """Hook: anything to wait for before the first paced tick (default: nothing)."""
 
+    def run_paced(self) -> None:
+        raise NotImplementedError
+
+    def run_lockstep(self) -> None:
+        raise NotImplementedError
+
+    def write_outputs(self) -> None:
+        raise NotImplementedError
+
     def run(self) -> int:
         self.rospy.loginfo(f"{self.name}: {self.mode} mode, "
                            f"{'until stopped' if self.n_ticks is None else f'{self.n_ticks} ticks'}")
@@ -221,7 +243,11 @@ class NodeBase:
         out_topic = pub.resolved_name
         t0 = time.monotonic()
         deadline, retry_at = t0 + grace_s, t0 + retry_s
-        pubs_of, subs_of, peers, out_ok, in_ok = {}, {}, set(), set(), set()
+        pubs_of: dict[str, set[str]] = {}
+        subs_of: dict[str, set[str]] = {}
+        peers: set[str] = set()
+        out_ok: set[str] = set()
+        in_ok: set[str] = set()
         while not self.stop.is_set():
             pubs_of, subs_of = system_state()
             peers = (subs_of.get(out_topic, set()) & pubs_of.get(in_topic, set())) - {self.name}

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from .. import checks
@@ -64,7 +65,25 @@ def check_rate(value: object) -> tuple[float | None, str | None]:
     try:
         return checks.check_rate(value, "rate"), None
     except AstrocpgError as e:
-        return None, str(e)
+        kind = _rate_problem(value)
+        return None, f"{e} ({kind})" if kind else str(e)
+
+
+def _rate_problem(value: object) -> str | None:
+    """A short name of what is wrong with a rejected rate (one log line per kind)."""
+    try:
+        r = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return "not a number"
+    if math.isnan(r):
+        return "NaN"
+    if math.isinf(r):
+        return "infinite"
+    if r < 0.0:
+        return "negative"
+    if r > MAX_RATE_HZ:
+        return f"above {MAX_RATE_HZ:g} Hz"
+    return None
 
 
 class OnceLog:

@@ -20,11 +20,12 @@ Definitions (docs/ros.md):
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from .launch import run_launch
+from .launch import LaunchInterrupted, check_launch, run_launch
 from .timing import PERIOD_S
 
 
@@ -64,12 +65,18 @@ def plot_rtf(exec_s: np.ndarray, start_s: np.ndarray, summary: dict, path: Path)
 
 
 def run_rtf(out_dir: str, duration_s: float = 60.0, seed: int = 1, schedule: str = "walk",
-            lockstep_duration_s: float = 10.0, ns: str = "/hexapod") -> dict:
+            lockstep_duration_s: float = 10.0, ns: str = "/hexapod", master: str | None = None,
+            ros_ip: str | None = None, realtime: bool = False) -> dict:
+    """The paced run (and a lockstep one unless ``lockstep_duration_s`` is 0); see the
+    module's docstring. ``realtime``: SCHED_FIFO for the CPG node's ticking thread."""
+    check_launch("paced", duration_s, seed, schedule, master=master, ros_ip=ros_ip)
+    if lockstep_duration_s:
+        check_launch("lockstep", lockstep_duration_s, seed, schedule, master=master, ros_ip=ros_ip)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     runs = out / "runs"
     paced = run_launch(mode="paced", duration_s=duration_s, seed=seed, schedule=schedule,
-                       out_dir=str(runs / "paced"), ns=ns, quiet=True)
+                       out_dir=str(runs / "paced"), ns=ns, quiet=True, realtime=realtime, master=master, ros_ip=ros_ip)
     if not paced.ok or not paced.cpg:
         raise RuntimeError(f"the paced run failed (exit codes {paced.exit_codes}); logs in {runs / 'paced'}")
     arr = np.load(runs / "paced" / "cpg_stats.npz")
@@ -91,11 +98,12 @@ def run_rtf(out_dir: str, duration_s: float = 60.0, seed: int = 1, schedule: str
         "duration_s": duration_s,
         "seed": seed,
         "schedule": schedule,
+        "realtime": realtime,
         "sim_distance_m": paced.sim.get("final_position", [None])[0] if paced.sim else None,
     }
     if lockstep_duration_s and lockstep_duration_s > 0:
         ls = run_launch(mode="lockstep", duration_s=lockstep_duration_s, seed=seed, schedule=schedule,
-                        out_dir=str(runs / "lockstep"), ns=ns, quiet=True)
+                        out_dir=str(runs / "lockstep"), ns=ns, quiet=True, master=master, ros_ip=ros_ip)
         if ls.ok and ls.cpg:
             summary["lockstep_real_time_factor"] = ls.cpg["real_time_factor"]
             summary["lockstep_duration_s"] = lockstep_duration_s
@@ -107,8 +115,13 @@ def run_rtf(out_dir: str, duration_s: float = 60.0, seed: int = 1, schedule: str
 
 
 def main(args) -> int:
-    s = run_rtf(args.out, duration_s=args.duration, seed=args.seed, schedule=args.schedule,
-                ns=args.ns, lockstep_duration_s=getattr(args, "lockstep_duration", 10.0))
+    try:
+        s = run_rtf(args.out, duration_s=args.duration, seed=args.seed, schedule=args.schedule,
+                    ns=args.ns, lockstep_duration_s=getattr(args, "lockstep_duration", 10.0),
+                    master=args.master, ros_ip=args.ros_ip, realtime=args.realtime)
+    except LaunchInterrupted as e:
+        print(f"astrocpg ros rtf: {e}: stopped every process it started; no figure written", file=sys.stderr)
+        return 128 + e.signum
     print(f"[rtf] {s['iterations']} iterations: p50 {s['p50_ms']:.3f} ms, p99 {s['p99_ms']:.3f} ms, "
           f"max {s['max_ms']:.3f} ms, {s['deadline_misses']} deadline misses; sim/wall "
           f"{s['real_time_factor']:.3f}; t_exec/t_wc {s['paper_rtf_texec_over_twc']:.4f}"

@@ -5,7 +5,10 @@ Subscribes to the ros_control command topics ``<ns>/<joint>_position_controller/
 (sensor_msgs/JointState, names + positions, any subset of the joints). Publishes
 sensor_msgs/JointState on ``/joint_states`` (position, velocity, actuator effort),
 nav_msgs/Odometry on ``/odom`` (frame ``odom``, child ``base_link``, twist in the body
-frame) and, in lockstep mode where it owns time, rosgraph_msgs/Clock on ``/clock``.
+frame), the same pose as tf2_msgs/TFMessage ``odom -> base_link`` on ``/tf`` (with the URDF
+and robot_state_publisher, the TF tree reaches every foot) and, in lockstep mode where it
+owns time, rosgraph_msgs/Clock on ``/clock``. Its log (``--log``) keeps each foot's centre
+in the world (``odom``) frame per tick, to check the TF tree against.
 """
 
 from __future__ import annotations
@@ -23,6 +26,9 @@ from .node import STARTUP_GRACE_S, NodeBase, make_publisher
 from .protocol import DEFAULT_NS, Topics
 from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
 
+#: The TF topic: the simulator publishes ``odom -> base_link`` there.
+TF_TOPIC = "/tf"
+
 
 def _quat_conj_rotate(q_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rotate world vector v into the frame of unit quaternion q (w, x, y, z)."""
@@ -38,7 +44,8 @@ def _quat_conj_rotate(q_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
 class SimNode(NodeBase):
     def __init__(self, ns: str = DEFAULT_NS, mode: str = "paced", duration_s: float = 0.0,
                  timeout_s: float = 10.0, hold_s: float = 0.5, log_path: str | None = None,
-                 name: str = "astrocpg_sim", startup_timeout_s: float = STARTUP_GRACE_S):
+                 name: str = "astrocpg_sim", startup_timeout_s: float = STARTUP_GRACE_S,
+                 max_speed: float | None = None, command_tf: bool = False):
         if mode not in ("paced", "lockstep"):
             raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
         from astrocpg.robot import JOINT_NAMES, Hexapod
@@ -49,8 +56,10 @@ class SimNode(NodeBase):
         rospy = self.rospy
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Clock
+        from geometry_msgs.msg import TransformStamped
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64
+        from tf2_msgs.msg import TFMessage
 
         self.mode = mode
         self.topics = Topics(ns)
@@ -60,6 +69,7 @@ class SimNode(NodeBase):
         self.timeout_s, self.hold_s = timeout_s, hold_s
         self.startup_timeout_s = startup_timeout_s
         self.log_path = log_path
+        self.max_speed = max_speed if max_speed and max_speed > 0 else None
 
         self._lock = threading.Lock()
         self.targets = np.zeros(len(self.joint_names))
@@ -70,13 +80,39 @@ class SimNode(NodeBase):
         latch = mode == "lockstep"
         self.pub_js = make_publisher(rospy, self.topics.joint_states, JointState, latch)
         self.pub_odom = make_publisher(rospy, self.topics.odom, Odometry, latch)
+        self.pub_tf = make_publisher(rospy, TF_TOPIC, TFMessage, latch)
         self.pub_clock = make_publisher(rospy, self.topics.clock, Clock, True) if latch else None
-        self._all_pubs = [p for p in (self.pub_js, self.pub_odom, self.pub_clock) if p is not None]
+        self._all_pubs = [p for p in (self.pub_js, self.pub_odom, self.pub_tf, self.pub_clock) if p is not None]
+        if command_tf:
+            # The commanded pose (a robot_state_publisher on the joint commands, TF prefix
+            # "command") drawn at the measured torso: one static identity transform.
+            from astrocpg.ros.viz import COMMAND_PREFIX
+
+            self.pub_tf_static = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
+            ident = TransformStamped()
+            ident.header.frame_id = "base_link"
+            ident.child_frame_id = f"{COMMAND_PREFIX}/base_link"
+            ident.transform.rotation.w = 1.0
+            self.pub_tf_static.publish(TFMessage(transforms=[ident]))
         self._js = JointState()
         self._js.name = list(self.joint_names)
         self._odom = Odometry()
         self._odom.header.frame_id = "odom"
         self._odom.child_frame_id = "base_link"
+        self._tf_base = TransformStamped()
+        self._tf_base.header.frame_id = "odom"
+        self._tf_base.child_frame_id = "base_link"
+        self._tf_msg = TFMessage(transforms=[self._tf_base])
+        from astrocpg.robot import LEG_NAMES
+
+        self._foot_sites = [self.hx.model.site(f"{leg}_foot_site").id for leg in LEG_NAMES]
+        import mujoco
+
+        # After mj_step, MuJoCo's positions (xpos, site_xpos) are those of the state before
+        # the last integration step; the log's feet come from the current qpos, computed
+        # on a scratch copy so the simulation itself is untouched.
+        self._mj_kinematics = mujoco.mj_kinematics
+        self._kin = mujoco.MjData(self.hx.model)
         self._clock_msg = Clock()
 
         for i, j in enumerate(self.joint_names):
@@ -85,11 +121,12 @@ class SimNode(NodeBase):
         self.sub_bundle = rospy.Subscriber(self.topics.joint_command, JointState, self._on_bundle, queue_size=100)
 
         self.tick_index = 0
-        self._log = {"time_s": [], "qpos": [], "qvel": [], "targets": [], "position": [], "heading": [],
-                     "fallen": []}
+        self._log: dict[str, list] = {"time_s": [], "qpos": [], "qvel": [], "targets": [], "position": [], "heading": [],
+                     "fallen": [], "quat": [], "feet": [], "stamp_ns": []}
         self._fell_logged = False
         self.clock = PacedClock()
-        self.wall_start = self.wall_end = None
+        self.wall_start: float | None = None
+        self.wall_end: float | None = None
 
     # -- commands (rospy's threads) -------------------------------------------------------
     def _on_joint_cmd(self, msg, i: int) -> None:
@@ -169,6 +206,12 @@ class SimNode(NodeBase):
         o.twist.twist.linear.x, o.twist.twist.linear.y, o.twist.twist.linear.z = lin.tolist()
         o.twist.twist.angular.x, o.twist.twist.angular.y, o.twist.twist.angular.z = ang.tolist()
         self.pub_odom.publish(o)
+        tb = self._tf_base
+        tb.header.stamp = stamp
+        tr, rot = tb.transform.translation, tb.transform.rotation
+        tr.x, tr.y, tr.z = p.position.x, p.position.y, p.position.z
+        rot.w, rot.x, rot.y, rot.z = p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z
+        self.pub_tf.publish(self._tf_msg)
         if self.pub_clock is not None:
             self._clock_msg.clock = stamp
             self.pub_clock.publish(self._clock_msg)
@@ -184,6 +227,12 @@ class SimNode(NodeBase):
             L["position"].append(m.position)
             L["heading"].append(m.heading_rad)
             L["fallen"].append(m.fallen)
+            L["quat"].append(quat)
+            kin = self._kin
+            kin.qpos[:] = d.qpos
+            self._mj_kinematics(self.hx.model, kin)
+            L["feet"].append(np.array(kin.site_xpos[self._foot_sites]))
+            L["stamp_ns"].append(int(stamp.to_nsec()))
 
     def step(self, targets: np.ndarray) -> None:
         self.hx.set_targets(targets)
@@ -236,6 +285,10 @@ class SimNode(NodeBase):
             parsed = self.await_peer_tick(self.bundle_box, k, deadline, self.topics.joint_command, "the CPG node")
             if parsed is None:
                 break
+            if self.max_speed is not None:  # never ahead of max_speed x real time
+                ahead = (k + 1) * PERIOD_S / self.max_speed - (time.monotonic() - self.wall_start)
+                if ahead > 0 and self.stop.wait(ahead):
+                    break
             t = time.perf_counter()
             idx, vals = parsed
             self.targets[idx] = vals
@@ -262,11 +315,14 @@ class SimNode(NodeBase):
         np.savez(p, time_s=np.asarray(L["time_s"]), qpos=np.asarray(L["qpos"]).reshape(-1, 12),
                  qvel=np.asarray(L["qvel"]).reshape(-1, 12), targets=np.asarray(L["targets"]).reshape(-1, 12),
                  position=np.asarray(L["position"]).reshape(-1, 3), heading=np.asarray(L["heading"]),
-                 fallen=np.asarray(L["fallen"]), joint_names=np.asarray(self.joint_names))
+                 fallen=np.asarray(L["fallen"]), quat=np.asarray(L["quat"]).reshape(-1, 4),
+                 feet=np.asarray(L["feet"]).reshape(-1, 6, 3), stamp_ns=np.asarray(L["stamp_ns"], dtype=np.int64),
+                 joint_names=np.asarray(self.joint_names))
         p.with_suffix(".json").write_text(json.dumps(self.summary(), indent=2))
 
 
 def main(args) -> int:
     node = SimNode(ns=args.ns, mode=args.mode, duration_s=args.duration, timeout_s=args.timeout,
-                   hold_s=args.hold, log_path=args.log, startup_timeout_s=args.startup_timeout)
+                   hold_s=args.hold, log_path=args.log, startup_timeout_s=args.startup_timeout,
+                   max_speed=args.max_speed, command_tf=args.command_tf)
     return node.run()

@@ -141,7 +141,7 @@ class PacedClock:
         """Sleep until the next deadline; False if `stop` was set meanwhile."""
         if self.t0 is None:
             self.start()
-        target = self.t0 + self.k * self.period
+        target = self._t0() + self.k * self.period
         while True:
             now = time.perf_counter()
             remaining = target - now
@@ -157,6 +157,11 @@ class PacedClock:
         self._scheduled = target
         return True
 
+    def _t0(self) -> float:
+        if self.t0 is None:
+            raise RuntimeError("PacedClock: start() was not called")
+        return self.t0
+
     def begin(self) -> float:
         return time.perf_counter()
 
@@ -164,11 +169,12 @@ class PacedClock:
         t_end = time.perf_counter()
         deadline = self._scheduled + self.period
         missed = t_end > deadline
-        self.stats.record(t_begin - self.t0, t_end - t_begin, t_begin - self._scheduled, missed)
+        t0 = self._t0()
+        self.stats.record(t_begin - t0, t_end - t_begin, t_begin - self._scheduled, missed)
         self.k += 1
         if missed:
             # Re-anchor: the next iteration starts at the next free slot, not in a burst.
-            behind = int((t_end - self.t0) / self.period)
+            behind = int((t_end - t0) / self.period)
             self.k = max(self.k, behind + 1)
         return t_end - t_begin
 

@@ -34,7 +34,8 @@ def test_check_urdf_accepts_it(tmp_path, urdf):
     out = subprocess.run([exe, str(f)], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "Successfully Parsed XML" in out.stdout
-    assert "root Link: base_link has 6 child(ren)" in out.stdout
+    assert "root Link: base_link has 7 child(ren)" in out.stdout  # the torso and six coxae
+    assert "child(7):  torso" in out.stdout or "  torso\n" in out.stdout
     for leg in LEG_NAMES:
         assert foot_link(leg) in out.stdout
 

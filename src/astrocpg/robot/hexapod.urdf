@@ -14,7 +14,8 @@
   <material name="foot">
     <color rgba="0.2 0.2 0.2 1" />
   </material>
-  <link name="base_link">
+  <link name="base_link" />
+  <link name="torso">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0" />
       <mass value="0.6" />
@@ -358,6 +359,11 @@
   <link name="RF_foot" />
   <link name="RM_foot" />
   <link name="RH_foot" />
+  <joint name="torso_fixed" type="fixed">
+    <parent link="base_link" />
+    <child link="torso" />
+    <origin xyz="0 0 0" rpy="0 0 0" />
+  </joint>
   <joint name="LF_coxa" type="revolute">
     <parent link="base_link" />
     <child link="LF_coxa_link" />

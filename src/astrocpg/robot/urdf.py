@@ -7,8 +7,9 @@ geoms as visual and collision shapes.
 
 Frames and names:
 
-* ``base_link`` is the torso body (the free joint's body); ``odom -> base_link`` is the
-  torso pose, published by the simulator node.
+* ``base_link`` is the torso body's frame (the free joint's body); ``odom -> base_link``
+  is the torso pose, published by the simulator node. It has no inertia (KDL ignores a
+  root link's); the torso's mass and box are the link ``torso``, fixed at its origin.
 * per leg ``<leg>_coxa_link`` and ``<leg>_tibia_link`` (MuJoCo bodies ``<leg>_coxa``,
   ``<leg>_tibia``), joined by the revolute joints ``<leg>_coxa`` and ``<leg>_tibia``
   (the names of ``/joint_states``), each axis as in the MJCF: coxa positive swings the
@@ -35,6 +36,8 @@ from astrocpg.robot.physics import JOINT_NAMES, LEG_NAMES, MJCF_PATH
 URDF_PATH: Path = Path(__file__).with_name("hexapod.urdf")
 ROBOT_NAME = "astrocpg_hexapod"
 BASE_LINK = "base_link"
+#: The link with the torso's mass and shape, fixed to base_link at its origin.
+TORSO_LINK = "torso"
 
 
 def link_name(body: str, torso: str = "torso") -> str:
@@ -177,7 +180,18 @@ def urdf_from_model(model) -> str:
         _add_geoms(link, model, body, materials)
         links.append(link)
 
-    add_link(int(torso))
+    # base_link carries no inertia (KDL, hence robot_state_publisher, ignores a root link's
+    # inertia and warns); the torso's mass and shape are a link fixed to it, "torso".
+    links.append(ET.Element("link", name=BASE_LINK))
+    torso_link = ET.Element("link", name=TORSO_LINK)
+    _add_inertial(torso_link, model, int(torso))
+    _add_geoms(torso_link, model, int(torso), materials)
+    links.append(torso_link)
+    tj = ET.Element("joint", name=f"{TORSO_LINK}_fixed", type="fixed")
+    ET.SubElement(tj, "parent", link=BASE_LINK)
+    ET.SubElement(tj, "child", link=TORSO_LINK)
+    _origin(tj, (0.0, 0.0, 0.0))
+    joints.append(tj)
     joint_set = set(JOINT_NAMES)
     for body in range(model.nbody):
         parent = int(model.body_parentid[body])

@@ -13,11 +13,14 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .anatomy import JOINTS, LEGS, MOTOR_NEURONS
+from .anatomy import FEET, JOINTS, LEGS, MOTOR_NEURONS
 from .checks import check_duration, check_seed
+from .cpg.commands import CommandSchedule
 from .cpg.controller import CpgController
+from .cpg.gaits import GaitController
 from .cpg.params import SUPPORTED_STEP_MS, SUPPORTED_T_EPOCH, CpgParams
 from .cpg.schedule import RateSchedule
+from .errors import AstrocpgError
 from .faults import FaultSchedule
 from .loihi.energy import energy_estimate
 from .robot import Hexapod
@@ -56,6 +59,11 @@ class WalkLog:
     energy: dict[str, float | int | str] = field(default_factory=dict)
     terrain: str = "flat"  # the ground's spec (robot.terrain); rough bumps come from terrain_seed
     terrain_seed: int = 1
+    # Issue 9: centre of mass and feet seen from above (static stability), and the commands.
+    com_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # (n, 2) m, whole robot
+    feet_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 6, 2)))  # (n, 6, 2) m, LEGS order
+    commands: CommandSchedule | None = None  # the command schedule of a --commands run
+    command_index: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))  # (n,) into commands
 
     @property
     def duration_s(self) -> float:
@@ -72,7 +80,7 @@ class WalkLog:
 
 
 def run_walk(
-    schedule: RateSchedule,
+    schedule: RateSchedule | None,
     duration_s: float,
     *,
     seed: int = 1,
@@ -81,6 +89,7 @@ def run_walk(
     progress: Callable[[int, int], None] | None = None,
     faults: FaultSchedule | None = None,
     terrain: Terrain | str | None = None,
+    commands: CommandSchedule | None = None,
 ) -> WalkLog:
     """Walk the robot under ``schedule`` for ``duration_s`` seconds.
 
@@ -88,12 +97,23 @@ def run_walk(
     network before the first tick, then applied at their times (docs/reliability.md).
     ``terrain``: the ground, ``"flat"`` (default), ``"rough:H_MM"`` (bumps placed by
     ``seed``), ``"slope:DEG"`` or ``"steps:H_MM"`` (robot.terrain).
+    ``commands`` (`cpg.commands.CommandSchedule`, issue 9): run the multi-gait CPG
+    (`cpg.gaits`) under gait, turn, direction and rate commands instead; the rates then
+    come from the commands and ``schedule`` may be None.
     """
     ground = Terrain.parse(terrain)
     duration_s = check_duration(duration_s, min_s=TICK_S, who="walk")
     seed = check_seed(seed)
     n = int(round(duration_s / TICK_S))
-    ctl = CpgController(params, seed=seed)
+    ctl: CpgController | GaitController
+    if commands is not None:
+        ctl = GaitController(params, seed=seed)
+        cmd_idx = commands.index_at_ticks(n, TICK_S)
+    elif schedule is None:
+        raise AstrocpgError(param="schedule", value=None, reason="is needed without commands", who="walk")
+    else:
+        ctl = CpgController(params, seed=seed)
+        cmd_idx = np.zeros(n, np.int32)
     hx = Hexapod(terrain=ground, terrain_seed=seed)
     hx.reset()
     t0_sim = hx.data.time
@@ -107,8 +127,13 @@ def run_walk(
         "counts": np.empty((n, len(MOTOR_NEURONS)), np.int32),
         "qpos": np.empty((n, hx.model.nq)),
         "joint_velocities": np.empty((n, len(JOINTS))),
+        "com_xy": np.empty((n, 2)), "feet_xy": np.empty((n, len(LEGS), 2)),
     }
-    rates = schedule.rates_at_ticks(n, TICK_S)  # every tick's rate, resolved once
+    torso_id = hx.model.body("torso").id
+    foot_ids = np.array([hx.model.geom(f).id for f in FEET])
+    # every tick's rate, resolved once
+    rates = (np.array([c.rate_hz for c in commands.commands])[cmd_idx] if commands is not None
+             else schedule.rates_at_ticks(n, TICK_S))  # type: ignore[union-attr]
     if faults is not None:
         rates = faults.prepare(ctl.emulator, duration_s, TICK_S, rates)
     t_emu = t_dec = t_phys = 0.0
@@ -117,6 +142,8 @@ def run_walk(
     for k in range(n):
         if faults is not None:
             faults.before_tick(k, k * TICK_S, ctl.emulator, hx)
+        if commands is not None and (k == 0 or cmd_idx[k] != cmd_idx[k - 1]):
+            ctl.set_command(commands.commands[cmd_idx[k]])  # type: ignore[union-attr]
         a = clock()
         counts = ctl.step_counts(float(rates[k]))
         b = clock()
@@ -144,6 +171,8 @@ def run_walk(
         log["counts"][k] = counts
         log["qpos"][k] = hx.data.qpos
         log["joint_velocities"][k] = hx.joint_velocities()
+        log["com_xy"][k] = hx.data.subtree_com[torso_id, :2]
+        log["feet_xy"][k] = hx.data.geom_xpos[foot_ids, :2]
         if faults is not None:
             faults.after_tick(k, ctl.emulator)
         if on_tick is not None:
@@ -151,7 +180,8 @@ def run_walk(
         if progress is not None and (k % 100 == 99 or k == n - 1):
             progress(k + 1, n)
     wall = time.perf_counter() - wall0
-    w = WalkLog(**log, terrain=str(ground), terrain_seed=seed)
+    w = WalkLog(**log, terrain=str(ground), terrain_seed=seed, commands=commands,
+                command_index=cmd_idx.astype(np.int32))
     w.energy = energy_estimate(ctl.emulator)
     w.wall_s = wall
     w.timing_s = {

@@ -160,6 +160,28 @@ class DecoderParams:
     tibia_tolerance: int = doc("T_j: F_T/E_T spikes for the full tibia range", lo=1, hi=1000)
 
 
+@dataclass(frozen=True, kw_only=True)
+class GaitsParams:
+    """The multi-gait network of cpg/gaits.py (issue 9; docs/gaits.md): rings, commands, relays."""
+
+    command_hz: float = doc("rate (Hz) of a gait or backward command input while it is on", lo=1.0, hi=1000.0)
+    turn_max_hz: float = doc("rate (Hz) of the inner side's turn input at turn = +-1", lo=0.0, hi=1000.0)
+    gate: Registers = doc("G and D: leaky integrators of a command input; flag while it is on")
+    w_gate: int = doc("command input -> G / D weight", rng=R.WEIGHT_MANT)
+    ring_delay: int = doc("sensory delay step (steps) between successive BNs of a ring: start-up order", rng=R.DELAY)
+    w_cross: int = doc("S -| CI of every BN of the other rings (exponent network.exp_mutual)", rng=R.WEIGHT_MANT)
+    stance: Registers = doc("SC: per-leg stance counters, perfect integrators of ring spikes")
+    w_stance_tetrapod: int = doc("tetrapod BN's S -> SC of its stance legs (one E_C spike per ~11 S spikes)",
+                                 rng=R.WEIGHT_MANT)
+    w_stance_wave: int = doc("wave BN's S -> SC of its stance legs (one E_C spike per ~28 S spikes)",
+                             rng=R.WEIGHT_MANT)
+    w_turn: int = doc("turn input -| F_C and E_C of one side: vetoes the coxa spike of its step", rng=R.WEIGHT_MANT)
+    relay: Registers = doc("RV: backward relays, AND(D) over their own input")
+    w_relay_in: int = doc("coxa command (BN_T, BN_TG, SC) -> its relay", rng=R.WEIGHT_MANT)
+    w_relay_veto: int = doc("relay -| the forward path's motor neuron", rng=R.WEIGHT_MANT)
+    w_relay_out: int = doc("relay -> the antagonist motor neuron", rng=R.WEIGHT_MANT)
+
+
 #: Section name in the TOML file -> its dataclass, in file order.
 SECTIONS: dict[str, type] = {
     "timing": TimingParams,
@@ -169,6 +191,10 @@ SECTIONS: dict[str, type] = {
     "network": NetworkParams,
     "motor": MotorParams,
     "decoder": DecoderParams,
+}
+#: Sections a set may leave out (then None): added after 1.2, so 1.2 loads and dumps as it was.
+OPTIONAL_SECTIONS: dict[str, type] = {
+    "gaits": GaitsParams,
 }
 
 
@@ -184,6 +210,7 @@ class CpgParams:
     network: NetworkParams
     motor: MotorParams
     decoder: DecoderParams
+    gaits: GaitsParams | None = None
 
     @property
     def t_epoch(self) -> int:
@@ -193,6 +220,8 @@ class CpgParams:
         """A value by dotted key: ``"motor.coxa_delay"``, ``"triplet_bn.am.vth_mant"``."""
         sec, rest = _split_key(key)
         obj: Any = getattr(self, sec)
+        if obj is None:
+            raise ParamsError(f"parameters: set {self.version!r} has no [{sec}] section ({key!r})")
         for part in rest:
             obj = getattr(obj, _attr(type(obj), part, key))
         return obj
@@ -204,7 +233,9 @@ class CpgParams:
             sec, rest = _split_key(key)
             if not rest:
                 raise ParamsError(f"parameters: {key!r} names a section, not a value")
-            node, cls = d[sec], SECTIONS[sec]
+            if sec not in d:
+                raise ParamsError(f"parameters: set {self.version!r} has no [{sec}] section to change ({key!r})")
+            node, cls = d[sec], {**SECTIONS, **OPTIONAL_SECTIONS}[sec]
             for part in rest[:-1]:  # into a register table
                 cls = _field_type(cls, _attr(cls, part, key))
                 if cls is not Registers:
@@ -218,14 +249,16 @@ class CpgParams:
 
     def items(self) -> Iterator[tuple[str, Any]]:
         """Every scalar value by dotted key, in file order (registers expanded)."""
-        for sec in SECTIONS:
-            yield from _flatten(sec, getattr(self, sec))
+        for sec in (*SECTIONS, *OPTIONAL_SECTIONS):
+            if getattr(self, sec) is not None:
+                yield from _flatten(sec, getattr(self, sec))
 
     def to_dict(self) -> dict[str, Any]:
         """The TOML tables (plain dicts and lists), ``version`` first."""
         out: dict[str, Any] = {"version": self.version}
-        for sec in SECTIONS:
-            out[sec] = _section_to_dict(getattr(self, sec))
+        for sec in (*SECTIONS, *OPTIONAL_SECTIONS):
+            if getattr(self, sec) is not None:
+                out[sec] = _section_to_dict(getattr(self, sec))
         return out
 
     def dump(self, path: str | Path) -> None:
@@ -258,8 +291,9 @@ def _split_key(key: str) -> tuple[str, list[str]]:
     if not isinstance(key, str) or not key:
         raise ParamsError(f"parameters: key {key!r} is not 'section.name'")
     sec, *rest = key.split(".")
-    if sec not in SECTIONS:
-        raise ParamsError(f"parameters: unknown section {sec!r} in {key!r}; known: {', '.join(SECTIONS)}")
+    if sec not in SECTIONS and sec not in OPTIONAL_SECTIONS:
+        raise ParamsError(f"parameters: unknown section {sec!r} in {key!r}; "
+                          f"known: {', '.join((*SECTIONS, *OPTIONAL_SECTIONS))}")
     return sec, rest
 
 
@@ -351,13 +385,14 @@ def params_from_dict(d: dict[str, Any]) -> CpgParams:
     version = d.pop("version", None)
     if not isinstance(version, str) or not version.strip():
         raise ParamsError("parameters: a non-empty string 'version' is required")
-    extra = sorted(set(d) - set(SECTIONS))
+    extra = sorted(set(d) - set(SECTIONS) - set(OPTIONAL_SECTIONS))
     if extra:
-        raise ParamsError(f"parameters: unknown section(s) {extra}; known: {sorted(SECTIONS)}")
+        raise ParamsError(f"parameters: unknown section(s) {extra}; known: {sorted((*SECTIONS, *OPTIONAL_SECTIONS))}")
     missing = [s for s in SECTIONS if s not in d]
     if missing:
         raise ParamsError(f"parameters: missing section(s) {['[' + s + ']' for s in missing]}")
     built = {sec: _build(cls, sec, d[sec]) for sec, cls in SECTIONS.items()}
+    built.update({sec: _build(cls, sec, d[sec]) for sec, cls in OPTIONAL_SECTIONS.items() if sec in d})
     return CpgParams(version=version, **built)
 
 

@@ -17,6 +17,8 @@ import numpy as np
 
 from ..anatomy import LEGS, MOTOR_NEURONS
 from ..checks import check_duration, check_seed
+from ..cpg.commands import CommandSchedule
+from ..cpg.gaits import build_gait_cpg, segment_summaries
 from ..cpg.params import CpgParams
 from ..cpg.schedule import FIG5_DURATION_S, FIG5_SCHEDULE, RateSchedule
 from ..faults import Fault, FaultSchedule
@@ -41,11 +43,17 @@ class WalkResult(ExperimentResult):
     video: bool = False
     #: A ROS 2 bag (rosbag2 directory, MCAP storage) to write, relative to the working folder.
     bag: str | None = None
-    files = ("ticks.csv", "walk.png")
+    files = ("ticks.csv", "walk.png")  # a --commands run adds gait.png (gait diagram) and path.png (top-down)
 
     def write_files(self, outdir: Path) -> None:
         write_ticks_csv(outdir / "ticks.csv", self.log)
         plot_walk(outdir / "walk.png", self.log, self.schedule)
+        if self.log.commands is not None:
+            from .gaitplots import plot_gait_diagram, plot_path
+
+            segs = self.summary["segments"]
+            plot_gait_diagram(outdir / "gait.png", self.log.time_s, self.log.foot_contacts, segs, TICK_S)
+            plot_path(outdir / "path.png", self.log.position, self.log.time_s, segs)
         if self.video:
             render_video(self.log, outdir / "video.mp4")
         if self.bag is not None:
@@ -67,7 +75,8 @@ def as_schedule(schedule: RateSchedule | str) -> RateSchedule:
 def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FIG5_DURATION_S, seed: int = 1,
          params: CpgParams | str | Path | None = None, video: bool = False, bag: str | None = None,
          progress: bool = True, terrain: Terrain | str | None = None,
-         faults: Sequence[str | Fault] | FaultSchedule | None = None) -> WalkResult:
+         faults: Sequence[str | Fault] | FaultSchedule | None = None,
+         commands: CommandSchedule | str | None = None) -> WalkResult:
     """Walk the robot under ``schedule`` (``"t:rate,..."`` in s:Hz); writes nothing.
 
     ``terrain``: ``"flat"`` (default), ``"rough:H_MM"``, ``"slope:DEG"`` or ``"steps:H_MM"``.
@@ -76,8 +85,15 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
     write a ROS 2 bag there; ``progress`` shows a bar on stderr. ``faults``: specs
     ``"T:KIND:TARGET[:VALUE]"`` (`astrocpg.faults`); summary.json then lists them and
     the segments between them (docs/reliability.md).
+
+    ``commands`` (issue 9, docs/gaits.md): ``"T:key=value,...;..."`` with keys rate, gait
+    (tripod|tetrapod|wave|auto), turn (-1..1, + = counter-clockwise) and direction
+    (forward|backward); it replaces ``schedule`` and runs the multi-gait CPG. Its summary
+    has one segment per command (speed in the body frame, yaw rate, detected gait, duty
+    factor, static stability, fall) and ``save`` adds gait.png and path.png.
     """
-    sched = as_schedule(schedule)
+    cmds = commands if isinstance(commands, CommandSchedule) or commands is None else CommandSchedule.parse(commands)
+    sched = as_schedule(schedule) if cmds is None else RateSchedule(cmds.times_s, cmds.rates_hz)
     fs = faults if isinstance(faults, FaultSchedule) else FaultSchedule(faults or ())
     ground = Terrain.parse(terrain)
     if bag is not None:
@@ -100,11 +116,17 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
             bar.update(done - bar.n)
     try:
         log = run_walk(sched, duration_s, seed=seed, params=p, progress=on_progress, terrain=ground,
-                       faults=fs if fs else None)
+                       faults=fs if fs else None, commands=cmds)
     finally:
         if bar is not None:
             bar.close()
     summary = summarize(log, sched, seed, p.version)
+    if cmds is not None:
+        gn = build_gait_cpg(p)
+        summary["commands"] = str(cmds)
+        summary["segments"] = segment_summaries(log.time_s, log.position, log.heading_rad, log.foot_contacts,
+                                                log.com_xy, log.feet_xy, log.fallen, cmds)
+        summary["network"] = {"compartments": gn.compartments, "synapses": gn.synapses, "loihi1_cores": gn.cores}
     if fs:
         summary.update(fault_summary(log, fs))
     return WalkResult(summary=summary, log=log, schedule=sched, video=video, bag=bag)
@@ -157,16 +179,22 @@ def summarize(log: WalkLog, schedule: RateSchedule, seed: int, params_version: s
 
 
 def write_ticks_csv(path: Path, log: WalkLog) -> None:
+    """One row per tick; a --commands run adds the commanded gait (as run), turn and direction."""
+    cmds = log.commands
     with path.open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["time_s", "rate_hz", "x_m", "y_m", "z_m", "heading_rad", "forward_velocity_m_s",
                     *[f"contact_{leg}" for leg in LEGS], *[f"force_{leg}_N" for leg in LEGS], "fallen",
-                    *[f"spikes_{m}" for m in MOTOR_NEURONS]])
+                    *[f"spikes_{m}" for m in MOTOR_NEURONS], *(("gait", "turn", "direction") if cmds else ())])
         for k in range(len(log.time_s)):
+            extra: tuple[Any, ...] = ()
+            if cmds is not None:
+                c = cmds.commands[int(log.command_index[k])]
+                extra = (c.resolved_gait, f"{c.turn:g}", c.direction)
             w.writerow([f"{log.time_s[k]:.2f}", f"{log.rate_hz[k]:g}", *(f"{v:.6f}" for v in log.position[k]),
                         f"{log.heading_rad[k]:.6f}", f"{log.forward_velocity_m_s[k]:.6f}",
                         *(int(c) for c in log.foot_contacts[k]), *(f"{v:.3f}" for v in log.foot_forces[k]),
-                        int(log.fallen[k]), *(int(c) for c in log.counts[k])])
+                        int(log.fallen[k]), *(int(c) for c in log.counts[k]), *extra])
 
 
 def moving_average(x: np.ndarray, n: int) -> np.ndarray:
@@ -205,11 +233,19 @@ def plot_walk(path: Path, log: WalkLog, schedule: RateSchedule) -> None:
 
 
 def _main(a: argparse.Namespace) -> int:
-    r = walk(a.schedule, duration_s=a.duration, seed=a.seed, params=a.params, video=a.video, bag=a.bag,
-             progress=not a.no_progress, terrain=a.terrain, faults=a.fault)
+    if a.commands is not None and a.schedule is not None:
+        from ..errors import AstrocpgError
+
+        raise AstrocpgError(param="commands", value=a.commands, reason="replaces --schedule: give one of them")
+    r = walk(FIG5_SCHEDULE if a.schedule is None else a.schedule, duration_s=a.duration, seed=a.seed,
+             params=a.params, video=a.video, bag=a.bag, progress=not a.no_progress, terrain=a.terrain,
+             faults=a.fault, commands=a.commands)
     out = r.save(a.out)
     s = r.summary
     segs = ", ".join(f"{g['rate_hz']:g} Hz: {100 * g['mean_speed_m_s']:.1f} cm/s" for g in s["segments"])
+    if a.commands is not None:
+        segs = ", ".join(f"{g['t0_s']:g}-{g['t1_s']:g} s {g['gait_detected']} {100 * g['mean_speed_m_s']:.1f} cm/s "
+                         f"{g['yaw_rate_rad_s']:+.2f} rad/s" for g in s["segments"])
     print(f"walked {s['distance_m']:.2f} m in {s['duration_s']:g} s ({segs}); fell: {s['fell']}; "
           f"real-time factor {s['real_time_factor']:.1f}; results in {out}")
     return 0
@@ -217,7 +253,11 @@ def _main(a: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("walk", help="walk the hexapod under an input-rate schedule (Fig. 5)")
-    p.add_argument("--schedule", default=FIG5_SCHEDULE, help="'t:rate,...' seconds:Hz (default: the Fig. 5 protocol)")
+    p.add_argument("--schedule", default=None, help="'t:rate,...' seconds:Hz (default: the Fig. 5 protocol)")
+    p.add_argument("--commands", default=None, metavar="T:key=value,...;...",
+                   help="gait commands instead of --schedule, e.g. '0:rate=35,gait=tripod;20:gait=wave;40:turn=0.6;"
+                        "80:direction=backward' (keys rate, gait tripod|tetrapod|wave|auto, turn -1..1 "
+                        "(+ = counter-clockwise), direction forward|backward; docs/gaits.md)")
     p.add_argument("--duration", type=float, default=FIG5_DURATION_S, help="seconds of simulated time")
     p.add_argument("--seed", type=int, default=1, help="seed of the sensory Poisson input")
     p.add_argument("--params", help="a parameter set: a TOML file or a shipped version (default: the package's)")

@@ -1,0 +1,466 @@
+"""Three gaits from the paper's primitives: rings of astrocyte-gated half-centres.
+
+The paper's CPG is a pair of half-centres (BN_L, BN_R) that inhibit each other and
+hand the rhythm over when a burst ends. A *ring* of N such half-centres generalises
+it: each BN's soma inhibits every other BN's CI while it bursts, and the IN that ends
+its burst lifts the CI of the next BN of the ring part of the way to threshold, so the
+N groups of legs take turns in a fixed order. N = 2 is the paper's tripod, N = 3 the
+tetrapod (legs in three pairs), N = 6 the wave (one leg at a time, back to front on
+each side). All three rings run on the same sensory input; descending command inputs
+(Poisson, like the sensory drive) decide what the network does:
+
+- ``gait_<name>`` (one input per gait): opens that ring's gate. Each ring BN gets two
+  compartments in front of its CI: ``G`` (a leaky integrator of the gait command that
+  flags while the command is on) and ``X = PASS(gate=G, value=Inp)``; CI integrates X
+  instead of Inp, so only the selected ring's half-centres can climb to a burst. With
+  the gate open, X carries Inp's voltage of the same step, so an open ring behaves
+  exactly as it would without the gate.
+- ``turn_left`` / ``turn_right``: rate-coded inhibition of one side's coxa motor
+  neurons F_C and E_C; each inhibitory spike vetoes the coxa spike of its step, so a
+  leg's strokes shrink in proportion to the rate (smaller strokes on the inner side).
+- ``backward``: opens the gates of per-leg relay neurons (``AND`` joins over a gate
+  compartment) that fire with every coxa command and swap it onto the antagonist
+  (inhibit the flexor, excite the extensor, and vice versa), so the swing leg strokes
+  backward and the stance legs forward.
+
+The tripod ring keeps the paper's half-centres and tibia BNs (BN_L, BN_R, BN_T_*),
+connections and names; the two other rings share a second set of six tibia BNs
+(BN_TG_*) without the paper's opposite-leg stance stroke, and push their stance legs
+back through per-leg stance counters (SC, one E_C spike per a fixed number of ring
+spikes, so that a leg's back stroke spreads over the N - 1 phases it stands).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..anatomy import JOINTS, LEGS, MOTOR_KINDS, MOTOR_NEURONS, OPPOSITE
+from ..checks import check_rate
+from ..loihi import Emulator, Join, Network
+from .commands import Command
+from .decoder import JointDecoder
+from .params import REGISTER_DEFAULTS, CpgParams, GaitsParams, Registers, default_params
+
+SENSORY = "sensory"
+GAITS: tuple[str, ...] = ("tripod", "tetrapod", "wave")
+#: Each ring: (BN name, the legs it swings), in firing order (BN k hands over to k + 1).
+RINGS: dict[str, tuple[tuple[str, tuple[str, ...]], ...]] = {
+    "tripod": (("BN_L", ("LF", "LH", "RM")), ("BN_R", ("RF", "RH", "LM"))),
+    "tetrapod": (("BN_Q0", ("LH", "RM")), ("BN_Q1", ("LM", "RF")), ("BN_Q2", ("LF", "RH"))),
+    "wave": (("BN_W0", ("LH",)), ("BN_W1", ("LM",)), ("BN_W2", ("LF",)),
+             ("BN_W3", ("RH",)), ("BN_W4", ("RM",)), ("BN_W5", ("RF",))),
+}
+GAIT_INPUTS: dict[str, str] = {g: f"gait_{g}" for g in GAITS}
+TURN_LEFT, TURN_RIGHT, BACKWARD = "turn_left", "turn_right", "backward"
+COMMAND_INPUTS: tuple[str, ...] = (*GAIT_INPUTS.values(), TURN_LEFT, TURN_RIGHT, BACKWARD)
+BN_PARTS = ("Inp", "AM", "CI", "S", "IN")
+
+
+def _regs(**kw: int) -> Registers:
+    return Registers(**{**REGISTER_DEFAULTS, **kw})
+
+
+#: The [gaits] values used when a set has none (1.2): those of astrocpg-cpg-1.3.
+DEFAULT_GAITS = GaitsParams(
+    command_hz=500.0,
+    turn_max_hz=1000.0,
+    gate=_regs(decay_u=4096, decay_v=205, vth_mant=8),  # ~20 ms: opens/closes within ~30 ms
+    w_gate=4,
+    ring_delay=8,
+    w_cross=-120,
+    stance=_regs(decay_u=4096, decay_v=0, vth_mant=1000),
+    w_stance_tetrapod=91,  # 1000 / 91: one E_C spike per 11 S spikes, ~8.4 per 92-spike burst
+    w_stance_wave=36,  # 1000 / 36: one per 28 S spikes, ~3.3 per burst (x5 phases ~ 16 = T_j)
+    w_turn=-31,
+    relay=_regs(decay_u=4096, decay_v=4096, vth_mant=47),
+    w_relay_in=60,
+    w_relay_veto=-255,
+    w_relay_out=60,
+)
+
+
+def gaits_params(params: CpgParams) -> GaitsParams:
+    """A set's [gaits] section, or the defaults (1.3's values) for a set without one."""
+    return params.gaits if params.gaits is not None else DEFAULT_GAITS
+
+
+@dataclass(frozen=True)
+class GaitNetwork:
+    """A built multi-gait network and its size (``cores``: Loihi 1 neuro-cores it needs)."""
+
+    net: Network
+    rings: dict[str, tuple[str, ...]]
+
+    @property
+    def compartments(self) -> int:
+        return self.net.n_compartments
+
+    @property
+    def synapses(self) -> int:
+        """Compartment-level synapses (one per target of every synapse group)."""
+        return sum(len(s.post) for s in self.net.synapses)
+
+    @property
+    def cores(self) -> int:
+        return cores_needed(self.compartments)
+
+
+#: Compartments per Loihi 1 neuro-core.
+COMPARTMENTS_PER_CORE = 1024
+
+
+def cores_needed(n_compartments: int) -> int:
+    return -(-n_compartments // COMPARTMENTS_PER_CORE)
+
+
+def _add_bn(net: Network, name: str, p: Any, gate: Registers | None) -> None:
+    """One BN (paper Fig. 2A); ``gated`` puts G and X = PASS(G, Inp) in front of CI."""
+    net.add_compartment(f"{name}.Inp", threshold="pass", **p.inp.as_kwargs())
+    net.add_compartment(f"{name}.AM", threshold="pass", **p.am.as_kwargs())
+    value = f"{name}.Inp"
+    if gate is not None:
+        net.add_compartment(f"{name}.G", threshold="pass", **gate.as_kwargs())
+        net.add_compartment(f"{name}.X", threshold="pass", decay_u=4096, decay_v=4096, vth_mant=0,
+                            join=Join("pass", gate=f"{name}.G", value=f"{name}.Inp"))
+        value = f"{name}.X"
+    net.add_compartment(f"{name}.CI", threshold="pass", join=Join("pass", gate=f"{name}.AM", value=value),
+                        **p.ci.as_kwargs())
+    net.add_compartment(f"{name}.S", threshold="spike", join=Join("or", dendrites=(f"{name}.CI",)),
+                        **p.s.as_kwargs())
+    net.add_compartment(f"{name}.IN", threshold="spike",
+                        **{**p.in_.as_kwargs(), "vth_mant": p.burst_spikes * p.w_s_in - 1})
+    net.add_synapse(f"{name}.S", [f"{name}.IN"], p.w_s_in)
+    net.add_synapse(f"{name}.IN", [f"{name}.CI"], p.w_in_ci, exp=p.exp_in_ci)
+
+
+def build_gait_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, seed: int = 0,
+                   gaits: tuple[str, ...] = GAITS) -> GaitNetwork:
+    """The multi-gait CPG: the rings of ``gaits``, their tibia BNs, relays and 24 motor neurons.
+
+    ``gaits=("tripod",)`` builds the paper's 64-compartment network (no gates, relays or
+    command inputs) from the same code."""
+    params = params or default_params()
+    gp = gaits_params(params)
+    tb, ti, mo, inp, nw = params.triplet_bn, params.tibia_bn, params.motor, params.input, params.network
+    net = Network()
+
+    def syn(pre: str, posts: list[str], w: int, exp: int = 0, delay: int = 0) -> None:
+        net.add_synapse(pre, posts, w, exp=exp, delay=delay)
+
+    net.add_input(SENSORY, rate_hz=rate_hz, seed=seed)
+    for k, name in enumerate(COMMAND_INPUTS):
+        net.add_input(name, rate_hz=0.0, seed=seed * 16 + 1000 + k)
+    multi = len(gaits) > 1 or gaits != ("tripod",)
+    rings = {g: RINGS[g] for g in gaits}
+    ring_bns = [bn for g in gaits for bn, _ in rings[g]]
+    # Half-centres of every ring, gated by their gait command.
+    for g in gaits:
+        for k, (bn, _) in enumerate(rings[g]):
+            _add_bn(net, bn, tb, gp.gate if multi else None)
+            delay = (inp.delay_r if k == 1 else 0) if g == "tripod" else k * gp.ring_delay
+            syn(SENSORY, [f"{bn}.Inp"], inp.w_inp, inp.exp, delay)
+            syn(SENSORY, [f"{bn}.AM"], inp.w_am, inp.exp, delay)
+            if multi:
+                syn(GAIT_INPUTS[g], [f"{bn}.G"], gp.w_gate)
+    # Mutual inhibition (every other BN, in every ring) and the handover to the next BN.
+    for g in gaits:
+        ring = rings[g]
+        for k, (bn, _) in enumerate(ring):
+            same = [f"{b}.CI" for b, _ in ring if b != bn]
+            other = [f"{b}.CI" for b in ring_bns if b not in dict(ring)]
+            syn(f"{bn}.S", same, nw.w_mutual, nw.exp_mutual)
+            if other:
+                syn(f"{bn}.S", other, gp.w_cross, nw.exp_mutual)
+            nxt = ring[(k + 1) % len(ring)][0]
+            syn(f"{bn}.IN", [f"{nxt}.CI"], nw.w_handover, nw.exp_handover)
+    # Tibia BNs: the paper's BN_T for the tripod ring, BN_TG shared by the other rings.
+    tibia_sets: dict[str, tuple[str, ...]] = {}
+    if "tripod" in gaits:
+        tibia_sets["BN_T"] = ("tripod",)
+    if any(g != "tripod" for g in gaits):
+        tibia_sets["BN_TG"] = tuple(g for g in gaits if g != "tripod")
+    for prefix in tibia_sets:
+        for leg in LEGS:
+            _add_bn(net, f"{prefix}_{leg}", ti, None)
+    # Motor neurons (the paper's 24, same names and registers).
+    for leg in LEGS:
+        for m in MOTOR_KINDS:
+            regs = (mo.fmn if m.startswith("F") else mo.et if m == "E_T" else mo.emn).as_kwargs()
+            if m.startswith("E"):
+                regs["bias_mant"] = mo.tonic_bias_mant
+            net.add_compartment(f"{m}_{leg}", threshold="spike", **regs)
+    e, cd = mo.exp, mo.coxa_delay
+    # Pacing of the tibia BNs and lowering of the feet at the end of each phase.
+    for g in gaits:
+        prefix = "BN_T" if g == "tripod" else "BN_TG"
+        for bn, legs in rings[g]:
+            for leg in legs:
+                syn(f"{bn}.S", [f"{prefix}_{leg}.Inp"], ti.w_drive_inp, ti.exp_drive)
+                syn(f"{bn}.S", [f"{prefix}_{leg}.AM"], ti.w_drive_am, ti.exp_drive)
+                syn(f"{bn}.IN", [f"E_T_{leg}"], mo.w_lower, mo.exp_lower)
+    for prefix in tibia_sets:
+        for leg in LEGS:
+            t = f"{prefix}_{leg}"
+            syn(f"{t}.S", [f"F_T_{leg}"], mo.w_bnt_fmn, e)
+            syn(f"{t}.S", [f"E_T_{leg}"], mo.w_bnt_emn, mo.exp_inh)
+            syn(f"{t}.S", [f"F_C_{leg}"], mo.w_bnt_coxa, e, cd)
+            if prefix == "BN_T":  # the paper's stance stroke of the opposite leg
+                syn(f"{t}.S", [f"E_C_{OPPOSITE[leg]}"], mo.w_bnt_coxa, e, cd)
+    for leg in LEGS:
+        opp = OPPOSITE[leg]
+        syn(f"F_T_{leg}", [f"E_T_{opp}"], mo.w_contra_emn, mo.exp_inh)
+        syn(f"E_T_{leg}", [f"E_T_{opp}"], mo.w_contra_emn, mo.exp_inh)
+    if not multi:
+        return GaitNetwork(net, {g: tuple(b for b, _ in rings[g]) for g in gaits})
+    # Stance counters of the N >= 3 rings: one E_C spike per w_stance-th share of a burst.
+    for leg in LEGS:
+        net.add_compartment(f"SC_{leg}", threshold="spike", **gp.stance.as_kwargs())
+        syn(f"SC_{leg}", [f"E_C_{leg}"], mo.w_bnt_coxa, e, cd)
+    for g in gaits:
+        if g == "tripod":
+            continue
+        for bn, legs in rings[g]:
+            stance = [f"SC_{leg}" for leg in LEGS if leg not in legs]
+            syn(f"{bn}.S", stance, gp.w_stance_tetrapod if g == "tetrapod" else gp.w_stance_wave)
+    # Turning: rate-coded veto of one side's coxa spikes.
+    for name, sidechar in ((TURN_LEFT, "L"), (TURN_RIGHT, "R")):
+        posts = [f"{m}_{leg}" for leg in LEGS if leg[0] == sidechar for m in ("F_C", "E_C")]
+        syn(name, posts, gp.w_turn, 0, cd)
+    # Backward: relays that swap each coxa command onto the antagonist.
+    for leg in LEGS:
+        for kind, src, fwd, rev in (
+            ("swing", [f"{p}_{leg}.S" for p in tibia_sets], f"F_C_{leg}", f"E_C_{leg}"),
+            ("stance", ([f"BN_T_{OPPOSITE[leg]}.S"] if "BN_T" in tibia_sets else []) + [f"SC_{leg}"],
+             f"E_C_{leg}", f"F_C_{leg}"),
+        ):
+            r = f"RV_{kind}_{leg}"
+            net.add_compartment(f"{r}.D", threshold="pass", **gp.gate.as_kwargs())
+            net.add_compartment(r, threshold="spike", join=Join("and", dendrites=(f"{r}.D",)),
+                                **gp.relay.as_kwargs())
+            syn(BACKWARD, [f"{r}.D"], gp.w_gate)
+            for s in src:
+                syn(s, [r], gp.w_relay_in)
+            syn(r, [fwd], gp.w_relay_veto, 0, cd - 1)
+            syn(r, [rev], gp.w_relay_out, e, cd - 1)
+    return GaitNetwork(net, {g: tuple(b for b, _ in rings[g]) for g in gaits})
+
+
+def command_rates(cmd: Command, gp: GaitsParams) -> dict[str, float]:
+    """The command inputs' Poisson rates for a resolved (not ``auto``) command."""
+    rates = {name: 0.0 for name in COMMAND_INPUTS}
+    rates[GAIT_INPUTS[cmd.resolved_gait]] = gp.command_hz
+    back = cmd.backward
+    if back:
+        rates[BACKWARD] = gp.command_hz
+    # Counter-clockwise (turn > 0) forward = smaller strokes on the left; walking
+    # backward, the same yaw needs the right side's strokes smaller.
+    inner = TURN_LEFT if (cmd.turn > 0) != back else TURN_RIGHT
+    if cmd.turn != 0:
+        rates[inner] = min(1000.0, abs(cmd.turn) * gp.turn_max_hz)
+    return rates
+
+
+class GaitController:
+    """The multi-gait CPG on the emulator with its decoder: the `CpgController` surface
+    (``step_counts(rate_hz)``, ``decode(counts)``) plus ``set_command`` for gait, turn and
+    direction (the command's rate is the caller's: pass it to ``step_counts``)."""
+
+    joint_names = JOINTS
+    motor_names = MOTOR_NEURONS
+
+    def __init__(self, params: CpgParams | None = None, seed: int = 1, probes: tuple[str, ...] = ()) -> None:
+        self.params = params or default_params()
+        self.gp = gaits_params(self.params)
+        self.seed = int(seed)
+        self.network = build_gait_cpg(self.params, rate_hz=0.0, seed=self.seed)
+        self.emulator = Emulator(self.network.net, probes=probes)
+        self._motor_idx = np.array([self.emulator.index(n) for n in MOTOR_NEURONS])
+        self.decoder = JointDecoder(self.params)
+        self.t_epoch = self.params.t_epoch
+        self._rates: dict[str, float] = {}
+        self.command: Command | None = None
+        self.ticks = 0
+
+    def set_command(self, cmd: Command) -> None:
+        """Set the gait, turn and direction inputs from the next step on."""
+        for name, r in command_rates(cmd, self.gp).items():
+            if self._rates.get(name) != r:
+                self.emulator.set_rate(name, r)
+                self._rates[name] = r
+        self.command = cmd
+
+    def step_counts(self, rate_hz: float) -> np.ndarray:
+        """T_epoch steps at sensory ``rate_hz``, one read of the motor counts (MOTOR_NEURONS order)."""
+        if self._rates.get(SENSORY) != rate_hz:
+            r = check_rate(rate_hz, who="controller")
+            self.emulator.set_rate(SENSORY, r)
+            self._rates[SENSORY] = r
+        self.ticks += 1
+        return self.emulator.run_epoch(self.t_epoch)[0, self._motor_idx]
+
+    def decode(self, counts: np.ndarray) -> np.ndarray:
+        return self.decoder.update(counts).copy()
+
+
+# --------------------------------------------------------------------------- measuring a gait
+#: Transition allowance at the start of a segment before its gait is judged (s).
+SETTLE_S = 4.0
+#: "Rare": at most this share of ticks (gaits.md: "a few percent at most").
+RARE = 0.05
+#: "Common": at least this share of ticks.
+COMMON = 0.20
+
+
+def legs_in_swing(contacts: np.ndarray) -> np.ndarray:
+    """Per tick, how many of the six feet are off the floor (contacts: (n, 6) bool)."""
+    return (~np.asarray(contacts, dtype=bool)).sum(axis=1)
+
+
+def duty_factors(contacts: np.ndarray) -> np.ndarray:
+    """Per leg, the share of ticks in stance."""
+    return np.asarray(contacts, dtype=bool).mean(axis=0)
+
+
+def swing_shares(contacts: np.ndarray) -> dict[int, float]:
+    """Share of ticks with k legs in swing, k = 0..6."""
+    n = legs_in_swing(contacts)
+    return {k: float((n == k).mean()) if len(n) else 0.0 for k in range(7)}
+
+
+def detect_gait(contacts: np.ndarray) -> str:
+    """The gait of a stretch of contacts by docs/gaits.md's rule (the reference's):
+
+    wave if ticks with >= 2 legs in swing are rare and every leg swings; tetrapod if
+    ticks with >= 3 in swing are rare and ticks with exactly 2 common; tripod if ticks
+    with exactly 3 are common; ``standing`` if no leg swings; else ``irregular``.
+    """
+    c = np.asarray(contacts, dtype=bool)
+    if len(c) == 0:
+        return "irregular"
+    n = legs_in_swing(c)
+    if not n.any():
+        return "standing"
+    share = lambda mask: float(mask.mean())  # noqa: E731
+    if share(n >= 2) <= RARE and (duty_factors(c) < 1.0).all():
+        return "wave"
+    if share(n >= 3) <= RARE and share(n == 2) >= COMMON:
+        return "tetrapod"
+    if share(n == 3) >= COMMON:
+        return "tripod"
+    return "irregular"
+
+
+def yaw_rate(time_s: np.ndarray, heading_rad: np.ndarray) -> float:
+    """Mean yaw rate (rad/s, + = counter-clockwise) from unwrapped headings."""
+    t = np.asarray(time_s, dtype=float)
+    if len(t) < 2 or t[-1] <= t[0]:
+        return 0.0
+    h = np.unwrap(np.asarray(heading_rad, dtype=float))
+    return float((h[-1] - h[0]) / (t[-1] - t[0]))
+
+
+def body_frame_speed(time_s: np.ndarray, position: np.ndarray, heading_rad: np.ndarray) -> float:
+    """Mean forward speed in the body frame (m/s; negative walking backward): each tick's
+    displacement projected on that tick's heading, summed, over the elapsed time."""
+    t = np.asarray(time_s, dtype=float)
+    if len(t) < 2 or t[-1] <= t[0]:
+        return 0.0
+    p = np.asarray(position, dtype=float)[:, :2]
+    h = np.unwrap(np.asarray(heading_rad, dtype=float))
+    d = np.diff(p, axis=0)
+    hm = 0.5 * (h[1:] + h[:-1])
+    fwd = d[:, 0] * np.cos(hm) + d[:, 1] * np.sin(hm)
+    return float(fwd.sum() / (t[-1] - t[0]))
+
+
+def stability_margin(com_xy: np.ndarray, feet_xy: np.ndarray, contacts: np.ndarray) -> float:
+    """Static stability margin of one tick (m): the distance from the centre of mass's
+    vertical projection to the edge of the support polygon (the convex hull of the feet
+    in contact), positive inside, negative outside; -inf with fewer than 3 feet down."""
+    pts = np.asarray(feet_xy, dtype=float)[np.asarray(contacts, dtype=bool)]
+    if len(pts) < 3:
+        return float("-inf")
+    hull = _convex_hull(pts)
+    if len(hull) < 3:
+        return float("-inf")
+    c = np.asarray(com_xy, dtype=float)
+    best = float("inf")
+    inside = True
+    for i in range(len(hull)):
+        a, b = hull[i], hull[(i + 1) % len(hull)]
+        e = b - a
+        # counter-clockwise hull: inside is to the left of every edge
+        cross = e[0] * (c[1] - a[1]) - e[1] * (c[0] - a[0])
+        if cross < 0:
+            inside = False
+        L = float(np.hypot(*e))
+        tt = float(np.clip(np.dot(c - a, e) / (L * L), 0.0, 1.0)) if L > 0 else 0.0
+        best = min(best, float(np.hypot(*(a + tt * e - c))))
+    return best if inside else -best
+
+
+def stability_margins(com_xy: np.ndarray, feet_xy: np.ndarray, contacts: np.ndarray) -> np.ndarray:
+    """Per tick margins: com_xy (n, 2), feet_xy (n, 6, 2), contacts (n, 6)."""
+    return np.array([stability_margin(com_xy[k], feet_xy[k], contacts[k]) for k in range(len(com_xy))])
+
+
+def _convex_hull(pts: np.ndarray) -> np.ndarray:
+    """Andrew's monotone chain, counter-clockwise, no repeated end point."""
+    p = sorted(map(tuple, pts))
+    if len(p) <= 2:
+        return np.array(p)
+
+    def half(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
+        for q in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (q[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(q)
+        return out
+
+    lower, upper = half(p), half(p[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def segment_summaries(time_s: np.ndarray, position: np.ndarray, heading_rad: np.ndarray, contacts: np.ndarray,
+                      com_xy: np.ndarray, feet_xy: np.ndarray, fallen: np.ndarray, schedule: Any,
+                      settle_s: float = SETTLE_S) -> list[dict[str, Any]]:
+    """Per command segment: the commanded values and what the body did (issue 9, item 4).
+
+    Tick k ends at ``time_s[k]``. Speed, yaw rate, gait, duty factor and static
+    stability are measured from ``settle_s`` after the segment starts (the transition
+    allowance; the whole segment if it is shorter than twice that); ``fell`` over all of it.
+    """
+    t = np.asarray(time_s, dtype=float)
+    out: list[dict[str, Any]] = []
+    duration = float(t[-1]) if len(t) else 0.0
+    for t0, t1, cmd in schedule.segments(duration + 1e-9):
+        t1 = round(min(t1, duration), 6)
+        allow = settle_s if t1 - t0 >= 2 * settle_s else 0.0
+        seg = (t > t0 + 1e-9) & (t <= t1 + 1e-9)
+        m = (t > t0 + allow + 1e-9) & (t <= t1 + 1e-9)
+        # include the tick before the measured window so that displacements start at its edge
+        idx = np.nonzero(m)[0]
+        if idx.size and idx[0] > 0:
+            idx = np.concatenate([[idx[0] - 1], idx])
+        c = np.asarray(contacts, dtype=bool)[m]
+        margins = stability_margins(np.asarray(com_xy)[m], np.asarray(feet_xy)[m], c) if c.size else np.zeros(0)
+        shares = swing_shares(c) if c.size else {k: 0.0 for k in range(7)}
+        out.append({
+            "t0_s": float(t0), "t1_s": float(t1), "measured_from_s": float(t0 + allow),
+            **cmd.as_dict(), "gait_run": cmd.resolved_gait,
+            "mean_speed_m_s": body_frame_speed(t[idx], np.asarray(position)[idx], np.asarray(heading_rad)[idx]),
+            "yaw_rate_rad_s": yaw_rate(t[idx], np.asarray(heading_rad)[idx]),
+            "gait_detected": detect_gait(c),
+            "duty_factor": float(duty_factors(c).mean()) if c.size else 1.0,
+            "duty_factor_per_leg": {leg: float(v) for leg, v in zip(LEGS, duty_factors(c))} if c.size else {},
+            "share_ticks_by_legs_in_swing": {str(k): round(v, 4) for k, v in shares.items()},
+            "statically_stable_share": float((margins > 0).mean()) if margins.size else 0.0,
+            "min_stability_margin_m": float(margins.min()) if margins.size else float("nan"),
+            "fell": bool(np.asarray(fallen)[seg].any()),
+        })
+    return out

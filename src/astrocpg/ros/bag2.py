@@ -25,6 +25,7 @@ This module imports neither rospy nor astrocpg's ROS 1 nodes.
 from __future__ import annotations
 
 import math
+import os
 import shutil
 from pathlib import Path
 from typing import Any, Protocol, Sequence
@@ -34,10 +35,7 @@ import numpy as np
 from astrocpg.robot.physics import JOINT_NAMES
 from astrocpg.robot.urdf import BASE_LINK, matrix_to_quat, robot_description, urdf_joints
 
-try:
-    from astrocpg.errors import AstrocpgError as _BagError
-except ImportError:  # pragma: no cover - older library layout
-    _BagError = ValueError  # type: ignore[misc,assignment]
+from astrocpg.errors import AstrocpgError
 
 DEFAULT_NS = "/hexapod"
 ODOM_FRAME = "odom"
@@ -81,13 +79,18 @@ def check_bag2_path(path: str | Path, overwrite: bool = False, param: str = "bag
     """
     d = bag2_dir(path)
     if str(path).strip() == "":
-        raise _BagError(f"{param} = {str(path)!r} is empty")
+        raise AstrocpgError(param=param, value=str(path), reason="is empty")
     if d.exists():
         if not (overwrite and d.is_dir() and (d / "metadata.yaml").exists()):
-            raise _BagError(f"{param} = {str(path)!r}: {d} exists already (a rosbag2 bag is a new directory)")
-    parent = d.resolve().parent
-    if parent.exists() and not parent.is_dir():
-        raise _BagError(f"{param} = {str(path)!r}: {parent} is not a folder")
+            raise AstrocpgError(param=param, value=str(path),
+                                reason=f"would be the directory {str(d)!r}, which exists already "
+                                       "(a rosbag2 bag is a new directory)")
+    probe = d.absolute().parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise AstrocpgError(param=param, value=str(path), reason=f"cannot be written ({str(probe)!r} is not a "
+                                                                  "writable folder)")
     return d
 
 
@@ -139,9 +142,9 @@ def write_bag2(log: TickLog, path: str | Path, *, urdf: str | None = None, ns: s
     qvel = None if qvel is None else np.asarray(qvel, dtype=float).reshape(n, len(names))
     vx, vy = getattr(log, "forward_velocity_m_s", None), getattr(log, "lateral_velocity_m_s", None)
     if n and not np.all(np.diff(t) > 0):
-        raise _BagError("time_s must increase from tick to tick")
+        raise AstrocpgError("time_s must increase from tick to tick")
     if n and (not np.isfinite(t).all() or t[0] < 0):
-        raise _BagError(f"time_s[0] = {t[0]!r} must be a finite, non-negative simulated time")
+        raise AstrocpgError(f"time_s[0] = {t[0]!r} must be a finite, non-negative simulated time")
     stamps = np.rint(t * 1e9).astype(np.int64)
 
     urdf_text = robot_description() if urdf is None else urdf
@@ -151,7 +154,7 @@ def write_bag2(log: TickLog, path: str | Path, *, urdf: str | None = None, ns: s
     index = {nm: i for i, nm in enumerate(names)}
     missing = [j.name for j in moving if j.name not in index]
     if missing:
-        raise _BagError(f"the URDF's joints {missing} are not in the log's joint names")
+        raise AstrocpgError(f"the URDF's joints {missing} are not in the log's joint names")
 
     ts = get_typestore(Stores.ROS2_HUMBLE)
     T = ts.types

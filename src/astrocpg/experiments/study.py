@@ -333,6 +333,10 @@ class LocalExecutor:
                                        f"{len(pending)} trials not run (rerun the study to resume)")
 
 
+#: Dask settings for the workers of a local cluster (docs/cluster.md: the same for a SLURM one).
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+
+
 class DaskExecutor:
     """A local Dask cluster of ``workers`` processes on loopback, or an existing one at ``scheduler``."""
 
@@ -352,8 +356,14 @@ class DaskExecutor:
         if self.scheduler:
             self.client = Client(self.scheduler, timeout="30s")
         else:
-            self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                        host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+            import dask
+
+            # The workers' statistical profiler takes the GIL every 10 ms from the thread that
+            # runs the trial: on a loaded machine that costs trials up to half their speed.
+            with dask.config.set(WORKER_CONFIG):
+                self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                            host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                            silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
         return self
 
@@ -557,7 +567,7 @@ def check_spec(spec: StudySpec) -> None:
     from ..checks import check_count, check_duration, check_rate, check_seed
 
     check_count(spec.trials, "trials")
-    check_duration(spec.duration_s)
+    check_duration(spec.duration_s, min_s=0.01 if spec.trial_fn == WALK_TRIAL else 0.0)  # a walk: >= one tick
     check_seed(spec.seed)
     names = [a.name for a in spec.axes]
     if len(set(names)) != len(names):

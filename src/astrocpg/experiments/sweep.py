@@ -1,27 +1,35 @@
-"""`astrocpg sweep` / `astrocpg.sweep()`: the paper's Fig. 6, mean walking speed per input rate.
+"""`astrocpg sweep` / `astrocpg.sweep()`: the paper's Fig. 6, mean walking speed per input rate,
+and studies over any parameter of the set.
 
-Trials run in worker processes; trial k of every rate uses seed + k, so the result
-does not depend on how many workers ran it or in which order they finished.
+A sweep is a study (experiments/study.py): the rates, crossed with every ``--param
+KEY=LO:HI:STEP`` and ``--terrain`` given, times ``trials``. Trial ``i`` draws its seed from
+``numpy.random.SeedSequence(seed).spawn(n)[i]``, so the result does not depend on how many
+workers ran it, on which executor, or in which order they finished. Trials run in local
+processes (``processes``, the default: one per core), on a local Dask cluster
+(``workers=N``) or on an existing one (``scheduler="tcp://HOST:PORT"``).
+
+Given ``out``, trials stream to ``out/results.csv`` as they finish and an interrupted sweep
+resumes there; without it they go to a temporary folder and `save(dir)` writes them.
 """
 
 from __future__ import annotations
 
 import argparse
-import multiprocessing
-import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
 from ..checks import check_count, check_duration, check_rate, check_seed
-from ..cpg.schedule import RateSchedule
 from ..errors import AstrocpgError
 from ..loop import TICK_S
 from .outdir import pyplot, save_figure
 from .results import ExperimentResult
+from .study import (
+    Axis, StudyResult, StudySpec, add_study_arguments, make_executor, parse_param, parse_values, plot_study, run_study,
+)
 from .walk import BODY_LENGTH_M
 
 DEFAULT_RATES = "20:50:5"
@@ -29,92 +37,130 @@ DEFAULT_RATES = "20:50:5"
 
 def parse_rates(text: str | list[float] | tuple[float, ...]) -> list[float]:
     """``"20:50:5"`` (start:stop:step, stop included), ``"20,30,45"``, or a list of rates."""
-    if isinstance(text, (list, tuple)):
-        rates = list(text)
-    else:
-        try:
-            if ":" in text:
-                a, b, s = (float(x) for x in text.split(":"))
-                if s <= 0 or b < a:
-                    raise ValueError
-                rates = list(np.round(np.arange(a, b + s / 2, s), 9))
-            else:
-                rates = [float(x) for x in text.split(",")]
-        except (ValueError, AttributeError):
-            raise AstrocpgError(param="rates", value=text,
-                                reason="is not start:stop:step (step > 0) or a list r1,r2,...") from None
-    if not rates:
+    values: Sequence[Any] = list(text) if isinstance(text, (list, tuple)) else parse_values(str(text), "rates")
+    if not values:
         raise AstrocpgError(param="rates", value=text, reason="names no rate")
-    return [check_rate(r, "rates") for r in rates]
+    for v in values:
+        if isinstance(v, str):
+            raise AstrocpgError(param="rates", value=text, reason="must be numbers of Hz")
+    return [check_rate(r, "rates") for r in values]
 
 
-def _trial(rate: float, seed: int, duration: float) -> tuple[float, int, float, bool, int]:
-    from ..loop import run_walk
+def parse_terrains(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
+    """``"flat,rough:15"`` (or a list) -> checked terrain specs; None = flat, no terrain column."""
+    if text is None:
+        return None
+    from ..robot.terrain import Terrain
 
-    log = run_walk(RateSchedule.constant(rate), duration, seed=seed)
-    speed = float((log.position[-1, 0] - log.position[0, 0]) / log.duration_s)
-    unsupported = int((log.foot_contacts.sum(axis=1) < 3).sum())
-    return rate, seed, speed, log.fell, unsupported
+    items = [t.strip() for t in text.split(",")] if isinstance(text, str) else [str(t).strip() for t in text]
+    if not items or any(not t for t in items):
+        raise AstrocpgError(param="terrain", value=text, reason="names no terrain")
+    return tuple(str(Terrain.parse(t)) for t in items)
 
 
 @dataclass(kw_only=True)
 class SweepResult(ExperimentResult):
-    """Fig. 6: every trial's mean speed (``speeds[rate index, trial]``) and support."""
+    """Fig. 6: every trial's mean speed (``speeds[rate index]``: all trials at that rate) and support."""
 
-    speeds: np.ndarray
-    unsupported: np.ndarray  # ticks with fewer than 3 loaded feet, per (rate, trial)
-    files = ("speeds.csv", "sweep.png")
+    study: StudyResult
+    speeds: list[list[float]]
+    unsupported: list[list[int]]  # ticks with fewer than 3 loaded feet, per trial at each rate
+    results_csv: str = ""
+    files = ("speeds.csv", "sweep.png", "results.csv")
+    study_files: dict[str, str] = field(default_factory=dict)
 
     def write_files(self, outdir: Path) -> None:
-        s = self.summary
+        target = outdir / "results.csv"
+        if self.results_csv and (not target.exists() or target.read_text() != self.results_csv):
+            target.write_text(self.results_csv)
+        spec = self.study.spec
+        extra = [a.name for a in spec.axes if a.name != "rate_hz"]
         with (outdir / "speeds.csv").open("w") as f:
-            f.write("rate_hz,trial,seed,mean_speed_m_s,ticks_with_fewer_than_3_feet_down\n")
-            for i, r in enumerate(s["rates_hz"]):
-                for k in range(s["trials"]):
-                    f.write(f"{r:g},{k},{s['seed'] + k},{self.speeds[i, k]:.6f},{self.unsupported[i, k]}\n")
-        _plot(outdir / "sweep.png", s)
+            f.write(",".join(["rate_hz", *extra, "trial", "seed", "mean_speed_m_s",
+                              "ticks_with_fewer_than_3_feet_down"]) + "\n")
+            for r in sorted(self.study.rows, key=lambda r: (r["rate_hz"], r["trial"])):
+                f.write(",".join([f"{r['rate_hz']:g}", *(str(r[x]) for x in extra), str(r["rep"]), str(r["seed"]),
+                                  f"{r['speed_m_s']:.6f}", str(r["ticks_fewer_than_3_feet"])]) + "\n")
+        _plot(outdir / "sweep.png", self.summary)
+        self.study_files = plot_study(self.study, outdir)
 
 
 def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duration_s: float = 60.0, seed: int = 1,
-          workers: int = os.cpu_count() or 1, progress: bool = True) -> SweepResult:
-    """Run ``trials`` walks of ``duration_s`` at every rate in worker processes; writes nothing."""
-    from tqdm import tqdm
+          params: Any = None, param: Sequence[str | Axis] = (), terrain: str | Sequence[str] | None = None,
+          processes: int | None = None, workers: int | None = None, scheduler: str | None = None,
+          out: str | Path | None = None, progress: bool = True) -> SweepResult:
+    """Walk ``trials`` times for ``duration_s`` at every rate (and every swept parameter value).
+
+    ``param``: ``"KEY=LO:HI:STEP"`` strings (or Axis objects) over dotted keys of the set;
+    ``terrain``: ``"flat,rough:15"``; ``processes`` / ``workers`` / ``scheduler``: where the
+    trials run (at most one). Every input is checked before anything runs.
+    """
+    from .results import resolve_params
 
     rate_list = parse_rates(rates)
     trials = check_count(trials, "trials", 1, 100_000)
     duration_s = check_duration(duration_s, min_s=TICK_S, who="sweep")
     seed = check_seed(seed)
-    if seed + trials - 1 > 2**63 - 1:
-        raise AstrocpgError(param="seed", value=seed, reason="+ trials - 1 must stay below 2**63")
-    workers = check_count(workers, "workers", 1, 1024)
-    jobs = [(r, seed + k, duration_s) for r in rate_list for k in range(trials)]
-    results: dict[tuple[float, int], tuple[float, bool, int]] = {}
-    # Workers are spawned, not forked: a fork of a process that already runs threads
-    # (numba's thread pool, rospy, a user's own) can crash or deadlock the child.
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as ex:
-        futs = [ex.submit(_trial, *j) for j in jobs]
-        for f in tqdm(as_completed(futs), total=len(futs), unit="trial", desc="sweep", disable=not progress):
-            r, s, v, fell, unsupported = f.result()
-            results[(r, s)] = (v, fell, unsupported)
-    speeds = np.array([[results[(r, seed + k)][0] for k in range(trials)] for r in rate_list])
-    unsup = np.array([[results[(r, seed + k)][2] for k in range(trials)] for r in rate_list])
-    falls = sum(fell for _, fell, _ in results.values())
-    summary = {
-        "rates_hz": rate_list,
-        "trials": trials,
-        "duration_s": duration_s,
-        "seed": seed,
-        "mean_speed_m_s": speeds.mean(axis=1).tolist(),
-        "min_speed_m_s": speeds.min(axis=1).tolist(),
-        "max_speed_m_s": speeds.max(axis=1).tolist(),
-        "mean_speed_body_lengths_s": (speeds.mean(axis=1) / BODY_LENGTH_M).tolist(),
-        "trial_speeds_m_s": speeds.tolist(),
-        "falls": int(falls),
+    axes = [p if isinstance(p, Axis) else parse_param(p) for p in param]
+    terrains = parse_terrains(terrain)
+    if terrains is not None:
+        axes.append(Axis("terrain", terrains))
+    axes.append(Axis("rate_hz", tuple(float(r) for r in rate_list)))
+    base = None if params is None else resolve_params(params).to_dict()
+    spec = StudySpec(axes=tuple(axes), trials=trials, duration_s=duration_s, seed=seed, base_params=base)
+    executor = make_executor(processes, workers, scheduler)
+    from .study import check_spec
+
+    check_spec(spec)
+    if out is None:
+        with tempfile.TemporaryDirectory(prefix="astrocpg-sweep-") as tmp:
+            res = run_study(spec, tmp, executor, progress=progress)
+            text = (Path(tmp) / "results.csv").read_text()
+    else:
+        res = run_study(spec, out, executor, progress=progress)
+        text = (Path(out) / "results.csv").read_text()
+    return _result(res, rate_list, text, terrains)
+
+
+def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str, ...] | None) -> SweepResult:
+    spec = res.spec
+    speeds = [[float(r["speed_m_s"]) for r in res.rows if r["rate_hz"] == float(rt)] for rt in rates]
+    unsup = [[int(r["ticks_fewer_than_3_feet"]) for r in res.rows if r["rate_hz"] == float(rt)] for rt in rates]
+    per_rate = len(speeds[0])
+    summary: dict[str, Any] = {
+        "rates_hz": rates,
+        "trials": spec.trials,
+        "duration_s": spec.duration_s,
+        "seed": spec.seed,
+        "seeds": "trial i: numpy.random.SeedSequence(seed).spawn(n)[i] (results.csv lists each)",
+        "mean_speed_m_s": [float(np.mean(s)) for s in speeds],
+        "min_speed_m_s": [float(np.min(s)) for s in speeds],
+        "max_speed_m_s": [float(np.max(s)) for s in speeds],
+        "mean_speed_body_lengths_s": [float(np.mean(s)) / BODY_LENGTH_M for s in speeds],
+        "trial_speeds_m_s": speeds,
+        "falls": int(np.nansum(res.values("fell"))),
         # Support: ticks (of all trials at a rate) with fewer than three loaded feet.
-        "ticks_with_fewer_than_3_feet_down": unsup.sum(axis=1).tolist(),
-        "ticks_per_rate": trials * int(round(duration_s / TICK_S)),
+        "ticks_with_fewer_than_3_feet_down": [int(sum(u)) for u in unsup],
+        "ticks_per_rate": per_rate * int(round(spec.duration_s / TICK_S)),
+        "terrain": list(terrains) if terrains else "flat",
+        "swept": {a.name: list(a.values) for a in spec.axes},
+        "trials_total": spec.n_trials,
+        "trials_run": res.trials_run,
+        "trials_reused": res.trials_reused,
+        "executor": res.executor,
+        "energy_uJ_per_s": {m: [_mean(res, c, rt) for rt in rates] for m, c in
+                            (("davies2018", "energy_davies2018_uJ_per_s"), ("sanafe2025", "energy_sanafe2025_uJ_per_s"))},
+        "energy_uJ_per_m": {m: [_mean(res, c, rt) for rt in rates] for m, c in
+                            (("davies2018", "energy_davies2018_uJ_per_m"), ("sanafe2025", "energy_sanafe2025_uJ_per_m"))},
+        "energy_label": "estimates from counted operations, not measurements (docs/energy.md)",
+        "per_axis": res.summary["per_axis"],
     }
-    return SweepResult(summary=summary, speeds=speeds, unsupported=unsup)
+    return SweepResult(summary=summary, study=res, speeds=speeds, unsupported=unsup, results_csv=text)
+
+
+def _mean(res: StudyResult, column: str, rate: float) -> float | None:
+    x = [float(r[column]) for r in res.rows if r["rate_hz"] == float(rate) and r[column] is not None]
+    return float(np.mean(x)) if x else None
 
 
 def _plot(path: Path, s: dict[str, Any]) -> None:
@@ -125,25 +171,26 @@ def _plot(path: Path, s: dict[str, Any]) -> None:
     ax.errorbar(r, m, yerr=[m - lo, hi - m], fmt="o-", capsize=4)
     ax.set_xlabel("input rate (Hz)")
     ax.set_ylabel("mean speed (cm/s)")
-    ax.set_title(f"{s['trials']} trials of {s['duration_s']:g} s per rate (bars: min-max)")
+    n = len(s["trial_speeds_m_s"][0])
+    ax.set_title(f"{n} trials of {s['duration_s']:g} s per rate (bars: min-max)")
     save_figure(fig, path)
 
 
 def _main(a: argparse.Namespace) -> int:
-    r = sweep(rates=a.rates, trials=a.trials, duration_s=a.duration, seed=a.seed, workers=a.workers)
+    r = sweep(rates=a.rates, trials=a.trials, duration_s=a.duration, seed=a.seed, params=a.params, param=a.param,
+              terrain=a.terrain, processes=a.processes, workers=a.workers, scheduler=a.scheduler, out=a.out,
+              progress=not a.no_progress)
     out = r.save(a.out)
     for rate, m in zip(r.summary["rates_hz"], r.summary["mean_speed_m_s"]):
         print(f"{rate:5g} Hz: {100 * m:6.2f} cm/s")
-    print(f"results in {out}")
+    print(f"{r.summary['trials_run']} trials run, {r.summary['trials_reused']} reused, on {r.summary['executor']}; "
+          f"results in {out}")
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("sweep", help="mean speed per input rate over trials (Fig. 6)")
-    p.add_argument("--rates", default=DEFAULT_RATES, help="start:stop:step in Hz, or r1,r2,...")
-    p.add_argument("--trials", type=int, default=10)
-    p.add_argument("--duration", type=float, default=60.0, help="seconds per trial")
-    p.add_argument("--seed", type=int, default=1, help="trial k of every rate uses seed + k")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p = sub.add_parser("sweep", help="mean speed per input rate over trials (Fig. 6), and parameter studies")
+    add_study_arguments(p, rates=DEFAULT_RATES, trials=10, duration=60.0)
+    p.add_argument("--terrain", help="terrain(s) to cross with the grid, e.g. flat,rough:15 (default: flat)")
     p.add_argument("--out", default="results/sweep")
     p.set_defaults(func=_main)

@@ -22,6 +22,7 @@ from ..cpg.gaits import build_gait_cpg, segment_summaries
 from ..cpg.params import CpgParams
 from ..cpg.schedule import FIG5_DURATION_S, FIG5_SCHEDULE, RateSchedule
 from ..faults import Fault, FaultSchedule
+from ..loihi.energy import walk_energy
 from ..loop import TICK_S, WalkLog, run_walk, segment_speeds
 from ..robot.terrain import Terrain
 from .faults import fault_summary
@@ -172,6 +173,7 @@ def summarize(log: WalkLog, schedule: RateSchedule, seed: int, params_version: s
         "ticks_with_fewer_than_3_feet_down": int((feet < 3).sum()),
         "motor_spikes": int(log.counts.sum()),
         "chip_energy_estimate": log.energy,
+        "chip_energy": walk_energy(log.energy, log.duration_s, dx),  # per second and per metre, two models
         "body_length_m": BODY_LENGTH_M,
         "real_time_factor": log.real_time_factor,
         "timing_s": {k: round(v, 4) for k, v in log.timing_s.items()},

@@ -3,13 +3,16 @@ specs, command lines and parameter files.
 
 Each property asserts that the only exception that comes out is the project's own
 (`AstrocpgError`, of which loihi's `NetworkError` is one), in one line that names a
-field. Example counts (settings below) add up to more than 10,000; every example is a
-parse or a check, never a run, so the whole file takes a few tens of seconds.
+field. Example counts (settings below): 3,500 network tables + 2,500 corrupt network
+files + 2,500 schedules + 1,500 fault specs + 700 parameter files + 120 emulate command lines = 10,820. Every
+example is a parse and a build with at most a few steps, so the file takes a few tens
+of seconds (derandomized: the same examples on every run).
 """
 
 from __future__ import annotations
 
 import copy
+import math
 import datetime as dt
 from pathlib import Path
 from typing import Any
@@ -120,7 +123,7 @@ def load_and_build(path: Path) -> None:
         check_error(e, NETWORK_FIELDS)
 
 
-@settings(max_examples=4000, **FAST)
+@settings(max_examples=3500, **FAST)
 @given(d=mutated_networks())
 def test_malformed_network_tables(tmp_path_factory, d: dict[str, Any]) -> None:
     try:
@@ -219,3 +222,114 @@ def test_malformed_fault_specs(text: str) -> None:
         assert e.param == "fault"
         return
     assert f.kind in ("dropout", "noise") and f.kind in FAULT_KINDS  # twice is fine on the input
+
+
+# --- parameter files -----------------------------------------------------------------------
+def _param_table() -> dict[str, Any]:
+    import tomllib
+
+    from astrocpg.cpg.params import DEFAULT_VERSION, SETS_DIR
+
+    return tomllib.loads((SETS_DIR / f"{DEFAULT_VERSION}.toml").read_text())
+
+
+PARAMS = _param_table()
+PARAM_PATHS = _paths(PARAMS)
+hostile_param_values = st.one_of(
+    hostile_values,
+    st.sampled_from([float("nan"), float("inf"), -float("inf"), 1e308, -1e308, 10**30, -(10**30),
+                     2**63, 0, -1, 4097, 1e-320, [float("nan"), 1.0], [-1e300, 1e300], [1.0, 0.5]]),
+)
+
+
+@st.composite
+def mutated_params(draw: st.DrawFn) -> tuple[dict[str, Any], tuple[Any, ...]]:
+    d = copy.deepcopy(PARAMS)
+    path = draw(st.sampled_from(PARAM_PATHS))
+    node: Any = d
+    for k in path[:-1]:
+        node = node[k]
+    how = draw(st.sampled_from(["set", "set", "set", "set", "delete", "add"]))
+    if how == "set":
+        node[path[-1]] = draw(hostile_param_values)
+    elif how == "delete":
+        del node[path[-1]]
+    elif isinstance(node, dict):
+        node[draw(st.sampled_from(["rate", "decay", "x", "vth"]))] = draw(hostile_param_values)
+    return d, path
+
+
+def _param_fields(path: tuple[Any, ...]) -> set[str]:
+    """A message about a change at ``path`` names some part of it (or the file, or the set)."""
+    return {str(p) for p in path if not isinstance(p, int)} | {"params.toml", "version", "parameter"}
+
+
+@settings(max_examples=700, **FAST)
+@given(case=mutated_params())
+def test_malformed_parameter_files(tmp_path_factory, case: tuple[dict[str, Any], tuple[Any, ...]]) -> None:
+    from astrocpg.cpg.controller import CpgController
+    from astrocpg.cpg.params import load_params
+
+    d, path = case
+    try:
+        text = tomli_w.dumps(d)
+    except (TypeError, ValueError):
+        assume(False)
+    p = tmp_path_factory.getbasetemp() / "params.toml"
+    p.write_text(text)
+    try:
+        params = load_params(p)
+        ctl = CpgController(params, seed=1)  # builds and compiles the network: every register checked
+        for _ in range(3):
+            ctl.decode(ctl.step_counts(40.0))
+    except AstrocpgError as e:
+        check_error(e, _param_fields(path))
+        return
+    # what loads is finite everywhere
+    for key, value in params.items():
+        if isinstance(value, float):
+            assert math.isfinite(value), (key, value)
+
+
+# --- command lines ---------------------------------------------------------------------------
+#: Step counts: junk, small valid ones, and counts far beyond the cap (never a long run).
+step_texts = st.one_of(
+    st.sampled_from(["", " ", "nan", "-inf", "1e400", "0x10", "1_0", "--1", "5.", ".5", "abc", "1e3", "-0"]),
+    st.integers(-5, 50).map(str),
+    st.integers(10**9, 10**30).map(str),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+)
+
+
+@settings(max_examples=120, **FAST)
+@given(
+    steps=step_texts,
+    probes=st.lists(st.sampled_from(["a.v", "a.u", "a.spikes", "b.flag", "a", ".v", "ghost.v", "i.spikes", "a.w",
+                                     "", "a.v.v"]), max_size=3),
+    net=st.sampled_from(["good", "missing", "folder", "bytes"]),
+    extra=st.lists(st.sampled_from(["--no-plot", "--steps", "--probe", "-x", "--out"]), max_size=2),
+)
+def test_hostile_emulate_command_lines(tmp_path_factory, capsys, steps: str, probes: list[str], net: str,
+                                       extra: list[str]) -> None:
+    from astrocpg.cli import main
+
+    base = tmp_path_factory.getbasetemp()
+    paths = {"good": base / "good.toml", "missing": base / "missing.toml", "folder": base, "bytes": base / "b.toml"}
+    paths["good"].write_text(tomli_w.dumps(VALID))
+    paths["bytes"].write_bytes(b"\xff\xfe[compartment.a]\n")
+    out = base / "emulate_out"
+    argv = ["emulate", str(paths[net]), "--steps", steps, "--out", str(out), "--no-plot"]
+    for p in probes:
+        argv += ["--probe", p]
+    argv += extra
+    try:
+        rc = main(argv)
+    except SystemExit as e:  # argparse: a malformed command line, one usage line and the error
+        rc = int(e.code or 0)
+        assert rc == 2
+        capsys.readouterr()
+        return
+    err = capsys.readouterr().err
+    assert rc in (0, 2)
+    if rc == 2:
+        assert len(err.strip().splitlines()) == 1 and "error" in err, err

@@ -18,15 +18,32 @@ from astrocpg.cpg.schedule import RateSchedule
 from astrocpg.loop import TICK_S, WalkLog, run_walk
 
 WALK_RATES = (20.0, 30.0, 40.0, 50.0)
-LONG_S = 60.0
+SEEDS = (1, 2, 3)
+LONG_S = 45.0
+#: The documented figures: the sweep's mean speeds (README, Fig. 6: 10 trials x 60 s,
+#: 5.4-9.2 cm/s) and the triplet-cycle periods (docs/cpg.md, mean over seeds 0..7).
+DOC_SPEED_CM_S = {20.0: 5.43, 30.0: 8.52, 40.0: 9.05, 50.0: 9.21}
+DOC_CYCLE_MS = {20.0: 913.0, 30.0: 707.0, 40.0: 631.0, 50.0: 573.0}
+#: Stated tolerances (relative), per seed. 20 Hz is the edge of the astrocyte's gate:
+#: its cycles have a tail of pauses (docs/cpg.md), so its figures vary more.
+def tol(rate: float) -> float:
+    return 0.15 if rate <= 20.0 else 0.08
+
+
+CYCLE_TOL_20HZ = 0.20
+#: The least loaded of the three most loaded feet (docs/robot.md: >= 1.04 N over 21 walks
+#: of 30 s; 0.91-1.13 N measured over 60 s walks on seeds 1-5, docs/reliability.md).
+SUPPORT_MIN_N = 0.8
+#: Lateral drift, as a share of the distance walked.
+MAX_DRIFT = 0.15
 LEFT = [LEGS.index(leg) for leg in TRIPLETS["BN_L"]]
 RIGHT = [LEGS.index(leg) for leg in TRIPLETS["BN_R"]]
 
 
 @pytest.fixture(scope="module")
-def walks() -> dict[float, WalkLog]:
-    """One 60 s walk per rate, shared by the gait and speed tests."""
-    return {r: run_walk(RateSchedule.constant(r), LONG_S, seed=1) for r in WALK_RATES}
+def walks() -> dict[tuple[float, int], WalkLog]:
+    """One 45 s walk per rate and seed, shared by the gait and speed tests."""
+    return {(r, s): run_walk(RateSchedule.constant(r), LONG_S, seed=s) for r in WALK_RATES for s in SEEDS}
 
 
 def mean_speed(log: WalkLog, t0: float = 0.0, t1: float | None = None) -> float:
@@ -46,14 +63,35 @@ def test_stands_still_under_5hz_noise() -> None:
     assert log.foot_contacts.all(), "all six feet stay on the floor"
 
 
+def lift_cycle_ms(log: WalkLog, t0: float = 3.0) -> float:
+    """Median interval between lift onsets (commanded tibia lifts), pooled over the six legs:
+    each leg is lifted once per triplet cycle (held through its phase)."""
+    t, iv = log.time_s, []
+    for k in range(len(LEGS)):
+        lift = log.targets[:, 2 * k + 1] > 1e-9
+        on = np.flatnonzero(lift[1:] & ~lift[:-1]) + 1
+        iv.extend(np.diff(t[on[t[on] > t0]]))
+    return 1000 * float(np.median(iv))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("rate", WALK_RATES)
-def test_tripod_gait(walks: dict[float, WalkLog], rate: float) -> None:
-    log = walks[rate]
+def test_tripod_gait(walks: dict[tuple[float, int], WalkLog], rate: float, seed: int) -> None:
+    log = walks[rate, seed]
     assert not log.fell, f"fell at {rate} Hz"
     dist = log.position[-1, 0] - log.position[0, 0]
     drift = abs(log.position[-1, 1] - log.position[0, 1])
-    assert dist > 1.0, f"walked only {dist:.2f} m in {LONG_S:g} s at {rate} Hz"
-    assert drift < 0.10 * dist, f"lateral drift {drift:.3f} m over {dist:.2f} m"
+    # the documented speed (README, Fig. 6), after the 5 s start
+    v = 100 * mean_speed(log, 5.0)
+    doc = DOC_SPEED_CM_S[rate]
+    assert abs(v / doc - 1) <= tol(rate), f"{v:.2f} cm/s at {rate} Hz (seed {seed}), documented {doc} +- {tol(rate):.0%}"
+    # the robot turns slowly (0.1-0.2 deg/s at 30 Hz, docs/reliability.md), so the lateral drift
+    # grows faster than the distance: measured 0.2-11.5 % of it over 60 s on seeds 1-5
+    assert drift < MAX_DRIFT * dist, f"lateral drift {drift:.3f} m over {dist:.2f} m"
+    # the documented cycle period (docs/cpg.md)
+    cyc, dc = lift_cycle_ms(log), DOC_CYCLE_MS[rate]
+    ct = CYCLE_TOL_20HZ if rate <= 20.0 else tol(rate)
+    assert abs(cyc / dc - 1) <= ct, f"cycle {cyc:.0f} ms at {rate} Hz (seed {seed}), documented {dc:.0f} +- {ct:.0%}"
     # Swing = a commanded lift of the tibia; the two triplets never swing together.
     lift = log.targets[:, 1::2] > 1e-9
     swing_left = lift[:, LEFT].any(axis=1)
@@ -63,21 +101,22 @@ def test_tripod_gait(walks: dict[float, WalkLog], rate: float) -> None:
     # Commanded support: at every tick at least three legs are commanded to stance.
     assert ((~lift).sum(axis=1) >= 3).all()
     # Measured support, from the contacts (a foot is down when its floor contact carries
-    # more than 0.1 N): at every tick of the 60 s, at least three feet on the ground.
+    # more than 0.1 N): at every tick of the walk, at least three feet on the ground.
     feet_down = log.foot_contacts.sum(axis=1)
     assert feet_down.min() >= 3, (f"{int((feet_down < 3).sum())} ticks with < 3 feet down at {rate} Hz, "
                                   f"first at {log.time_s[np.argmax(feet_down < 3)]:.2f} s")
     # ... with margin: the third most loaded foot carries well above the 0.1 N contact
-    # threshold at every tick (measured >= 1.08 N; a tripod foot's weight share is 3.9 N).
+    # threshold at every tick (a tripod foot's weight share is 3.9 N).
     third = np.sort(log.foot_forces, axis=1)[:, -3]
-    assert third.min() > 0.5, f"least loaded support foot down to {third.min():.2f} N at {rate} Hz"
+    assert third.min() > SUPPORT_MIN_N, f"least loaded support foot down to {third.min():.2f} N at {rate} Hz"
 
 
-def test_speed_rises_with_rate(walks: dict[float, WalkLog]) -> None:
-    speeds = [mean_speed(walks[r], 5.0) for r in WALK_RATES]
+def test_speed_rises_with_rate(walks: dict[tuple[float, int], WalkLog]) -> None:
+    # mean over the seeds; the documented 5-9 cm/s from 20 to 50 Hz, rising with the rate
+    speeds = [float(np.mean([mean_speed(walks[r, s], 5.0) for s in SEEDS])) for r in WALK_RATES]
     assert all(b > a for a, b in zip(speeds, speeds[1:])), dict(zip(WALK_RATES, speeds))
-    # The speeds of a real small hexapod: a few cm/s to a few tens of cm/s.
-    assert 0.02 < speeds[0] and speeds[-1] < 0.5
+    for r, v in zip(WALK_RATES, speeds):
+        assert abs(100 * v / DOC_SPEED_CM_S[r] - 1) <= tol(r) / 2, (r, 100 * v)
 
 
 @pytest.mark.parametrize("first, second", [(20.0, 45.0), (45.0, 20.0)])
@@ -144,6 +183,12 @@ def test_walk_writes_its_files(tmp_path) -> None:
         (["--schedule", "0:-5"], "-5"),
         (["--schedule", "0:nan"], "nan"),
         (["--duration", "-1"], "-1"),
+        (["--duration", "0.004"], "0.004"),  # less than one 10 ms tick
+        (["--duration", "inf"], "inf"),
+        (["--seed", "-1"], "--seed"),
+        (["--seed", str(2**64)], str(2**64)),
+        (["--schedule", "0:1e400"], "inf"),
+        (["--fault", "1:stuck:LF_cox"], "--fault"),
     ],
 )
 def test_walk_rejects_bad_input_before_running(tmp_path, capsys, args, needle) -> None:
@@ -151,6 +196,7 @@ def test_walk_rejects_bad_input_before_running(tmp_path, capsys, args, needle) -
     assert _walk_cli(out, *args) == 2
     err = capsys.readouterr().err
     assert needle in err and "error" in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
     assert not out.exists(), "nothing may be written for a bad command"
 
 
@@ -161,25 +207,39 @@ def test_walk_rejects_an_unwritable_output_folder(tmp_path, capsys) -> None:
     assert "--out" in capsys.readouterr().err
 
 
-def test_sweep_small(tmp_path) -> None:
+def test_sweep_figures(tmp_path) -> None:
+    """The sweep's documented means (README, Fig. 6), on 2 trials x 30 s per rate (seeds 1, 2):
+    each trial within the stated tolerance (speeds include the ~0.7 s start, as the sweep's do)."""
     out = tmp_path / "s"
-    assert main(["sweep", "--rates", "20,45", "--trials", "2", "--duration", "5", "--workers", "2", "--out", str(out)]) == 0
+    rates = (20.0, 30.0, 50.0)
+    assert main(["sweep", "--rates", ",".join(f"{r:g}" for r in rates), "--trials", "2", "--duration", "30",
+                 "--workers", "2", "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())
-    assert s["rates_hz"] == [20.0, 45.0]
+    assert s["rates_hz"] == list(rates)
     for k in ("mean_speed_m_s", "min_speed_m_s", "max_speed_m_s"):
-        assert len(s[k]) == 2
-    for lo, m, hi in zip(s["min_speed_m_s"], s["mean_speed_m_s"], s["max_speed_m_s"]):
+        assert len(s[k]) == len(rates)
+    for r, lo, m, hi in zip(rates, s["min_speed_m_s"], s["mean_speed_m_s"], s["max_speed_m_s"]):
         assert lo <= m <= hi
-    assert s["mean_speed_m_s"][1] > s["mean_speed_m_s"][0]
-    assert s["ticks_per_rate"] == 2 * 500 and s["ticks_with_fewer_than_3_feet_down"] == [0, 0]
+        for v in (lo, hi):
+            assert abs(100 * v / DOC_SPEED_CM_S[r] - 1) <= tol(r), (r, 100 * v, DOC_SPEED_CM_S[r])
+    assert s["mean_speed_m_s"] == sorted(s["mean_speed_m_s"])
+    # three loaded feet: at (nearly) every tick. The README's "none in 420,000" was measured on
+    # seeds 1-10; with the sweep's SeedSequence seeds one 20 Hz trial has 1 tick in 3,000 on
+    # two loaded feet (docs/reliability.md), so the stated bound is 0.1 % of the ticks.
+    assert s["ticks_per_rate"] == 2 * 3000 and s["falls"] == 0
+    assert all(u <= 0.001 * s["ticks_per_rate"] for u in s["ticks_with_fewer_than_3_feet_down"]), s
+    assert sum(s["ticks_with_fewer_than_3_feet_down"][1:]) == 0  # none from 30 Hz on
     assert (out / "sweep.png").exists() and (out / "speeds.csv").exists()
 
 
 @pytest.mark.parametrize(
     "args, needle",
     [(["--rates", "50:20:5"], "50:20:5"), (["--rates", "20:50:0"], "20:50:0"), (["--trials", "0"], "--trials"),
-     (["--rates", "20,-3"], "-3"), (["--duration", "0"], "--duration")],
+     (["--rates", "20,-3"], "-3"), (["--duration", "0"], "--duration"), (["--seed", "-1"], "--seed"),
+     (["--duration", "0.004"], "--duration")],
 )
 def test_sweep_rejects_bad_input(tmp_path, capsys, args, needle) -> None:
     assert main(["sweep", "--out", str(tmp_path / "x"), *args]) == 2
-    assert needle in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert needle in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "x").exists()

@@ -264,6 +264,28 @@ def table_markdown(agg: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def per_target_markdown(rows: list[dict[str, Any]]) -> str:
+    """One line per fault target (each leg or joint): its seeds aggregated."""
+    base = [r["steady"]["speed_m_s"] for r in rows if r["group"] == "baseline" and not r["crash"]]
+    v0 = float(np.mean(base)) if base else math.nan
+    labels: dict[str, list[dict[str, Any]]] = {}
+    for r in rows:
+        labels.setdefault(r["label"], []).append(r)
+    lines = ["| fault | seeds | falls | speed cm/s mean (min) | vs fault-free | heading drift deg/s, max | "
+             "ticks < 3 feet, mean |", "|" + "---|" * 7]
+    for lab, rs in labels.items():
+        ok = [r for r in rs if not r["crash"]]
+        if not ok:
+            lines.append(f"| {lab} | {len(rs)} | - | crashed | - | - | - |")
+            continue
+        sp = np.array([r["steady"]["speed_m_s"] for r in ok])
+        dr = max(abs(r["steady"]["heading_drift_deg_s"]) for r in ok)
+        sh = float(np.mean([r["after"]["share_fewer_than_3_feet_down"] for r in ok]))
+        lines.append(f"| {lab} | {len(rs)} | {sum(r['after']['fell'] for r in ok)} | {100 * sp.mean():.2f} "
+                     f"({100 * sp.min():.2f}) | {100 * sp.mean() / v0:.0f} % | {dr:.2f} | {100 * sh:.1f} % |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m astrocpg.experiments.faults",
                                  description="the fault table of docs/reliability.md")
@@ -284,6 +306,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     (out / "faults.json").write_text(json.dumps({"rate_hz": a.rate, "duration_s": a.duration, "seeds": a.seeds,
                                                  "groups": agg, "runs": rows}, indent=1))
     (out / "faults.md").write_text(table_markdown(agg))
+    (out / "faults_per_target.md").write_text(per_target_markdown(rows))
     print(table_markdown(agg))
     return 0
 

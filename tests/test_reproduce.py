@@ -13,7 +13,8 @@ import pytest
 from astrocpg.cli import main
 from astrocpg.experiments.reproduce import PARTS, _fig7_unavailable
 
-#: Figures whose claims the quick run must check (Fig. 7 where ROS is installed).
+#: Figures whose claims the quick run must check (Fig. 7 where ROS is installed), besides
+#: the newer experiments' (gaits, steering, approach) where this version has them.
 FIGURES = {"Fig. 2C", "Fig. 3", "Fig. 4", "Fig. 5", "Fig. 6", "Energy", "Fig. 7"}
 
 
@@ -27,17 +28,18 @@ def quick(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_every_checked_claim_holds(quick: Path) -> None:
     claims = json.loads((quick / "claims.json").read_text())
     assert all(set(c) == {"figure", "claim", "measured", "holds"} for c in claims)
-    assert {c["figure"] for c in claims} == FIGURES
+    assert FIGURES <= {c["figure"] for c in claims}
+    for part in PARTS:
+        assert any(c["figure"] == part.figure for c in claims), part.name
     failing = [(c["figure"], c["measured"]) for c in claims if c["holds"] is False]
     assert not failing, failing
     unchecked = [c for c in claims if c["holds"] is None]
-    ros_missing = _fig7_unavailable()
-    if ros_missing:
-        # Only Fig. 7 may go unchecked, and only where ROS is missing, with the reason.
-        assert [c["figure"] for c in unchecked] == ["Fig. 7"]
-        assert unchecked[0]["measured"].startswith("not run:") and "ROS" in unchecked[0]["measured"]
-    else:
-        assert not unchecked, unchecked
+    # Only a part this machine cannot run may go unchecked (Fig. 7 without ROS), with the reason.
+    missing = [p for p in PARTS if p.unavailable()]
+    assert sorted(c["figure"] for c in unchecked) == sorted(p.figure for p in missing), unchecked
+    assert all(c["measured"].startswith("not run:") for c in unchecked)
+    if _fig7_unavailable():
+        assert any("ROS" in c["measured"] for c in unchecked if c["figure"] == "Fig. 7")
     assert len([c for c in claims if c["holds"]]) >= 13
 
 
@@ -66,10 +68,8 @@ def test_second_run_reuses_and_a_missing_part_reruns_alone(quick: Path, tmp_path
     (out / "parts" / "fig3" / "part.json").unlink()
     assert main(["reproduce", "--quick", "--out", str(out)]) == 0
     status = {p["name"]: p["status"] for p in json.loads((out / "summary.json").read_text())["parts"]}
-    expected = {p.name: "reused" for p in PARTS}
+    expected = {p.name: "not run" if p.unavailable() else "reused" for p in PARTS}
     expected["fig3"] = "ran"
-    if _fig7_unavailable():
-        expected["fig7"] = "not run"
     assert status == expected
 
 

@@ -411,6 +411,75 @@ def _fig7_run(inp: dict[str, Any], d: Path, ctx: Context) -> dict[str, Any]:
             "images": [{"file": "rtf.png", "caption": "CPG node iteration times over ROS"}]}
 
 
+# -- gaits, steering, walking backward (issue 9) ----------------------------------------------------
+
+GAIT_COMMANDS = "0:rate=35,gait=tripod;15:gait=tetrapod;30:gait=wave;45:gait=tripod,turn=0.6;60:turn=0,direction=backward"
+
+
+def _gaits_unavailable() -> str | None:
+    import inspect
+
+    from .walk import walk
+
+    if importlib.util.find_spec("astrocpg.cpg.gaits") is None or "commands" not in inspect.signature(walk).parameters:
+        return "this version has no gait commands (astrocpg.cpg.gaits, walk(commands=...))"
+    return None
+
+
+def _gaits_inputs(quick: bool) -> dict[str, Any]:
+    return {"commands": GAIT_COMMANDS, "duration_s": 75.0, "seeds": [1] if quick else [1, 2, 3]}
+
+
+def _gaits_run(inp: dict[str, Any], d: Path, ctx: Context) -> dict[str, Any]:
+    from .walk import walk
+
+    runs = []
+    for k, seed in enumerate(inp["seeds"]):
+        r = walk(duration_s=inp["duration_s"], seed=seed, params=ctx.params, commands=inp["commands"],
+                 progress=False)
+        if k == 0:
+            r.save(d)
+        runs.append(r.summary["segments"])
+    wrong, falls, yaw_turn, yaw_straight, back = [], 0, [], [], []
+    for segs in runs:
+        for g in segs:
+            falls += int(bool(g["fell"]))
+            if g["turn"] == 0.0 and g["direction"] == "forward" and g["gait_detected"] != g["gait_run"]:
+                wrong.append(f"{g['gait_run']} seen as {g['gait_detected']}")
+            if g["turn"] > 0:
+                yaw_turn.append(g["yaw_rate_rad_s"])
+            elif g["direction"] == "forward":
+                yaw_straight.append(abs(g["yaw_rate_rad_s"]))
+            if g["direction"] == "backward":
+                back.append(g["mean_speed_m_s"])
+    seg0 = runs[0]
+    speeds = ", ".join(f"{g['gait_run']} {100 * g['mean_speed_m_s']:.1f} cm/s" for g in seg0
+                       if g["turn"] == 0.0 and g["direction"] == "forward")
+    n = len(runs)
+    claims = [
+        claim("Gaits",
+              "we propose a brain-morphic CPG controler based on a comprehensive spiking neural-astrocytic network "
+              "that generates two gait patterns for a hexapod robot",
+              f"{n} walk(s) commanding tripod, tetrapod and wave at 35 Hz (docs/gaits.md): the gait recognised from "
+              f"the feet's contacts matches the command in {3 * n - len(wrong)} of {3 * n} segments ({speeds}); "
+              f"{falls} falls",
+              not wrong and falls == 0),
+        claim("Steering",
+              "astrocpg (docs/gaits.md): turn -1..1, positive = counter-clockwise seen from above",
+              f"turn=0.6: yaw rate {min(yaw_turn):.3f}-{max(yaw_turn):.3f} rad/s; straight: |yaw rate| <= "
+              f"{max(yaw_straight):.3f} rad/s",
+              bool(yaw_turn) and min(yaw_turn) > 0.05 and max(yaw_straight) < 0.05),
+        claim("Steering",
+              "astrocpg (docs/gaits.md): direction forward or backward",
+              f"direction=backward: mean speed {', '.join(f'{100 * v:.1f}' for v in back)} cm/s (negative = backward)",
+              bool(back) and max(back) < -0.01),
+    ]
+    images = [{"file": f, "caption": c} for f, c in (("gait.png", "gait diagram"), ("path.png", "path from above"),
+                                                      ("walk.png", "speed and motor spikes"))
+              if (d / f).is_file()]
+    return {"claims": claims, "seeds": inp["seeds"], "images": images}
+
+
 PARTS: tuple[Part, ...] = (
     Part("network", "Fig. 2C", "the CPG on one Loihi core", _network_inputs, _network_run),
     Part("fig3", "Fig. 3", "a bursting neuron responding only to meaningful stimuli", _fig3_inputs, _fig3_run),
@@ -420,6 +489,8 @@ PARTS: tuple[Part, ...] = (
          _fig5_inputs, _fig5_run),
     Part("fig6", "Fig. 6", "mean speed against input rate", _fig6_inputs, _fig6_run),
     Part("fig7", "Fig. 7", "real time over ROS", _fig7_inputs, _fig7_run, _fig7_unavailable, RTF_CLAIM),
+    Part("gaits", "Gaits", "three gaits, steering and walking backward (issue 9)", _gaits_inputs, _gaits_run,
+         _gaits_unavailable, "generates two gait patterns for a hexapod robot"),
 )
 
 

@@ -316,3 +316,33 @@ def test_cli_walk_refuses_bad_commands_before_running(tmp_path, capsys, commands
     assert rc == 2 and not out.exists()
     err = capsys.readouterr().err
     assert "--commands" in err and needle in err and len(err.strip().splitlines()) == 1
+
+
+# --------------------------------------------------------------------------- cmd_vel
+def test_velocity_commands_follow_the_measured_curves():
+    from astrocpg.cpg.commands import NOISE_HZ, SPEED_CURVES, YAW_AT_FULL_TURN, command_from_velocity
+
+    c = command_from_velocity(0.06, 0.0)
+    assert c.gait == "tripod" and c.direction == "forward" and c.turn == 0 and 20 < c.rate_hz < 25
+    assert command_from_velocity(0.0, 0.3).rate_hz == NOISE_HZ  # below the slowest walk: the astrocyte stops it
+    assert command_from_velocity(-0.06, 0.0).direction == "backward"
+    assert command_from_velocity(0.06, 0.15).turn == pytest.approx(0.15 / YAW_AT_FULL_TURN["tripod"])
+    assert command_from_velocity(0.06, 0.3).turn == 1.0
+    assert command_from_velocity(0.06, -5.0).turn == -1.0
+    assert command_from_velocity(1.0, 0.0).rate_hz == SPEED_CURVES["tripod"][-1][0]
+    assert command_from_velocity(0.02, 0.0, gait="auto").gait == "wave"
+    for bad in (float("nan"), float("inf")):
+        with pytest.raises(AstrocpgError, match="linear_x"):
+            command_from_velocity(bad, 0.0)
+
+
+def test_gait_controller_ticks_like_the_papers_controller():
+    p = load_params(SET_12)
+    a, b = CpgController(p, seed=3), G.GaitController(p, seed=3)
+    b.set_command(Command(rate_hz=35.0))
+    for _ in range(300):
+        x, y = a.tick(35.0), b.tick(35.0)
+        assert np.array_equal(x.counts, y.counts) and np.array_equal(x.targets, y.targets)
+    b.reset()
+    b.set_command(Command(rate_hz=35.0))
+    assert b.ticks == 0 and np.array_equal(b.tick(35.0).counts, CpgController(p, seed=3).tick(35.0).counts)

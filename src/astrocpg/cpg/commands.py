@@ -212,3 +212,50 @@ class CommandSchedule:
         for c in self.commands:
             parts.append(f"{c.t_s:g}:rate={c.rate_hz:g},gait={c.gait},turn={c.turn:g},direction={c.direction}")
         return ";".join(parts)
+
+
+# --------------------------------------------------------------------------- velocity commands (cmd_vel)
+#: The noise-level drive a stopped robot gets: the astrocyte rejects it, the CPG is silent.
+NOISE_HZ = 5.0
+#: Measured forward speed (m/s) against drive rate (Hz), per gait (parameter set 1.2, flat
+#: ground, 60 s walks; tripod: the Fig. 6 sweep, 10 trials; tetrapod and wave: benchmarks/gaits.py,
+#: 4 seeds). Walking backward is as fast (the relays mirror the strokes).
+SPEED_CURVES: dict[str, tuple[tuple[float, float], ...]] = {
+    "tripod": ((20, 0.0543), (25, 0.0772), (30, 0.0852), (35, 0.0886), (40, 0.0905), (45, 0.0914), (50, 0.0921)),
+    "tetrapod": ((20, 0.0300), (35, 0.0524), (50, 0.0560)),
+    "wave": ((20, 0.0130), (35, 0.0230), (50, 0.0250)),
+}
+#: Measured yaw rate (rad/s) at turn = 1 and 35 Hz, per gait (benchmarks/gaits.py, 8 seeds).
+YAW_AT_FULL_TURN: dict[str, float] = {"tripod": 0.237, "tetrapod": 0.13, "wave": 0.058}
+
+
+def rate_for_speed(speed_m_s: float, gait: str) -> float:
+    """The drive rate (Hz) whose measured speed is ``|speed_m_s|`` for ``gait`` (linear
+    between the measured points, the top rate above them); `NOISE_HZ` below the slowest
+    walking speed, so that the astrocyte stops the robot."""
+    curve = SPEED_CURVES[gait]
+    v = abs(float(speed_m_s))
+    if not math.isfinite(v) or v < curve[0][1]:
+        return NOISE_HZ
+    for (r0, v0), (r1, v1) in zip(curve, curve[1:]):
+        if v <= v1:
+            return float(r0 + (r1 - r0) * (v - v0) / (v1 - v0))
+    return float(curve[-1][0])
+
+
+def command_from_velocity(linear_x_m_s: float, angular_z_rad_s: float, gait: str = "tripod",
+                          t_s: float = 0.0) -> Command:
+    """A ROS ``cmd_vel`` (Twist: linear.x forward m/s, angular.z counter-clockwise rad/s)
+    as a command: the rate from the gait's measured speed curve, the direction from the
+    sign of linear.x, the turn from angular.z over the gait's measured yaw rate at turn 1
+    (clipped to -1..1). ``gait=auto`` takes the slowest gait whose curve reaches the speed
+    (wave, then tetrapod, then tripod) and states it (``gait`` of the result)."""
+    for name, v in (("linear_x_m_s", linear_x_m_s), ("angular_z_rad_s", angular_z_rad_s)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise AstrocpgError(param=name, value=v, reason="must be a finite number")
+    g = check_gait(gait)
+    if g == "auto":
+        g = next((x for x in ("wave", "tetrapod") if abs(linear_x_m_s) <= SPEED_CURVES[x][-1][1]), "tripod")
+    rate = rate_for_speed(linear_x_m_s, g)
+    turn = max(-1.0, min(1.0, float(angular_z_rad_s) / YAW_AT_FULL_TURN[g]))
+    return Command(t_s=t_s, rate_hz=rate, gait=g, turn=turn, direction="backward" if linear_x_m_s < 0 else "forward")

@@ -41,6 +41,7 @@ from ..anatomy import JOINTS, LEGS, MOTOR_KINDS, MOTOR_NEURONS, OPPOSITE
 from ..checks import check_rate
 from ..loihi import Emulator, Join, Network
 from .commands import Command
+from .controller import TickOutput
 from .decoder import JointDecoder
 from .params import REGISTER_DEFAULTS, CpgParams, GaitsParams, Registers, default_params
 
@@ -302,7 +303,22 @@ class GaitController:
         return self.emulator.run_epoch(self.t_epoch)[0, self._motor_idx]
 
     def decode(self, counts: np.ndarray) -> np.ndarray:
+        """The host side of a tick: spike counts to joint targets (a copy)."""
         return self.decoder.update(counts).copy()
+
+    def tick(self, rate_hz: float) -> TickOutput:
+        """One control period at sensory ``rate_hz`` under the current command (as
+        `CpgController.tick`, so that the ROS CPG node can drive either)."""
+        counts = self.step_counts(rate_hz)
+        return TickOutput(self.decode(counts), counts)
+
+    def reset(self) -> None:
+        """Back to step 0 (the command inputs are set again by the next ``set_command``)."""
+        self.emulator.reset()
+        self.decoder.reset()
+        self._rates = {}
+        self.command = None
+        self.ticks = 0
 
 
 # --------------------------------------------------------------------------- measuring a gait

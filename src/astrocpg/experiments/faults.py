@@ -80,7 +80,12 @@ def segment_metrics(log: WalkLog, t0: float, t1: float, astrocyte_on: np.ndarray
     }
     if astrocyte_on is not None and len(astrocyte_on) == len(t):
         out["astrocyte_on_share"] = float(astrocyte_on[sl].mean())
-    return out
+    return {k: _round(v) for k, v in out.items()}
+
+
+def _round(v: Any) -> Any:
+    """Floats to 6 decimals (micrometres, microseconds): summary.json stays readable."""
+    return round(v, 6) if isinstance(v, float) else v
 
 
 def window_speed(log: WalkLog, window_s: float = WINDOW_S) -> tuple[np.ndarray, np.ndarray]:
@@ -106,15 +111,20 @@ def dropout_recovery(log: WalkLog, fault: Fault, astrocyte_on: np.ndarray, speed
     spikes = log.counts.sum(axis=1)
     first_spike = np.flatnonzero((t > end) & (spikes > 0))
     am_back = np.flatnonzero((t > end) & astrocyte_on[: len(t)]) if len(astrocyte_on) else np.zeros(0, int)
-    return {
+    walking_before = abs(speed_before) >= 0.005  # 5 mm/s: was it walking at all?
+    out = {
         "fault": str(fault),
+        "walking_before": walking_before,
         "astrocyte_off_after_s": float(t[off[0]] - start) if off.size else None,
         "stopped": stop_t is not None and off.size > 0,
         "stopped_at_s": stop_t,
         "astrocyte_on_again_after_return_s": float(t[am_back[0]] - end) if am_back.size else None,
         "first_motor_spike_after_return_s": float(t[first_spike[0]] - end) if first_spike.size else None,
-        "walking_again_after_return_s": float(tw[res[0]] - end) if res.size else None,
+        "walking_again_after_return_s": float(tw[res[0]] - end) if res.size and walking_before else None,
     }
+    if not walking_before:
+        out["stopped"] = False
+    return {k: _round(v) for k, v in out.items()}
 
 
 def fault_summary(log: WalkLog, faults: FaultSchedule) -> dict[str, Any]:

@@ -248,28 +248,32 @@ def walk_trial(inputs: dict[str, Any], seed: int, duration_s: float,
     from ..loop import TICK_S, run_walk
 
     params = params_for(inputs, base_params)
-    kwargs: dict[str, Any] = {}
-    for extra in ("gait", "terrain"):
-        if extra in inputs:
-            kwargs[extra] = inputs[extra]
-    log = run_walk(RateSchedule.constant(float(inputs["rate_hz"])), duration_s, seed=seed, params=params, **kwargs)
+    rate = float(inputs["rate_hz"])
+    terrain = inputs.get("terrain")
+    if "gait" in inputs:  # the multi-gait CPG (issue 9) under one constant command
+        from ..cpg.commands import CommandSchedule
+
+        commands = CommandSchedule.parse(f"0:rate={rate:g},gait={inputs['gait']}")
+        log = run_walk(None, duration_s, seed=seed, params=params, terrain=terrain, commands=commands)
+    else:
+        log = run_walk(RateSchedule.constant(rate), duration_s, seed=seed, params=params, terrain=terrain)
     return walk_figures(log, TICK_S, walk_energy)
 
 
 def walk_figures(log: Any, tick_s: float, walk_energy: Callable[..., dict[str, dict[str, Any]]]) -> dict[str, Any]:
     """The measured figures of one walk (the WALK_COLUMNS)."""
-    from ..anatomy import LEGS, TRIPLETS
-
     p = log.position
     dx, dy = float(p[-1, 0] - p[0, 0]), float(p[-1, 1] - p[0, 1])
     feet = log.foot_contacts.sum(axis=1)
     third = np.sort(log.foot_forces, axis=1)[:, -3]
-    # Cycle: swing onsets (a commanded tibia lift) of one triplet, median interval, start-up skipped.
+    # Cycle: each leg's swing onsets (a commanded tibia lift), the median interval over all
+    # six legs, each leg's first onset (start-up) skipped. For the tripod: the triplet cycle.
     lift = log.targets[:, 1::2] > 1e-9
-    left = [LEGS.index(leg) for leg in TRIPLETS["BN_L"]]
-    swing = lift[:, left].any(axis=1)
-    onsets = np.nonzero(swing[1:] & ~swing[:-1])[0] + 1
-    period = float(np.median(np.diff(onsets[1:]))) * tick_s if onsets.size >= 3 else None
+    intervals: list[float] = []
+    for leg in range(lift.shape[1]):
+        onsets = np.nonzero(lift[1:, leg] & ~lift[:-1, leg])[0] + 1
+        intervals += list(np.diff(onsets[1:]).astype(float))
+    period = float(np.median(intervals)) * tick_s if intervals else None
     e = walk_energy(log.energy, log.duration_s, dx)
     return {
         "speed_m_s": dx / log.duration_s,
@@ -578,6 +582,16 @@ def check_spec(spec: StudySpec) -> None:
         if a.name == "rate_hz":
             for v in a.values:
                 check_rate(v, param="rates")
+        if a.name == "gait":
+            from ..cpg.commands import check_gait
+
+            for v in a.values:
+                check_gait(v)
+        if a.name == "terrain":
+            from ..robot.terrain import Terrain
+
+            for v in a.values:
+                Terrain.parse(v)
     if spec.trial_fn == WALK_TRIAL:
         if "rate_hz" not in names:
             raise AstrocpgError(param="rates", reason="are needed by a walk study")

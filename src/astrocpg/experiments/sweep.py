@@ -46,6 +46,18 @@ def parse_rates(text: str | list[float] | tuple[float, ...]) -> list[float]:
     return [check_rate(r, "rates") for r in values]
 
 
+def parse_gaits(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
+    """``"tripod,wave"`` (or a list) -> checked gait names; None = the paper's network, no gait column."""
+    if text is None:
+        return None
+    from ..cpg.commands import check_gait
+
+    items = [t.strip() for t in text.split(",")] if isinstance(text, str) else [str(t).strip() for t in text]
+    if not items or any(not t for t in items):
+        raise AstrocpgError(param="gait", value=text, reason="names no gait")
+    return tuple(check_gait(t) for t in items)
+
+
 def parse_terrains(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
     """``"flat,rough:15"`` (or a list) -> checked terrain specs; None = flat, no terrain column."""
     if text is None:
@@ -87,12 +99,14 @@ class SweepResult(ExperimentResult):
 
 def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duration_s: float = 60.0, seed: int = 1,
           params: Any = None, param: Sequence[str | Axis] = (), terrain: str | Sequence[str] | None = None,
+          gait: str | Sequence[str] | None = None,
           processes: int | None = None, workers: int | None = None, scheduler: str | None = None,
           out: str | Path | None = None, progress: bool = True) -> SweepResult:
     """Walk ``trials`` times for ``duration_s`` at every rate (and every swept parameter value).
 
     ``param``: ``"KEY=LO:HI:STEP"`` strings (or Axis objects) over dotted keys of the set;
-    ``terrain``: ``"flat,rough:15"``; ``processes`` / ``workers`` / ``scheduler``: where the
+    ``terrain``: ``"flat,rough:15"``; ``gait``: ``"tripod,tetrapod,wave"`` (the multi-gait CPG of
+    cpg/gaits.py under a constant command; without it, the paper's network); ``processes`` / ``workers`` / ``scheduler``: where the
     trials run (at most one). Every input is checked before anything runs.
     """
     from .results import resolve_params
@@ -102,6 +116,9 @@ def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duratio
     duration_s = check_duration(duration_s, min_s=TICK_S, who="sweep")
     seed = check_seed(seed)
     axes = [p if isinstance(p, Axis) else parse_param(p) for p in param]
+    gaits = parse_gaits(gait)
+    if gaits is not None:
+        axes.append(Axis("gait", gaits))
     terrains = parse_terrains(terrain)
     if terrains is not None:
         axes.append(Axis("terrain", terrains))
@@ -119,10 +136,11 @@ def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duratio
     else:
         res = run_study(spec, out, executor, progress=progress)
         text = (Path(out) / "results.csv").read_text()
-    return _result(res, rate_list, text, terrains)
+    return _result(res, rate_list, text, terrains, gaits)
 
 
-def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str, ...] | None) -> SweepResult:
+def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str, ...] | None,
+            gaits: tuple[str, ...] | None) -> SweepResult:
     spec = res.spec
     speeds = [[float(r["speed_m_s"]) for r in res.rows if r["rate_hz"] == float(rt)] for rt in rates]
     unsup = [[int(r["ticks_fewer_than_3_feet"]) for r in res.rows if r["rate_hz"] == float(rt)] for rt in rates]
@@ -143,6 +161,7 @@ def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str
         "ticks_with_fewer_than_3_feet_down": [int(sum(u)) for u in unsup],
         "ticks_per_rate": per_rate * int(round(spec.duration_s / TICK_S)),
         "terrain": list(terrains) if terrains else "flat",
+        "gait": list(gaits) if gaits else "the paper's network (tripod)",
         "swept": {a.name: list(a.values) for a in spec.axes},
         "trials_total": spec.n_trials,
         "trials_run": res.trials_run,
@@ -178,7 +197,7 @@ def _plot(path: Path, s: dict[str, Any]) -> None:
 
 def _main(a: argparse.Namespace) -> int:
     r = sweep(rates=a.rates, trials=a.trials, duration_s=a.duration, seed=a.seed, params=a.params, param=a.param,
-              terrain=a.terrain, processes=a.processes, workers=a.workers, scheduler=a.scheduler, out=a.out,
+              terrain=a.terrain, gait=a.gait, processes=a.processes, workers=a.workers, scheduler=a.scheduler, out=a.out,
               progress=not a.no_progress)
     out = r.save(a.out)
     for rate, m in zip(r.summary["rates_hz"], r.summary["mean_speed_m_s"]):
@@ -192,5 +211,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sweep", help="mean speed per input rate over trials (Fig. 6), and parameter studies")
     add_study_arguments(p, rates=DEFAULT_RATES, trials=10, duration=60.0)
     p.add_argument("--terrain", help="terrain(s) to cross with the grid, e.g. flat,rough:15 (default: flat)")
+    p.add_argument("--gait", help="gait(s) to cross with the grid, e.g. tripod,tetrapod,wave (the multi-gait CPG; "
+                                  "default: the paper's network)")
     p.add_argument("--out", default="results/sweep")
     p.set_defaults(func=_main)

@@ -1,13 +1,15 @@
 """Terrain table: falls and speed of each gait on each terrain, over seeds (docs/terrain.md).
 
 Every run is the real closed loop (`astrocpg.loop.run_walk`) at a constant input rate
-for ``--duration`` seconds; seed k drives the Poisson input and places the rough
+for ``--duration`` seconds. Gait ``paper`` is the paper's two half-centres (the tripod
+of `astrocpg walk`, `run_walk(schedule)`); ``tripod``, ``tetrapod`` and ``wave`` are the
+multi-gait network's rings (issue 9, `run_walk(commands=...)`) under a constant command; seed k drives the Poisson input and places the rough
 terrain's bumps. Speed is the torso's horizontal straight-line displacement from
 ``--skip`` seconds to the end (or to the fall) divided by that time, so a robot that
 drifts off its heading is credited for its distance, not for its x progress (which is
 reported too). "Relative" divides by the same gait's mean flat-ground speed.
 
-Usage: python benchmarks/terrain.py [--gaits tripod] [--terrains flat,rough:15,...]
+Usage: python benchmarks/terrain.py [--gaits paper,tripod,wave] [--terrains flat,rough:15,...]
        [--rate 35] [--seeds 10] [--duration 60] [--workers 1] [--out FILE.md]
 """
 
@@ -24,18 +26,21 @@ from typing import Any
 
 import numpy as np
 
-DEFAULT_TERRAINS = "flat,rough:0,rough:15,rough:25,slope:10,slope:-10,steps:15"
+DEFAULT_TERRAINS = "flat,rough:0,rough:15,rough:25,rough:15:80,rough:25:80,slope:10,slope:-10,steps:15"
 
 
 def one_run(gait: str, terrain: str, seed: int, rate_hz: float, duration_s: float, skip_s: float) -> dict[str, Any]:
     from astrocpg.cpg.schedule import RateSchedule
     from astrocpg.loop import TICK_S, run_walk
 
-    kw: dict[str, Any] = {}
-    if gait != "tripod":
-        kw["gait"] = gait  # the multi-gait network (issue 9)
     t0 = time.perf_counter()
-    log = run_walk(RateSchedule.constant(rate_hz), duration_s, seed=seed, terrain=terrain, progress=None, **kw)
+    if gait == "paper":
+        log = run_walk(RateSchedule.constant(rate_hz), duration_s, seed=seed, terrain=terrain)
+    else:
+        from astrocpg.cpg.commands import Command, CommandSchedule
+
+        cmds = CommandSchedule.constant(Command(rate_hz=rate_hz, gait=gait))
+        log = run_walk(None, duration_s, seed=seed, terrain=terrain, commands=cmds)
     wall = time.perf_counter() - t0
     n = len(log.time_s)
     end = int(np.argmax(log.fallen)) if log.fell else n - 1
@@ -79,7 +84,7 @@ def table(runs: list[dict[str, Any]], gait: str, terrains: list[str], seeds: int
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--gaits", default="tripod")
+    ap.add_argument("--gaits", default="paper", help="paper, tripod, tetrapod, wave (comma-separated)")
     ap.add_argument("--terrains", default=DEFAULT_TERRAINS)
     ap.add_argument("--rate", type=float, default=35.0)
     ap.add_argument("--seeds", type=int, default=10, help="seeds 1..N")

@@ -41,11 +41,13 @@ HEIGHT_FIELDS = ("rough:15", "rough:25", "slope:10", "slope:-10", "steps:15")
 @pytest.mark.parametrize(
     "text, kind, value",
     [("flat", "flat", 0.0), (" FLAT ", "flat", 0.0), ("rough:15", "rough", 15.0), ("rough:0", "rough", 0.0),
-     ("slope:10", "slope", 10.0), ("slope:-7.5", "slope", -7.5), ("steps:20", "steps", 20.0)],
+     ("slope:10", "slope", 10.0), ("slope:-7.5", "slope", -7.5), ("steps:20", "steps", 20.0),
+     ("rough:25:80", "rough", 25.0)],
 )
 def test_parse_accepts(text: str, kind: str, value: float) -> None:
     t = Terrain.parse(text)
     assert (t.kind, t.value) == (kind, value)
+    assert t.spacing_mm == (80.0 if text.endswith(":80") else 120.0)
     assert Terrain.parse(str(t)) == t
     assert Terrain.parse(None) == Terrain() == Terrain.parse("flat")
 
@@ -56,7 +58,9 @@ def test_parse_accepts(text: str, kind: str, value: float) -> None:
      ("rough", "needs a number"), ("rough:", "needs a number"), ("rough:abc", "has no number"),
      ("rough:-1", "out of range"), ("rough:51", "out of range"), ("steps:1e9", "out of range"),
      ("slope:31", "too steep"), ("slope:-45", "too steep"), ("slope:nan", "finite"),
-     ("rough:inf", "finite"), ("steps:15:2", "has no number")],
+     ("rough:inf", "finite"), ("steps:15:2", "takes one number"), ("slope:5:1", "takes one number"),
+     ("rough:15:", "no bump spacing"), ("rough:15:x", "no bump spacing"), ("rough:15:10", "spacing out of range"),
+     ("rough:15:80:3", "no bump spacing")],
 )
 def test_parse_refuses_by_name(text: str, reason: str) -> None:
     with pytest.raises(AstrocpgError, match=reason) as err:
@@ -104,6 +108,17 @@ def test_steps_are_a_staircase() -> None:
     assert hf.height_at(-3.0, 0.0) == 0.0  # flat behind the start
     rise = np.diff(hf.heights[0])
     assert set(np.round(rise[rise != 0.0], 9)) == {0.015}  # every riser is one cell, 15 mm
+
+
+def test_bump_spacing() -> None:
+    """A shorter lattice: the same heights, steeper bumps."""
+    fine = Terrain.parse("rough:15:60").heightfield(seed=1)
+    coarse = Terrain.parse("rough:15").heightfield(seed=1)
+    assert fine is not None and coarse is not None
+    assert str(Terrain.parse("rough:15:60")) == "rough:15:60" and str(Terrain.parse("rough:15:120")) == "rough:15"
+    steep = [float(np.abs(np.diff(h.heights, axis=1)).max()) for h in (fine, coarse)]
+    assert steep[0] > 1.5 * steep[1]
+    assert fine.heights.max() <= 0.015 and coarse.heights.max() <= 0.015
 
 
 def test_rough_bumps_come_from_the_seed() -> None:
@@ -307,7 +322,7 @@ def flat_tripod_speed() -> float:
 @pytest.mark.parametrize("spec", ["rough:15", "slope:10"])
 def test_tripod_walks_rough_ground_and_slope(spec: str, flat_tripod_speed: float) -> None:
     """60 s at 35 Hz without a fall on >= 9 of 10 seeds, at >= half the flat speed
-    (measured: 10/10 on both; 0.76-0.90 of flat on rough:15, 0.95-0.98 on slope:10)."""
+    (measured: 10/10 on both; 0.78-0.92 of flat on rough:15, 0.95-0.98 on slope:10)."""
     good = []
     for s in SEEDS:
         log = run_walk(RateSchedule.constant(TERRAIN_RATE_HZ), TERRAIN_S, seed=s, terrain=spec)

@@ -4,9 +4,10 @@
 MuJoCo height field that replaces the plane (same geom name ``floor``, so the feet's
 contact sensors keep working):
 
-``rough:H_MM``
-    random bumps, 0 to H mm high, on a 0.08 m lattice with smooth (C1) interpolation
-    between lattice points; the bumps come from the seed.
+``rough:H_MM`` (or ``rough:H_MM:L_MM``)
+    random bumps, 0 to H mm high, on a lattice of L mm (default 120 mm, about half the
+    body length) with smooth (C1) interpolation between lattice points; the bumps come
+    from the seed. A shorter L makes steeper, denser bumps for the same height.
 ``slope:DEG``
     a plane inclined along +x through the origin: height = tan(DEG) * x (a negative
     DEG slopes down along +x).
@@ -44,13 +45,15 @@ Y_RANGE_M: tuple[float, float] = (-5.0, 5.0)
 MAX_HEIGHT_MM: float = 50.0
 #: Steepest slope (degrees, either sign).
 MAX_SLOPE_DEG: float = 30.0
-#: Lattice spacing of the rough terrain's bumps (m).
-BUMP_SPACING_M: float = 0.08
+#: Default lattice spacing of the rough terrain's bumps (m), and the allowed range (mm).
+BUMP_SPACING_M: float = 0.12
+MIN_SPACING_MM: float = 40.0
+MAX_SPACING_MM: float = 1000.0
 #: Staircase: where the first riser stands and the tread length (m).
 FIRST_RISER_X_M: float = 0.25
 TREAD_M: float = 0.30
 
-_FORMS = "flat, rough:H_MM, slope:DEG or steps:H_MM"
+_FORMS = "flat, rough:H_MM[:L_MM], slope:DEG or steps:H_MM"
 
 
 @dataclass(frozen=True)
@@ -129,9 +132,16 @@ class Terrain:
 
     kind: TerrainKind = "flat"
     value: float = 0.0
+    #: rough only: the bumps' lattice spacing (mm)
+    spacing_mm: float = 1000.0 * BUMP_SPACING_M
 
     def __post_init__(self) -> None:
         _check(self.kind, self.value, f"{self.kind}:{self.value}")
+        default = 1000.0 * BUMP_SPACING_M
+        if self.kind != "rough" and self.spacing_mm != default:
+            raise AstrocpgError(param="terrain", value=f"{self.kind}:{self.value}:{self.spacing_mm}",
+                                reason="takes one number: only rough has a bump spacing")
+        _check_spacing(self.spacing_mm, f"rough:{self.value}:{self.spacing_mm}")
 
     @classmethod
     def parse(cls, text: "str | Terrain | None") -> "Terrain":
@@ -153,16 +163,31 @@ class Terrain:
         unit = "DEG" if kind == "slope" else "H_MM"
         if not sep or not number.strip():
             raise AstrocpgError(param="terrain", value=text, reason=f"needs a number: use {kind}:{unit}")
+        number, sep2, spacing = number.partition(":")
+        if sep2 and kind != "rough":
+            raise AstrocpgError(param="terrain", value=text, reason=f"takes one number: use {kind}:{unit}")
         try:
             v = float(number)
         except ValueError:
             raise AstrocpgError(param="terrain", value=text,
                                 reason=f"has no number after '{kind}:': use {kind}:{unit}") from None
         _check(kind, v, text)
-        return cls(kind, v)  # type: ignore[arg-type]
+        if not sep2:
+            return cls(kind, v)  # type: ignore[arg-type]
+        try:
+            sp = float(spacing)
+        except ValueError:
+            raise AstrocpgError(param="terrain", value=text,
+                                reason="has no bump spacing after the height: use rough:H_MM:L_MM") from None
+        _check_spacing(sp, text)
+        return cls("rough", v, sp)
 
     def __str__(self) -> str:
-        return "flat" if self.kind == "flat" else f"{self.kind}:{self.value:g}"
+        if self.kind == "flat":
+            return "flat"
+        if self.kind == "rough" and self.spacing_mm != 1000.0 * BUMP_SPACING_M:
+            return f"rough:{self.value:g}:{self.spacing_mm:g}"
+        return f"{self.kind}:{self.value:g}"
 
     @property
     def is_flat(self) -> bool:
@@ -185,7 +210,7 @@ class Terrain:
             row = 1e-3 * self.value * np.clip(k, 0.0, None)
             h = np.broadcast_to(row, (len(y), len(x))).copy()
         else:
-            h = 1e-3 * self.value * _bumps(x, y, seed)
+            h = 1e-3 * self.value * _bumps(x, y, seed, 1e-3 * self.spacing_mm)
         return HeightField(heights=h, x0=float(x[0]), y0=float(y[0]), grid=GRID_M)
 
 
@@ -207,10 +232,18 @@ def _check(kind: str, v: float, text: str) -> None:
                             reason=f"is out of range: {kind}:H_MM needs 0 <= H_MM <= {MAX_HEIGHT_MM:g}")
 
 
-def _bumps(x: np.ndarray, y: np.ndarray, seed: int) -> np.ndarray:
+def _check_spacing(sp: float, text: str) -> None:
+    if isinstance(sp, bool) or not isinstance(sp, (int, float)) or not math.isfinite(sp) \
+            or not MIN_SPACING_MM <= sp <= MAX_SPACING_MM:
+        raise AstrocpgError(param="terrain", value=text,
+                            reason=f"has a bump spacing out of range: rough:H_MM:L_MM needs "
+                                   f"{MIN_SPACING_MM:g} <= L_MM <= {MAX_SPACING_MM:g}")
+
+
+def _bumps(x: np.ndarray, y: np.ndarray, seed: int, spacing_m: float) -> np.ndarray:
     """Heights in [0, 1) at the grid (y rows, x columns): a seeded lattice, smoothstep-interpolated."""
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x7E22A1]))
-    n = BUMP_SPACING_M
+    n = spacing_m
     gx = (x - x[0]) / n
     gy = (y - y[0]) / n
     lattice = rng.random((int(gy[-1]) + 2, int(gx[-1]) + 2))

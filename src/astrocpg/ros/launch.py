@@ -40,8 +40,8 @@ from typing import Iterator
 
 import numpy as np
 
-from .master import (Roscore, check_master_uri, check_ros_ip, free_port, loopback_env, master_proxy, master_up,
-                     master_uri, require_rospy, stop_process_group)
+from .master import (Roscore, check_master_uri, check_ros_ip, die_with_parent, free_port, loopback_env, master_proxy,
+                     master_up, master_uri, require_rospy, stop_process_group)
 from .protocol import DEFAULT_NS, RateSchedule, Topics
 
 #: Signals that stop a launch cleanly.
@@ -174,17 +174,6 @@ def _node_cmd(kind: str, *args: str) -> list[str]:
     return [sys.executable, "-m", "astrocpg.ros", kind, *args]
 
 
-def _die_with_parent() -> None:
-    """In a child before exec: SIGTERM when the launcher dies, even by SIGKILL (Linux)."""
-    try:
-        import ctypes
-
-        PR_SET_PDEATHSIG = 1
-        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
-    except (OSError, AttributeError):  # pragma: no cover - not Linux
-        pass
-
-
 def _spawn(procs: dict[str, subprocess.Popen], name: str, cmd: list[str], env: dict,
            log_path: Path | None = None) -> subprocess.Popen:
     """Start `cmd` in its own process group and register it under `name` at once."""
@@ -192,7 +181,7 @@ def _spawn(procs: dict[str, subprocess.Popen], name: str, cmd: list[str], env: d
     try:
         proc = subprocess.Popen(cmd, env=env, stdin=subprocess.DEVNULL, stdout=out,
                                 stderr=subprocess.STDOUT if out else None, start_new_session=True,
-                                preexec_fn=_die_with_parent)
+                                preexec_fn=die_with_parent)
         procs[name] = proc
         return proc
     finally:

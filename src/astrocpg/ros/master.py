@@ -91,6 +91,18 @@ def apply_loopback_env(master_uri: str | None = None) -> str:
     return env["ROS_MASTER_URI"]
 
 
+def die_with_parent() -> None:
+    """For ``preexec_fn``, in a child before exec: the kernel sends it SIGTERM when the
+    thread that started it ends, even if its process is killed with SIGKILL (Linux)."""
+    try:
+        import ctypes
+
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+
+
 def free_port(host: str = LOOPBACK_IP) -> int:
     """A TCP port that nothing listens on at `host` right now."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
@@ -280,7 +292,7 @@ class Roscore:
             self._keep_log = False
         self.proc = subprocess.Popen(
             [exe, "-p", str(port)], env=env, stdout=self._log_file, stderr=subprocess.STDOUT,
-            stdin=subprocess.DEVNULL, start_new_session=True,
+            stdin=subprocess.DEVNULL, start_new_session=True, preexec_fn=die_with_parent,
         )
         deadline = time.monotonic() + self.startup_timeout
         while time.monotonic() < deadline:

@@ -333,6 +333,32 @@ def test_a_signal_stops_a_recording_launch_and_leaves_nothing(roscore, tmp_path,
     assert list(tmp.iterdir()) == []  # its temporary folder (and the ROS logs in it) removed
 
 
+def test_a_killed_launcher_still_leaves_nothing_running(roscore, tmp_path):
+    """SIGKILL: the launcher cannot clean up, the kernel tells each child (PR_SET_PDEATHSIG)."""
+    bag = tmp_path / "walk.bag"
+    log = open(tmp_path / "launch.out", "w")
+    p = subprocess.Popen([sys.executable, "-m", "astrocpg.ros", "launch", "--mode", "paced", "--duration", "120",
+                          "--schedule", "0:30", "--record", str(bag), "--out", str(tmp_path / "out")],
+                         env=loopback_env(master_uri=roscore.uri), stdout=log, stderr=subprocess.STDOUT,
+                         stdin=subprocess.DEVNULL)
+    log.close()
+    wanted = ("roscore", "astrocpg.ros sim", "astrocpg.ros cpg", "rosbag record", "robot_state_publisher")
+    try:
+        wait_for(lambda: all(w in " ".join(descendants(p.pid).values()) for w in wanted) or p.poll() is not None,
+                 120, f"all of {wanted}")
+        active = Path(str(bag) + ".active")
+        wait_for(lambda: active.exists() and active.stat().st_size > 50_000, 120, "the bag to fill")
+        kids = descendants(p.pid)
+    finally:
+        p.kill()
+        p.wait()
+    wait_for(lambda: not any(alive(pid) for pid in kids), 30, "every child of the killed launcher to stop")
+    wait_for(lambda: bag.exists() and not active.exists(), 30, "the recorder to close the bag")
+    info = subprocess.run(["rosbag", "info", str(bag)], capture_output=True, text=True, timeout=60)
+    assert info.returncode == 0, info.stderr
+    assert master_up(roscore.uri)
+
+
 def test_ros_logs_go_to_the_output_folder(roscore, tmp_path):
     r = subprocess.run([sys.executable, "-m", "astrocpg.ros", "launch", "--mode", "lockstep", "--duration", "0.5",
                         "--out", str(tmp_path / "out")], env=loopback_env(), capture_output=True, text=True,

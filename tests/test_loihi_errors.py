@@ -443,3 +443,12 @@ def test_huge_step_counts_are_refused_from_the_memory_they_need():
         check_steps(2**63)
     assert check_steps(10**10, n_probes=0) == 10**10  # no traces to hold
     assert check_steps(1000, batch=4, n_probes=3, available=2**20) == 1000
+
+
+def test_a_file_over_the_size_limit_is_refused_before_it_is_read(tmp_path, monkeypatch):
+    from astrocpg.loihi import toml_io
+
+    p = write(tmp_path)
+    monkeypatch.setattr(toml_io, "MAX_FILE_BYTES", 100)
+    with raises("net.toml", "bytes", "100 allowed"):
+        load_network(p)

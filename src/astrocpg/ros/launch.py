@@ -498,15 +498,20 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                         _set_param(core.uri, "/use_sim_time", saved_sim_time)
                 except (OSError, xmlrpc.client.Error):
                     pass
+            stopper = None
             if core is not None:
                 if not core.owned and (tf or rviz):
                     _delete_param(core.uri, "/robot_description")
-                core.stop()
+                # The master stops while the bag is checked (or written).
+                stopper = threading.Thread(target=core.stop, daemon=True)
+                stopper.start()
             if sig["signum"] is not None and interrupted is None:
                 interrupted = LaunchInterrupted(sig["signum"])
             try:
                 _finish(res, out, plan, interrupted)
             finally:
+                if stopper is not None:
+                    stopper.join()
                 if tmp is not None:
                     shutil.rmtree(tmp, ignore_errors=True)
                 res.wall_s = time.monotonic() - t_start

@@ -36,8 +36,16 @@ INPUT_KINDS: tuple[str, ...] = ("dropout", "noise")
 SENSORY_TARGET = "sensory"
 SERVO_KINDS: tuple[str, ...] = ("stuck", "limp")
 SYNTAX = "T:KIND:TARGET[:VALUE]"
-#: The astrocytic membranes of the two half-centres: their flags gate the rhythm.
+#: The astrocytic membranes of the paper's two half-centres: their flags gate the rhythm.
 ASTROCYTES: tuple[str, ...] = ("BN_L.AM", "BN_R.AM")
+#: The tibia bursting neurons' AMs follow their half-centre, not the input.
+_TIBIA_BN_PREFIXES = ("BN_T_", "BN_TG_")
+
+
+def astrocytes(names: Sequence[str]) -> list[str]:
+    """The rhythm's astrocytes in a network: the paper's BN_L/BN_R AMs, or those of every
+    half-centre of a gait ring (`cpg.gaits`); the tibia BNs' AMs are left out."""
+    return [n for n in names if n.endswith(".AM") and not n.startswith(_TIBIA_BN_PREFIXES)]
 
 
 def _err(text: object, reason: str) -> AstrocpgError:
@@ -190,7 +198,7 @@ class FaultSchedule:
         self.check_network(emulator.names, spiking_compartments(emulator))
         self.reset()
         n = len(rates_hz)
-        self._am = [emulator.names.index(a) for a in ASTROCYTES if a in emulator.names]
+        self._am = [emulator.names.index(a) for a in astrocytes(emulator.names)]
         self.astrocyte_on = np.zeros(n, dtype=bool)
         return self.tick_rates(np.arange(n) * tick_s, rates_hz)
 

@@ -12,11 +12,15 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .compile import CompiledNetwork, compile_network
-from .kernel import PROBE_KINDS, poisson_key, poisson_threshold, step_parallel, step_serial
-from .network import Network, NetworkError, check_rate, check_spike_steps
+from .kernel import PROBE_KINDS, poisson_key, poisson_threshold, ring_length, step_parallel, step_serial
+from ..checks import check_seed
+from ..errors import AstrocpgError
+from .network import Network, NetworkError, check_rate, check_spike_steps, check_steps
 
 #: Batches at least this large are stepped in parallel over copies.
 PARALLEL_MIN_BATCH = 8
+#: Probe traces up to this many bytes are allocated without asking for the free memory.
+_SMALL_TRACES = 1 << 26
 
 
 class Emulator:
@@ -75,10 +79,13 @@ class Emulator:
                         f"emulator: seeds[{s.name!r}] has {len(sd)} entries for batch = {B}"
                     )
                 for b in range(B):
-                    if isinstance(sd[b], bool) or not isinstance(sd[b], (int, np.integer)) or not 0 <= sd[b] < 2**63:
-                        raise NetworkError(f"emulator: seeds[{s.name!r}][{b}] = {sd[b]!r} is not a seed in 0..2**63-1")
-                    self._pkey[b, j] = poisson_key(int(sd[b]))
-                self._set_rate_col(j, (rates or {}).get(s.name, s.rate_hz))
+                    try:
+                        seed = check_seed(sd[b], param=f"seeds[{s.name!r}][{b}]", who="emulator")
+                    except AstrocpgError as e:  # the emulator's errors are NetworkErrors
+                        raise NetworkError(param=e.param, value=sd[b], reason=e.reason, who=e.who) from None
+                    self._pkey[b, j] = poisson_key(seed)
+                default_rate = float(s.rate_hz) if s.rate_hz is not None else 0.0
+                self._set_rate_col(j, (rates or {}).get(s.name, default_rate))
             else:
                 if (seeds or {}).get(s.name) is not None or (rates or {}).get(s.name) is not None:
                     raise NetworkError(f"emulator: input {s.name!r} has explicit spikes, not a rate")
@@ -111,7 +118,8 @@ class Emulator:
         self.u = np.zeros((B, N), dtype=np.int64)
         self.v = np.zeros((B, N), dtype=np.int64)
         self._ref = np.zeros((B, N), dtype=np.int64)
-        self._buf = np.zeros((B, self.net.ring, N), dtype=np.int64)
+        # the kernel's ring buffer: a power of two >= the longest delay + 2 (a slot is t & mask)
+        self._buf = np.zeros((B, ring_length(self.net.ring), N), dtype=np.int64)
         self._in_cur = self._in_ptr[:-1].reshape(B, M).copy() if M else np.zeros((B, 0), np.int64)
         self.total_counts = np.zeros((B, N), dtype=np.int64)
         self._chunks: list[np.ndarray] = []
@@ -151,14 +159,16 @@ class Emulator:
 
     # -- stepping ----------------------------------------------------------------
     def _step(self, steps: int, counts: np.ndarray) -> np.ndarray:
-        if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
-            raise NetworkError(f"steps = {steps!r} must be a non-negative integer")
-        steps = int(steps)
         P = len(self._pr_idx)
+        # Reading the free memory costs ~40 us, more than a 10-step epoch: only ask when
+        # the traces are large (the check of the value itself is always made).
+        small = (not isinstance(steps, bool) and isinstance(steps, (int, np.integer))
+                 and 0 <= steps and self.batch * int(steps) * P * 8 <= _SMALL_TRACES)
+        steps = check_steps(steps, batch=self.batch, n_probes=P, available=_SMALL_TRACES if small else None)
         out = np.zeros((self.batch, steps if P else 0, P), dtype=np.int64)
         c = self.net
         self._kernel(
-            steps, self.t, c.cparams, c.dend_ptr, c.dend_idx, c.syn_ptr, c.syn_tab, c.ring,
+            steps, self.t, c.cparams, c.dend_ptr, c.dend_idx, c.syn_ptr, c.syn_tab,
             self.u, self.v, self._ref, self._buf,
             self._is_pois, self._pkey, self._pthr, self._in_ptr, self._in_steps, self._in_cur,
             counts, self._pr_idx, self._pr_kind, out,

@@ -13,8 +13,30 @@ Per step t (numbered from 1) and batch copy b:
    and deposits its synapses for step t + 1 + delay; a pass compartment only
    hands its v and flag to its parent.
 
+How the loop is laid out for speed (docs/performance.md has what each part bought);
+none of it changes a result, tests/test_kernel_equivalence.py compares every trace
+with the kernel as it was before (tests/reference_kernel.py):
+
+- each copy's state (u, v, refractory counters, its ring buffer) is copied into
+  arrays local to the copy for the whole call and written back at its end: the
+  step loop touches a few kB that stay in L1, and LLVM knows the local arrays do
+  not alias, so it vectorises the compartment update;
+- step 2 runs as one branch-free pass over *all* compartments as if none had a
+  join (the vectorised pass), then a scalar pass over the compartments that have
+  one (in index order, so children still come first) recomputes them with their
+  join from the values the first pass saved (v before clipping, the refractory
+  counter before the step). Synapses are deposited after both passes; they only
+  ever land in later steps' slots, so the order of deposits does not matter;
+- the ring buffer has a power-of-two length (at least the longest delay + 2), so a
+  slot is ``t & mask``;
+- joins are read from one small table built at each call from the compiled
+  arrays; dendrite slots that a join does not use point at two constant entries
+  (v = 0 with flag unset / set), so OR, AND and ADD need no test of the
+  number of dendrites.
+
 The same function is compiled twice: serial (one network, lowest call overhead)
 and parallel over batch copies (numba prange), which give identical results.
+Every call reads the compiled arrays afresh (nothing is cached between calls).
 """
 
 from __future__ import annotations
@@ -48,11 +70,22 @@ OP_AND = OP_CODES["and"]
 PROBE_U, PROBE_V, PROBE_SPIKES, PROBE_FLAG = 0, 1, 2, 3
 PROBE_KINDS = {"u": PROBE_U, "v": PROBE_V, "spikes": PROBE_SPIKES, "flag": PROBE_FLAG}
 
+# Columns of the per-call join table.
+_J_C, _J_A, _J_B, _J_OP, _J_VMIN, _J_VMAX, _J_VTH, _J_REFR, _J_SPIKE = range(9)
+
 _QM = np.int64(1 << Q_BITS)
 _UM = np.int64(1 << U_BITS)
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
 _MIX2 = np.uint64(0x94D049BB133111EB)
+
+
+def ring_length(longest_delay_plus_2: int) -> int:
+    """The ring buffer's length: the smallest power of two >= the longest delay + 2."""
+    r = 1
+    while r < longest_delay_plus_2:
+        r *= 2
+    return r
 
 
 @njit(inline="always")
@@ -66,9 +99,11 @@ def splitmix64(x: np.uint64) -> np.uint64:
 
 @njit(inline="always")
 def _decay(x: np.int64, f: np.int64) -> np.int64:
-    if x >= 0:
-        return (x * f) >> 12
-    return -(((-x) * f) >> 12)
+    """``x * f / 4096`` truncated towards zero, without a branch (so it vectorises)."""
+    s = x >> 63  # 0 or -1
+    a = (x ^ s) - s  # |x|
+    r = (a * f) >> 12
+    return (r ^ s) - s
 
 
 @njit(inline="always")
@@ -76,100 +111,202 @@ def _wrap(x: np.int64, m: np.int64) -> np.int64:
     return ((x + m) & (2 * m - 1)) - m
 
 
+@njit(cache=True, nogil=True)
+def _run_copy(
+    b, n_steps, t0, du, dv, vth, bias, refr, vmin, vmax, spk_mode, jt,
+    sptr, spost, sw, sdel,
+    u, v, ref, buf, is_pois, pkey, pthr, in_ptr, in_steps, in_cur,
+    counts, pr_idx, pr_kind, pr_out,
+):  # pragma: no cover - compiled
+    """``n_steps`` steps of batch copy ``b``."""
+    N = u.shape[1]
+    M = is_pois.shape[0]
+    P = pr_idx.shape[0]
+    J = jt.shape[0]
+    R = buf.shape[1]
+    mask = R - 1
+    # The copy's state in local arrays (two extra entries of vv/fl: the constant
+    # dendrite slots v = 0 / flag unset at N and v = 0 / flag set at N + 1).
+    uu = np.empty(N, np.int64)
+    vv = np.zeros(N + 2, np.int64)
+    rf = np.empty(N, np.int64)
+    rold = np.empty(N, np.int64)
+    vd = np.empty(N, np.int64)
+    qb = np.empty(N, np.int64)
+    sp = np.zeros(N, np.bool_)
+    fl = np.zeros(N + 2, np.bool_)
+    fl[N + 1] = True
+    spl = np.empty(N, np.int64)
+    cnt = np.zeros(N, np.int64)
+    lb = np.empty(R * N, np.int64)
+    for c in range(N):
+        uu[c] = u[b, c]
+        vv[c] = v[b, c]
+        rf[c] = ref[b, c]
+    for r in range(R):
+        for c in range(N):
+            lb[r * N + c] = buf[b, r, c]
+    for k in range(n_steps):
+        t = t0 + k + 1
+        base = (t & mask) * N
+        # 1. inputs
+        for m in range(M):
+            fire = False
+            if is_pois[m]:
+                thr = pthr[b, m]
+                if thr > np.uint64(0):
+                    h = splitmix64(pkey[b, m] ^ np.uint64(t))
+                    fire = (h >> np.uint64(11)) < thr
+            else:
+                ci = in_cur[b, m]
+                if ci < in_ptr[b * M + m + 1] and in_steps[ci] == t:
+                    fire = True
+                    in_cur[b, m] = ci + 1
+            if fire:
+                for s in range(sptr[N + m], sptr[N + m + 1]):
+                    lb[np.uint64(((t + sdel[s]) & mask) * N + spost[s])] += sw[s]
+        # 2a. this step's input current out of the ring (and the slot cleared)
+        for c in range(N):
+            qb[c] = lb[base + c]
+            lb[base + c] = 0
+        # 2b. every compartment as if it had no join: branch-free, vectorised
+        nfired = 0
+        for c in range(N):
+            x = _wrap(_decay(uu[c], du[c]) + _wrap(qb[c], _QM), _UM)
+            uu[c] = x
+            y = _decay(vv[c], dv[c]) + _wrap(x + bias[c], _UM)
+            vd[c] = y  # v before the join and the clip
+            lo = vmin[c]
+            hi = vmax[c]
+            y = lo if y < lo else (hi if y > hi else y)
+            r = rf[c]
+            rold[c] = r  # the refractory counter before this step
+            isref = r > 0
+            y = 0 if isref else y
+            cond = y > vth[c]
+            isspk = spk_mode[c]
+            fired = isspk & cond & (not isref)
+            y = 0 if fired else y
+            r2 = refr[c] if fired else r
+            r2 = r2 - 1 if r2 > 0 else r2
+            rf[c] = r2 if isspk else r
+            fl[c] = fired if isspk else cond
+            sp[c] = fired
+            vv[c] = y
+            nfired += fired
+        # 2c. compartments with a join, children first, recomputed from vd and rold
+        for i in range(J):
+            c = np.uint64(jt[i, _J_C])
+            a = np.uint64(jt[i, _J_A])
+            bb = np.uint64(jt[i, _J_B])
+            op = jt[i, _J_OP]
+            fa = fl[a]
+            fb = fl[bb]
+            vb = vv[bb]
+            sel = fa if op == OP_PASS else ((not fa) if op == OP_BLOCK else False)
+            j = vv[a] + vb if op == OP_ADD else (vb if sel else 0)
+            y = vd[c] + j
+            lo = jt[i, _J_VMIN]
+            hi = jt[i, _J_VMAX]
+            y = lo if y < lo else (hi if y > hi else y)
+            r = rold[c]
+            isref = r > 0
+            y = 0 if isref else y
+            cond = y > jt[i, _J_VTH]
+            cond = (cond | fa | fb) if op == OP_OR else ((cond & fa & fb) if op == OP_AND else cond)
+            isspk = jt[i, _J_SPIKE] != 0
+            fired = isspk & cond & (not isref)
+            y = 0 if fired else y
+            r2 = jt[i, _J_REFR] if fired else r
+            r2 = r2 - 1 if r2 > 0 else r2
+            rf[c] = r2 if isspk else r
+            fl[c] = fired if isspk else cond
+            nfired += np.int64(fired) - np.int64(sp[c])
+            sp[c] = fired
+            vv[c] = y
+        # 3. spikes: count them and deposit their synapses
+        if nfired:
+            ns = 0
+            for c in range(N):
+                spl[ns] = c
+                ns += sp[c]
+            for i in range(ns):
+                c = spl[i]
+                cnt[c] += 1
+                for s in range(sptr[c], sptr[c + 1]):
+                    lb[np.uint64(((t + sdel[s]) & mask) * N + spost[s])] += sw[s]
+        # 4. probes
+        for p in range(P):
+            c = np.uint64(pr_idx[p])
+            kind = pr_kind[p]
+            if kind == PROBE_U:
+                pr_out[b, k, p] = uu[c]
+            elif kind == PROBE_V:
+                pr_out[b, k, p] = vv[c]
+            elif kind == PROBE_SPIKES:
+                pr_out[b, k, p] = 1 if sp[c] else 0
+            else:
+                pr_out[b, k, p] = 1 if fl[c] else 0
+    for c in range(N):
+        u[b, c] = uu[c]
+        v[b, c] = vv[c]
+        ref[b, c] = rf[c]
+        counts[b, c] += cnt[c]
+    for r in range(R):
+        for c in range(N):
+            buf[b, r, c] = lb[r * N + c]
+
+
 def _step_batch(
-    n_steps, t0, cp, dptr, didx, sptr, stab, ring,
+    n_steps, t0, cp, dptr, didx, sptr, stab,
     u, v, ref, buf,
     is_pois, pkey, pthr, in_ptr, in_steps, in_cur,
     counts, pr_idx, pr_kind, pr_out,
 ):  # pragma: no cover - compiled
     B, N = u.shape
-    M = is_pois.shape[0]
-    P = pr_idx.shape[0]
+    # Register columns as contiguous arrays, and the join table, from the compiled
+    # arrays of this call.
+    du = cp[:, C_DU].copy()
+    dv = cp[:, C_DV].copy()
+    vth = cp[:, C_VTH].copy()
+    bias = cp[:, C_BIAS].copy()
+    refr = cp[:, C_REFR].copy()
+    vmin = cp[:, C_VMIN].copy()
+    vmax = cp[:, C_VMAX].copy()
+    spk_mode = cp[:, C_MODE] == MODE_SPIKE
+    jl = np.nonzero(cp[:, C_OP] != 0)[0]
+    J = jl.shape[0]
+    jt = np.empty((J, 9), np.int64)
+    for i in range(J):
+        c = jl[i]
+        op = cp[c, C_OP]
+        jt[i, _J_C] = c
+        jt[i, _J_OP] = op
+        if op == OP_PASS or op == OP_BLOCK:
+            jt[i, _J_A] = cp[c, C_GATE]
+            jt[i, _J_B] = cp[c, C_VALUE]
+        else:  # add, or, and: one or two dendrites
+            d0 = dptr[c]
+            jt[i, _J_A] = didx[d0]
+            if dptr[c + 1] - d0 > 1:
+                jt[i, _J_B] = didx[d0 + 1]
+            else:  # the constant slot that changes nothing: v = 0, flag unset (set for AND)
+                jt[i, _J_B] = N + 1 if op == OP_AND else N
+        jt[i, _J_VMIN] = vmin[c]
+        jt[i, _J_VMAX] = vmax[c]
+        jt[i, _J_VTH] = vth[c]
+        jt[i, _J_REFR] = refr[c]
+        jt[i, _J_SPIKE] = 1 if spk_mode[c] else 0
+    spost = stab[:, 0].copy()
+    sw = stab[:, 1].copy()
+    sdel = stab[:, 2] + 1
     for b in prange(B):
-        flag = np.zeros(N, dtype=np.bool_)
-        spk = np.zeros(N, dtype=np.bool_)
-        vout = np.zeros(N, dtype=np.int64)
-        for k in range(n_steps):
-            t = t0 + k + 1
-            slot = t % ring
-            # 1. inputs
-            for m in range(M):
-                fire = False
-                if is_pois[m]:
-                    thr = pthr[b, m]
-                    if thr > np.uint64(0):
-                        h = splitmix64(pkey[b, m] ^ np.uint64(t))
-                        fire = (h >> np.uint64(11)) < thr
-                else:
-                    c = in_cur[b, m]
-                    if c < in_ptr[b * M + m + 1] and in_steps[c] == t:
-                        fire = True
-                        in_cur[b, m] = c + 1
-                if fire:
-                    for s in range(sptr[N + m], sptr[N + m + 1]):
-                        buf[b, (t + 1 + stab[s, 2]) % ring, stab[s, 0]] += stab[s, 1]
-            # 2. compartments, children first
-            for c in range(N):
-                q = _wrap(buf[b, slot, c], _QM)
-                buf[b, slot, c] = 0
-                uu = _wrap(_decay(u[b, c], cp[c, C_DU]) + q, _UM)
-                u[b, c] = uu
-                u2 = _wrap(uu + cp[c, C_BIAS], _UM)
-                op = cp[c, C_OP]
-                j = np.int64(0)
-                if op == OP_ADD:
-                    for d in range(dptr[c], dptr[c + 1]):
-                        j += vout[didx[d]]
-                elif op == OP_PASS:
-                    if flag[cp[c, C_GATE]]:
-                        j = vout[cp[c, C_VALUE]]
-                elif op == OP_BLOCK:
-                    if not flag[cp[c, C_GATE]]:
-                        j = vout[cp[c, C_VALUE]]
-                vv = _decay(v[b, c], cp[c, C_DV]) + u2 + j
-                if vv < cp[c, C_VMIN]:
-                    vv = cp[c, C_VMIN]
-                elif vv > cp[c, C_VMAX]:
-                    vv = cp[c, C_VMAX]
-                refractory = ref[b, c] > 0
-                if refractory:
-                    vv = 0
-                cond = vv > cp[c, C_VTH]
-                if op == OP_OR:
-                    for d in range(dptr[c], dptr[c + 1]):
-                        cond = cond or flag[didx[d]]
-                elif op == OP_AND:
-                    for d in range(dptr[c], dptr[c + 1]):
-                        cond = cond and flag[didx[d]]
-                fired = False
-                if cp[c, C_MODE] == MODE_SPIKE:
-                    if cond and not refractory:
-                        fired = True
-                        vv = 0
-                        ref[b, c] = cp[c, C_REFR]
-                    if ref[b, c] > 0:
-                        ref[b, c] -= 1
-                    cond = fired
-                flag[c] = cond
-                spk[c] = fired
-                vout[c] = vv
-                v[b, c] = vv
-                if fired:
-                    counts[b, c] += 1
-                    for s in range(sptr[c], sptr[c + 1]):
-                        buf[b, (t + 1 + stab[s, 2]) % ring, stab[s, 0]] += stab[s, 1]
-            # 3. probes
-            for p in range(P):
-                c = pr_idx[p]
-                kind = pr_kind[p]
-                if kind == PROBE_U:
-                    pr_out[b, k, p] = u[b, c]
-                elif kind == PROBE_V:
-                    pr_out[b, k, p] = v[b, c]
-                elif kind == PROBE_SPIKES:
-                    pr_out[b, k, p] = 1 if spk[c] else 0
-                else:
-                    pr_out[b, k, p] = 1 if flag[c] else 0
+        _run_copy(
+            b, n_steps, t0, du, dv, vth, bias, refr, vmin, vmax, spk_mode, jt,
+            sptr, spost, sw, sdel,
+            u, v, ref, buf, is_pois, pkey, pthr, in_ptr, in_steps, in_cur,
+            counts, pr_idx, pr_kind, pr_out,
+        )
 
 
 step_serial = njit(cache=True, nogil=True)(_step_batch)

@@ -7,7 +7,6 @@ steps, and checks the structure as a whole (unknown names, cycles, two parents).
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass, field
 from typing import Iterable, Sequence
@@ -15,7 +14,8 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from . import registers as R
-from ..checks import check_rate
+from ..checks import check_rate, check_seed
+from ..errors import AstrocpgError
 from .registers import NetworkError
 
 THRESHOLDS = ("spike", "pass")
@@ -133,7 +133,10 @@ class Input:
             object.__setattr__(self, "spikes", check_spike_steps(who, self.spikes))
         else:
             object.__setattr__(self, "rate_hz", check_rate(self.rate_hz, "rate_hz", who))
-        R.Range(0, 2**63 - 1).check(who, "seed", self.seed)
+        try:
+            object.__setattr__(self, "seed", check_seed(self.seed, "seed", who))
+        except AstrocpgError as e:  # the project's one seed check, as the chip's error type
+            raise NetworkError(param=e.param, value=e.value, reason=e.reason, who=e.who) from None
 
     @property
     def poisson(self) -> bool:

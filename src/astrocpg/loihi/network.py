@@ -318,6 +318,8 @@ def join_from_dict(owner: str, d: dict[str, object]) -> Join:
 
 #: A probe trace holds one int64 per probe, step and copy.
 PROBE_BYTES = 8
+#: Traces up to this size are not compared with the memory available (cheap per call).
+SMALL_BYTES = 64 * 2**20
 
 
 def available_memory_bytes() -> int:
@@ -349,6 +351,8 @@ def check_steps(steps: object, *, batch: int = 1, n_probes: int = 0, param: str 
     if n > MAX_STEP:
         raise NetworkError(param=param, value=n, reason="is more than the 2**62 steps a run can count")
     need = int(batch) * n * int(n_probes) * PROBE_BYTES
+    if need <= SMALL_BYTES and available is None:
+        return n  # the common case (a tick, an epoch): no system call
     have = available_memory_bytes() if available is None else available
     if need > have:
         raise NetworkError(

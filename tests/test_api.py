@@ -6,6 +6,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -16,6 +17,7 @@ from astrocpg.errors import AstrocpgError
 FRONT_DOOR = {"Network", "Emulator", "load_network", "build_cpg", "CpgController", "RateSchedule", "Hexapod",
               "run_walk", "load_params", "default_params", "burst", "gait", "walk", "sweep", "emulate",
               "AstrocpgError"}
+EXAMPLE_NET = Path(__file__).resolve().parents[1] / "examples" / "gated_integrator.toml"
 #: Wall-clock figures differ between any two runs; everything else must be equal.
 WALL_CLOCK = {"real_time_factor", "timing_s"}
 
@@ -67,7 +69,7 @@ def test_summary_is_the_cli_summary_and_save_writes_the_cli_files(tmp_path, argv
     (lambda: astrocpg.walk("0:30", duration_s=0.004), "duration_s", 0.004),
     (lambda: astrocpg.sweep(trials=0), "trials", 0),
     (lambda: astrocpg.sweep(rates="50:20:5"), "rates", "50:20:5"),
-    (lambda: astrocpg.emulate(astrocpg.Network(), -5), "steps", -5),
+    (lambda: astrocpg.emulate(EXAMPLE_NET, -5), "steps", -5),
 ])
 def test_library_errors_name_the_library_parameter(call, param, value):
     with pytest.raises(AstrocpgError) as e:

@@ -409,7 +409,8 @@ def test_bad_input_is_logged_once_and_handled(node, tmp_path):
         rate_pub.unregister()
         cmd_pub.unregister()
     assert cpg.returncode == 0
-    for text in ("(NaN)", "(negative)", "(infinite)", "(above 1000 Hz)", "stopped publishing"):
+    # One log line per kind of bad rate (astrocpg.checks.check_rate names the value).
+    for text in ("(rate = nan ", "(rate = -5.0 ", "(rate = inf ", "(rate = 1000000000.0 ", "stopped publishing"):
         assert count(cpg_log, text) == 1, (text, cpg_log.read_text())
     assert count(sim_log, "unknown joint 'XX_femur'") == 1, sim_log.read_text()
     assert count(sim_log, "2 names but 1 positions") == 1

@@ -1,11 +1,13 @@
 """Brian2 on the benchmark network (run by .venv-oracles/brian2/bin/python).
 
-Usage: brian2_bench.py TARGET < spec.json, TARGET "cpp_standalone" or "numpy".
+Usage: brian2_bench.py TARGET < spec.json, TARGET "cpp_build" or "numpy".
 A float (not bit-accurate) current-based LIF with the same size, connectivity,
-decays and input train; its spike counts only show that it is active. Timing:
-cpp_standalone reports the binary's own main-loop time (code generation and
-compilation reported separately as set-up); numpy times a second run() call after a
-short first one that does the code generation.
+decays and input train; its spike counts only show that it is active.
+cpp_build generates and compiles the cpp_standalone program for spec["steps"] steps
+and prints its directory (benchmarks/emulator.py runs the binary once per round and
+reads the binary's own main-loop time from results/last_run_info.txt). numpy runs a
+short first run() (code generation, excluded), a 1,000-step calibration, then
+spec["repeats"] timed run() calls of at least spec["min_s"] seconds each.
 """
 import json
 import sys
@@ -51,34 +53,43 @@ def build(spec, b2, steps):
 def main():
     target = sys.argv[1]
     spec = json.load(sys.stdin)
-    steps = spec["steps"]
     t0 = time.perf_counter()
     import brian2 as b2
 
     b2.prefs.logging.console_log_level = "WARNING"
     b2.defaultclock.dt = 1 * b2.ms
-    out = {"steps": steps}
-    if target == "cpp_standalone":
+    if target == "cpp_build":
+        # Code generation and compilation only; benchmarks/emulator.py runs the binary
+        # itself, once per round, and reads the binary's own main-loop time.
+        steps = spec["steps"]
         d = tempfile.mkdtemp(prefix="astrocpg_brian2_")
         b2.set_device("cpp_standalone", directory=d, build_on_run=False)
         net, M = build(spec, b2, steps)
         net.run(steps * b2.ms)
         b2.device.build(directory=d, compile=True, run=False)
-        out["setup_s"] = time.perf_counter() - t0
-        t1 = time.perf_counter()
-        b2.device.run(directory=d, with_output=False, run_args=[])
-        out["binary_wall_s"] = time.perf_counter() - t1
-        out["run_s"] = float(b2.device._last_run_time)
-        out["spike_counts"] = np.asarray(M.count[:]).astype(int).tolist()
+        out = {"steps": steps, "setup_s": time.perf_counter() - t0, "directory": d}
     elif target == "numpy":
         b2.prefs.codegen.target = "numpy"
-        net, M = build(spec, b2, steps + 20)
+        max_steps = spec["max_steps"]
+        net, M = build(spec, b2, max_steps)
         net.run(20 * b2.ms)  # code generation, excluded
-        out["setup_s"] = time.perf_counter() - t0
+        out = {"setup_s": time.perf_counter() - t0}
+        done = 20
+        # calibrate: a chunk of at least min_s seconds of work
         t1 = time.perf_counter()
-        net.run(steps * b2.ms)
-        out["run_s"] = time.perf_counter() - t1
-        out["spike_counts"] = np.asarray(M.count[:]).astype(int).tolist()
+        net.run(1000 * b2.ms)
+        done += 1000
+        rate = 1000 / (time.perf_counter() - t1)
+        steps = max(spec["steps"], int(1.25 * spec["min_s"] * rate))
+        steps = min(steps, (max_steps - done) // spec["repeats"])
+        runs = []
+        for _ in range(spec["repeats"]):
+            t1 = time.perf_counter()
+            net.run(steps * b2.ms)
+            runs.append(time.perf_counter() - t1)
+            done += steps
+        out.update(steps=steps, run_s=runs, total_steps=done,
+                   spike_counts=np.asarray(M.count[:]).astype(int).tolist())
     else:
         raise SystemExit(f"unknown target {target!r}")
     json.dump(out, sys.stdout)

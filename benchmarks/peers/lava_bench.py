@@ -1,9 +1,10 @@
 """Lava 0.10.0 bit-accurate (Loihi1SimCfg fixed_pt) on the benchmark network.
 
 Run by .venv-oracles/lava/bin/python. Reads the network description as JSON on
-stdin, writes {"steps", "run_s", "setup_s", "spike_counts"} on stdout. The first
-run call (a few steps: process start-up, channel set-up) is timed as set-up; the
-second, of spec["steps"] steps, is the measured run. Lava's LIF has one du, dv and
+stdin, writes {"steps", "run_s" (one per repeat), "setup_s", "total_steps",
+"spike_counts"} on stdout. The first run call (a few steps: process start-up, channel
+set-up) is timed as set-up; a 100-step calibration run follows, then spec["repeats"]
+timed runs of at least spec["min_s"] seconds of work each (counts over all steps). Lava's LIF has one du, dv and
 vth per process (the benchmark network is homogeneous in them) and no refractory
 period (the benchmark uses refractory 1). Weights are even mantissas of one
 exponent, so Lava's mixed-sign LSB truncation changes nothing.
@@ -25,8 +26,8 @@ def main():
     from lava.proc.lif.process import LIF
     from lava.proc.monitor.process import Monitor
 
-    n, steps, warm = spec["n"], spec["steps"], spec.get("warmup_steps", 5)
-    total = warm + steps
+    n, warm = spec["n"], spec.get("warmup_steps", 5)
+    total = spec["max_steps"]
     exps = {e for *_, e in spec["synapses"]} | {e for *_, e in spec["input_targets"]}
     assert len(exps) == 1 and spec["refractory"] == 1 and spec["bias_exp"] == 0, "see docstring"
     (exp,) = exps
@@ -55,11 +56,20 @@ def main():
     lif.run(condition=RunSteps(num_steps=warm), run_cfg=cfg)
     setup = time.perf_counter() - t0
     t1 = time.perf_counter()
-    lif.run(condition=RunSteps(num_steps=steps), run_cfg=cfg)
-    run = time.perf_counter() - t1
-    s = np.asarray(mon.get_data()[lif.name]["s_out"]).reshape(total, n)
+    lif.run(condition=RunSteps(num_steps=100), run_cfg=cfg)
+    done = warm + 100
+    rate = 100 / (time.perf_counter() - t1)
+    steps = max(spec["steps"], int(1.25 * spec["min_s"] * rate))
+    steps = min(steps, (total - done) // spec["repeats"])
+    runs = []
+    for _ in range(spec["repeats"]):
+        t1 = time.perf_counter()
+        lif.run(condition=RunSteps(num_steps=steps), run_cfg=cfg)
+        runs.append(time.perf_counter() - t1)
+        done += steps
+    s = np.asarray(mon.get_data()[lif.name]["s_out"]).reshape(total, n)[:done]
     lif.stop()
-    json.dump({"steps": steps, "warmup_steps": warm, "run_s": run, "setup_s": setup,
+    json.dump({"steps": steps, "run_s": runs, "setup_s": setup, "total_steps": done,
                "spike_counts": s.sum(axis=0).astype(int).tolist()}, sys.stdout)
 
 

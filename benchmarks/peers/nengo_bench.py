@@ -1,7 +1,10 @@
 """nengo-loihi 1.1.0's emulator on the benchmark network (run by .venv-oracles/nengo/bin/python).
 
 Reads the network description (benchmarks/emulator.py, `network_spec`) as JSON on
-stdin, writes {"steps", "run_s", "setup_s", "spike_counts"} as JSON on stdout.
+stdin, writes {"steps", "run_s" (one per repeat), "setup_s", "total_steps",
+"spike_counts"} as JSON on stdout. After a 200-step calibration run, each of
+spec["repeats"] timed runs is at least spec["min_s"] seconds of work; the spike
+counts are over all total_steps steps.
 Integer registers are set directly (no discretization), as in tests/oracles/nengo_runner.py.
 """
 import json
@@ -24,7 +27,7 @@ def main():
     from nengo_loihi.emulator import EmulatorInterface
     from nengo_loihi.inputs import SpikeInput
 
-    n, steps = spec["n"], spec["steps"]
+    n, max_steps = spec["n"], spec["max_steps"]
     model = Model()
     block = LoihiBlock(n, label="net")
     c = block.compartment
@@ -55,7 +58,7 @@ def main():
 
     inp = SpikeInput(1, label="drive")
     for t in spec["input_spikes"]:
-        if t <= steps:
+        if t <= max_steps:
             inp.add_spikes(int(t), np.array([0]), permanent=True)
     model.add_input(inp)
     syn_in = Synapse(1, label="drive")
@@ -75,10 +78,20 @@ def main():
         emu = EmulatorInterface(model, seed=0)
         setup = time.perf_counter() - t0
         t1 = time.perf_counter()
-        emu.run_steps(steps)
-        run = time.perf_counter() - t1
+        emu.run_steps(200)
+        done = 200
+        rate = 200 / (time.perf_counter() - t1)
+        steps = max(spec["steps"], int(1.25 * spec["min_s"] * rate))
+        steps = min(steps, (max_steps - done) // spec["repeats"])
+        runs = []
+        for _ in range(spec["repeats"]):
+            t1 = time.perf_counter()
+            emu.run_steps(steps)
+            runs.append(time.perf_counter() - t1)
+            done += steps
     counts = emu.compartment.spike_count.astype(int).tolist()
-    json.dump({"steps": steps, "run_s": run, "setup_s": setup, "spike_counts": counts}, sys.stdout)
+    json.dump({"steps": steps, "run_s": runs, "setup_s": setup, "total_steps": done,
+               "spike_counts": counts}, sys.stdout)
 
 
 if __name__ == "__main__":

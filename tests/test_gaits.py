@@ -103,7 +103,7 @@ def test_papers_network_from_the_ring_builder():
 def test_network_reports_its_size_and_cores():
     gn = G.build_gait_cpg(load_params(SET_13))
     net = gn.net
-    assert gn.compartments == net.n_compartments == 191
+    assert gn.compartments == net.n_compartments == 191 and gn.synapses == 450
     assert gn.synapses == sum(len(s.post) for s in net.synapses)
     assert gn.cores == 1 == G.cores_needed(191) and G.cores_needed(1025) == 2
     assert {b for r in gn.rings.values() for b in r} >= {"BN_L", "BN_R", "BN_Q0", "BN_W5"}
@@ -160,6 +160,34 @@ def test_gaits_switch_online_without_a_fall():
         segs = walk(text, 15.0 * len(order), seed)
         assert [s["gait_detected"] for s in segs] == list(order), seed
         assert not any(s["fell"] for s in segs), seed
+
+
+@pytest.mark.parametrize("version, rate", [(SET_12, 35.0), (SET_13, 20.0)])
+def test_a_gait_change_starts_the_new_gait_within_one_of_its_cycles(version, rate):
+    """Emulator alone, 8 seeds, every ordered pair of gaits: the new ring's first burst
+    starts less than one cycle of the new gait after the command (its cycle: the median
+    interval between its first BN's bursts), and the old ring bursts at most once more."""
+    import itertools
+
+    p = load_params(version)
+    gn = G.build_gait_cpg(p)
+    seeds = list(range(1, 9))
+    probes = [f"{b}.S.spikes" for g in G.GAITS for b in gn.rings[g]]
+    for a, b in itertools.permutations(G.GAITS, 2):
+        emu = Emulator(gn.net, batch=8, probes=probes, seeds={G.SENSORY: seeds},
+                       rates={G.SENSORY: rate, G.GAIT_INPUTS[a]: 500.0})
+        emu.run(10_000)
+        emu.set_rate(G.GAIT_INPUTS[a], 0.0)
+        emu.set_rate(G.GAIT_INPUTS[b], 500.0)
+        emu.run(10_000)
+        d = emu.probe_data()
+        for k, seed in enumerate(seeds):
+            old = [x for bn in gn.rings[a] for x in find_bursts(d[f"{bn}.S.spikes"][k]) if x.start_ms > 10_000]
+            new = sorted(x.start_ms for bn in gn.rings[b] for x in find_bursts(d[f"{bn}.S.spikes"][k]))
+            first = [x.start_ms for x in find_bursts(d[f"{gn.rings[b][0]}.S.spikes"][k])]
+            cycle = float(np.median(np.diff(first[1:])))
+            assert len(old) <= 1, (a, b, seed, old)
+            assert new[0] - 10_000 < cycle, (a, b, seed, new[0] - 10_000, cycle)
 
 
 def test_auto_gait_from_the_drive_rate():

@@ -177,6 +177,13 @@ def build_gait_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, see
                 syn(f"{bn}.S", other, gp.w_cross, nw.exp_mutual)
             nxt = ring[(k + 1) % len(ring)][0]
             syn(f"{bn}.IN", [f"{nxt}.CI"], nw.w_handover, nw.exp_handover)
+            # ... and to the first BN of every other ring: after a gait change the new ring
+            # starts one ordinary inter-burst climb after the old ring's last burst. While a
+            # ring is deselected its CI does not integrate, and the next burst of the running
+            # ring pushes it back to vmin, so the lift never adds up to a burst.
+            firsts = [f"{rings[h][0][0]}.CI" for h in gaits if h != g]
+            if firsts:
+                syn(f"{bn}.IN", firsts, nw.w_handover, nw.exp_handover)
     # Tibia BNs: the paper's BN_T for the tripod ring, BN_TG shared by the other rings.
     tibia_sets: dict[str, tuple[str, ...]] = {}
     if "tripod" in gaits:

@@ -333,6 +333,33 @@ def test_a_signal_stops_a_recording_launch_and_leaves_nothing(roscore, tmp_path,
     assert list(tmp.iterdir()) == []  # its temporary folder (and the ROS logs in it) removed
 
 
+def test_sigterm_stops_ros_rtf_and_leaves_nothing(roscore, tmp_path):
+    out = tmp_path / "rtf"
+    log = open(tmp_path / "rtf.out", "w")
+    p = subprocess.Popen([sys.executable, "-m", "astrocpg.ros", "rtf", "--duration", "120", "--lockstep-duration", "0",
+                          "--out", str(out)], env=loopback_env(master_uri=roscore.uri), stdout=log,
+                         stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+    log.close()
+    wanted = ("roscore", "astrocpg.ros sim", "astrocpg.ros cpg", "astrocpg.ros drive")
+    try:
+        wait_for(lambda: all(w in " ".join(descendants(p.pid).values()) for w in wanted) or p.poll() is not None,
+                 120, f"all of {wanted}")
+        assert p.poll() is None, (tmp_path / "rtf.out").read_text()
+        kids = descendants(p.pid)
+        p.send_signal(signal.SIGTERM)
+        rc = p.wait(30)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    text = (tmp_path / "rtf.out").read_text()
+    assert rc == 128 + signal.SIGTERM, text
+    assert "astrocpg ros rtf: stopped by SIGTERM" in text
+    assert [c for pid, c in kids.items() if alive(pid)] == [], text
+    assert not (out / "summary.json").exists()
+    assert master_up(roscore.uri)
+
+
 def test_a_killed_launcher_still_leaves_nothing_running(roscore, tmp_path):
     """SIGKILL: the launcher cannot clean up, the kernel tells each child (PR_SET_PDEATHSIG)."""
     bag = tmp_path / "walk.bag"

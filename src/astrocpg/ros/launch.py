@@ -204,15 +204,23 @@ def _subscribers(topic: str, uri: str) -> list[str]:
     return []
 
 
-def _wait_subscribed(topic: str, node: str, timeout: float, uri: str, proc: subprocess.Popen | None = None) -> bool:
+def _wait_subscribed(topic: str, node: str, timeout: float, uri: str, stop: "StopFlag",
+                     proc: subprocess.Popen | None = None) -> bool:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if node in _subscribers(topic, uri):
             return True
         if proc is not None and proc.poll() is not None:
             return False
-        time.sleep(0.1)
+        stop.sleep(0.1)
     return False
+
+
+def _wait_proc(proc: subprocess.Popen, timeout: float | None, stop: "StopFlag") -> None:
+    """Wait for `proc` to end (at most `timeout` s, None: no limit); LaunchInterrupted on a signal."""
+    deadline = None if timeout is None else time.monotonic() + timeout
+    while proc.poll() is None and (deadline is None or time.monotonic() < deadline):
+        stop.sleep(0.05)
 
 
 def _set_param(uri: str, name: str, value) -> None:
@@ -231,26 +239,44 @@ def _delete_param(uri: str, name: str) -> None:
         pass
 
 
+class StopFlag:
+    """The first stop signal received (its number), and an event set by it.
+
+    The signal handler only records; the launcher acts on it at its own waiting points
+    (`check`, `sleep`), never in the middle of starting or waiting for a process (an
+    exception raised from a handler inside `subprocess` can leave its locks held)."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self.event = threading.Event()
+
+    def set(self, signum: int) -> None:
+        if self.signum is None:
+            self.signum = signum
+        self.event.set()
+
+    def check(self) -> None:
+        """Raise LaunchInterrupted if a stop signal has arrived."""
+        if self.signum is not None:
+            raise LaunchInterrupted(self.signum)
+
+    def sleep(self, seconds: float) -> None:
+        """Sleep up to `seconds`; LaunchInterrupted at once on a stop signal."""
+        self.event.wait(seconds)
+        self.check()
+
+
 @contextmanager
-def stop_signals() -> Iterator[dict]:
-    """While inside: the first SIGTERM/SIGINT/SIGHUP raises LaunchInterrupted in the main
-    thread; once ``state["cleanup"]`` is set (the caller is stopping its children), a
-    signal is only recorded, so that the clean-up itself is never cut short."""
-    state: dict = {"cleanup": False, "signum": None}
+def stop_signals(flag: StopFlag | None = None) -> Iterator[StopFlag]:
+    """While inside, SIGTERM/SIGINT/SIGHUP set the flag (in the main thread; elsewhere
+    nothing is installed) instead of their default action."""
+    flag = flag if flag is not None else StopFlag()
     if threading.current_thread() is not threading.main_thread():
-        yield state
+        yield flag
         return
-
-    def handler(signum, _frame):
-        if state["signum"] is None:
-            state["signum"] = signum
-        if not state["cleanup"]:
-            state["cleanup"] = True
-            raise LaunchInterrupted(signum)
-
-    old = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    old = {s: signal.signal(s, lambda signum, _frame: flag.set(signum)) for s in STOP_SIGNALS}
     try:
-        yield state
+        yield flag
     finally:
         for s, h in old.items():
             signal.signal(s, h)
@@ -344,7 +370,7 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                quiet: bool = False, extra_cpg_args: tuple = (), *, record_format: str | None = None,
                master: str | None = None, ros_ip: str | None = None, tf: bool = True, rviz: bool = False,
                rviz_linger_s: float | None = 0.0, max_speed: float | None = None,
-               realtime: bool = False) -> LaunchResult:
+               realtime: bool = False, stop: StopFlag | None = None) -> LaunchResult:
     """Run the two nodes (and the tools asked for) once; see the module's docstring.
 
     ``record``: FILE.bag (ROS 1, recorded live by ``rosbag record``) or FILE.mcap / any
@@ -375,12 +401,14 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
     set_sim_time = False
     core: Roscore | None = None
     interrupted: LaunchInterrupted | None = None
-    with stop_signals() as sig:
+    with stop_signals(stop) as sig:
         try:
+            sig.check()
             core, note = _choose_master(plan, ros_log)
             if note and not quiet:
                 print(f"[launch] {note}", flush=True)
             core.start()
+            sig.check()
             uri = core.uri
             res.master_uri, res.master_owned = uri, core.owned
             env = loopback_env(master_uri=uri, ros_ip=plan.ros_ip)
@@ -419,7 +447,7 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                               *[topics.command(j) for j in _joint_names()]]
                 rec = _spawn(procs, "record", [exe, "record", "-O", str(bag), "__name:=astrocpg_record", *rec_topics],
                              env, out / "record.log")
-                if not _wait_subscribed(topics.joint_command, "/astrocpg_record", 15.0, uri, rec):
+                if not _wait_subscribed(topics.joint_command, "/astrocpg_record", 15.0, uri, sig, rec):
                     raise RuntimeError(f"rosbag record did not start; see {out / 'record.log'}")
                 res.bag = str(bag)
             elif plan.record is not None:
@@ -429,7 +457,7 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                 from .viz import rviz_cmd
 
                 rv = _spawn(procs, "rviz", rviz_cmd(), env, out / "rviz.log")
-                if not _wait_subscribed(topics.odom, "/astrocpg_rviz", 60.0, uri, rv):
+                if not _wait_subscribed(topics.odom, "/astrocpg_rviz", 60.0, uri, sig, rv):
                     raise RuntimeError(f"RViz did not start (no /odom subscription within 60 s); see {out / 'rviz.log'}")
 
             sim_args = ["--ns", ns, "--mode", mode, "--log", str(out / "sim.npz"), *ip_args]
@@ -455,31 +483,22 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
             if mode == "paced":
                 _spawn(procs, "drive", _node_cmd("drive", "--ns", ns, "--schedule", sched.spec(), "--duration", "0",
                                                  *ip_args), env, None if not quiet else out / "drive.log")
-            limit = time.monotonic() + max(120.0, 5 * duration_s)
-            while cpg.poll() is None and time.monotonic() < limit:
-                time.sleep(0.05)
+            _wait_proc(cpg, max(120.0, 5 * duration_s), sig)
             if cpg.poll() is None:
                 print("[launch] the CPG node did not finish in time; stopping it", file=sys.stderr)
-            res.exit_codes.update(_stop_all(procs, ["cpg", "drive"], 5.0))
+            res.exit_codes.update(_stop_all(procs, ["cpg", "drive"], 10.0))
             if mode == "lockstep" and "sim" in procs:
-                try:
-                    procs["sim"].wait(30.0)
-                except subprocess.TimeoutExpired:
-                    pass
-            res.exit_codes.update(_stop_all(procs, ["sim"], 5.0))
+                _wait_proc(procs["sim"], 30.0, sig)
+            res.exit_codes.update(_stop_all(procs, ["sim"], 10.0))
             if rviz and "rviz" in procs:
                 if not quiet:
                     print("[launch] the run is over; RViz stays open "
                           + ("until it is closed (or Ctrl-C)" if rviz_linger_s is None else f"for {rviz_linger_s:g} s"),
                           flush=True)
-                try:
-                    procs["rviz"].wait(None if rviz_linger_s is None else max(rviz_linger_s, 0.0))
-                except subprocess.TimeoutExpired:
-                    pass
+                _wait_proc(procs["rviz"], None if rviz_linger_s is None else max(rviz_linger_s, 0.0), sig)
         except LaunchInterrupted as e:
             interrupted = e
         finally:
-            sig["cleanup"] = True
             # Everything at once, the recorder last (so it sees the last messages and
             # closes the bag), then the master.
             for name, rc in _stop_all(procs, [n for n in procs if n != "record"], 5.0).items():
@@ -505,8 +524,8 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                 # The master stops while the bag is checked (or written).
                 stopper = threading.Thread(target=core.stop, daemon=True)
                 stopper.start()
-            if sig["signum"] is not None and interrupted is None:
-                interrupted = LaunchInterrupted(sig["signum"])
+            if sig.signum is not None and interrupted is None:
+                interrupted = LaunchInterrupted(sig.signum)
             try:
                 _finish(res, out, plan, interrupted)
             finally:

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .launch import LaunchInterrupted, check_launch, run_launch
+from .launch import LaunchInterrupted, check_launch, run_launch, stop_signals
 from .timing import PERIOD_S
 
 
@@ -72,11 +72,17 @@ def run_rtf(out_dir: str, duration_s: float = 60.0, seed: int = 1, schedule: str
     check_launch("paced", duration_s, seed, schedule, master=master, ros_ip=ros_ip)
     if lockstep_duration_s:
         check_launch("lockstep", lockstep_duration_s, seed, schedule, master=master, ros_ip=ros_ip)
+    with stop_signals() as stop:  # a signal between the two runs is not lost
+        return _run_rtf(out_dir, duration_s, seed, schedule, lockstep_duration_s, ns, master, ros_ip, realtime, stop)
+
+
+def _run_rtf(out_dir, duration_s, seed, schedule, lockstep_duration_s, ns, master, ros_ip, realtime, stop) -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     runs = out / "runs"
     paced = run_launch(mode="paced", duration_s=duration_s, seed=seed, schedule=schedule,
-                       out_dir=str(runs / "paced"), ns=ns, quiet=True, realtime=realtime, master=master, ros_ip=ros_ip)
+                       out_dir=str(runs / "paced"), ns=ns, quiet=True, realtime=realtime, master=master, ros_ip=ros_ip,
+                       stop=stop)
     if not paced.ok or not paced.cpg:
         raise RuntimeError(f"the paced run failed (exit codes {paced.exit_codes}); logs in {runs / 'paced'}")
     arr = np.load(runs / "paced" / "cpg_stats.npz")
@@ -101,12 +107,14 @@ def run_rtf(out_dir: str, duration_s: float = 60.0, seed: int = 1, schedule: str
         "realtime": realtime,
         "sim_distance_m": paced.sim.get("final_position", [None])[0] if paced.sim else None,
     }
+    stop.check()
     if lockstep_duration_s and lockstep_duration_s > 0:
         ls = run_launch(mode="lockstep", duration_s=lockstep_duration_s, seed=seed, schedule=schedule,
-                        out_dir=str(runs / "lockstep"), ns=ns, quiet=True, master=master, ros_ip=ros_ip)
+                        out_dir=str(runs / "lockstep"), ns=ns, quiet=True, master=master, ros_ip=ros_ip, stop=stop)
         if ls.ok and ls.cpg:
             summary["lockstep_real_time_factor"] = ls.cpg["real_time_factor"]
             summary["lockstep_duration_s"] = lockstep_duration_s
+    stop.check()
     plot_rtf(exec_s, start_s, summary, out / "rtf.png")
     np.savetxt(out / "iterations.csv", np.column_stack([start_s, exec_s * 1e3]), delimiter=",",
                header="wall_time_s,t_exec_ms", comments="", fmt="%.6f")

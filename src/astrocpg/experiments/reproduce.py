@@ -480,6 +480,71 @@ def _gaits_run(inp: dict[str, Any], d: Path, ctx: Context) -> dict[str, Any]:
     return {"claims": claims, "seeds": inp["seeds"], "images": images}
 
 
+# -- approach: walking to targets by rate-coded distance (issue 10) ----------------------------------
+
+APPROACH_CLAIM = ("The representation of the distance from a desirable target using the input frequency (rate "
+                  "encoding) would lead to a robotic speed that depends on how close the robot is to the perceived "
+                  "target: A large distance would be encoded as high input frequency and cause the robot to move fast "
+                  "towards its target; As the robot approaches the target, the speed decreases.")
+
+
+def _approach_unavailable() -> str | None:
+    if importlib.util.find_spec("astrocpg.experiments.approach") is None:
+        return "this version has no approach experiment (astrocpg.experiments.approach)"
+    return None
+
+
+def _approach_inputs(quick: bool) -> dict[str, Any]:
+    return {"targets": ["1.5,0.5"] if quick else ["1.5,0.5", "1.5,-1.0"], "duration_s": 40.0 if quick else 90.0,
+            "seeds": [1] if quick else [1, 2, 3], "startup_s": 2.0}
+
+
+def _approach_run(inp: dict[str, Any], d: Path, ctx: Context) -> dict[str, Any]:
+    # Imported by name: the module is newer than this part and may be missing from a checkout.
+    approach = importlib.import_module("astrocpg.experiments.approach").approach
+    reached = total = falls = 0
+    bands: dict[str, list[tuple[float, float]]] = {"far": [], "mid": [], "near": []}
+    after: list[float] = []
+    stop_m = far_m = 0.0
+    for k, seed in enumerate(inp["seeds"]):
+        r = approach(inp["targets"], duration_s=inp["duration_s"], seed=seed, params=ctx.params)
+        if k == 0:
+            r.save(d)
+        s = r.summary
+        stop_m, far_m = float(s["sensing"]["stop_m"]), float(s["sensing"]["far_m"])
+        reached += sum(1 for t in s["targets"] if t["reached"])
+        total += len(s["targets"])
+        falls += int(bool(s["fell"]))
+        t = r.time_s
+        speed = np.hypot(np.gradient(r.position[:, 0], t), np.gradient(r.position[:, 1], t))
+        dist, drive = r.distance_m, r.drive_hz
+        going = t >= inp["startup_s"]  # from rest, the first seconds are the start-up
+        for name, m in (("far", dist >= far_m), ("mid", (dist >= stop_m) & (dist < far_m)), ("near", dist < stop_m)):
+            sel = m & going
+            if sel.any():
+                bands[name].append((float(speed[sel].mean()), float(drive[sel].mean())))
+        if s["moved_after_last_target_m"] is not None:
+            after.append(float(s["moved_after_last_target_m"]))
+    n = len(inp["seeds"])
+
+    def band(name: str) -> str:
+        v = bands[name]
+        return (", ".join(f"{100 * sp:.1f} cm/s at {hz:.0f} Hz" for sp, hz in v)) or "n/a"
+
+    measured = (f"{n} run(s) to {' then '.join(inp['targets'])} m: {reached} of {total} targets reached, {falls} falls; "
+                f"mean speed and drive farther than {far_m:g} m: {band('far')}; between {stop_m:g} and {far_m:g} m: "
+                f"{band('mid')}; within {stop_m:g} m: {band('near')}; moved after the last target: "
+                + (", ".join(f"{v:.2f}" for v in after) or "n/a") + " m. The drive falls with the distance; the "
+                "speed follows it where the rate is below Fig. 6's saturation (about 30 Hz) and drops to a stop at "
+                "the target")
+    ok = all(len(bands[b]) == n for b in bands) and all(
+        f[1] > m[1] > q[1] and q[0] < 0.5 * f[0] for f, m, q in zip(bands["far"], bands["mid"], bands["near"]))
+    holds = reached == total and falls == 0 and ok and len(after) == n and max(after) < 0.25
+    return {"claims": [claim("Approach", APPROACH_CLAIM, measured, holds)], "seeds": inp["seeds"],
+            "images": [{"file": "path.png", "caption": "the path from above, the targets and their radius"}]
+            if (d / "path.png").is_file() else []}
+
+
 PARTS: tuple[Part, ...] = (
     Part("network", "Fig. 2C", "the CPG on one Loihi core", _network_inputs, _network_run),
     Part("fig3", "Fig. 3", "a bursting neuron responding only to meaningful stimuli", _fig3_inputs, _fig3_run),
@@ -491,6 +556,8 @@ PARTS: tuple[Part, ...] = (
     Part("fig7", "Fig. 7", "real time over ROS", _fig7_inputs, _fig7_run, _fig7_unavailable, RTF_CLAIM),
     Part("gaits", "Gaits", "three gaits, steering and walking backward (issue 9)", _gaits_inputs, _gaits_run,
          _gaits_unavailable, "generates two gait patterns for a hexapod robot"),
+    Part("approach", "Approach", "walking to targets by rate-coded distance and bearing (issue 10)",
+         _approach_inputs, _approach_run, _approach_unavailable, APPROACH_CLAIM),
 )
 
 

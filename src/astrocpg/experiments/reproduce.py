@@ -341,6 +341,9 @@ def _fig6_run(inp: dict[str, Any], d: Path, ctx: Context) -> dict[str, Any]:
     rho = _spearman(inp["rates_hz"], means)
     falls = int(np.nansum(res.values("fell")))
     unsupported = int(np.nansum(res.values("ticks_fewer_than_3_feet")))
+    ticks = res.spec.n_trials * int(round(inp["duration_s"] * 100))
+    m = res.values("support_margin_N")
+    margin = float(np.nanmin(m)) if np.isfinite(m).any() else None
     txt = ", ".join(f"{r:g} Hz: {100 * m:.2f} cm/s ({100 * lo:.2f}-{100 * hi:.2f})"
                     for r, m, lo, hi in zip(inp["rates_hz"], means, s["min"], s["max"]))
     claims = [
@@ -355,8 +358,14 @@ def _fig6_run(inp: dict[str, Any], d: Path, ctx: Context) -> dict[str, Any]:
         claim("Fig. 6",
               "a Loihi-run CPG can be used to control a walking robot with robustness to sensory noise and varying "
               "speed profiles",
-              f"{res.spec.n_trials} trials: {falls} falls, {unsupported} ticks with fewer than three loaded feet",
-              falls == 0 and unsupported == 0),
+              f"{res.spec.n_trials} trials of {inp['duration_s']:g} s under Poisson input at 20-50 Hz: {falls} falls",
+              falls == 0),
+        claim("Fig. 6",
+              "To achieve a tripod gait, in which at least three of the robot's legs were always in contact with the "
+              "ground for stability",
+              f"{unsupported} of {ticks} ticks ({res.spec.n_trials} trials) with fewer than three loaded feet"
+              + (f"; least loaded support foot down to {margin:.2f} N" if margin is not None else ""),
+              unsupported == 0),
     ]
     return {"claims": claims, "seeds": [inp["seed"]], "executor": res.executor,
             "images": [{"file": res.files.get("rate_hz", "study_rate_hz.png"),

@@ -9,14 +9,15 @@ import sys
 from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS
 
 
-def _flag(param: str | None) -> str | None:
-    """The flag of a library parameter name: duration_s -> --duration, ros_ip -> --ros-ip."""
+def _flag(param: str | None, args: argparse.Namespace) -> str | None:
+    """The flag of a library parameter name if the command has it (duration_s ->
+    --duration, ros_ip -> --ros-ip), else the name itself."""
     if param is None:
         return None
-    for unit in ("_s", "_hz"):
-        if param.endswith(unit) and param not in ("ros_ip",):
-            param = param[: -len(unit)]
-    return "--" + param.replace("_", "-")
+    for dest in (param, param.removesuffix("_s"), param.removesuffix("_hz")):
+        if dest in vars(args):
+            return "--" + dest.replace("_", "-")
+    return param
 
 
 def _guard(fn):
@@ -27,7 +28,7 @@ def _guard(fn):
             _check_common(args)
             return int(fn(args) or 0)
         except AstrocpgError as e:
-            print(f"astrocpg ros {args.ros_command}: error: {e.render(_flag(e.param))}", file=sys.stderr)
+            print(f"astrocpg ros {args.ros_command}: error: {e.render(_flag(e.param, args))}", file=sys.stderr)
             return 2
         except RuntimeError as e:
             print(f"astrocpg ros {args.ros_command}: error: {e}", file=sys.stderr)
@@ -37,18 +38,45 @@ def _guard(fn):
     return run
 
 
+def _positive(value: float, param: str) -> None:
+    import math
+
+    from astrocpg.errors import AstrocpgError
+
+    if not math.isfinite(value) or value <= 0:
+        raise AstrocpgError(param=param, value=value, reason="must be a positive, finite number")
+
+
 def _check_common(args: argparse.Namespace) -> None:
-    """Arguments every ROS command shares, checked before anything starts: a node's
-    --duration is 0 (until stopped) or a positive, finite number of seconds; --ros-ip an
-    IP address (it then applies to this process's nodes)."""
-    from astrocpg.checks import check_duration
+    """Arguments of the ROS commands, checked before anything starts: a node's --duration
+    is 0 (until stopped) or a positive, finite number of seconds; --ros-ip an IP address (it
+    then applies to this process's nodes); rates, schedules and timeouts valid."""
+    from astrocpg.checks import check_duration, check_rate, check_seed
+    from astrocpg.errors import AstrocpgError
 
     from .master import choose_ros_ip
+    from .protocol import RateSchedule
 
-    if args.ros_command in ("cpg", "sim", "drive") and getattr(args, "duration", None) != 0:
-        check_duration(args.duration)
+    node = args.ros_command in ("cpg", "sim", "drive")
+    if node and getattr(args, "duration", None) != 0:
+        try:
+            check_duration(args.duration)
+        except AstrocpgError as e:
+            raise AstrocpgError(param="duration_s", value=args.duration,
+                                reason="must be 0 (until stopped) or a positive, finite number of seconds") from e
     if hasattr(args, "ros_ip"):
         choose_ros_ip(args.ros_ip)
+    if node:
+        for name in ("timeout", "startup_timeout", "hold", "max_speed"):
+            v = getattr(args, name, None)
+            if v is not None:
+                _positive(v, name)
+        if getattr(args, "initial_rate", None) is not None:
+            check_rate(args.initial_rate, param="initial_rate")
+        if getattr(args, "seed", None) is not None:
+            check_seed(args.seed)
+        if getattr(args, "schedule", None):
+            RateSchedule.from_spec(args.schedule, args.duration or 60.0)
 
 
 def _cpg(args):

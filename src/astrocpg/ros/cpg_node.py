@@ -80,9 +80,9 @@ class CpgNode(NodeBase):
         self.joint_names = tuple(self.ctl.joint_names)
         self.motor_names = tuple(self.ctl.motor_names)
 
-        ok, why = check_rate(initial_rate)
-        if ok is None:
-            raise ValueError(f"--initial-rate {initial_rate!r} is {why}")
+        from astrocpg.checks import check_rate as check_rate_arg
+
+        ok = check_rate_arg(initial_rate, param="initial_rate")  # AstrocpgError names it
         self._rate_lock = threading.Lock()
         self._rate = ok                 # the last valid rate from the topic (held)
         self._topic_rate_seen = False

@@ -248,6 +248,7 @@ def test_dead_local_process_reruns_only_unfinished_trials(tmp_path: Path, monkey
     assert len(res.rows) == 8
     finished_first = {p.name.rsplit(".", 1)[0] for p in markers.glob("*.0")}
     assert len(finished_first) == 8
-    # The crash breaks the pool: the dead trial and at most the one running beside it run again.
+    # The crash breaks the pool: the dead trial runs again, and so do the trials in flight beside
+    # it (the other process's, and a result on its way back when the pool broke), not the study.
     reruns = [p for p in markers.iterdir() if not p.name.endswith(".0")]
-    assert 1 <= len(reruns) <= 2 and any(p.name == "30.0-1.1" for p in reruns)
+    assert 1 <= len(reruns) <= 3 and any(p.name == "30.0-1.1" for p in reruns), sorted(p.name for p in reruns)

@@ -60,7 +60,8 @@ def part_turn(pool: ProcessPoolExecutor) -> None:
     print("| gait | turn -1 | turn -0.5 | turn 0 | turn 0.5 | turn 1 | half / full turn | speed at turn +-1 (cm/s) |")
     print("|---|---|---|---|---|---|---|---|")
     for gait in G.GAITS:
-        row, full, half, vfull = {}, [], [], []
+        row: dict[float, np.ndarray] = {}
+        vfull: list[float] = []
         for turn in (-1.0, -0.5, 0.0, 0.5, 1.0):
             res = [r["segments"][0] for r in runs(pool, [(f"0:rate=35,gait={gait},turn={turn}", 60.0, s, None)
                                                          for s in SEEDS])]
@@ -175,8 +176,73 @@ def part_fig3(pool: ProcessPoolExecutor) -> None:
               f"{' / '.join(f'{x:.0f}' for x in per)} |")
 
 
+def part_set13(pool: ProcessPoolExecutor) -> None:
+    print("\n### Set 1.3 on the body, 60 s, 8 seeds\n")
+    print("| gait | rate (Hz) | detected | speed (cm/s), mean (range) | duty | longest standstill (s) | stable (%) | falls |")
+    print("|---|---|---|---|---|---|---|---|")
+    for gait in G.GAITS:
+        for rate in (20, 35):
+            jobs = [(f"0:rate={rate},gait={gait}", 60.0, s, "astrocpg-cpg-1.3") for s in SEEDS]
+            res = list(pool.map(_one_still, jobs))
+            segs = [r[0] for r in res]
+            det = {d: sum(r["gait_detected"] == d for r in segs) for d in {r["gait_detected"] for r in segs}}
+            v = np.array([100 * r["mean_speed_m_s"] for r in segs])
+            print(f"| {gait} | {rate} | {', '.join(f'{k} {n}/8' for k, n in sorted(det.items()))} | "
+                  f"{v.mean():.1f} ({v.min():.1f}-{v.max():.1f}) | {np.mean([r['duty_factor'] for r in segs]):.2f} | "
+                  f"{max(r[1] for r in res):.2f} | {100 * min(r['statically_stable_share'] for r in segs):.1f} | "
+                  f"{sum(r['fell'] for r in segs)} |")
+
+
+def _one_still(args: tuple[str, float, int, str | None]) -> tuple[dict[str, Any], float]:
+    """One walk's segment and its longest stretch without a foot leaving the floor after 5 s (s)."""
+    text, duration, seed, version = args
+    cmds = CommandSchedule.parse(text)
+    log = run_walk(None, duration, seed=seed, params=load_params(version) if version else None, commands=cmds)
+    seg = G.segment_summaries(log.time_s, log.position, log.heading_rad, log.foot_contacts, log.com_xy,
+                              log.feet_xy, log.fallen, cmds)[0]
+    all_down = np.asarray(np.all(log.foot_contacts, axis=1))[log.time_s > 5.0]
+    longest = run = 0
+    for x in all_down:
+        run = run + 1 if x else 0
+        longest = max(longest, run)
+    return seg, longest * 0.01
+
+
+def part_transitions(pool: ProcessPoolExecutor) -> None:
+    import itertools
+
+    print("\n### Gait changes (emulator alone, 8 seeds, command at 10 s)\n")
+    print("| set | rate (Hz) | old ring's last burst ends (ms after the command), max | "
+          "new ring's first burst starts (ms), mean (max) | that / the new gait's cycle, max over the 6 changes |")
+    print("|---|---|---|---|---|")
+    for version, rate in (("astrocpg-cpg-1.2", 20.0), ("astrocpg-cpg-1.2", 35.0), ("astrocpg-cpg-1.2", 50.0),
+                          ("astrocpg-cpg-1.3", 20.0), ("astrocpg-cpg-1.3", 35.0), ("astrocpg-cpg-1.3", 50.0)):
+        p = load_params(version)
+        gn = G.build_gait_cpg(p)
+        seeds = list(range(1, 9))
+        probes = [f"{b}.S.spikes" for g in G.GAITS for b in gn.rings[g]]
+        lasts, firsts, ratios = [], [], []
+        for a, b in itertools.permutations(G.GAITS, 2):
+            emu = Emulator(gn.net, batch=8, probes=probes, seeds={G.SENSORY: seeds},
+                           rates={G.SENSORY: rate, G.GAIT_INPUTS[a]: 500.0})
+            emu.run(10_000)
+            emu.set_rate(G.GAIT_INPUTS[a], 0.0)
+            emu.set_rate(G.GAIT_INPUTS[b], 500.0)
+            emu.run(10_000)
+            d = emu.probe_data()
+            for k in range(8):
+                old = [x for bn in gn.rings[a] for x in find_bursts(d[f"{bn}.S.spikes"][k])]
+                new = sorted(x.start_ms for bn in gn.rings[b] for x in find_bursts(d[f"{bn}.S.spikes"][k])
+                             if x.start_ms > 10_000)
+                first = [x.start_ms for x in find_bursts(d[f"{gn.rings[b][0]}.S.spikes"][k])]
+                lasts.append(max(x.end_ms for x in old) - 10_000)
+                firsts.append(new[0] - 10_000)
+                ratios.append(firsts[-1] / float(np.median(np.diff(first[1:]))))
+        print(f"| {version[-3:]} | {rate:g} | {max(lasts)} | {np.mean(firsts):.0f} ({max(firsts)}) | {max(ratios):.2f} |")
+
+
 PARTS = {"gaits": part_gaits, "turn": part_turn, "back": part_back, "switch": part_switch, "stall": part_stall,
-         "fig3": part_fig3}
+         "fig3": part_fig3, "set13": part_set13, "transitions": part_transitions}
 
 
 def main() -> None:

@@ -219,14 +219,14 @@ class CommandSchedule:
 NOISE_HZ = 5.0
 #: Measured forward speed (m/s) against drive rate (Hz), per gait (parameter set 1.2, flat
 #: ground, 60 s walks; tripod: the Fig. 6 sweep, 10 trials; tetrapod and wave: benchmarks/gaits.py,
-#: 4 seeds). Walking backward is as fast (the relays mirror the strokes).
+#: 8 seeds). Walking backward is as fast (the relays mirror the strokes).
 SPEED_CURVES: dict[str, tuple[tuple[float, float], ...]] = {
     "tripod": ((20, 0.0543), (25, 0.0772), (30, 0.0852), (35, 0.0886), (40, 0.0905), (45, 0.0914), (50, 0.0921)),
-    "tetrapod": ((20, 0.0300), (35, 0.0524), (50, 0.0560)),
-    "wave": ((20, 0.0130), (35, 0.0230), (50, 0.0250)),
+    "tetrapod": ((20, 0.030), (35, 0.052), (50, 0.057)),
+    "wave": ((20, 0.013), (35, 0.023), (50, 0.026)),
 }
 #: Measured yaw rate (rad/s) at turn = 1 and 35 Hz, per gait (benchmarks/gaits.py, 8 seeds).
-YAW_AT_FULL_TURN: dict[str, float] = {"tripod": 0.237, "tetrapod": 0.13, "wave": 0.058}
+YAW_AT_FULL_TURN: dict[str, float] = {"tripod": 0.234, "tetrapod": 0.13, "wave": 0.058}
 
 
 def rate_for_speed(speed_m_s: float, gait: str) -> float:

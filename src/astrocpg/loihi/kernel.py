@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
+from numba.cpython.unsafe.numbers import trailing_zeros
 
 from .compile import (
     C_BIAS,
@@ -73,8 +74,8 @@ PROBE_KINDS = {"u": PROBE_U, "v": PROBE_V, "spikes": PROBE_SPIKES, "flag": PROBE
 # Columns of the per-call join table.
 _J_C, _J_A, _J_B, _J_OP, _J_VMIN, _J_VMAX, _J_VTH, _J_REFR, _J_SPIKE = range(9)
 
-_QM = np.int64(1 << Q_BITS)
-_UM = np.int64(1 << U_BITS)
+_QSHIFT = np.int64(64 - (Q_BITS + 1))
+_USHIFT = np.int64(64 - (U_BITS + 1))
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
 _MIX2 = np.uint64(0x94D049BB133111EB)
@@ -99,21 +100,26 @@ def splitmix64(x: np.uint64) -> np.uint64:
 
 @njit(inline="always")
 def _decay(x: np.int64, f: np.int64) -> np.int64:
-    """``x * f / 4096`` truncated towards zero, without a branch (so it vectorises)."""
-    s = x >> 63  # 0 or -1
-    a = (x ^ s) - s  # |x|
-    r = (a * f) >> 12
-    return (r ^ s) - s
+    """``sign(x) * (|x| * f >> 12)`` (truncation towards zero), without a branch so that
+    it vectorises: for x < 0 that is ceil(x * f / 4096) = (x * f + 4095) >> 12 (0 <= f <= 4096)."""
+    return (x * f + ((x >> 63) & 4095)) >> 12
 
 
 @njit(inline="always")
-def _wrap(x: np.int64, m: np.int64) -> np.int64:
-    return ((x + m) & (2 * m - 1)) - m
+def _wrap_q(x: np.int64) -> np.int64:
+    """Two's complement in Q_BITS bits plus sign: ``((x + 2**Q) & (2**(Q+1) - 1)) - 2**Q``."""
+    return (x << _QSHIFT) >> _QSHIFT
+
+
+@njit(inline="always")
+def _wrap_u(x: np.int64) -> np.int64:
+    """The same in U_BITS bits plus sign."""
+    return (x << _USHIFT) >> _USHIFT
 
 
 @njit(cache=True, nogil=True)
 def _run_copy(
-    b, n_steps, t0, du, dv, vth, bias, refr, vmin, vmax, spk_mode, jt,
+    b, n_steps, t0, du, dv, vth, bias, refr, vmin, vmax, spk_mode, jt, gptr, gop,
     sptr, spost, sw, sdel,
     u, v, ref, buf, is_pois, pkey, pthr, in_ptr, in_steps, in_cur,
     counts, pr_idx, pr_kind, pr_out,
@@ -122,7 +128,7 @@ def _run_copy(
     N = u.shape[1]
     M = is_pois.shape[0]
     P = pr_idx.shape[0]
-    J = jt.shape[0]
+    G = gop.shape[0]
     R = buf.shape[1]
     mask = R - 1
     # The copy's state in local arrays (two extra entries of vv/fl: the constant
@@ -132,23 +138,23 @@ def _run_copy(
     rf = np.empty(N, np.int64)
     rold = np.empty(N, np.int64)
     vd = np.empty(N, np.int64)
-    qb = np.empty(N, np.int64)
-    sp = np.zeros(N, np.bool_)
+    nw = (N + 7) // 8
+    sp = np.zeros(nw * 8, np.bool_)  # padded to whole words (the padding stays False)
+    spw = sp.view(np.uint64)
     fl = np.zeros(N + 2, np.bool_)
     fl[N + 1] = True
-    spl = np.empty(N, np.int64)
     cnt = np.zeros(N, np.int64)
-    lb = np.empty(R * N, np.int64)
+    lb = np.empty((R, N), np.int64)
     for c in range(N):
         uu[c] = u[b, c]
         vv[c] = v[b, c]
         rf[c] = ref[b, c]
     for r in range(R):
         for c in range(N):
-            lb[r * N + c] = buf[b, r, c]
+            lb[r, c] = buf[b, r, c]
     for k in range(n_steps):
         t = t0 + k + 1
-        base = (t & mask) * N
+        slot = t & mask
         # 1. inputs
         for m in range(M):
             fire = False
@@ -164,17 +170,14 @@ def _run_copy(
                     in_cur[b, m] = ci + 1
             if fire:
                 for s in range(sptr[N + m], sptr[N + m + 1]):
-                    lb[np.uint64(((t + sdel[s]) & mask) * N + spost[s])] += sw[s]
-        # 2a. this step's input current out of the ring (and the slot cleared)
-        for c in range(N):
-            qb[c] = lb[base + c]
-            lb[base + c] = 0
-        # 2b. every compartment as if it had no join: branch-free, vectorised
+                    lb[(t + sdel[s]) & mask, spost[s]] += sw[s]
+        # 2a. every compartment as if it had no join: branch-free, vectorised
         nfired = 0
         for c in range(N):
-            x = _wrap(_decay(uu[c], du[c]) + _wrap(qb[c], _QM), _UM)
+            x = _wrap_u(_decay(uu[c], du[c]) + _wrap_q(lb[slot, c]))  # I: this step's slot
+            lb[slot, c] = 0
             uu[c] = x
-            y = _decay(vv[c], dv[c]) + _wrap(x + bias[c], _UM)
+            y = _decay(vv[c], dv[c]) + _wrap_u(x + bias[c])
             vd[c] = y  # v before the join and the clip
             lo = vmin[c]
             hi = vmax[c]
@@ -194,47 +197,50 @@ def _run_copy(
             sp[c] = fired
             vv[c] = y
             nfired += fired
-        # 2c. compartments with a join, children first, recomputed from vd and rold
-        for i in range(J):
-            c = np.uint64(jt[i, _J_C])
-            a = np.uint64(jt[i, _J_A])
-            bb = np.uint64(jt[i, _J_B])
-            op = jt[i, _J_OP]
-            fa = fl[a]
-            fb = fl[bb]
-            vb = vv[bb]
-            sel = fa if op == OP_PASS else ((not fa) if op == OP_BLOCK else False)
-            j = vv[a] + vb if op == OP_ADD else (vb if sel else 0)
-            y = vd[c] + j
-            lo = jt[i, _J_VMIN]
-            hi = jt[i, _J_VMAX]
-            y = lo if y < lo else (hi if y > hi else y)
-            r = rold[c]
-            isref = r > 0
-            y = 0 if isref else y
-            cond = y > jt[i, _J_VTH]
-            cond = (cond | fa | fb) if op == OP_OR else ((cond & fa & fb) if op == OP_AND else cond)
-            isspk = jt[i, _J_SPIKE] != 0
-            fired = isspk & cond & (not isref)
-            y = 0 if fired else y
-            r2 = jt[i, _J_REFR] if fired else r
-            r2 = r2 - 1 if r2 > 0 else r2
-            rf[c] = r2 if isspk else r
-            fl[c] = fired if isspk else cond
-            nfired += np.int64(fired) - np.int64(sp[c])
-            sp[c] = fired
-            vv[c] = y
+        # 2b. compartments with a join, recomputed from vd and rold: by level of the tree
+        # (children first), and within a level in groups of one op (the op is loop-invariant:
+        # the compiler makes one loop per op)
+        for g in range(G):
+            op = gop[g]
+            for i in range(gptr[g], gptr[g + 1]):
+                c = np.uint64(jt[i, _J_C])
+                a = np.uint64(jt[i, _J_A])
+                bb = np.uint64(jt[i, _J_B])
+                fa = fl[a]
+                fb = fl[bb]
+                vb = vv[bb]
+                sel = fa if op == OP_PASS else ((not fa) if op == OP_BLOCK else False)
+                j = vv[a] + vb if op == OP_ADD else (vb if sel else 0)
+                y = vd[c] + j
+                lo = jt[i, _J_VMIN]
+                hi = jt[i, _J_VMAX]
+                y = lo if y < lo else (hi if y > hi else y)
+                r = rold[c]
+                isref = r > 0
+                y = 0 if isref else y
+                cond = y > jt[i, _J_VTH]
+                cond = (cond | fa | fb) if op == OP_OR else ((cond & fa & fb) if op == OP_AND else cond)
+                isspk = jt[i, _J_SPIKE] != 0
+                fired = isspk & cond & (not isref)
+                y = 0 if fired else y
+                r2 = jt[i, _J_REFR] if fired else r
+                r2 = r2 - 1 if r2 > 0 else r2
+                rf[c] = r2 if isspk else r
+                fl[c] = fired if isspk else cond
+                nfired += np.int64(fired) - np.int64(sp[c])
+                sp[c] = fired
+                vv[c] = y
         # 3. spikes: count them and deposit their synapses
         if nfired:
-            ns = 0
-            for c in range(N):
-                spl[ns] = c
-                ns += sp[c]
-            for i in range(ns):
-                c = spl[i]
-                cnt[c] += 1
-                for s in range(sptr[c], sptr[c + 1]):
-                    lb[np.uint64(((t + sdel[s]) & mask) * N + spost[s])] += sw[s]
+            # the spike flags as 64-bit words of 8 flags: skip empty words, find set bytes
+            for w in range(nw):
+                x = spw[w]
+                while x:
+                    c = w * 8 + (trailing_zeros(x) >> 3)
+                    x &= x - np.uint64(1)
+                    cnt[c] += 1
+                    for s in range(sptr[c], sptr[c + 1]):
+                        lb[(t + sdel[s]) & mask, spost[s]] += sw[s]
         # 4. probes
         for p in range(P):
             c = np.uint64(pr_idx[p])
@@ -254,7 +260,7 @@ def _run_copy(
         counts[b, c] += cnt[c]
     for r in range(R):
         for c in range(N):
-            buf[b, r, c] = lb[r * N + c]
+            buf[b, r, c] = lb[r, c]
 
 
 def _step_batch(
@@ -274,8 +280,33 @@ def _step_batch(
     vmin = cp[:, C_VMIN].copy()
     vmax = cp[:, C_VMAX].copy()
     spk_mode = cp[:, C_MODE] == MODE_SPIKE
-    jl = np.nonzero(cp[:, C_OP] != 0)[0]
+    # joins in order of tree level (a join's level is 1 + its dendrites' highest; leaves
+    # are level 0), then op; groups of equal (level, op)
+    lev = np.zeros(N, np.int64)
+    for c in range(N):  # children come before parents
+        op = cp[c, C_OP]
+        if op == OP_PASS or op == OP_BLOCK:
+            lev[c] = 1 + max(lev[cp[c, C_GATE]], lev[cp[c, C_VALUE]])
+        elif op != 0:
+            m = 0
+            for d in range(dptr[c], dptr[c + 1]):
+                m = max(m, lev[didx[d]])
+            lev[c] = 1 + m
+    key = lev * 8 + cp[:, C_OP]
+    jl = np.argsort(key, kind="mergesort")
+    jl = jl[key[jl] >= 8]
     J = jl.shape[0]
+    G = 0
+    gptr = np.zeros(J + 1, np.int64)
+    gop = np.zeros(J, np.int64)
+    for i in range(J):
+        if i == 0 or key[jl[i]] != key[jl[i - 1]]:
+            gop[G] = cp[jl[i], C_OP]
+            gptr[G] = i
+            G += 1
+    gptr[G] = J
+    gptr = gptr[: G + 1].copy()
+    gop = gop[:G].copy()
     jt = np.empty((J, 9), np.int64)
     for i in range(J):
         c = jl[i]
@@ -302,7 +333,7 @@ def _step_batch(
     sdel = stab[:, 2] + 1
     for b in prange(B):
         _run_copy(
-            b, n_steps, t0, du, dv, vth, bias, refr, vmin, vmax, spk_mode, jt,
+            b, n_steps, t0, du, dv, vth, bias, refr, vmin, vmax, spk_mode, jt, gptr, gop,
             sptr, spost, sw, sdel,
             u, v, ref, buf, is_pois, pkey, pthr, in_ptr, in_steps, in_cur,
             counts, pr_idx, pr_kind, pr_out,

@@ -182,6 +182,20 @@ class GaitsParams:
     w_relay_out: int = doc("relay -> the antagonist motor neuron", rng=R.WEIGHT_MANT)
 
 
+@dataclass(frozen=True, kw_only=True)
+class SensingParams:
+    """The target sensor of cpg/sensing.py (issue 10; docs/terrain.md): distance -> drive, bearing -> turn."""
+
+    noise_hz: float = doc("drive (Hz) nearer than stop_m: the sensory noise level", lo=0.0, hi=1000.0)
+    walk_hz: float = doc("drive (Hz) at stop_m: the lowest rate that walks without pauses", lo=0.0, hi=1000.0)
+    far_hz: float = doc("drive (Hz) from far_m on", lo=0.0, hi=1000.0)
+    stop_m: float = doc("distance (m) under which the drive is noise_hz", lo=0.0, hi=10.0)
+    far_m: float = doc("distance (m) from which the drive is far_hz", lo=0.0, hi=100.0)
+    deadband_rad: float = doc("bearings (rad) within +-deadband_rad give no turn", lo=0.0, hi=3.1416)
+    full_rad: float = doc("bearing (rad) of the strongest turn", lo=0.0, hi=3.1416)
+    turn_max: float = doc("the strongest turn command (0..1)", lo=0.0, hi=1.0)
+
+
 #: Section name in the TOML file -> its dataclass, in file order.
 SECTIONS: dict[str, type] = {
     "timing": TimingParams,
@@ -195,6 +209,7 @@ SECTIONS: dict[str, type] = {
 #: Sections a set may leave out (then None): added after 1.2, so 1.2 loads and dumps as it was.
 OPTIONAL_SECTIONS: dict[str, type] = {
     "gaits": GaitsParams,
+    "sensing": SensingParams,
 }
 
 
@@ -211,6 +226,7 @@ class CpgParams:
     motor: MotorParams
     decoder: DecoderParams
     gaits: GaitsParams | None = None
+    sensing: SensingParams | None = None
 
     @property
     def t_epoch(self) -> int:

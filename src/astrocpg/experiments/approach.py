@@ -1,0 +1,357 @@
+"""`astrocpg approach` / `approach()`: walk to targets by rate-coded distance and bearing.
+
+The perception-action loop of the paper's discussion, closed at 100 Hz: every tick the
+body's measured position and heading give the distance and bearing to the current
+target; the target sensor (`astrocpg.cpg.sensing`) maps them to the sensory drive rate
+(far: fast; near: the 5 Hz noise level, where the astrocyte stops the CPG) and the
+turn command, which the multi-gait CPG (`astrocpg.cpg.gaits.GaitController`) receives
+as Poisson spike trains (seeded) through its command inputs. The robot starts at the
+origin facing +x and visits the targets in order: a target counts as reached when the
+torso centre comes within ``radius_m`` of it, and the next target then takes over.
+After the last one the sensor keeps reporting it, so the drive falls to the noise level
+and the robot stops.
+
+``save`` writes ``summary.json``, ``ticks.csv``, ``path.png`` (top-down path, targets and
+their radius circles) and, with ``video=True``, ``video.mp4`` (replayed poses).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ..anatomy import LEGS
+from ..checks import check_duration, check_seed
+from ..cpg.commands import GAIT_CHOICES
+from ..cpg.gaits import GaitController
+from ..cpg.params import CpgParams
+from ..cpg.sensing import TargetSensor, distance_bearing, sensing_params
+from ..errors import AstrocpgError
+from ..robot import Hexapod
+from ..robot.terrain import Terrain
+from .outdir import pyplot, save_figure
+from .results import ExperimentResult, resolve_params
+
+TICK_S = 0.01  # the 100 Hz control tick
+DEFAULT_RADIUS_M = 0.15
+DEFAULT_DURATION_S = 120.0
+#: Targets further than this from the origin are refused (the robot walks ~9 cm/s).
+MAX_TARGET_M = 20.0
+#: Margin kept between a target and the edge of a height field (m).
+EDGE_MARGIN_M = 0.5
+#: Path length is measured on positions this many ticks apart (0.1 s), not on every
+#: tick's body sway.
+PATH_SAMPLE_TICKS = 10
+
+
+def parse_target(text: str | Sequence[float]) -> tuple[float, float]:
+    """``"X,Y"`` (metres) or a pair of numbers -> (x, y); AstrocpgError naming ``target``."""
+    if isinstance(text, str):
+        parts = text.split(",")
+        if len(parts) != 2:
+            raise AstrocpgError(param="target", value=text, reason="must be X,Y in metres, e.g. 1.0,0.5")
+        try:
+            x, y = float(parts[0]), float(parts[1])
+        except ValueError:
+            raise AstrocpgError(param="target", value=text, reason="must be X,Y in metres, e.g. 1.0,0.5") from None
+    else:
+        try:
+            x, y = (float(v) for v in text)
+        except (TypeError, ValueError):
+            raise AstrocpgError(param="target", value=text, reason="must be a pair (x, y) in metres") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise AstrocpgError(param="target", value=text, reason="must be finite")
+    if math.hypot(x, y) > MAX_TARGET_M:
+        raise AstrocpgError(param="target", value=text, reason=f"is more than {MAX_TARGET_M:g} m from the start")
+    return x, y
+
+
+@dataclass(kw_only=True)
+class ApproachResult(ExperimentResult):
+    """The run's per-tick arrays, its targets and what it reached."""
+
+    targets: list[tuple[float, float]]
+    radius_m: float
+    terrain: str
+    terrain_seed: int
+    time_s: np.ndarray  # (n,) end of each tick
+    position: np.ndarray  # (n, 3) torso centre at the end of the tick
+    heading_rad: np.ndarray
+    target_index: np.ndarray  # (n,) the target the sensor reported this tick
+    distance_m: np.ndarray  # (n,) to that target, measured at the start of the tick
+    bearing_rad: np.ndarray
+    drive_hz: np.ndarray
+    turn: np.ndarray
+    fallen: np.ndarray  # (n,) bool
+    foot_contacts: np.ndarray  # (n, 6) bool
+    qpos: np.ndarray  # (n, nq), for the video
+    video: bool = False
+    files = ("ticks.csv", "path.png")
+
+    def write_files(self, outdir: Path) -> None:
+        write_ticks_csv(outdir / "ticks.csv", self)
+        plot_path(outdir / "path.png", self)
+        if self.video:
+            render_video(self, outdir / "video.mp4")
+
+
+def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFAULT_RADIUS_M,
+             duration_s: float = DEFAULT_DURATION_S, terrain: Terrain | str | None = None, seed: int = 1,
+             params: CpgParams | str | Path | None = None, gait: str = "tripod", video: bool = False,
+             progress: bool = False) -> ApproachResult:
+    """Walk from the origin (facing +x) to each target in turn; writes nothing.
+
+    ``targets``: ``"X,Y"`` strings or (x, y) pairs in metres. ``terrain``: ``"flat"``,
+    ``"rough:H_MM"`` (bumps from ``seed``), ``"slope:DEG"``, ``"steps:H_MM"``.
+    """
+    if isinstance(targets, str) or len(targets) == 0:
+        raise AstrocpgError(param="target", value=targets, reason="needs at least one X,Y target")
+    tg = [parse_target(t) for t in targets]
+    ground = Terrain.parse(terrain)
+    duration_s = check_duration(duration_s, min_s=TICK_S, who="approach")
+    seed = check_seed(seed)
+    if gait not in GAIT_CHOICES:
+        raise AstrocpgError(param="gait", value=gait, reason=f"is not a gait: {', '.join(GAIT_CHOICES)}")
+    p = resolve_params(params)
+    sensor = TargetSensor(sensing_params(p))
+    try:
+        r = float(radius_m)
+    except (TypeError, ValueError):
+        raise AstrocpgError(param="radius_m", value=radius_m, reason="is not a number of metres") from None
+    if not math.isfinite(r) or r <= 0 or r > 2.0:
+        raise AstrocpgError(param="radius_m", value=radius_m, reason="must be in (0, 2] m")
+    if r < sensor.params.stop_m:
+        raise AstrocpgError(param="radius_m", value=radius_m,
+                            reason=f"is inside the sensor's stop distance sensing.stop_m = {sensor.params.stop_m:g} m: "
+                                   "the robot stops before it")
+    hf = ground.heightfield(seed)
+    if hf is not None:
+        for t, (x, y) in zip(targets, tg):
+            if not (hf.x0 + EDGE_MARGIN_M <= x <= hf.x1 - EDGE_MARGIN_M
+                    and hf.y0 + EDGE_MARGIN_M <= y <= hf.y1 - EDGE_MARGIN_M):
+                raise AstrocpgError(param="target", value=t if isinstance(t, str) else f"{x:g},{y:g}",
+                                    reason=f"is off the {ground} terrain (x {hf.x0 + EDGE_MARGIN_M:g}.."
+                                           f"{hf.x1 - EDGE_MARGIN_M:g}, y {hf.y0 + EDGE_MARGIN_M:g}.."
+                                           f"{hf.y1 - EDGE_MARGIN_M:g} m)")
+    bar: Any = None
+    on_tick: Callable[[int], Any] | None = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=int(round(duration_s / TICK_S)), unit="tick", desc="approach", leave=False)
+
+        def on_tick(k: int) -> None:
+            if k % 100 == 99:
+                bar.update(100)
+    try:
+        res = run_approach(tg, r, duration_s, ground, seed, p, gait, sensor, on_tick)
+    finally:
+        if bar is not None:
+            bar.close()
+    res.video = video
+    return res
+
+
+def run_approach(targets: list[tuple[float, float]], radius_m: float, duration_s: float, terrain: Terrain,
+                 seed: int, params: CpgParams, gait: str, sensor: TargetSensor,
+                 on_tick: Callable[[int], Any] | None = None) -> ApproachResult:
+    """The closed loop: measure -> sense -> command -> CPG tick -> decode -> physics 10 ms."""
+    n = int(round(duration_s / TICK_S))
+    ctl = GaitController(params, seed=seed)
+    hx = Hexapod(terrain=terrain, terrain_seed=seed)
+    m = hx.reset()
+    arrays: dict[str, np.ndarray] = {
+        "time_s": np.empty(n), "position": np.empty((n, 3)), "heading_rad": np.empty(n),
+        "target_index": np.empty(n, np.int32), "distance_m": np.empty(n), "bearing_rad": np.empty(n),
+        "drive_hz": np.empty(n), "turn": np.empty(n), "fallen": np.empty(n, bool),
+        "foot_contacts": np.empty((n, len(LEGS)), bool), "qpos": np.empty((n, hx.model.nq)),
+    }
+    current = 0
+    reached_at: list[float | None] = [None] * len(targets)
+    closest = [math.inf] * len(targets)
+    wall0 = time.perf_counter()
+    for k in range(n):
+        x, y = m.position[0], m.position[1]
+        d, b = distance_bearing(x, y, m.heading_rad, *targets[current])
+        closest[current] = min(closest[current], d)
+        if d <= radius_m and reached_at[current] is None:
+            reached_at[current] = round(k * TICK_S, 2)  # the tick's start time (s)
+            if current + 1 < len(targets):
+                current += 1
+                d, b = distance_bearing(x, y, m.heading_rad, *targets[current])
+                closest[current] = min(closest[current], d)
+        cmd = sensor.command(d, b, gait, t_s=m.time_s)
+        ctl.set_command(cmd)
+        hx.set_targets(ctl.decode(ctl.step_counts(cmd.rate_hz)))
+        hx.advance(TICK_S)
+        m = hx.measure()
+        arrays["time_s"][k] = round((k + 1) * TICK_S, 2)
+        arrays["position"][k] = m.position
+        arrays["heading_rad"][k] = m.heading_rad
+        arrays["target_index"][k] = current
+        arrays["distance_m"][k] = d
+        arrays["bearing_rad"][k] = b
+        arrays["drive_hz"][k] = cmd.rate_hz
+        arrays["turn"][k] = cmd.turn
+        arrays["fallen"][k] = m.fallen
+        arrays["foot_contacts"][k] = m.foot_contacts
+        arrays["qpos"][k] = hx.data.qpos
+        if on_tick is not None:
+            on_tick(k)
+    wall = time.perf_counter() - wall0
+    a = arrays
+    res = ApproachResult(targets=targets, radius_m=radius_m, terrain=str(terrain), terrain_seed=seed,
+                         time_s=a["time_s"], position=a["position"], heading_rad=a["heading_rad"],
+                         target_index=a["target_index"], distance_m=a["distance_m"], bearing_rad=a["bearing_rad"],
+                         drive_hz=a["drive_hz"], turn=a["turn"], fallen=a["fallen"],
+                         foot_contacts=a["foot_contacts"], qpos=a["qpos"])
+    res.summary = summarize(res, reached_at, closest, wall, seed, gait, params.version, sensor)
+    return res
+
+
+def summarize(res: ApproachResult, reached_at: list[float | None], closest: list[float], wall_s: float,
+              seed: int, gait: str, params_version: str, sensor: TargetSensor) -> dict[str, Any]:
+    pos = res.position
+    samples = pos[PATH_SAMPLE_TICKS - 1 :: PATH_SAMPLE_TICKS, :2]
+    start = np.array([[0.0, 0.0]]) if len(pos) == 0 else pos[:1, :2]
+    path = np.vstack([start, samples, pos[-1:, :2]])
+    path_length = float(np.hypot(*np.diff(path, axis=0).T).sum())
+    duration = float(res.time_s[-1]) if len(res.time_s) else 0.0
+    after_last = None
+    t_last = reached_at[-1]
+    if t_last is not None:
+        i = int(np.searchsorted(res.time_s, t_last + 1e-9))
+        if i < len(pos):
+            p0 = pos[max(i - 1, 0), :2]
+            after_last = float(np.hypot(*(pos[i:, :2] - p0).T).max())
+    return {
+        "targets": [
+            {"x_m": x, "y_m": y, "reached": t is not None, "time_to_reach_s": t,
+             "closest_m": None if math.isinf(c) else float(c)}
+            for (x, y), t, c in zip(res.targets, reached_at, closest)
+        ],
+        "radius_m": res.radius_m,
+        "all_reached": all(t is not None for t in reached_at),
+        "path_length_m": path_length,
+        "fell": bool(res.fallen.any()),
+        "final_position_m": [float(pos[-1, 0]), float(pos[-1, 1])],
+        "moved_after_last_target_m": after_last,
+        "real_time_factor": duration / wall_s if wall_s > 0 else None,
+        "duration_s": duration,
+        "seed": seed,
+        "terrain": res.terrain,
+        "gait": gait,
+        "params_version": params_version,
+        "sensing": {k: getattr(sensor.params, k) for k in sensor.params.__dataclass_fields__},
+    }
+
+
+def write_ticks_csv(path: Path, r: ApproachResult) -> None:
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["time_s", "x_m", "y_m", "z_m", "heading_rad", "target", "distance_m", "bearing_rad",
+                    "drive_hz", "turn", "fallen", *[f"contact_{leg}" for leg in LEGS]])
+        for k in range(len(r.time_s)):
+            w.writerow([f"{r.time_s[k]:.2f}", *(f"{v:.6f}" for v in r.position[k]), f"{r.heading_rad[k]:.6f}",
+                        int(r.target_index[k]), f"{r.distance_m[k]:.6f}", f"{r.bearing_rad[k]:.6f}",
+                        f"{r.drive_hz[k]:.3f}", f"{r.turn[k]:.4f}", int(r.fallen[k]),
+                        *(int(c) for c in r.foot_contacts[k])])
+
+
+def plot_path(path: Path, r: ApproachResult) -> None:
+    """Top-down: the torso's path (coloured by time), start, targets and their radius circles."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7, 6))
+    xs = [0.0, *(t[0] for t in r.targets), *r.position[:, 0]]
+    ys = [0.0, *(t[1] for t in r.targets), *r.position[:, 1]]
+    pad = 0.3
+    x0, x1, y0, y1 = min(xs) - pad, max(xs) + pad, min(ys) - pad, max(ys) + pad
+    hf = Terrain.parse(r.terrain).heightfield(r.terrain_seed)
+    if hf is not None:
+        c0, c1 = max(int((x0 - hf.x0) / hf.grid), 0), min(int((x1 - hf.x0) / hf.grid) + 1, hf.ncol - 1)
+        r0, r1 = max(int((y0 - hf.y0) / hf.grid), 0), min(int((y1 - hf.y0) / hf.grid) + 1, hf.nrow - 1)
+        im = ax.imshow(1000 * hf.heights[r0 : r1 + 1, c0 : c1 + 1], origin="lower", cmap="Greys", alpha=0.6,
+                       extent=(hf.x0 + c0 * hf.grid, hf.x0 + c1 * hf.grid, hf.y0 + r0 * hf.grid,
+                               hf.y0 + r1 * hf.grid))
+        fig.colorbar(im, ax=ax, shrink=0.7, label=f"ground height (mm), {r.terrain}")
+    sc = ax.scatter(r.position[::10, 0], r.position[::10, 1], c=r.time_s[::10], s=2, cmap="viridis")
+    fig.colorbar(sc, ax=ax, shrink=0.7, label="time (s)")
+    ax.plot(r.position[:, 0], r.position[:, 1], lw=0.5, color="k", alpha=0.5)
+    ax.plot([0.0], [0.0], "ks", label="start (facing +x)")
+    ax.annotate("", xy=(0.15, 0.0), xytext=(0.0, 0.0), arrowprops={"arrowstyle": "->"})
+    targets = r.summary.get("targets", [])
+    for i, (tx, ty) in enumerate(r.targets):
+        ok = bool(targets[i]["reached"]) if i < len(targets) else False
+        color = "tab:green" if ok else "tab:red"
+        ax.add_patch(plt.Circle((tx, ty), r.radius_m, fill=False, color=color, lw=1.5))
+        ax.plot([tx], [ty], "x", color=color, ms=9, mew=2)
+        t = targets[i]["time_to_reach_s"] if i < len(targets) else None
+        label = f"{i + 1}" + (f" ({t:.1f} s)" if t is not None else " (not reached)")
+        ax.annotate(label, (tx, ty), xytext=(6, 6), textcoords="offset points", color=color)
+    if r.fallen.any():
+        k = int(np.argmax(r.fallen))
+        ax.plot([r.position[k, 0]], [r.position[k, 1]], "r*", ms=14, label=f"fell at {r.time_s[k]:.1f} s")
+    ax.plot(r.position[-1:, 0], r.position[-1:, 1], "o", color="tab:blue", label="end")
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"approach on {r.terrain}: {sum(t['reached'] for t in targets)}/{len(r.targets)} targets "
+                 f"within {r.radius_m:g} m")
+    save_figure(fig, path)
+
+
+def render_video(r: ApproachResult, path: Path) -> None:
+    """Replay the logged poses on the same terrain and record them (30 fps, tracking camera)."""
+    import mujoco
+
+    from ..robot import VideoRecorder
+
+    hx = Hexapod(terrain=r.terrain, terrain_seed=r.terrain_seed)
+    hx.data.qpos[:] = r.qpos[0]
+    hx.data.time = r.time_s[0]
+    mujoco.mj_forward(hx.model, hx.data)
+    with VideoRecorder(hx, path) as rec:
+        for k in range(len(r.time_s)):
+            hx.data.qpos[:] = r.qpos[k]
+            hx.data.time = r.time_s[k]
+            mujoco.mj_forward(hx.model, hx.data)
+            rec.capture()
+
+
+def _main(a: argparse.Namespace) -> int:
+    r = approach(a.target, radius_m=a.radius, duration_s=a.duration, terrain=a.terrain, seed=a.seed,
+                 params=a.params, gait=a.gait, video=a.video, progress=not a.no_progress)
+    out = r.save(a.out)
+    s = r.summary
+    got = ", ".join(f"({t['x_m']:g}, {t['y_m']:g}): " + (f"{t['time_to_reach_s']:.1f} s" if t["reached"]
+                                                        else f"missed by {t['closest_m']:.2f} m")
+                    for t in s["targets"])
+    print(f"approach on {s['terrain']}: {got}; path {s['path_length_m']:.2f} m; fell: {s['fell']}; "
+          f"real-time factor {s['real_time_factor']:.1f}; results in {out}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("approach", help="walk to targets by rate-coded distance and bearing (issue 10)")
+    p.add_argument("--target", action="append", required=True, metavar="X,Y",
+                   help="a target in metres (repeat for several, visited in order)")
+    p.add_argument("--radius", type=float, default=DEFAULT_RADIUS_M, help="reach radius in metres (default 0.15)")
+    p.add_argument("--duration", type=float, default=DEFAULT_DURATION_S, help="seconds of simulated time")
+    p.add_argument("--terrain", default="flat", help="flat (default), rough:H_MM, slope:DEG or steps:H_MM")
+    p.add_argument("--seed", type=int, default=1, help="seed of the Poisson inputs (and of rough terrain)")
+    p.add_argument("--gait", default="tripod", help=f"{', '.join(GAIT_CHOICES)} (default tripod)")
+    p.add_argument("--params", help="a parameter set: a TOML file or a shipped version (default: the package's)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--video", action="store_true", help="also render video.mp4 offscreen")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_main)

@@ -54,6 +54,8 @@ def test_bearing_to_turn() -> None:
     cmd = s.command(1.0, -0.4, gait="wave", t_s=3.0)
     assert (cmd.rate_hz, cmd.gait, cmd.direction, cmd.t_s) == (s.drive_hz(1.0), "wave", "forward", 3.0)
     assert cmd.turn == s.turn(-0.4) < 0
+    c2 = s.command_to(1.0, 1.0, math.pi / 2, 1.0, 2.0, gait="wave")
+    assert (c2.rate_hz, c2.turn, c2.gait) == (s.drive_hz(1.0), 0.0, "wave")
 
 
 def test_distance_and_bearing() -> None:

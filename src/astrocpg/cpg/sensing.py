@@ -108,6 +108,13 @@ class TargetSensor:
         return Command(t_s=t_s, rate_hz=self.drive_hz(distance_m), gait=gait,
                        turn=self.turn(bearing_rad, distance_m), direction="forward")
 
+    def command_to(self, x: float, y: float, heading_rad: float, target_x: float, target_y: float,
+                   gait: str = "tripod", t_s: float = 0.0) -> Command:
+        """The command for a body at (x, y) with ``heading_rad`` and a target at (target_x, target_y)
+        (one call for a ROS node holding the latest pose and goal)."""
+        d, b = distance_bearing(x, y, heading_rad, target_x, target_y)
+        return self.command(d, b, gait, t_s)
+
 
 def sensing_params(params: CpgParams | None) -> SensingParams:
     """A parameter set's [sensing] section, or the defaults (1.3's values) for a set without one."""

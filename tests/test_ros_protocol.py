@@ -3,7 +3,6 @@ No roscore needed."""
 
 import math
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -80,31 +79,61 @@ def test_mailbox_waits_for_exact_tick_and_detects_out_of_step():
         box.wait_for(1, timeout=0.1)
 
 
-def test_paced_clock_holds_its_period_without_drift():
-    clk = PacedClock(100.0)
-    clk.start()
-    t0 = time.perf_counter()
-    for _ in range(50):
-        clk.wait_next()
-        clk.end(clk.begin())
-    elapsed = time.perf_counter() - t0
-    assert 0.485 < elapsed < 0.52
-    assert clk.stats.misses == 0 and len(clk.stats.exec_s) == 50
+class FakeTime:
+    """A virtual clock for PacedClock: sleep advances it, and each reading advances it 1 us
+    (so a busy wait ends). The pacing logic is tested without timing the machine."""
+
+    def __init__(self, t: float = 100.0):
+        self.t = t
+
+    def perf_counter(self) -> float:
+        self.t += 1e-6
+        return self.t
+
+    monotonic = perf_counter
+
+    def sleep(self, s: float) -> None:
+        self.t += max(float(s), 0.0)
 
 
-def test_paced_clock_counts_a_miss_and_reanchors():
+@pytest.fixture
+def fake_time(monkeypatch):
+    import astrocpg.ros.timing as timing
+
+    ft = FakeTime()
+    monkeypatch.setattr(timing, "time", ft)
+    return ft
+
+
+def test_paced_clock_holds_its_period_without_drift(fake_time):
     clk = PacedClock(100.0)
     clk.start()
-    for k in range(6):
+    for _ in range(500):
         clk.wait_next()
         t = clk.begin()
-        if k == 2:
-            time.sleep(0.035)  # three and a half periods
+        fake_time.sleep(0.004)  # 4 ms of work in each 10 ms slot
+        clk.end(t)
+    start = np.asarray(clk.stats.start_s)
+    # absolute deadlines t0 + k * 10 ms: iteration k starts at k * 10 ms, no drift after 500
+    np.testing.assert_allclose(start, np.arange(500) * 0.01, atol=1e-4)
+    assert clk.stats.misses == 0 and len(clk.stats.exec_s) == 500
+
+
+def test_paced_clock_counts_a_miss_and_reanchors(fake_time):
+    clk = PacedClock(100.0)
+    clk.start()
+    for k in range(8):
+        clk.wait_next()
+        t = clk.begin()
+        fake_time.sleep(0.035 if k == 2 else 0.001)  # iteration 2 takes three and a half periods
         clk.end(t)
     assert clk.stats.misses == 1 and clk.stats.miss_iterations == [2]
-    # after the late one, the next iterations start on fresh slots, not in a burst
-    gaps = np.diff(clk.stats.start_s)
-    assert gaps[3:].min() > 0.008
+    start = np.asarray(clk.stats.start_s)
+    # after the late one, the next iterations start on fresh slots (multiples of 10 ms,
+    # after its end), one period apart, not in a burst
+    assert start[3] >= start[2] + 0.035
+    np.testing.assert_allclose(start[3:] / 0.01, np.round(start[3:] / 0.01), atol=1e-2)
+    np.testing.assert_allclose(np.diff(start[3:]), 0.01, atol=1e-4)
 
 
 def test_iteration_summary_fields():

@@ -252,3 +252,40 @@ def test_dead_local_process_reruns_only_unfinished_trials(tmp_path: Path, monkey
     # it (the other process's, and a result on its way back when the pool broke), not the study.
     reruns = [p for p in markers.iterdir() if not p.name.endswith(".0")]
     assert 1 <= len(reruns) <= 3 and any(p.name == "30.0-1.1" for p in reruns), sorted(p.name for p in reruns)
+
+
+# -- astrocpg sweep on the study runner ------------------------------------------------------
+
+def test_sweep_command_crosses_parameters_and_terrain(tmp_path: Path) -> None:
+    from astrocpg.cli import main
+
+    out = tmp_path / "sweep"
+    assert main(["sweep", "--param", "motor.coxa_delay=2:4:2", "--rates", "30,45", "--terrain", "flat,rough:10",
+                 "--trials", "1", "--duration", "2", "--processes", "2", "--no-progress", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["rates_hz"] == [30.0, 45.0] and s["terrain"] == ["flat", "rough:10"]
+    assert s["swept"] == {"motor.coxa_delay": [2, 4], "terrain": ["flat", "rough:10"], "rate_hz": [30.0, 45.0]}
+    assert [len(x) for x in s["trial_speeds_m_s"]] == [4, 4] and s["trials_total"] == 8 and s["falls"] == 0
+    assert all(v > 0 for v in s["energy_uJ_per_s"]["sanafe2025"])
+    rows = (out / "results.csv").read_text().splitlines()
+    assert rows[0].startswith("trial,seed,motor.coxa_delay,terrain,rate_hz,rep,") and len(rows) == 9
+    assert (out / "speeds.csv").read_text().splitlines()[0] == \
+        "rate_hz,motor.coxa_delay,terrain,trial,seed,mean_speed_m_s,ticks_with_fewer_than_3_feet_down"
+    for name in ("sweep.png", "study_motor_coxa_delay.png", "study_rate_hz.png", "study_heatmap.png"):
+        assert (out / name).stat().st_size > 1000
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--terrain", "lava:3"], "--terrain"),
+    (["--param", "decoder.nosuch=1,2"], "decoder.nosuch"),
+    (["--processes", "2", "--workers", "2"], "--workers"),
+])
+def test_sweep_command_refuses_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
+                                         words: str) -> None:
+    from astrocpg.cli import main
+
+    out = tmp_path / "never"
+    assert main(["sweep", "--out", str(out), "--duration", "1", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and words in err[0], err
+    assert not out.exists()

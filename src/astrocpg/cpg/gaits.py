@@ -153,7 +153,7 @@ def build_gait_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, see
 
     net.add_input(SENSORY, rate_hz=rate_hz, seed=seed)
     for k, name in enumerate(COMMAND_INPUTS):
-        net.add_input(name, rate_hz=0.0, seed=seed * 16 + 1000 + k)
+        net.add_input(name, rate_hz=0.0, seed=(seed * 16 + 1000 + k) % 2**63)  # every legal seed (0..2**63-1)
     multi = len(gaits) > 1 or gaits != ("tripod",)
     rings = {g: RINGS[g] for g in gaits}
     ring_bns = [bn for g in gaits for bn, _ in rings[g]]

@@ -289,3 +289,17 @@ def test_sweep_command_refuses_bad_input(tmp_path: Path, capsys: pytest.CaptureF
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and words in err[0], err
     assert not out.exists()
+
+
+def test_sweep_command_crosses_gaits(tmp_path: Path) -> None:
+    from astrocpg.cli import main
+
+    out = tmp_path / "gaits"
+    assert main(["sweep", "--rates", "35", "--gait", "tripod,wave", "--trials", "1", "--duration", "6",
+                 "--processes", "2", "--no-progress", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["gait"] == ["tripod", "wave"] and s["falls"] == 0
+    rows = [line.split(",") for line in (out / "results.csv").read_text().splitlines()]
+    assert rows[0][:5] == ["trial", "seed", "gait", "rate_hz", "rep"]
+    speed = {r[2]: float(r[rows[0].index("speed_m_s")]) for r in rows[1:]}
+    assert speed["tripod"] > 2 * speed["wave"] > 0  # docs/gaits.md: the wave is the slow gait

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from astrocpg.cpg.commands import Command, CommandSchedule
 from astrocpg.cpg.schedule import RateSchedule
 from astrocpg.errors import AstrocpgError
 from astrocpg.loop import TICK_S, WalkLog, run_walk
@@ -329,3 +330,19 @@ def test_tripod_walks_rough_ground_and_slope(spec: str, flat_tripod_speed: float
         assert log.terrain == spec
         good.append(not log.fell and ground_speed(log) >= 0.5 * flat_tripod_speed)
     assert sum(good) >= 9, f"{spec}: {sum(good)}/10 seeds walked 60 s without a fall at >= half flat speed"
+
+
+def _wave(seed: int, terrain: str) -> WalkLog:
+    cmds = CommandSchedule.constant(Command(rate_hz=TERRAIN_RATE_HZ, gait="wave"))
+    return run_walk(None, TERRAIN_S, seed=seed, terrain=terrain, commands=cmds)
+
+
+def test_wave_walks_rough_25() -> None:
+    """The multi-gait network's wave, 60 s at 35 Hz on 25 mm bumps: no fall on >= 9 of 10
+    seeds, at >= half its flat speed (docs/terrain.md)."""
+    flat = float(np.mean([ground_speed(_wave(s, "flat")) for s in SEEDS]))
+    good = []
+    for s in SEEDS:
+        log = _wave(s, "rough:25")
+        good.append(not log.fell and ground_speed(log) >= 0.5 * flat)
+    assert sum(good) >= 9, f"rough:25: {sum(good)}/10 seeds walked 60 s without a fall at >= half flat speed"

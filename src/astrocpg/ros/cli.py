@@ -195,6 +195,10 @@ def add_ros_subcommands(subparsers) -> None:
     _common(la, 60.0)
     la.add_argument("--seed", type=int, default=1)
     la.add_argument("--schedule", default="walk", help='input-rate schedule (default "walk")')
+    la.add_argument("--drive", choices=("schedule", "none"), default="schedule",
+                    help="schedule (default): a drive node publishes --schedule; none: no built-in input, "
+                         "the robot stands until an outside node publishes <ns>/cmd_vel (geometry_msgs/Twist), "
+                         "<ns>/gait (std_msgs/String) or <ns>/input_rate")
     la.add_argument("--record", default=None, metavar="FILE",
                     help="record the run: FILE.bag a ROS 1 bag (rosbag record), FILE.mcap a ROS 2 bag "
                          "(rosbag2 directory FILE/ with MCAP storage)")

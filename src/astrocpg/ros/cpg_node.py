@@ -16,6 +16,15 @@ optionally, to sensory spike counts (std_msgs/Int32MultiArray) on
 ``<ns>/sensory_spike_counts``: the spikes the sensory neurons fired during the last
 tick, turned into an equivalent rate (sum of the counts / tick length) when no rate
 arrives on the rate topic.
+
+Issue 9: the node runs the multi-gait CPG (`astrocpg.cpg.gaits.GaitController`; with
+gait tripod, straight and forward it gives the paper's network's spikes exactly) and
+also takes a velocity: geometry_msgs/Twist on ``<ns>/cmd_vel`` (``linear.x`` m/s to the
+drive rate and direction through the measured speed curve, ``angular.z`` rad/s to the
+turn: `astrocpg.cpg.commands.command_from_velocity`; below the slowest walking speed the
+drive is the 5 Hz noise level and the astrocyte stops the robot) and the gait as
+std_msgs/String on ``<ns>/gait`` (tripod, tetrapod, wave or auto). A velocity sets the
+rate like a message on the rate topic; the command takes effect at the next tick.
 """
 
 from __future__ import annotations
@@ -25,9 +34,12 @@ import json
 import sys
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+
+from astrocpg.cpg.commands import auto_gait
 
 from .node import (STARTUP_GRACE_S, NodeBase, make_publisher, wait_connections,
                    wait_for_subscribers)
@@ -36,8 +48,6 @@ from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_s
 
 
 def _make_controller(seed: int, params_path: str | None):
-    from astrocpg.cpg.controller import CpgController
-
     params = None
     if params_path:
         from astrocpg.cpg import params as params_mod
@@ -46,7 +56,9 @@ def _make_controller(seed: int, params_path: str | None):
         if loader is None:
             raise RuntimeError("astrocpg.cpg.params has no load_params(path)")
         params = loader(params_path)
-    return CpgController(params=params, seed=seed)
+    from astrocpg.cpg.gaits import GaitController
+
+    return GaitController(params=params, seed=seed)
 
 
 class CpgNode(NodeBase):
@@ -87,6 +99,13 @@ class CpgNode(NodeBase):
         self._rate = ok                 # the last valid rate from the topic (held)
         self._topic_rate_seen = False
         self._sensory_rate: float | None = None
+        from astrocpg.cpg.commands import Command
+
+        self._gait = "tripod"
+        self._twist: tuple[float, float] | None = None  # the last valid cmd_vel (linear.x, angular.z)
+        self._cmd = Command(rate_hz=ok)
+        self._cmd_dirty = True  # set_command at the next tick (the controller is not thread-safe)
+        self._auto_gait: str | None = None
 
         latch = mode == "lockstep"
         self.pub_cmd = [make_publisher(rospy, self.topics.command(j), Float64, latch)
@@ -110,6 +129,12 @@ class CpgNode(NodeBase):
         self._last_state_wall: float | None = None
         self._sim_stale_logged = False
         rospy.Subscriber(self.topics.input_rate, Float64, self._on_rate, queue_size=10)
+        from geometry_msgs.msg import Twist
+        from std_msgs.msg import String
+
+        self.cmd_vel_topic, self.gait_topic = f"{self.topics.ns}/cmd_vel", f"{self.topics.ns}/gait"
+        rospy.Subscriber(self.cmd_vel_topic, Twist, self._on_cmd_vel, queue_size=10)
+        rospy.Subscriber(self.gait_topic, String, self._on_gait, queue_size=10)
         rospy.Subscriber(self.topics.sensory_counts, Int32MultiArray, self._on_sensory, queue_size=10)
         self._Clock = Clock
         self.sub_clock = rospy.Subscriber(self.topics.clock, Clock, self._on_clock, queue_size=10)
@@ -141,6 +166,43 @@ class CpgNode(NodeBase):
         with self._rate_lock:
             self._rate = rate
             self._topic_rate_seen = True
+
+    def _on_cmd_vel(self, msg) -> None:
+        from astrocpg.cpg.commands import command_from_velocity
+        from astrocpg.errors import AstrocpgError
+
+        x, z = msg.linear.x, msg.angular.z
+        with self._rate_lock:
+            gait = self._gait
+        try:
+            cmd = command_from_velocity(x, z, gait=gait)
+        except AstrocpgError as e:
+            self.warn_once(f"cmd_vel:{e.param}", f"{self.name}: rejected cmd_vel on {self.cmd_vel_topic} ({e}); "
+                           f"holding the last command")
+            return
+        with self._rate_lock:
+            self._twist = (float(x), float(z))
+            self._cmd, self._cmd_dirty = cmd, True
+            self._rate, self._topic_rate_seen = cmd.rate_hz, True
+
+    def _on_gait(self, msg) -> None:
+        from astrocpg.cpg.commands import check_gait, command_from_velocity
+        from astrocpg.errors import AstrocpgError
+
+        try:
+            gait = check_gait(msg.data)
+        except AstrocpgError as e:
+            self.warn_once("gait", f"{self.name}: rejected gait {msg.data!r} on {self.gait_topic} ({e.reason}); "
+                           f"keeping {self._gait}")
+            return
+        with self._rate_lock:
+            self._gait = gait
+            if self._twist is not None:
+                self._cmd = command_from_velocity(*self._twist, gait=gait)
+                self._rate, self._topic_rate_seen = self._cmd.rate_hz, True
+            else:
+                self._cmd = replace(self._cmd, gait=gait)
+            self._cmd_dirty = True
 
     def _on_sensory(self, msg) -> None:
         data = np.asarray(msg.data, dtype=float)
@@ -181,6 +243,13 @@ class CpgNode(NodeBase):
 
     def tick(self, k: int, stamp) -> None:
         rate = self.current_rate(k)
+        with self._rate_lock:
+            cmd, dirty, self._cmd_dirty = self._cmd, self._cmd_dirty, False
+        if cmd.gait == "auto" and auto_gait(rate) != self._auto_gait:
+            dirty = True  # gait=auto follows whatever rate is applied (topic, sensory or schedule)
+        if dirty:
+            self._auto_gait = auto_gait(rate)
+            self.ctl.set_command(replace(cmd, rate_hz=rate))
         out = self.ctl.tick(rate)
         targets = np.asarray(out.targets, dtype=np.float64)
         counts = np.asarray(out.counts)

@@ -370,7 +370,7 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                quiet: bool = False, extra_cpg_args: tuple = (), *, record_format: str | None = None,
                master: str | None = None, ros_ip: str | None = None, tf: bool = True, rviz: bool = False,
                rviz_linger_s: float | None = 0.0, max_speed: float | None = None,
-               realtime: bool = False, stop: StopFlag | None = None) -> LaunchResult:
+               realtime: bool = False, stop: StopFlag | None = None, drive: str = "schedule") -> LaunchResult:
     """Run the two nodes (and the tools asked for) once; see the module's docstring.
 
     ``record``: FILE.bag (ROS 1, recorded live by ``rosbag record``) or FILE.mcap / any
@@ -379,9 +379,15 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
     ``rviz``: RViz with the shipped configuration (needs DISPLAY); ``rviz_linger_s``:
     seconds RViz stays open after the run (None: until it is closed). ``max_speed``
     (lockstep): at most this many times real time. ``realtime``: SCHED_FIFO for the CPG
-    node's ticking thread (paced). Raises AstrocpgError on a bad argument before anything
+    node's ticking thread (paced). ``drive="none"``: no drive node and no schedule; the
+    CPG node starts at the 5 Hz noise level (standing) and any outside node drives it on
+    ``<ns>/cmd_vel``, ``<ns>/gait`` or ``<ns>/input_rate``. Raises AstrocpgError on a bad argument before anything
     starts, LaunchInterrupted (its ``result`` attached) after a stop signal.
     """
+    if drive not in ("schedule", "none"):
+        from astrocpg.errors import AstrocpgError
+
+        raise AstrocpgError(param="drive", value=drive, reason="is not one of schedule, none", who="ros launch")
     plan = check_launch(mode, duration_s, seed, schedule, record, record_format, master, ros_ip, rviz, max_speed)
     require_rospy()
     sched, duration_s, mode = plan.schedule, plan.duration_s, plan.mode
@@ -474,13 +480,17 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                         *extra_cpg_args]
             if realtime:
                 cpg_args += ["--realtime"]
-            if mode == "lockstep":
+            if drive == "none":
+                from astrocpg.cpg.commands import NOISE_HZ
+
+                cpg_args += ["--initial-rate", str(NOISE_HZ)]
+            elif mode == "lockstep":
                 cpg_args += ["--schedule", sched.spec()]
             else:
                 cpg_args += ["--initial-rate", str(sched.rate_at(0.0))]
             cpg = _spawn(procs, "cpg", _node_cmd("cpg", *cpg_args), env, None if not quiet else out / "cpg.log")
 
-            if mode == "paced":
+            if mode == "paced" and drive != "none":
                 _spawn(procs, "drive", _node_cmd("drive", "--ns", ns, "--schedule", sched.spec(), "--duration", "0",
                                                  *ip_args), env, None if not quiet else out / "drive.log")
             _wait_proc(cpg, max(120.0, 5 * duration_s), sig)
@@ -602,7 +612,7 @@ def main(args) -> int:
                          schedule=args.schedule, record=args.record, out_dir=args.out,
                          record_format=args.format, master=args.master, ros_ip=args.ros_ip,
                          rviz=args.rviz, rviz_linger_s=args.rviz_linger, max_speed=args.max_speed,
-                         realtime=args.realtime)
+                         realtime=args.realtime, drive=getattr(args, "drive", "schedule"))
     except LaunchInterrupted as e:
         r: LaunchResult | None = getattr(e, "result", None)
         left = "" if r is None or not r.problems else f"; {'; '.join(r.problems)}"

@@ -374,3 +374,10 @@ def test_gait_controller_ticks_like_the_papers_controller():
     b.reset()
     b.set_command(Command(rate_hz=35.0))
     assert b.ticks == 0 and np.array_equal(b.tick(35.0).counts, CpgController(p, seed=3).tick(35.0).counts)
+
+
+def test_cli_network_gaits_reports_size_and_cores(capsys):
+    assert main(["network", "--gaits", "--params", SET_13]) == 0
+    out = capsys.readouterr().out
+    assert "compartments: 191" in out and "1 core" in out and "compartment-level synapses: 450" in out
+    assert "ring wave: BN_W0 (LH) -> BN_W1 (LM)" in out

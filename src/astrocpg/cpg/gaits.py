@@ -487,3 +487,31 @@ def segment_summaries(time_s: np.ndarray, position: np.ndarray, heading_rad: np.
             "fell": bool(np.asarray(fallen)[seg].any()),
         })
     return out
+
+
+def gait_summary_text(params: CpgParams | None = None) -> str:
+    """`astrocpg network --gaits`: the multi-gait network's size, rings and parts."""
+    p = params or default_params()
+    gn = build_gait_cpg(p)
+    names = list(gn.net.compartments)
+
+    def n(pred: Any) -> int:
+        return sum(1 for x in names if pred(x))
+
+    ring_bns = [b for r in gn.rings.values() for b in r]
+    lines = [
+        f"parameter set: {p.version}{'' if p.gaits is not None else ' (no [gaits] section: the defaults of 1.3)'}",
+        f"compartments: {gn.compartments} ({COMPARTMENTS_PER_CORE} per Loihi 1 core: {gn.cores} core"
+        f"{'s' if gn.cores != 1 else ''})",
+        f"compartment-level synapses: {gn.synapses}",
+        f"inputs: {', '.join(gn.net.inputs)}",
+        "",
+        *[f"ring {g}: " + " -> ".join(f"{b} ({' '.join(legs)})" for b, legs in RINGS[g]) for g in gn.rings],
+        "",
+        f"ring BNs (Inp, AM, G, X, CI, S, IN): {len(ring_bns)} x 7 = {n(lambda x: x.split('.')[0] in ring_bns)}",
+        f"tibia BNs (BN_T_*, BN_TG_*): {n(lambda x: x.startswith('BN_T'))}",
+        f"motor neurons: {n(lambda x: x in MOTOR_NEURONS)}",
+        f"stance counters SC_*: {n(lambda x: x.startswith('SC_'))}",
+        f"backward relays RV_* (relay + gate D): {n(lambda x: x.startswith('RV_'))}",
+    ]
+    return "\n".join(lines)

@@ -387,10 +387,14 @@ def test_a_killed_launcher_still_leaves_nothing_running(roscore, tmp_path):
 
 
 def test_ros_logs_go_to_the_output_folder(roscore, tmp_path):
+    """(On a rough terrain: the simulator node takes --terrain.)"""
     r = subprocess.run([sys.executable, "-m", "astrocpg.ros", "launch", "--mode", "lockstep", "--duration", "0.5",
-                        "--out", str(tmp_path / "out")], env=loopback_env(), capture_output=True, text=True,
-                       timeout=180)
+                        "--terrain", "rough:10", "--out", str(tmp_path / "out")], env=loopback_env(),
+                       capture_output=True, text=True, timeout=180)
     assert r.returncode == 0, r.stdout + r.stderr
+    import json
+
+    assert json.loads((tmp_path / "out" / "sim.json").read_text())["terrain"] == "rough:10"
     logs = list((tmp_path / "out" / "ros_log").rglob("*.log"))
     assert any(f.name == "master.log" for f in logs), logs
     assert any(f.name == "roscore.log" for f in logs), logs
@@ -408,6 +412,8 @@ def test_ros_logs_go_to_the_output_folder(roscore, tmp_path):
     (["cpg", "--seed", "-3"], "--seed"),
     (["sim", "--timeout", "0"], "--timeout"),
     (["drive", "--schedule", "bogus"], "--schedule"),
+    (["sim", "--terrain", "lava:3"], "--terrain"),
+    (["launch", "--terrain", "slope:x"], "--terrain"),
     (["launch", "--duration", "inf"], "--duration"),
     (["launch", "--duration", "nan"], "--duration"),
     (["launch", "--record", "x.txt"], "--record"),

@@ -66,6 +66,12 @@ def _check_common(args: argparse.Namespace) -> None:
                                 reason="must be 0 (until stopped) or a positive, finite number of seconds") from e
     if hasattr(args, "ros_ip"):
         choose_ros_ip(args.ros_ip)
+    if getattr(args, "terrain", None) is not None:
+        from astrocpg.robot.terrain import Terrain
+
+        Terrain.parse(args.terrain)
+    if hasattr(args, "terrain_seed"):
+        check_seed(args.terrain_seed, param="terrain_seed")
     if node:
         for name in ("timeout", "startup_timeout", "hold", "max_speed"):
             v = getattr(args, name, None)
@@ -137,6 +143,12 @@ def _startup(p: argparse.ArgumentParser, peer: str) -> None:
                         "stopping with exit status 4 (default %(default)s)")
 
 
+def _terrain(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--terrain", default=None, metavar="SPEC",
+                   help="the ground: flat (default), rough:H_MM, slope:DEG or steps:H_MM (docs/terrain.md)")
+    p.add_argument("--terrain-seed", type=int, default=1, help="seed of a rough terrain (default 1)")
+
+
 def _isolation(p: argparse.ArgumentParser, ros_ip: bool = True) -> None:
     p.add_argument("--master", default=None, metavar="URI",
                    help="use the ROS master at URI (default: start a roscore of its own on loopback, "
@@ -185,6 +197,7 @@ def add_ros_subcommands(subparsers) -> None:
     s.add_argument("--command-tf", action="store_true",
                    help="also publish base_link -> command/base_link on /tf_static (RViz's ghost of the "
                         "commanded pose)")
+    _terrain(s)
     s.set_defaults(func=_guard(_sim))
 
     from .driver import add_parser as _add_drive
@@ -206,6 +219,7 @@ def add_ros_subcommands(subparsers) -> None:
                     help="the bag's format, whatever FILE's extension")
     la.add_argument("--out", default=None, help="folder for the nodes' logs, timing and ROS logs")
     _isolation(la, ros_ip=False)
+    _terrain(la)
     la.add_argument("--rviz", action="store_true",
                     help="open RViz with the shipped configuration (robot model, TF, odometry trail, the "
                          "commanded pose); needs DISPLAY")

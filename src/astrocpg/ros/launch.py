@@ -370,7 +370,8 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                quiet: bool = False, extra_cpg_args: tuple = (), *, record_format: str | None = None,
                master: str | None = None, ros_ip: str | None = None, tf: bool = True, rviz: bool = False,
                rviz_linger_s: float | None = 0.0, max_speed: float | None = None,
-               realtime: bool = False, stop: StopFlag | None = None, drive: str = "schedule") -> LaunchResult:
+               realtime: bool = False, stop: StopFlag | None = None, drive: str = "schedule",
+               terrain: str | None = None, terrain_seed: int = 1) -> LaunchResult:
     """Run the two nodes (and the tools asked for) once; see the module's docstring.
 
     ``record``: FILE.bag (ROS 1, recorded live by ``rosbag record``) or FILE.mcap / any
@@ -389,6 +390,12 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
 
         raise AstrocpgError(param="drive", value=drive, reason="is not one of schedule, none", who="ros launch")
     plan = check_launch(mode, duration_s, seed, schedule, record, record_format, master, ros_ip, rviz, max_speed)
+    if terrain is not None:
+        from astrocpg.checks import check_seed
+        from astrocpg.robot.terrain import Terrain
+
+        Terrain.parse(terrain)
+        check_seed(terrain_seed, param="terrain_seed")
     require_rospy()
     sched, duration_s, mode = plan.schedule, plan.duration_s, plan.mode
     topics = Topics(ns)
@@ -474,6 +481,8 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                 sim_args += ["--max-speed", str(plan.max_speed)]
             if rviz:
                 sim_args += ["--command-tf"]
+            if terrain is not None:
+                sim_args += ["--terrain", terrain, "--terrain-seed", str(terrain_seed)]
             _spawn(procs, "sim", _node_cmd("sim", *sim_args), env, None if not quiet else out / "sim.log")
             cpg_args = ["--ns", ns, "--mode", mode, "--duration", str(duration_s), "--seed", str(plan.seed),
                         "--stats", str(out / "cpg_stats.json"), "--log", str(out / "cpg.npz"), *ip_args,
@@ -612,7 +621,8 @@ def main(args) -> int:
                          schedule=args.schedule, record=args.record, out_dir=args.out,
                          record_format=args.format, master=args.master, ros_ip=args.ros_ip,
                          rviz=args.rviz, rviz_linger_s=args.rviz_linger, max_speed=args.max_speed,
-                         realtime=args.realtime, drive=getattr(args, "drive", "schedule"))
+                         realtime=args.realtime, drive=getattr(args, "drive", "schedule"),
+                         terrain=args.terrain, terrain_seed=args.terrain_seed)
     except LaunchInterrupted as e:
         r: LaunchResult | None = getattr(e, "result", None)
         left = "" if r is None or not r.problems else f"; {'; '.join(r.problems)}"

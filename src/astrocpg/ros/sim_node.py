@@ -45,12 +45,14 @@ class SimNode(NodeBase):
     def __init__(self, ns: str = DEFAULT_NS, mode: str = "paced", duration_s: float = 0.0,
                  timeout_s: float = 10.0, hold_s: float = 0.5, log_path: str | None = None,
                  name: str = "astrocpg_sim", startup_timeout_s: float = STARTUP_GRACE_S,
-                 max_speed: float | None = None, command_tf: bool = False):
+                 max_speed: float | None = None, command_tf: bool = False, terrain: str | None = None,
+                 terrain_seed: int = 1):
         if mode not in ("paced", "lockstep"):
             raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
         from astrocpg.robot import JOINT_NAMES, Hexapod
 
-        self.hx = Hexapod()
+        self.hx = Hexapod(terrain=terrain, terrain_seed=terrain_seed)
+        self.terrain = terrain or "flat"
         self.hx.reset()
         super().__init__(name)
         rospy = self.rospy
@@ -303,7 +305,7 @@ class SimNode(NodeBase):
     def summary(self) -> dict:
         s = self.base_summary(self.tick_index)
         m = self.hx.measure()
-        s.update(final_position=list(m.position), fallen=bool(m.fallen))
+        s.update(final_position=list(m.position), fallen=bool(m.fallen), terrain=self.terrain)
         return s
 
     def write_outputs(self) -> None:
@@ -324,5 +326,6 @@ class SimNode(NodeBase):
 def main(args) -> int:
     node = SimNode(ns=args.ns, mode=args.mode, duration_s=args.duration, timeout_s=args.timeout,
                    hold_s=args.hold, log_path=args.log, startup_timeout_s=args.startup_timeout,
-                   max_speed=args.max_speed, command_tf=args.command_tf)
+                   max_speed=args.max_speed, command_tf=args.command_tf, terrain=args.terrain,
+                   terrain_seed=args.terrain_seed)
     return node.run()

@@ -25,7 +25,11 @@ MAX_DENDRITES = 2  # Loihi's dendritic trees are binary
 
 @dataclass(frozen=True)
 class CompiledNetwork:
-    """A network as integer arrays, in update order (children before parents)."""
+    """A network as integer arrays, in update order (children before parents).
+
+    The arrays are read-only: to change registers (e.g. a fault), make a new one with
+    ``dataclasses.replace(net, cparams=changed_copy)``.
+    """
 
     names: tuple[str, ...]
     input_names: tuple[str, ...]
@@ -151,12 +155,15 @@ def compile_network(net: Network) -> CompiledNetwork:
         rows.extend(lst)
         sptr[k + 1] = len(rows)
     tab = np.array(rows, dtype=np.int64).reshape(-1, 3)
+    didx_arr = np.array(didx, dtype=np.int64)
+    for arr in (cp, dptr, didx_arr, sptr, tab):  # a CompiledNetwork is immutable, its arrays too
+        arr.flags.writeable = False
     return CompiledNetwork(
         names=tuple(order),
         input_names=input_names,
         cparams=cp,
         dend_ptr=dptr,
-        dend_idx=np.array(didx, dtype=np.int64),
+        dend_idx=didx_arr,
         syn_ptr=sptr,
         syn_tab=tab,
         ring=max_delay + 2,

@@ -12,7 +12,15 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .compile import CompiledNetwork, compile_network
-from .kernel import PROBE_KINDS, poisson_key, poisson_threshold, ring_length, step_parallel, step_serial
+from .kernel import (
+    PROBE_KINDS,
+    poisson_key,
+    poisson_threshold,
+    prepare,
+    ring_length,
+    step_parallel,
+    step_serial,
+)
 from ..checks import check_seed
 from ..errors import AstrocpgError
 from .network import Network, NetworkError, check_rate, check_spike_steps, check_steps
@@ -108,6 +116,8 @@ class Emulator:
         self._parallel = (B >= PARALLEL_MIN_BATCH) if parallel is None else bool(parallel)
         self._kernel = step_parallel if self._parallel else step_serial
         self._counts = np.zeros((B, N), dtype=np.int64)
+        self._prep_net: CompiledNetwork | None = None
+        self._prep: tuple[np.ndarray, ...] = ()
         self.reset()
 
     # -- state -------------------------------------------------------------------
@@ -167,8 +177,9 @@ class Emulator:
         steps = check_steps(steps, batch=self.batch, n_probes=P, available=_SMALL_TRACES if small else None)
         out = np.zeros((self.batch, steps if P else 0, P), dtype=np.int64)
         c = self.net
+        reg, jt, gptr, gop, syn = self._prepared()
         self._kernel(
-            steps, self.t, c.cparams, c.dend_ptr, c.dend_idx, c.syn_ptr, c.syn_tab,
+            steps, self.t, reg, jt, gptr, gop, c.syn_ptr, syn,
             self.u, self.v, self._ref, self._buf,
             self._is_pois, self._pkey, self._pthr, self._in_ptr, self._in_steps, self._in_cur,
             counts, self._pr_idx, self._pr_kind, out,
@@ -177,6 +188,19 @@ class Emulator:
         if P and steps:
             self._chunks.append(out)
         return out
+
+    def _prepared(self) -> tuple[np.ndarray, ...]:
+        """The kernel's view of ``self.net`` (kernel.prepare), made again when ``net`` is
+        replaced: e.g. ``emu.net = dataclasses.replace(emu.net, cparams=new)`` changes
+        registers from the next call on. The arrays read are made read-only, so an
+        in-place change (which this cache would miss) raises instead."""
+        c = self.net
+        if self._prep_net is not c:
+            for arr in (c.cparams, c.dend_ptr, c.dend_idx, c.syn_ptr, c.syn_tab):
+                arr.flags.writeable = False
+            self._prep = prepare(c.cparams, c.dend_ptr, c.dend_idx, c.syn_tab)
+            self._prep_net = c
+        return self._prep
 
     def run(self, steps: int) -> None:
         """Advance ``steps`` steps, recording probes and accumulating spike counts."""

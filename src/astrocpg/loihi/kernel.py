@@ -29,14 +29,15 @@ with the kernel as it was before (tests/reference_kernel.py):
   ever land in later steps' slots, so the order of deposits does not matter;
 - the ring buffer has a power-of-two length (at least the longest delay + 2), so a
   slot is ``t & mask``;
-- joins are read from one small table built at each call from the compiled
-  arrays; dendrite slots that a join does not use point at two constant entries
+- joins are read from one small table (`prepare`), by tree level and op; dendrite slots that a join does not use point at two constant entries
   (v = 0 with flag unset / set), so OR, AND and ADD need no test of the
   number of dendrites.
 
 The same function is compiled twice: serial (one network, lowest call overhead)
 and parallel over batch copies (numba prange), which give identical results.
-Every call reads the compiled arrays afresh (nothing is cached between calls).
+`prepare` derives what the loop reads from a CompiledNetwork; the Emulator calls it
+again whenever its ``net`` is replaced (the compiled arrays are read-only, so a
+change of registers is a new CompiledNetwork, e.g. ``dataclasses.replace``).
 """
 
 from __future__ import annotations
@@ -71,7 +72,12 @@ OP_AND = OP_CODES["and"]
 PROBE_U, PROBE_V, PROBE_SPIKES, PROBE_FLAG = 0, 1, 2, 3
 PROBE_KINDS = {"u": PROBE_U, "v": PROBE_V, "spikes": PROBE_SPIKES, "flag": PROBE_FLAG}
 
-# Columns of the per-call join table.
+# Rows of the prepared register array.
+_R_DU, _R_DV, _R_VTH, _R_BIAS, _R_REFR, _R_VMIN, _R_VMAX, _R_SPIKE = range(8)
+_R_ROWS = 8
+#: Runs of at least this many steps copy the ring buffer into a local array first.
+_LOCAL_RING_MIN_STEPS = 100
+# Columns of the join table.
 _J_C, _J_A, _J_B, _J_OP, _J_VMIN, _J_VMAX, _J_VTH, _J_REFR, _J_SPIKE = range(9)
 
 _QSHIFT = np.int64(64 - (Q_BITS + 1))
@@ -144,14 +150,18 @@ def _run_copy(
     fl = np.zeros(N + 2, np.bool_)
     fl[N + 1] = True
     cnt = np.zeros(N, np.int64)
-    lb = np.empty((R, N), np.int64)
+    # A long run steps a local copy of the ring (see the module docstring); a short one
+    # (an epoch of a closed loop) the copy's own ring, which saves copying it twice.
+    local = n_steps >= _LOCAL_RING_MIN_STEPS
+    lb = np.empty((R, N), np.int64) if local else buf[b]
     for c in range(N):
         uu[c] = u[b, c]
         vv[c] = v[b, c]
         rf[c] = ref[b, c]
-    for r in range(R):
-        for c in range(N):
-            lb[r, c] = buf[b, r, c]
+    if local:
+        for r in range(R):
+            for c in range(N):
+                lb[r, c] = buf[b, r, c]
     for k in range(n_steps):
         t = t0 + k + 1
         slot = t & mask
@@ -258,20 +268,20 @@ def _run_copy(
         v[b, c] = vv[c]
         ref[b, c] = rf[c]
         counts[b, c] += cnt[c]
-    for r in range(R):
-        for c in range(N):
-            buf[b, r, c] = lb[r, c]
+    if local:
+        for r in range(R):
+            for c in range(N):
+                buf[b, r, c] = lb[r, c]
 
 
-def _step_batch(
-    n_steps, t0, cp, dptr, didx, sptr, stab,
-    u, v, ref, buf,
-    is_pois, pkey, pthr, in_ptr, in_steps, in_cur,
-    counts, pr_idx, pr_kind, pr_out,
-):  # pragma: no cover - compiled
-    B, N = u.shape
-    # Register columns as contiguous arrays, and the join table, from the compiled
-    # arrays of this call.
+@njit(cache=True, nogil=True)
+def prepare(cp, dptr, didx, stab):  # pragma: no cover - compiled
+    """What the step loop reads, derived from a CompiledNetwork's arrays: the register
+    columns as rows of one array, the join table and its groups, the synapse table as rows.
+
+    The Emulator calls it when its ``net`` is a new object, not at every call.
+    """
+    N = cp.shape[0]
     du = cp[:, C_DU].copy()
     dv = cp[:, C_DV].copy()
     vth = cp[:, C_VTH].copy()
@@ -331,6 +341,40 @@ def _step_batch(
     spost = stab[:, 0].copy()
     sw = stab[:, 1].copy()
     sdel = stab[:, 2] + 1
+    reg = np.empty((_R_ROWS, N), np.int64)
+    reg[_R_DU] = du
+    reg[_R_DV] = dv
+    reg[_R_VTH] = vth
+    reg[_R_BIAS] = bias
+    reg[_R_REFR] = refr
+    reg[_R_VMIN] = vmin
+    reg[_R_VMAX] = vmax
+    reg[_R_SPIKE] = spk_mode
+    syn = np.empty((3, stab.shape[0]), np.int64)
+    syn[0] = spost
+    syn[1] = sw
+    syn[2] = sdel
+    return reg, jt, gptr, gop, syn
+
+
+def _step_batch(
+    n_steps, t0, reg, jt, gptr, gop, sptr, syn,
+    u, v, ref, buf,
+    is_pois, pkey, pthr, in_ptr, in_steps, in_cur,
+    counts, pr_idx, pr_kind, pr_out,
+):  # pragma: no cover - compiled
+    B = u.shape[0]
+    du = reg[_R_DU]
+    dv = reg[_R_DV]
+    vth = reg[_R_VTH]
+    bias = reg[_R_BIAS]
+    refr = reg[_R_REFR]
+    vmin = reg[_R_VMIN]
+    vmax = reg[_R_VMAX]
+    spk_mode = reg[_R_SPIKE] != 0
+    spost = syn[0]
+    sw = syn[1]
+    sdel = syn[2]
     for b in prange(B):
         _run_copy(
             b, n_steps, t0, du, dv, vth, bias, refr, vmin, vmax, spk_mode, jt, gptr, gop,

@@ -452,3 +452,13 @@ def test_a_file_over_the_size_limit_is_refused_before_it_is_read(tmp_path, monke
     monkeypatch.setattr(toml_io, "MAX_FILE_BYTES", 100)
     with raises("net.toml", "bytes", "100 allowed"):
         load_network(p)
+
+
+def test_the_emulator_refuses_a_step_count_its_probes_cannot_hold():
+    emu = Emulator(base(), probes=["a.v", "b.v"])
+    with raises("steps", str(10**12), "GiB", "available"):
+        emu.run(10**12)
+    with raises("steps", "GiB"):
+        emu.run_epoch(10**12)
+    assert emu.t == 0 and emu.probe_data()["a.v"].shape == (1, 0)
+    Emulator(base()).run_epoch(10)  # no probes: nothing to hold, a short epoch as always

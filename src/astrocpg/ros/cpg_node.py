@@ -25,6 +25,14 @@ turn: `astrocpg.cpg.commands.command_from_velocity`; below the slowest walking s
 drive is the 5 Hz noise level and the astrocyte stops the robot) and the gait as
 std_msgs/String on ``<ns>/gait`` (tripod, tetrapod, wave or auto). A velocity sets the
 rate like a message on the rate topic; the command takes effect at the next tick.
+
+Issue 10: a goal, geometry_msgs/PointStamped on ``<ns>/goal`` (x, y in the ``odom``
+frame), makes the node walk there by itself: every tick the target sensor
+(`astrocpg.cpg.sensing.TargetSensor`, the parameter set's [sensing] mapping) turns the
+distance and bearing from the latest nav_msgs/Odometry pose on ``/odom`` into the drive
+rate and the turn; within ``sensing.stop_m`` of the goal the drive is the 5 Hz noise
+level and the robot stops. A new goal replaces it (a planner sends waypoints this way);
+a cmd_vel message cancels it.
 """
 
 from __future__ import annotations
@@ -45,6 +53,14 @@ from .node import (STARTUP_GRACE_S, NodeBase, make_publisher, wait_connections,
                    wait_for_subscribers)
 from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, RateSchedule, Topics, check_rate
 from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
+
+
+def _load_params(params_path: str | None):
+    if not params_path:
+        return None
+    from astrocpg.cpg.params import load_params
+
+    return load_params(params_path)
 
 
 def _make_controller(seed: int, params_path: str | None):
@@ -106,6 +122,12 @@ class CpgNode(NodeBase):
         self._cmd = Command(rate_hz=ok)
         self._cmd_dirty = True  # set_command at the next tick (the controller is not thread-safe)
         self._auto_gait: str | None = None
+        from astrocpg.cpg.sensing import TargetSensor, sensing_params
+
+        self.sensor = TargetSensor(sensing_params(_load_params(params_path)))
+        self._goal: tuple[float, float] | None = None  # <ns>/goal (x, y), odom frame
+        self._pose: tuple[float, float, float] | None = None  # /odom (x, y, yaw)
+        self._goal_cmd: Command | None = None  # the sensor's last command, as applied
 
         latch = mode == "lockstep"
         self.pub_cmd = [make_publisher(rospy, self.topics.command(j), Float64, latch)
@@ -136,6 +158,12 @@ class CpgNode(NodeBase):
         rospy.Subscriber(self.cmd_vel_topic, Twist, self._on_cmd_vel, queue_size=10)
         rospy.Subscriber(self.gait_topic, String, self._on_gait, queue_size=10)
         rospy.Subscriber(self.topics.sensory_counts, Int32MultiArray, self._on_sensory, queue_size=10)
+        from geometry_msgs.msg import PointStamped
+        from nav_msgs.msg import Odometry
+
+        self.goal_topic = f"{self.topics.ns}/goal"
+        rospy.Subscriber(self.goal_topic, PointStamped, self._on_goal, queue_size=10)
+        rospy.Subscriber(self.topics.odom, Odometry, self._on_odom, queue_size=1)
         self._Clock = Clock
         self.sub_clock = rospy.Subscriber(self.topics.clock, Clock, self._on_clock, queue_size=10)
         # Only its liveness matters here: AnyMsg skips deserialising 100 messages a second.
@@ -184,6 +212,7 @@ class CpgNode(NodeBase):
             self._twist = (float(x), float(z))
             self._cmd, self._cmd_dirty = cmd, True
             self._rate, self._topic_rate_seen = cmd.rate_hz, True
+            self._goal, self._goal_cmd = None, None  # a velocity cancels a goal
 
     def _on_gait(self, msg) -> None:
         from astrocpg.cpg.commands import check_gait, command_from_velocity
@@ -203,6 +232,29 @@ class CpgNode(NodeBase):
             else:
                 self._cmd = replace(self._cmd, gait=gait)
             self._cmd_dirty = True
+
+    def _on_goal(self, msg) -> None:
+        x, y = float(msg.point.x), float(msg.point.y)
+        if not (np.isfinite(x) and np.isfinite(y)):
+            self.warn_once("goal", f"{self.name}: rejected goal ({msg.point.x!r}, {msg.point.y!r}) on "
+                           f"{self.goal_topic} (not finite)")
+            return
+        with self._rate_lock:
+            self._goal = (x, y)
+
+    def _on_odom(self, msg) -> None:
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        yaw = float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+        with self._rate_lock:
+            self._pose = (float(p.x), float(p.y), yaw)
+
+    def _goal_command(self):
+        """The target sensor's command toward the goal from the latest pose, or None."""
+        with self._rate_lock:
+            goal, pose, gait = self._goal, self._pose, self._gait
+        if goal is None or pose is None:
+            return None
+        return self.sensor.command_to(pose[0], pose[1], pose[2], goal[0], goal[1], gait=gait)
 
     def _on_sensory(self, msg) -> None:
         data = np.asarray(msg.data, dtype=float)
@@ -242,7 +294,15 @@ class CpgNode(NodeBase):
         return self._rate
 
     def tick(self, k: int, stamp) -> None:
-        rate = self.current_rate(k)
+        goal_cmd = self._goal_command()
+        if goal_cmd is not None:  # issue 10: the sensor drives (rate and turn) toward the goal
+            rate = goal_cmd.rate_hz
+            with self._rate_lock:
+                self._rate, self._topic_rate_seen = rate, True  # held if the goal is cancelled
+                if goal_cmd != self._goal_cmd:
+                    self._cmd, self._cmd_dirty, self._goal_cmd = goal_cmd, True, goal_cmd
+        else:
+            rate = self.current_rate(k)
         with self._rate_lock:
             cmd, dirty, self._cmd_dirty = self._cmd, self._cmd_dirty, False
         if cmd.gait == "auto" and auto_gait(rate) != self._auto_gait:

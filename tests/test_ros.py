@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -73,8 +74,10 @@ def wait_for(pred, timeout: float, what: str, interval: float = 0.05):
     raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
-def our_processes() -> list[str]:
-    """Command lines of live processes started by the ROS layer (nodes, recorder, roscore)."""
+def our_processes(marker: str = "") -> list[str]:
+    """Command lines of live processes started by the ROS layer (nodes, recorder, roscore),
+    only those naming `marker` (a test's folder) if given: other runs on the machine are
+    not this test's."""
     out = []
     for d in Path("/proc").iterdir():
         if not d.name.isdigit():
@@ -84,7 +87,8 @@ def our_processes() -> list[str]:
             state = (d / "stat").read_text().split()[2]
         except OSError:
             continue
-        if state != "Z" and ("astrocpg.ros" in cmd or "rosbag record" in cmd or "astrocpg_record" in cmd):
+        if state != "Z" and ("astrocpg.ros" in cmd or "rosbag record" in cmd or "astrocpg_record" in cmd
+                             or "roscore" in cmd or "rosmaster" in cmd) and marker in cmd:
             out.append(cmd)
     return out
 
@@ -347,12 +351,13 @@ def test_launch_cli_records_a_bag_and_leaves_nothing_behind(roscore, tmp_path):
     assert topics["/tf"] >= 201 and topics["/tf_static"] >= 1  # the simulator's and robot_state_publisher's
     assert master_up()  # the session's roscore was left alone
     time.sleep(0.3)
-    assert our_processes() == []
+    port = re.search(r"ROS master started at http://[\d.]+:(\d+)", r.stdout).group(1)
+    assert our_processes(str(tmp_path)) == [] and our_processes(f"-p {port} ") == []
 
 
 def test_launch_starts_and_stops_its_own_roscore(tmp_path):
     """On a port where no master runs, launch starts one and stops it at the end."""
-    env = loopback_env(master_uri="http://127.0.0.1:11533")
+    env = dict(loopback_env(master_uri="http://127.0.0.1:11533"), TMPDIR=str(tmp_path))
     assert not master_up(env["ROS_MASTER_URI"])
     r = subprocess.run([sys.executable, "-m", "astrocpg.ros", "launch", "--mode", "lockstep",
                         "--duration", "1"], env=env, capture_output=True, text=True, timeout=180)
@@ -360,7 +365,8 @@ def test_launch_starts_and_stops_its_own_roscore(tmp_path):
     assert "ROS master started" in r.stdout
     assert not master_up(env["ROS_MASTER_URI"])
     time.sleep(0.3)
-    assert our_processes() == []
+    assert our_processes(str(tmp_path)) == [] and our_processes("-p 11533 ") == []
+    assert list(tmp_path.iterdir()) == []  # its temporary folder removed
 
 
 def test_with_roscore_script_starts_runs_and_stops(tmp_path):

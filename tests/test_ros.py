@@ -332,8 +332,10 @@ def _read_all(c: socket.socket, out: list) -> None:
 # -- launch: one command, a bag, nothing left behind ---------------------------------------
 def test_launch_cli_records_a_bag_and_leaves_nothing_behind(roscore, tmp_path):
     bag = tmp_path / "walk.bag"
+    # --max-speed: ROS 1 has no back-pressure, so the recorder is given a pace it keeps
+    # up with even on a loaded machine (docs/ros.md).
     r = subprocess.run([sys.executable, "-m", "astrocpg.ros", "launch", "--mode", "lockstep",
-                        "--duration", "2", "--record", str(bag), "--out", str(tmp_path / "out")],
+                        "--duration", "2", "--max-speed", "1", "--record", str(bag), "--out", str(tmp_path / "out")],
                        env=loopback_env(), capture_output=True, text=True, timeout=180)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "robot at x=" in r.stdout

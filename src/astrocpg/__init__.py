@@ -42,6 +42,8 @@ _HOME = {
     "gait": "astrocpg.experiments.gait",
     "walk": "astrocpg.experiments.walk",
     "sweep": "astrocpg.experiments.sweep",
+    "approach": "astrocpg.experiments.approach",
+    "reproduce": "astrocpg.experiments.reproduce",
 }
 
 __all__ = sorted(_HOME)
@@ -52,9 +54,11 @@ if TYPE_CHECKING:
     from .cpg.params import CpgParams, default_params, load_params
     from .cpg.schedule import RateSchedule
     from .errors import AstrocpgError
+    from .experiments.approach import approach
     from .experiments.burst import burst
     from .experiments.emulate import emulate
     from .experiments.gait import gait
+    from .experiments.reproduce import reproduce
     from .experiments.sweep import sweep
     from .experiments.walk import walk
     from .loihi import Emulator, Network, load_network

@@ -382,7 +382,7 @@ def main(argv: list[str] | None = None) -> int:
     cpu: dict[str, list[float]] = {}
     for r in batch_rows:
         r.steps = 100
-        r.calibrate(a.min_s)
+        r.calibrate(a.min_s, margin=2.0)  # wall clock on shared cores: a wider margin
         times[r.name] = []
         cpu[r.name] = []
     for i in range(a.repeats):

@@ -161,7 +161,7 @@ class Row:
         the wall-clock seconds in ``self.wall``."""
         raise NotImplementedError
 
-    def calibrate(self, min_s: float, margin: float = 1.3, max_steps: int | None = None) -> None:
+    def calibrate(self, min_s: float, margin: float = 2.0, max_steps: int | None = None) -> None:
         """Pick steps so that one repeat is at least ``min_s`` seconds of work."""
         self.steps = max(self.steps, 1)
         while True:
@@ -382,7 +382,7 @@ def main(argv: list[str] | None = None) -> int:
     cpu: dict[str, list[float]] = {}
     for r in batch_rows:
         r.steps = 100
-        r.calibrate(a.min_s, margin=2.0)  # wall clock on shared cores: a wider margin
+        r.calibrate(a.min_s)
         times[r.name] = []
         cpu[r.name] = []
     for i in range(a.repeats):

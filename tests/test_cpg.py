@@ -378,7 +378,9 @@ def test_cli_gait_writes_files(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert (out / "raster.png").stat().st_size > 10_000
     assert s["duration_s"] >= 2.0 and s["rate_hz"] == 35
-    assert s["cycle_period_ms"] is not None and 400 < s["cycle_period_ms"] < 1200
+    # docs/cpg.md: 667 ms at 35 Hz (mean of seeds 0..7, 20 s runs); a single 3 s run of one
+    # seed lies within 20 % of it (seeds 0..3 give 576-716 ms).
+    assert s["cycle_period_ms"] is not None and abs(s["cycle_period_ms"] - 667) <= 0.2 * 667
     assert s["bn_l_bursts"] and s["bn_r_bursts"] and s["motor_spikes"] > 0
     assert set(s["bn_t_bursts"]) == set(LEGS)
     assert s["motor_spikes"] == sum(s["motor_spikes_per_neuron"].values())

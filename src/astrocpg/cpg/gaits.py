@@ -37,9 +37,10 @@ from typing import Any
 
 import numpy as np
 
-from ..anatomy import JOINTS, LEGS, MOTOR_KINDS, MOTOR_NEURONS, OPPOSITE
+from ..anatomy import JOINTS, LEGS, MOTOR_NEURONS, OPPOSITE
 from ..checks import check_rate
 from ..loihi import Emulator, Join, Network
+from .hexapod import add_motor_neurons
 from .commands import Command
 from .controller import TickOutput
 from .decoder import JointDecoder
@@ -194,12 +195,7 @@ def build_gait_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, see
         for leg in LEGS:
             _add_bn(net, f"{prefix}_{leg}", ti, None)
     # Motor neurons (the paper's 24, same names and registers).
-    for leg in LEGS:
-        for m in MOTOR_KINDS:
-            regs = (mo.fmn if m.startswith("F") else mo.et if m == "E_T" else mo.emn).as_kwargs()
-            if m.startswith("E"):
-                regs["bias_mant"] = mo.tonic_bias_mant
-            net.add_compartment(f"{m}_{leg}", threshold="spike", **regs)
+    add_motor_neurons(net, mo)
     e, cd = mo.exp, mo.coxa_delay
     # Pacing of the tibia BNs and lowering of the feet at the end of each phase.
     for g in gaits:

@@ -12,12 +12,12 @@ from dataclasses import dataclass
 
 from ..loihi import Network
 from .bursting import add_bursting_neuron
-from .params import CpgParams, default_params
+from .params import CpgParams, MotorParams, default_params
 
 from ..anatomy import JOINTS, LEGS, MOTOR_KINDS, MOTOR_NEURONS, OPPOSITE, TRIPLET_OF, TRIPLETS
 
 __all__ = ["JOINTS", "LEGS", "MOTOR_NEURONS", "OPPOSITE", "SENSORY", "TRIPLETS", "TRIPLET_OF", "Connection",
-           "build_cpg"]
+           "add_motor_neurons", "build_cpg"]
 SENSORY = "sensory"
 
 
@@ -30,6 +30,17 @@ class Connection:
     sign: str  # "+" excitatory, "-" inhibitory
     role: str
     synapses: int  # compartment-level synapses it is made of
+
+
+def add_motor_neurons(net: Network, mo: MotorParams) -> None:
+    """The 24 motor neurons (MOTOR_NEURONS), flexors and extensors with their registers;
+    the extensors carry the tonic, subthreshold bias."""
+    for leg in LEGS:
+        for m in MOTOR_KINDS:
+            regs = (mo.fmn if m.startswith("F") else mo.et if m == "E_T" else mo.emn).as_kwargs()
+            if m.startswith("E"):
+                regs["bias_mant"] = mo.tonic_bias_mant
+            net.add_compartment(f"{m}_{leg}", threshold="spike", **regs)
 
 
 def build_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, seed: int = 0) -> tuple[Network, list[Connection]]:
@@ -70,12 +81,7 @@ def build_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, seed: in
     # Motor neurons; the extensors carry a tonic (subthreshold) depolarization. The tibia
     # extensor E_T has its own registers (a slow current): one spike of its triplet's IN
     # at the end of the phase makes it fire a train that lowers the foot.
-    for leg in LEGS:
-        for m in MOTOR_KINDS:
-            regs = (mo.fmn if m.startswith("F") else mo.et if m == "E_T" else mo.emn).as_kwargs()
-            if m.startswith("E"):
-                regs["bias_mant"] = mo.tonic_bias_mant
-            net.add_compartment(f"{m}_{leg}", threshold="spike", **regs)
+    add_motor_neurons(net, mo)
 
     e = mo.exp
     for leg in LEGS:

@@ -36,6 +36,7 @@ from ..cpg.sensing import TargetSensor, distance_bearing, sensing_params
 from ..errors import AstrocpgError
 from ..robot import Hexapod
 from ..robot.terrain import Terrain
+from ..robot.render import replay_video
 from .outdir import pyplot, save_figure
 from .results import ExperimentResult, resolve_params
 
@@ -99,7 +100,8 @@ class ApproachResult(ExperimentResult):
         write_ticks_csv(outdir / "ticks.csv", self)
         plot_path(outdir / "path.png", self)
         if self.video:
-            render_video(self, outdir / "video.mp4")
+            replay_video(self.qpos, self.time_s, outdir / "video.mp4", terrain=self.terrain,
+                         terrain_seed=self.terrain_seed)
 
 
 def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFAULT_RADIUS_M,
@@ -308,24 +310,6 @@ def plot_path(path: Path, r: ApproachResult) -> None:
     ax.set_title(f"approach on {r.terrain}: {sum(t['reached'] for t in targets)}/{len(r.targets)} targets "
                  f"within {r.radius_m:g} m")
     save_figure(fig, path)
-
-
-def render_video(r: ApproachResult, path: Path) -> None:
-    """Replay the logged poses on the same terrain and record them (30 fps, tracking camera)."""
-    import mujoco
-
-    from ..robot import VideoRecorder
-
-    hx = Hexapod(terrain=r.terrain, terrain_seed=r.terrain_seed)
-    hx.data.qpos[:] = r.qpos[0]
-    hx.data.time = r.time_s[0]
-    mujoco.mj_forward(hx.model, hx.data)
-    with VideoRecorder(hx, path) as rec:
-        for k in range(len(r.time_s)):
-            hx.data.qpos[:] = r.qpos[k]
-            hx.data.time = r.time_s[k]
-            mujoco.mj_forward(hx.model, hx.data)
-            rec.capture()
 
 
 def _main(a: argparse.Namespace) -> int:

@@ -26,6 +26,7 @@ from ..loihi.energy import walk_energy
 from ..loop import TICK_S, WalkLog, run_walk, segment_speeds
 from ..robot.terrain import Terrain
 from .faults import fault_summary
+from ..robot.render import replay_video
 from .outdir import pyplot, save_figure
 from .results import ExperimentResult, resolve_params
 
@@ -56,7 +57,8 @@ class WalkResult(ExperimentResult):
             plot_gait_diagram(outdir / "gait.png", self.log.time_s, self.log.foot_contacts, segs, TICK_S)
             plot_path(outdir / "path.png", self.log.position, self.log.time_s, segs)
         if self.video:
-            render_video(self.log, outdir / "video.mp4")
+            replay_video(self.log.qpos, self.log.time_s, outdir / "video.mp4", terrain=self.log.terrain,
+                         terrain_seed=self.log.terrain_seed)
         if self.bag is not None:
             self.save_bag(self.bag)
 
@@ -131,24 +133,6 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
     if fs:
         summary.update(fault_summary(log, fs))
     return WalkResult(summary=summary, log=log, schedule=sched, video=video, bag=bag)
-
-
-def render_video(log: WalkLog, path: Path) -> None:
-    """Replay the logged poses in a fresh model and record them (30 fps, the tracking camera)."""
-    import mujoco
-
-    from ..robot import Hexapod, VideoRecorder
-
-    hx = Hexapod(terrain=log.terrain, terrain_seed=log.terrain_seed)
-    hx.data.qpos[:] = log.qpos[0]
-    hx.data.time = log.time_s[0]
-    mujoco.mj_forward(hx.model, hx.data)
-    with VideoRecorder(hx, path) as rec:
-        for k in range(len(log.time_s)):
-            hx.data.qpos[:] = log.qpos[k]
-            hx.data.time = log.time_s[k]
-            mujoco.mj_forward(hx.model, hx.data)
-            rec.capture()
 
 
 def summarize(log: WalkLog, schedule: RateSchedule, seed: int, params_version: str) -> dict[str, Any]:

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import imageio.v2 as imageio
 import mujoco
+import numpy as np
 
 if TYPE_CHECKING:
     from astrocpg.robot.physics import Hexapod
@@ -82,3 +83,24 @@ class VideoRecorder:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def replay_video(qpos: "np.ndarray", time_s: "np.ndarray", path: str | Path, *, terrain: str = "flat",
+                 terrain_seed: int = 1, fps: int = 30) -> None:
+    """Render logged poses (one MuJoCo ``qpos`` per control tick) on the same ground into an MP4.
+
+    The closed loop logs every tick's pose, so a video is made after the run, from the
+    log, and costs the walk nothing.
+    """
+    from astrocpg.robot.physics import Hexapod
+
+    hx = Hexapod(terrain=terrain, terrain_seed=terrain_seed)
+    hx.data.qpos[:] = qpos[0]
+    hx.data.time = float(time_s[0])
+    mujoco.mj_forward(hx.model, hx.data)
+    with VideoRecorder(hx, path, fps=fps) as rec:
+        for k in range(len(time_s)):
+            hx.data.qpos[:] = qpos[k]
+            hx.data.time = float(time_s[k])
+            mujoco.mj_forward(hx.model, hx.data)
+            rec.capture()

@@ -103,7 +103,7 @@ def _yaw_quat(yaw: float) -> tuple[float, float, float, float]:
     return math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)
 
 
-def _rotate_into(q_wxyz: Sequence[float], v: np.ndarray) -> np.ndarray:
+def rotate_into(q_wxyz: Sequence[float] | np.ndarray, v: np.ndarray) -> np.ndarray:
     """World vector v in the frame of the unit quaternion q (w, x, y, z)."""
     w, x, y, z = q_wxyz
     r = np.array([
@@ -215,7 +215,7 @@ def write_bag2(log: TickLog, path: str | Path, *, urdf: str | None = None, ns: s
                                      effort=empty), TYPES["joint_state"])
             lin = np.zeros(3)
             if vx is not None and vy is not None:
-                lin = _rotate_into((w0, x0, y0, z0), np.array([float(vx[k]), float(vy[k]), 0.0]))
+                lin = rotate_into((w0, x0, y0, z0), np.array([float(vx[k]), float(vy[k]), 0.0]))
             odom = Odometry(
                 header=Header(stamp=st, frame_id=ODOM_FRAME), child_frame_id=BASE_LINK,
                 pose=PoseWC(pose=Pose(position=Point(x=float(pos[k, 0]), y=float(pos[k, 1]), z=float(pos[k, 2])),

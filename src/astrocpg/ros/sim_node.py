@@ -22,23 +22,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .bag2 import rotate_into
 from .node import STARTUP_GRACE_S, NodeBase, make_publisher
 from .protocol import DEFAULT_NS, Topics
 from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
 
 #: The TF topic: the simulator publishes ``odom -> base_link`` there.
 TF_TOPIC = "/tf"
-
-
-def _quat_conj_rotate(q_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate world vector v into the frame of unit quaternion q (w, x, y, z)."""
-    w, x, y, z = q_wxyz
-    r = np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
-    return r.T @ v
 
 
 class SimNode(NodeBase):
@@ -203,7 +193,7 @@ class SimNode(NodeBase):
         p = o.pose.pose
         p.position.x, p.position.y, p.position.z = m.position
         p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z = quat.tolist()
-        lin = _quat_conj_rotate(quat, np.array(d.qvel[va: va + 3]))
+        lin = rotate_into(quat, np.array(d.qvel[va: va + 3]))
         ang = np.array(d.qvel[va + 3: va + 6])  # MuJoCo: free-joint angular velocity is in the body frame
         o.twist.twist.linear.x, o.twist.twist.linear.y, o.twist.twist.linear.z = lin.tolist()
         o.twist.twist.angular.x, o.twist.twist.angular.y, o.twist.twist.angular.z = ang.tolist()

@@ -21,13 +21,14 @@ WALK_RATES = (20.0, 30.0, 40.0, 50.0)
 SEEDS = (1, 2, 3)
 LONG_S = 45.0
 #: The documented figures: the sweep's mean speeds (README, Fig. 6: 10 trials x 60 s,
-#: 5.4-9.2 cm/s) and the triplet-cycle periods (docs/cpg.md, mean over seeds 0..7).
-DOC_SPEED_CM_S = {20.0: 5.43, 30.0: 8.52, 40.0: 9.05, 50.0: 9.21}
+#: 5.1-9.2 cm/s) and the triplet-cycle periods (docs/cpg.md, mean over seeds 0..7).
+DOC_SPEED_CM_S = {20.0: 5.06, 30.0: 8.49, 40.0: 9.02, 50.0: 9.23}
 DOC_CYCLE_MS = {20.0: 913.0, 30.0: 707.0, 40.0: 631.0, 50.0: 573.0}
 #: Stated tolerances (relative), per seed. 20 Hz is the edge of the astrocyte's gate:
-#: its cycles have a tail of pauses (docs/cpg.md), so its figures vary more.
+#: its cycles have a tail of pauses (docs/cpg.md), so its figures vary more: the Fig. 6
+#: sweep's ten 60 s trials at 20 Hz lie between -19 % and +23 % of their mean.
 def tol(rate: float) -> float:
-    return 0.15 if rate <= 20.0 else 0.08
+    return 0.25 if rate <= 20.0 else 0.08
 
 
 CYCLE_TOL_20HZ = 0.20

@@ -73,6 +73,7 @@ def test_parse_values() -> None:
 
 @pytest.mark.parametrize("argv, words", [
     (["--param", "motor.nosuch=1:2:1"], "motor.nosuch"),
+    (["--param", "nosuch=1:2:1"], "is not a parameter of the set"),
     (["--param", "motor.coxa_delay=1:99999:50000"], "motor.coxa_delay"),
     (["--rates", "30,2000"], "2000"),
     (["--trials", "0"], "trials"),

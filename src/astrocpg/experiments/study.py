@@ -579,6 +579,9 @@ def check_spec(spec: StudySpec) -> None:
     for a in spec.axes:
         if not a.values:
             raise AstrocpgError(param="param", value=a.name, reason="has no values")
+        if "." not in a.name and a.name not in ("rate_hz", "gait", "terrain"):
+            raise AstrocpgError(param="param", value=a.name,
+                                reason="is not a parameter of the set (a dotted key such as motor.coxa_delay)")
         if a.name == "rate_hz":
             for v in a.values:
                 check_rate(v, param="rates")

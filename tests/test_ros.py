@@ -22,38 +22,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from astrocpg.ros.master import (SETUP_HINT, Roscore, apply_loopback_env, loopback_env, master_proxy, master_up,
+from astrocpg.ros.master import (Roscore, loopback_env, master_proxy, master_up,
                                  stop_process_group)
 
 pytestmark = pytest.mark.ros
 REPO = Path(__file__).resolve().parents[1]
 
 
-# -- fixtures ---------------------------------------------------------------------------
-@pytest.fixture(scope="session")
-def roscore():
-    try:
-        import rospy  # noqa: F401
-    except ImportError:
-        pytest.fail(SETUP_HINT, pytrace=False)
-    apply_loopback_env()
-    core = Roscore().start()  # reuses the one with_roscore.sh started
-    yield core
-    core.stop()
-
-
-@pytest.fixture(scope="session")
-def node(roscore):
-    """This test process as a rospy node (to publish bad input and to listen)."""
-    import rospy
-
-    if not rospy.core.is_initialized():  # one node per process, shared with test_ros_tools.py
-        rospy.init_node("astrocpg_test", anonymous=True, disable_signals=True)
-    yield rospy
-    if not rospy.is_shutdown():
-        rospy.signal_shutdown("tests done")
-
-
+# -- helpers (the roscore and node fixtures are in conftest.py) --------------------------
 def spawn(kind: str, *args: str, log: Path, env: dict | None = None) -> subprocess.Popen:
     fh = open(log, "w")
     try:

@@ -16,27 +16,12 @@ import time
 import numpy as np
 import pytest
 
-from astrocpg.ros.master import SETUP_HINT, Roscore, apply_loopback_env
 from astrocpg.ros.protocol import DEFAULT_NS
 
 pytestmark = pytest.mark.ros
 
 STRAIGHT_S = 12.0  # simulated seconds of 0.06 m/s straight ahead, then the turn
 RUN_S = 30.0
-
-
-@pytest.fixture(scope="module")
-def rospy_node():
-    try:
-        import rospy
-    except ImportError:
-        pytest.fail(SETUP_HINT, pytrace=False)
-    apply_loopback_env()
-    core = Roscore().start()  # reuses the one with_roscore.sh started
-    if not rospy.core.is_initialized():  # one node per process (shared with the other ROS tests)
-        rospy.init_node("astrocpg_test", anonymous=True, disable_signals=True)
-    yield rospy, core
-    core.stop()
 
 
 def _yaw(q) -> float:

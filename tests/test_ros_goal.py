@@ -17,27 +17,12 @@ import time
 import numpy as np
 import pytest
 
-from astrocpg.ros.master import SETUP_HINT, Roscore, apply_loopback_env
 from astrocpg.ros.protocol import DEFAULT_NS
 
 pytestmark = pytest.mark.ros
 
 GOAL = (0.45, 0.25)  # 0.52 m away, 29 degrees to the left of the start heading
 RUN_S = 30.0
-
-
-@pytest.fixture(scope="module")
-def rospy_node():
-    try:
-        import rospy
-    except ImportError:
-        pytest.fail(SETUP_HINT, pytrace=False)
-    apply_loopback_env()
-    core = Roscore().start()  # reuses the one with_roscore.sh started
-    if not rospy.core.is_initialized():  # one node per process (shared with the other ROS tests)
-        rospy.init_node("astrocpg_test", anonymous=True, disable_signals=True)
-    yield rospy, core
-    core.stop()
 
 
 def test_goal_from_an_outside_node_is_reached_and_the_robot_stops(rospy_node, tmp_path):

@@ -18,32 +18,9 @@ import numpy as np
 import pytest
 
 from astrocpg.robot import JOINT_NAMES, LEG_NAMES
-from astrocpg.ros.master import SETUP_HINT, Roscore, apply_loopback_env, loopback_env, master_up
+from astrocpg.ros.master import loopback_env, master_up
 
 pytestmark = pytest.mark.ros
-
-
-@pytest.fixture(scope="session")
-def roscore():
-    try:
-        import rospy  # noqa: F401
-    except ImportError:
-        pytest.fail(SETUP_HINT, pytrace=False)
-    apply_loopback_env()
-    core = Roscore().start()  # reuses the one with_roscore.sh started
-    yield core
-    core.stop()
-
-
-@pytest.fixture(scope="session")
-def node(roscore):
-    import rospy
-
-    if not rospy.core.is_initialized():  # one node per process, shared with test_ros.py
-        rospy.init_node("astrocpg_test", anonymous=True, disable_signals=True)
-    yield rospy
-    if not rospy.is_shutdown():
-        rospy.signal_shutdown("tests done")
 
 
 def wait_for(pred, timeout: float, what: str, interval: float = 0.05):

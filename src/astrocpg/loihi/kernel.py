@@ -42,6 +42,9 @@ change of registers is a new CompiledNetwork, e.g. ``dataclasses.replace``).
 
 from __future__ import annotations
 
+import types
+from typing import Callable
+
 import numpy as np
 from numba import njit, prange
 from numba.cpython.unsafe.numbers import trailing_zeros
@@ -384,8 +387,18 @@ def _step_batch(
         )
 
 
-step_serial = njit(cache=True, nogil=True)(_step_batch)
-step_parallel = njit(cache=True, nogil=True, parallel=True)(_step_batch)
+def _renamed(fn: Callable[..., None], name: str) -> Callable[..., None]:
+    """``fn`` under another name. numba's disk cache files a function by its name and
+    line and keys the entry by signature, not by compile options: the serial and the
+    parallel kernel compiled from one function shared one entry, and whichever was
+    compiled first was loaded for both (the "parallel" batch ran on one core)."""
+    g = types.FunctionType(fn.__code__.replace(co_name=name, co_qualname=name), fn.__globals__, name)
+    g.__qualname__ = name
+    return g
+
+
+step_serial = njit(cache=True, nogil=True)(_renamed(_step_batch, "_step_batch_serial"))
+step_parallel = njit(cache=True, nogil=True, parallel=True)(_renamed(_step_batch, "_step_batch_parallel"))
 
 
 def poisson_key(seed: int) -> np.uint64:

@@ -129,7 +129,7 @@ class Emulator:
         self.v = np.zeros((B, N), dtype=np.int64)
         self._ref = np.zeros((B, N), dtype=np.int64)
         # the kernel's ring buffer: a power of two >= the longest delay + 2 (a slot is t & mask)
-        self._buf = np.zeros((B, ring_length(self.net.ring), N), dtype=np.int64)
+        self._buf = np.zeros((B, ring_length(self.net.ring), N), dtype=np.int32)
         self._in_cur = self._in_ptr[:-1].reshape(B, M).copy() if M else np.zeros((B, 0), np.int64)
         self.total_counts = np.zeros((B, N), dtype=np.int64)
         self._chunks: list[np.ndarray] = []

@@ -47,6 +47,8 @@ from typing import Callable
 
 import numpy as np
 from numba import njit, prange
+from numba.core import types as nbt
+from numba.extending import intrinsic
 from numba.cpython.unsafe.numbers import trailing_zeros
 
 from .compile import (
@@ -83,8 +85,8 @@ _LOCAL_RING_MIN_STEPS = 100
 # Columns of the join table.
 _J_C, _J_A, _J_B, _J_OP, _J_VMIN, _J_VMAX, _J_VTH, _J_REFR, _J_SPIKE = range(9)
 
-_QSHIFT = np.int64(64 - (Q_BITS + 1))
-_USHIFT = np.int64(64 - (U_BITS + 1))
+_QSHIFT32 = np.int32(32 - (Q_BITS + 1))
+_USHIFT32 = np.int32(32 - (U_BITS + 1))
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
 _MIX2 = np.uint64(0x94D049BB133111EB)
@@ -107,23 +109,45 @@ def splitmix64(x: np.uint64) -> np.uint64:
     return z ^ (z >> np.uint64(31))
 
 
-@njit(inline="always")
-def _decay(x: np.int64, f: np.int64) -> np.int64:
-    """``sign(x) * (|x| * f >> 12)`` (truncation towards zero), without a branch so that
-    it vectorises: for x < 0 that is ceil(x * f / 4096) = (x * f + 4095) >> 12 (0 <= f <= 4096)."""
-    return (x * f + ((x >> 63) & 4095)) >> 12
+@intrinsic
+def _sar32(typingctx, x, k):  # type: ignore[no-untyped-def]
+    """``x >> k`` as a 32-bit instruction. numba widens int32 arithmetic to int64;
+    adds, products and left shifts truncated back to int32 narrow again (their low bits
+    need only low bits), a right shift does not: this one is written in 32 bits."""
+    sig = nbt.int32(x, k)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        a = context.cast(builder, args[0], signature.args[0], nbt.int32)
+        s = context.cast(builder, args[1], signature.args[1], nbt.int32)
+        return builder.ashr(a, s)
+
+    return sig, codegen
 
 
 @njit(inline="always")
-def _wrap_q(x: np.int64) -> np.int64:
-    """Two's complement in Q_BITS bits plus sign: ``((x + 2**Q) & (2**(Q+1) - 1)) - 2**Q``."""
-    return (x << _QSHIFT) >> _QSHIFT
+def _decay(x: np.int32, f: np.int32) -> np.int32:
+    """``sign(x) * (|x| * f >> 12)`` (truncation towards zero) in 32-bit arithmetic,
+    without a branch, so that it vectorises 8 lanes wide. For x < 0 that is
+    ceil(x * f / 4096) = (x * f + 4095) >> 12; the 36-bit product is split as
+    x = 4096 * xh + xl (0 <= xl < 4096): ``xh * f + ((xl * f + c) >> 12)``, every
+    term within 32 bits for |x| < 2**31 / 4096 * 4096 and 0 <= f <= 4096."""
+    xh = _sar32(x, 12)
+    c = np.int32(_sar32(x, 31) & 4095)
+    p = np.int32((x & 4095) * f + c)
+    return np.int32(xh * f + _sar32(p, 12))
 
 
 @njit(inline="always")
-def _wrap_u(x: np.int64) -> np.int64:
+def _wrap_q(x: np.int32) -> np.int32:
+    """Two's complement in Q_BITS bits plus sign: ``((x + 2**Q) & (2**(Q+1) - 1)) - 2**Q``.
+    Only the low 32 bits of x are needed, so the ring may wrap at 32 bits."""
+    return _sar32(np.int32(x << _QSHIFT32), _QSHIFT32)
+
+
+@njit(inline="always")
+def _wrap_u(x: np.int32) -> np.int32:
     """The same in U_BITS bits plus sign."""
-    return (x << _USHIFT) >> _USHIFT
+    return _sar32(np.int32(x << _USHIFT32), _USHIFT32)
 
 
 @njit(cache=True, nogil=True)
@@ -142,11 +166,11 @@ def _run_copy(
     mask = R - 1
     # The copy's state in local arrays (two extra entries of vv/fl: the constant
     # dendrite slots v = 0 / flag unset at N and v = 0 / flag set at N + 1).
-    uu = np.empty(N, np.int64)
-    vv = np.zeros(N + 2, np.int64)
-    rf = np.empty(N, np.int64)
-    rold = np.empty(N, np.int64)
-    vd = np.empty(N, np.int64)
+    uu = np.empty(N, np.int32)
+    vv = np.zeros(N + 2, np.int32)
+    rf = np.empty(N, np.int32)
+    rold = np.empty(N, np.int32)
+    vd = np.empty(N, np.int32)
     nw = (N + 7) // 8
     sp = np.zeros(nw * 8, np.bool_)  # padded to whole words (the padding stays False)
     spw = sp.view(np.uint64)
@@ -156,7 +180,7 @@ def _run_copy(
     # A long run steps a local copy of the ring (see the module docstring); a short one
     # (an epoch of a closed loop) the copy's own ring, which saves copying it twice.
     local = n_steps >= _LOCAL_RING_MIN_STEPS
-    lb = np.empty((R, N), np.int64) if local else buf[b]
+    lb = np.empty((R, N), np.int32) if local else buf[b]
     for c in range(N):
         uu[c] = u[b, c]
         vv[c] = v[b, c]
@@ -185,12 +209,11 @@ def _run_copy(
                 for s in range(sptr[N + m], sptr[N + m + 1]):
                     lb[(t + sdel[s]) & mask, spost[s]] += sw[s]
         # 2a. every compartment as if it had no join: branch-free, vectorised
-        nfired = 0
         for c in range(N):
-            x = _wrap_u(_decay(uu[c], du[c]) + _wrap_q(lb[slot, c]))  # I: this step's slot
+            x = _wrap_u(np.int32(_decay(uu[c], du[c]) + _wrap_q(lb[slot, c])))  # I: this step's slot
             lb[slot, c] = 0
             uu[c] = x
-            y = _decay(vv[c], dv[c]) + _wrap_u(x + bias[c])
+            y = np.int32(_decay(vv[c], dv[c]) + _wrap_u(np.int32(x + bias[c])))
             vd[c] = y  # v before the join and the clip
             lo = vmin[c]
             hi = vmax[c]
@@ -198,18 +221,17 @@ def _run_copy(
             r = rf[c]
             rold[c] = r  # the refractory counter before this step
             isref = r > 0
-            y = 0 if isref else y
+            y = np.int32(0) if isref else y
             cond = y > vth[c]
             isspk = spk_mode[c]
             fired = isspk & cond & (not isref)
-            y = 0 if fired else y
+            y = np.int32(0) if fired else y
             r2 = refr[c] if fired else r
-            r2 = r2 - 1 if r2 > 0 else r2
+            r2 = np.int32(r2 - 1) if r2 > 0 else r2
             rf[c] = r2 if isspk else r
             fl[c] = fired if isspk else cond
             sp[c] = fired
             vv[c] = y
-            nfired += fired
         # 2b. compartments with a join, recomputed from vd and rold: by level of the tree
         # (children first), and within a level in groups of one op (the op is loop-invariant:
         # the compiler makes one loop per op)
@@ -223,28 +245,27 @@ def _run_copy(
                 fb = fl[bb]
                 vb = vv[bb]
                 sel = fa if op == OP_PASS else ((not fa) if op == OP_BLOCK else False)
-                j = vv[a] + vb if op == OP_ADD else (vb if sel else 0)
-                y = vd[c] + j
+                j = np.int32(vv[a] + vb) if op == OP_ADD else (vb if sel else np.int32(0))
+                y = np.int32(vd[c] + j)
                 lo = jt[i, _J_VMIN]
                 hi = jt[i, _J_VMAX]
                 y = lo if y < lo else (hi if y > hi else y)
                 r = rold[c]
                 isref = r > 0
-                y = 0 if isref else y
+                y = np.int32(0) if isref else y
                 cond = y > jt[i, _J_VTH]
                 cond = (cond | fa | fb) if op == OP_OR else ((cond & fa & fb) if op == OP_AND else cond)
                 isspk = jt[i, _J_SPIKE] != 0
                 fired = isspk & cond & (not isref)
-                y = 0 if fired else y
+                y = np.int32(0) if fired else y
                 r2 = jt[i, _J_REFR] if fired else r
-                r2 = r2 - 1 if r2 > 0 else r2
+                r2 = np.int32(r2 - 1) if r2 > 0 else r2
                 rf[c] = r2 if isspk else r
                 fl[c] = fired if isspk else cond
-                nfired += np.int64(fired) - np.int64(sp[c])
                 sp[c] = fired
                 vv[c] = y
         # 3. spikes: count them and deposit their synapses
-        if nfired:
+        if True:
             # the spike flags as 64-bit words of 8 flags: skip empty words, find set bytes
             for w in range(nw):
                 x = spw[w]
@@ -320,7 +341,7 @@ def prepare(cp, dptr, didx, stab):  # pragma: no cover - compiled
     gptr[G] = J
     gptr = gptr[: G + 1].copy()
     gop = gop[:G].copy()
-    jt = np.empty((J, 9), np.int64)
+    jt = np.empty((J, 9), np.int32)
     for i in range(J):
         c = jl[i]
         op = cp[c, C_OP]
@@ -344,7 +365,7 @@ def prepare(cp, dptr, didx, stab):  # pragma: no cover - compiled
     spost = stab[:, 0].copy()
     sw = stab[:, 1].copy()
     sdel = stab[:, 2] + 1
-    reg = np.empty((_R_ROWS, N), np.int64)
+    reg = np.empty((_R_ROWS, N), np.int32)
     reg[_R_DU] = du
     reg[_R_DV] = dv
     reg[_R_VTH] = vth
@@ -353,7 +374,7 @@ def prepare(cp, dptr, didx, stab):  # pragma: no cover - compiled
     reg[_R_VMIN] = vmin
     reg[_R_VMAX] = vmax
     reg[_R_SPIKE] = spk_mode
-    syn = np.empty((3, stab.shape[0]), np.int64)
+    syn = np.empty((3, stab.shape[0]), np.int32)
     syn[0] = spost
     syn[1] = sw
     syn[2] = sdel

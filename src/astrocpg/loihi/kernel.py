@@ -43,7 +43,7 @@ change of registers is a new CompiledNetwork, e.g. ``dataclasses.replace``).
 from __future__ import annotations
 
 import types
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 from numba import njit, prange
@@ -109,19 +109,21 @@ def splitmix64(x: np.uint64) -> np.uint64:
     return z ^ (z >> np.uint64(31))
 
 
-@intrinsic
-def _sar32(typingctx, x, k):  # type: ignore[no-untyped-def]
+def _sar32_typing(typingctx, x, k):
     """``x >> k`` as a 32-bit instruction. numba widens int32 arithmetic to int64;
     adds, products and left shifts truncated back to int32 narrow again (their low bits
     need only low bits), a right shift does not: this one is written in 32 bits."""
     sig = nbt.int32(x, k)
 
-    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+    def codegen(context, builder, signature, args):
         a = context.cast(builder, args[0], signature.args[0], nbt.int32)
         s = context.cast(builder, args[1], signature.args[1], nbt.int32)
         return builder.ashr(a, s)
 
     return sig, codegen
+
+
+_sar32: Any = intrinsic(_sar32_typing)
 
 
 @njit(inline="always")

@@ -211,6 +211,7 @@ def _run_copy(
                 for s in range(sptr[N + m], sptr[N + m + 1]):
                     lb[(t + sdel[s]) & mask, spost[s]] += sw[s]
         # 2a. every compartment as if it had no join: branch-free, vectorised
+        nfired = np.int32(0)
         for c in range(N):
             x = _wrap_u(np.int32(_decay(uu[c], du[c]) + _wrap_q(lb[slot, c])))  # I: this step's slot
             lb[slot, c] = 0
@@ -234,6 +235,7 @@ def _run_copy(
             fl[c] = fired if isspk else cond
             sp[c] = fired
             vv[c] = y
+            nfired = np.int32(nfired + fired)
         # 2b. compartments with a join, recomputed from vd and rold: by level of the tree
         # (children first), and within a level in groups of one op (the op is loop-invariant:
         # the compiler makes one loop per op)
@@ -248,6 +250,10 @@ def _run_copy(
                 vb = vv[bb]
                 sel = fa if op == OP_PASS else ((not fa) if op == OP_BLOCK else False)
                 j = np.int32(vv[a] + vb) if op == OP_ADD else (vb if sel else np.int32(0))
+                # a join that adds nothing to v and leaves the fire condition as it is
+                # changes nothing: the first pass's result stands
+                if j == 0 and (((not (fa | fb)) if op == OP_OR else ((fa & fb) if op == OP_AND else True))):
+                    continue
                 y = np.int32(vd[c] + j)
                 lo = jt[i, _J_VMIN]
                 hi = jt[i, _J_VMAX]
@@ -264,10 +270,11 @@ def _run_copy(
                 r2 = np.int32(r2 - 1) if r2 > 0 else r2
                 rf[c] = r2 if isspk else r
                 fl[c] = fired if isspk else cond
+                nfired = np.int32(nfired + np.int32(fired) - np.int32(sp[c]))
                 sp[c] = fired
                 vv[c] = y
         # 3. spikes: count them and deposit their synapses
-        if True:
+        if nfired:
             # the spike flags as 64-bit words of 8 flags: skip empty words, find set bytes
             for w in range(nw):
                 x = spw[w]

@@ -14,7 +14,7 @@ Networks (64 compartments each):
 
 Timing: every figure is the median of at least 5 repeats, each at least 1 s of work
 (steps per repeat calibrated first), with the min-max beside it. The fast rows
-(astrocpg LIF-64 and CPG-64, the hand-written numba LIF, the Brian2 cpp_standalone
+(astrocpg LIF-64 and CPG-64, the two hand-written numba LIFs, the Brian2 cpp_standalone
 binary) run interleaved, one repeat of each per round, and each ratio is the median of
 the per-round ratios. The slow peers run their repeats in their own process (one
 virtual environment each, scripts/setup_oracles.sh; scripts in benchmarks/peers/),
@@ -24,8 +24,12 @@ its binary's own main-loop time.
 
 The bit-accurate peers (nengo-loihi's emulator, Lava fixed_pt) must produce the same
 spike counts as astrocpg over the steps they ran: the table says so. Brian2 is a float
-LIF of the same shape (not bit-accurate), the numba LIF not bit-accurate either (no
-wrap-around, no limits, no refractory period, no trees): speed references only.
+LIF of the same shape (not bit-accurate), the numba LIFs not bit-accurate either (no
+wrap-around, no limits, no refractory period, no trees): speed references only. Of
+those two, the plain int64 loop is the row issue 13 first called the machine limit;
+the vectorised int32 loop does the same work (same spike counts, checked) written for
+the vector unit, and is the limit the targets use, since astrocpg's own kernel is
+vectorised and passes the plain loop.
 
 Usage: python benchmarks/emulator.py [--quick] [--repeats 5] [--skip nengo lava brian2]
        [--out benchmarks/results/emulator.md]
@@ -62,7 +66,7 @@ REGISTERS = dict(decay_u=410, decay_v=205, vth_mant=400, bias_exp=0, refractory=
 
 #: The targets of issue 13.
 TARGET_VS_BRIAN2 = 3.0  # single network: astrocpg steps/s >= 3 x Brian2 cpp_standalone
-TARGET_VS_LIMIT = 1 / 3  # single network: >= a third of the hand-written numba LIF
+TARGET_VS_LIMIT = 1 / 3  # single network: >= a third of the hand-written (vectorised) numba LIF
 TARGET_BATCH = 3e8  # compartment updates/s, batch of 1,024, two cores
 
 
@@ -201,16 +205,23 @@ class EmulatorRow(Row):
 
 
 class NumbaLifRow(Row):
-    def __init__(self, spec: dict, max_steps: int) -> None:
+    def __init__(self, spec: dict, max_steps: int, vectorised: bool = False) -> None:
         from numba_lif import NumbaLif
 
-        self.name = "hand-written numba LIF (machine limit: not bit-accurate, no trees)"
+        self.name = ("hand-written numba LIF, vectorised int32 (machine limit)" if vectorised
+                     else "hand-written numba LIF, plain int64 loop")
         t0 = time.perf_counter()
-        self.lif = NumbaLif(spec, input_train(max_steps))
+        self.lif = NumbaLif(spec, input_train(max_steps), vectorised=vectorised)
         self.lif.run(10)
         self.setup_s = time.perf_counter() - t0
         self.steps = 1000
         self.spikes = 0
+
+    def lif_counts(self, steps: int) -> list[int]:
+        """Spike counts over the first ``steps`` steps (to compare the two loops)."""
+        self.lif.reset()
+        self.lif.run(steps)
+        return [int(x) for x in self.lif.counts]
 
     def run(self) -> float:
         self.lif.reset()
@@ -323,8 +334,9 @@ def main(argv: list[str] | None = None) -> int:
     print("set-up and calibration ...", flush=True)
     lif = EmulatorRow("astrocpg LIF-64 (numba kernel, one core)", lif_network(spec))
     cpg = EmulatorRow("astrocpg CPG-64 (numba kernel, one core)", cpg_network())
-    hand = NumbaLifRow(spec, max_single)
-    fast: list[Row] = [lif, cpg, hand]
+    hand = NumbaLifRow(spec, max_single, vectorised=True)
+    plain = NumbaLifRow(spec, max_single)
+    fast: list[Row] = [lif, cpg, hand, plain]
     notes: list[str] = []
     brian: Brian2CppRow | None = None
     if "brian2" not in a.skip:
@@ -335,8 +347,8 @@ def main(argv: list[str] | None = None) -> int:
             fast.append(brian)
         except RuntimeError as e:
             notes.append(f"Brian2 cpp_standalone: {e}")
-    for r in (lif, cpg, hand):
-        r.calibrate(a.min_s, max_steps=max_single if r is hand else None)
+    for r in (lif, cpg, hand, plain):
+        r.calibrate(a.min_s, max_steps=max_single if r in (hand, plain) else None)
     times: dict[str, list[float]] = {r.name: [] for r in fast}
     walls: dict[str, list[float]] = {r.name: [] for r in fast}
     for i in range(a.repeats):
@@ -394,7 +406,8 @@ def main(argv: list[str] | None = None) -> int:
 
     # ---- table
     lif_r, cpg_r = rates(lif), rates(cpg)
-    hand_r = rates(hand)
+    hand_r, plain_r = rates(hand), rates(plain)
+    hand_same = hand.lif_counts(200_000) == plain.lif_counts(200_000)
     lines = [
         "# Emulator benchmark",
         "",
@@ -433,8 +446,12 @@ def main(argv: list[str] | None = None) -> int:
         "yes (Poisson = explicit train)" if same_train else "NO: Poisson train differs", walls[lif.name])
     add("astrocpg (numba kernel, one core) *", "CPG-64", cpg.steps, cpg_r, cpg.setup_s, cpg.spikes, "(itself)",
         walls[cpg.name])
-    add("hand-written numba LIF: **machine limit, not bit-accurate, no trees** *", "LIF-64", hand.steps, hand_r,
-        hand.setup_s, hand.spikes, "no (integer, but no wrap/limits/refractory)", walls[hand.name])
+    add("hand-written numba LIF, vectorised int32: **machine limit, not bit-accurate, no trees** *", "LIF-64",
+        hand.steps, hand_r, hand.setup_s, hand.spikes,
+        "no (integer, but no wrap/limits/refractory); counts = the plain loop's: "
+        + ("yes" if hand_same else "NO"), walls[hand.name])
+    add("hand-written numba LIF, plain int64 loop (issue 13's first limit row; not bit-accurate) *", "LIF-64",
+        plain.steps, plain_r, plain.setup_s, plain.spikes, "no (as above)", walls[plain.name])
     brian_r: list[float] = []
     if brian is not None:
         brian_r = rates(brian)
@@ -476,8 +493,9 @@ def main(argv: list[str] | None = None) -> int:
             lines.append(f"- {label} single network >= {TARGET_VS_BRIAN2:g} x Brian2 cpp_standalone: not measured "
                          "(Brian2 skipped or missing)")
         m = statistics.median([rs[i] / hand_r[i] for i in range(len(rs))])
-        lines.append(f"- {label} single network >= 1/3 of the hand-written numba LIF (median per-round ratio): "
-                     f"{m:.3f}: {verdict(m >= TARGET_VS_LIMIT)}")
+        mp = statistics.median([rs[i] / plain_r[i] for i in range(len(rs))])
+        lines.append(f"- {label} single network >= 1/3 of the hand-written numba LIF, vectorised (median "
+                     f"per-round ratio): {m:.3f}: {verdict(m >= TARGET_VS_LIMIT)} (of the plain loop: {mp:.3f})")
     for name, ups in batch_ups.items():
         m = statistics.median(ups)
         lines.append(f"- {name} copies >= {TARGET_BATCH:.0e} compartment updates/s on {os.cpu_count()} cores "

@@ -21,20 +21,28 @@ with the kernel as it was before (tests/reference_kernel.py):
   arrays local to the copy for the whole call and written back at its end: the
   step loop touches a few kB that stay in L1, and LLVM knows the local arrays do
   not alias, so it vectorises the compartment update;
+- the update is 32-bit arithmetic, 8 lanes to a 256-bit vector: every register
+  fits 24 bits, the decay's 36-bit product is split in two (`_decay`), right
+  shifts are 32-bit instructions (`_sar32`; numba widens int32 arithmetic to
+  int64, and only a right shift does not narrow back), and the ring buffer is
+  int32 (only its low 22 bits are ever read, and they survive a 32-bit wrap);
 - step 2 runs as one branch-free pass over *all* compartments as if none had a
   join (the vectorised pass), then a scalar pass over the compartments that have
-  one (in index order, so children still come first) recomputes them with their
-  join from the values the first pass saved (v before clipping, the refractory
-  counter before the step). Synapses are deposited after both passes; they only
-  ever land in later steps' slots, so the order of deposits does not matter;
+  one (by tree level, so children come first) recomputes them with their join
+  from the values the first pass saved (v before clipping, the refractory
+  counter before the step), skipping a join that adds nothing to v and leaves
+  the fire condition as it is (its first-pass result stands). Synapses are
+  deposited after both passes, and only when something fired; they only ever
+  land in later steps' slots, so the order of deposits does not matter;
 - the ring buffer has a power-of-two length (at least the longest delay + 2), so a
   slot is ``t & mask``;
-- joins are read from one small table (`prepare`), by tree level and op; dendrite slots that a join does not use point at two constant entries
-  (v = 0 with flag unset / set), so OR, AND and ADD need no test of the
-  number of dendrites.
+- joins are read from one small table (`prepare`), by tree level and op; dendrite
+  slots that a join does not use point at two constant entries (v = 0 with flag
+  unset / set), so OR, AND and ADD need no test of the number of dendrites.
 
-The same function is compiled twice: serial (one network, lowest call overhead)
-and parallel over batch copies (numba prange), which give identical results.
+The same function is compiled twice, under two names (numba's disk cache would
+otherwise hand one's code to the other): serial (one network, lowest call
+overhead) and parallel over batch copies (numba prange), with identical results.
 `prepare` derives what the loop reads from a CompiledNetwork; the Emulator calls it
 again whenever its ``net`` is replaced (the compiled arrays are read-only, so a
 change of registers is a new CompiledNetwork, e.g. ``dataclasses.replace``).

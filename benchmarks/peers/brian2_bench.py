@@ -80,7 +80,7 @@ def main():
         net.run(1000 * b2.ms)
         done += 1000
         rate = 1000 / (time.perf_counter() - t1)
-        steps = max(spec["steps"], int(1.25 * spec["min_s"] * rate))
+        steps = max(spec["steps"], int(2.0 * spec["min_s"] * rate))
         steps = min(steps, (max_steps - done) // spec["repeats"])
         runs = []
         for _ in range(spec["repeats"]):

@@ -59,7 +59,7 @@ def main():
     lif.run(condition=RunSteps(num_steps=100), run_cfg=cfg)
     done = warm + 100
     rate = 100 / (time.perf_counter() - t1)
-    steps = max(spec["steps"], int(1.25 * spec["min_s"] * rate))
+    steps = max(spec["steps"], int(2.0 * spec["min_s"] * rate))
     steps = min(steps, (total - done) // spec["repeats"])
     runs = []
     for _ in range(spec["repeats"]):

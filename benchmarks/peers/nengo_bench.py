@@ -81,7 +81,7 @@ def main():
         emu.run_steps(200)
         done = 200
         rate = 200 / (time.perf_counter() - t1)
-        steps = max(spec["steps"], int(1.25 * spec["min_s"] * rate))
+        steps = max(spec["steps"], int(2.0 * spec["min_s"] * rate))
         steps = min(steps, (max_steps - done) // spec["repeats"])
         runs = []
         for _ in range(spec["repeats"]):

@@ -250,10 +250,13 @@ def _run_copy(
         for g in range(G):
             op = gop[g]
             for i in range(gptr[g], gptr[g + 1]):
-                c = np.uint64(jt[i, _J_C])
                 a = np.uint64(jt[i, _J_A])
-                bb = np.uint64(jt[i, _J_B])
                 fa = fl[a]
+                # a shut PASS gate or an open BLOCK gate passes nothing: nothing changes
+                if (op == OP_PASS and not fa) or (op == OP_BLOCK and fa):
+                    continue
+                c = np.uint64(jt[i, _J_C])
+                bb = np.uint64(jt[i, _J_B])
                 fb = fl[bb]
                 vb = vv[bb]
                 sel = fa if op == OP_PASS else ((not fa) if op == OP_BLOCK else False)

@@ -12,7 +12,7 @@ Networks (64 compartments each):
   a 40 Hz sensory input. Only astrocpg runs it; its ratios are to the peers' LIF-64
   run (a network of the same size with less work: no trees, no delays).
 
-Timing: every figure is the median of at least 5 repeats, each at least 1 s of work
+Timing: every figure is the median of 9 repeats (at least 5), each at least 1 s of work
 (steps per repeat calibrated first), with the min-max beside it. The fast rows
 (astrocpg LIF-64 and CPG-64, the two hand-written numba LIFs, the Brian2 cpp_standalone
 binary) run interleaved, one repeat of each per round, and each ratio is the median of
@@ -31,7 +31,7 @@ the vectorised int32 loop does the same work (same spike counts, checked) writte
 the vector unit, and is the limit the targets use, since astrocpg's own kernel is
 vectorised and passes the plain loop.
 
-Usage: python benchmarks/emulator.py [--quick] [--repeats 5] [--skip nengo lava brian2]
+Usage: python benchmarks/emulator.py [--quick] [--repeats 9] [--skip nengo lava brian2]
        [--out benchmarks/results/emulator.md]
 """
 
@@ -306,7 +306,7 @@ def machine() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--repeats", type=int, default=5, help="repeats of every figure (>= 5)")
+    ap.add_argument("--repeats", type=int, default=9, help="repeats of every figure (>= 5; 9 by default, for a steadier median)")
     ap.add_argument("--min-s", type=float, default=1.0, help="seconds of work per repeat (>= 1)")
     ap.add_argument("--batch", type=int, default=1024)
     ap.add_argument("--brian2-steps", type=int, default=4_000_000,

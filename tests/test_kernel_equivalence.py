@@ -184,3 +184,22 @@ def test_registers_changed_on_a_live_emulator():
     a.run(3000)
     r.run(3000)
     assert_same(a, r, "registers changed at step 3000")
+
+
+@pytest.mark.parametrize("vth", [2**23, 2**31 + 5, 2**62])
+def test_threshold_beyond_32_bits_never_fires(vth):
+    """The kernel holds registers in 32 bits; a threshold above any 24-bit voltage (how a
+    fault silences a compartment) is saturated, so it still means "never fires", as in
+    the 64-bit reference kernel."""
+    net, _ = build_cpg(rate_hz=45.0, seed=2)
+    c = compile_network(net)
+    cp = c.cparams.copy()
+    silenced = [c.index(n) for n in ("F_C_LF", "F_T_RM", "F_T_LF")]  # no OR join: nothing else fires them
+    cp[silenced, C_VTH] = vth
+    c2 = dataclasses.replace(c, cparams=cp)
+    probes = all_probes(c2)
+    a, r = Emulator(c2, probes=probes), ReferenceEmulator(c2, probes=probes)
+    a.run(4000)
+    r.run(4000)
+    assert_same(a, r, f"thresholds at {vth}")
+    assert a.total_counts[0, silenced].sum() == 0 and a.total_counts.sum() > 0

@@ -462,3 +462,22 @@ def test_the_emulator_refuses_a_step_count_its_probes_cannot_hold():
         emu.run_epoch(10**12)
     assert emu.t == 0 and emu.probe_data()["a.v"].shape == (1, 0)
     Emulator(base()).run_epoch(10)  # no probes: nothing to hold, a short epoch as always
+
+
+@pytest.mark.parametrize("field, col", [("bias", "C_BIAS"), ("vmax", "C_VMAX"), ("decay_u", "C_DU")])
+def test_register_the_32_bit_kernel_cannot_hold_is_refused(field, col):
+    """A compiled register edited beyond 32 bits (only possible by hand: compiling checks
+    the chip's ranges) is refused with its compartment and field, not truncated."""
+    import dataclasses
+
+    from astrocpg.loihi import compile as comp
+
+    net = Network()
+    net.add_compartment("a", decay_u=0, decay_v=0, vth_mant=10, bias_mant=10)
+    emu = Emulator(net)
+    emu.run(5)
+    cp = emu.net.cparams.copy()
+    cp[0, getattr(comp, col)] = 2**40
+    emu.net = dataclasses.replace(emu.net, cparams=cp)
+    with pytest.raises(NetworkError, match=rf"'a': {field} = {2**40} is outside"):
+        emu.run(5)

@@ -11,7 +11,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .compile import CompiledNetwork, compile_network
+from .compile import C_BIAS, C_DU, C_DV, C_REFR, C_VMAX, C_VMIN, CompiledNetwork, compile_network
 from .kernel import (
     PROBE_KINDS,
     poisson_key,
@@ -25,6 +25,10 @@ from ..checks import check_seed
 from ..errors import AstrocpgError
 from .network import Network, NetworkError, check_rate, check_spike_steps, check_steps
 
+#: Registers the kernel holds in 32 bits (the threshold is saturated instead: any value
+#: above a 24-bit voltage means "never fires", see loihi.faults).
+_INT32_REGISTERS = ((C_DU, "decay_u"), (C_DV, "decay_v"), (C_BIAS, "bias"), (C_REFR, "refractory"),
+                    (C_VMIN, "vmin"), (C_VMAX, "vmax"))
 #: Batches at least this large are stepped in parallel over copies.
 PARALLEL_MIN_BATCH = 8
 #: Probe traces up to this many bytes are allocated without asking for the free memory.
@@ -198,6 +202,15 @@ class Emulator:
         if self._prep_net is not c:
             for arr in (c.cparams, c.dend_ptr, c.dend_idx, c.syn_ptr, c.syn_tab):
                 arr.flags.writeable = False
+            # the kernel computes in 32 bits: a register the chip could not hold is refused,
+            # not truncated (the threshold alone may be anything: above 24 bits is "never")
+            for col, field in _INT32_REGISTERS:
+                big = np.flatnonzero(np.abs(c.cparams[:, col]) >= 2**31)
+                if big.size:
+                    raise NetworkError(
+                        f"emulator: compartment {c.names[big[0]]!r}: {field} = "
+                        f"{int(c.cparams[big[0], col])} is outside the chip's range"
+                    )
             self._prep = prepare(c.cparams, c.dend_ptr, c.dend_idx, c.syn_tab)
             self._prep_net = c
         return self._prep

@@ -17,10 +17,10 @@ import numpy as np
 
 from .compile import C_MODE, C_OP, C_VTH, MODE_SPIKE, OP_CODES, OP_NONE
 from .emulator import Emulator
-from .registers import NetworkError
+from .registers import V_LIMIT, NetworkError
 
-#: A threshold no voltage reaches (v is clipped to 24 bits).
-NEVER = np.int64(2**62)
+#: A threshold no voltage reaches (v is clipped to 24 bits, at most V_LIMIT).
+NEVER = np.int64(V_LIMIT + 1)
 
 
 def spiking_compartments(emu: Emulator) -> tuple[str, ...]:

@@ -140,7 +140,7 @@ def _decay(x: np.int32, f: np.int32) -> np.int32:
     without a branch, so that it vectorises 8 lanes wide. For x < 0 that is
     ceil(x * f / 4096) = (x * f + 4095) >> 12; the 36-bit product is split as
     x = 4096 * xh + xl (0 <= xl < 4096): ``xh * f + ((xl * f + c) >> 12)``, every
-    term within 32 bits for |x| < 2**31 / 4096 * 4096 and 0 <= f <= 4096."""
+    term within 32 bits for any int32 x and 0 <= f <= 4096."""
     xh = _sar32(x, 12)
     c = np.int32(_sar32(x, 31) & 4095)
     p = np.int32((x & 4095) * f + c)
@@ -328,7 +328,9 @@ def prepare(cp, dptr, didx, stab):  # pragma: no cover - compiled
     N = cp.shape[0]
     du = cp[:, C_DU].copy()
     dv = cp[:, C_DV].copy()
-    vth = cp[:, C_VTH].copy()
+    # a threshold above any 24-bit voltage (e.g. a silenced compartment's) means "never":
+    # saturated into int32 it still does
+    vth = np.minimum(np.maximum(cp[:, C_VTH], -(2**31)), 2**31 - 1)
     bias = cp[:, C_BIAS].copy()
     refr = cp[:, C_REFR].copy()
     vmin = cp[:, C_VMIN].copy()

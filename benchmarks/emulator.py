@@ -364,9 +364,9 @@ def main(argv: list[str] | None = None) -> int:
 
     # ---- slow peers, each in its own process
     slow = [
-        ("numpy-brian2", "brian2", "Brian2 numpy", "brian2_bench.py", ("numpy",), 20_000, 300_000, False),
-        ("nengo", "nengo", "nengo-loihi 1.1 emulator", "nengo_bench.py", (), 8_000, 150_000, True),
-        ("lava", "lava", "Lava 0.10 fixed_pt (Loihi1SimCfg)", "lava_bench.py", (), 1_500, 20_000, True),
+        ("numpy-brian2", "brian2", "Brian2 numpy", "brian2_bench.py", ("numpy",), 20_000, 900_000, False),
+        ("nengo", "nengo", "nengo-loihi 1.1 emulator", "nengo_bench.py", (), 8_000, 400_000, True),
+        ("lava", "lava", "Lava 0.10 fixed_pt (Loihi1SimCfg)", "lava_bench.py", (), 1_500, 50_000, True),
     ]
     slow_rows: list[dict] = []
     for key, venv, name, script, args, guess, max_steps, exact in slow:

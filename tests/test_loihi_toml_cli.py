@@ -205,3 +205,29 @@ def test_quoted_dotted_names_load_and_probe(tmp_path):
     assert emu.probe_data()["leg.1.spikes"][0].tolist() == [0, 0, 1, 0]
     dump_network(net, tmp_path / "again.toml")
     assert load_network(tmp_path / "again.toml") == net
+
+
+def test_ctrl_c_gives_one_line_and_exit_130(tmp_path):
+    """An interrupted run (SIGINT, as Ctrl-C sends) ends with one line and 128 + 2, no
+    traceback, and writes no half-finished output."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "run"
+    p = subprocess.Popen(
+        [sys.executable, "-c", "import sys; from astrocpg.cli import main; sys.exit(main(sys.argv[1:]))",
+         "emulate", str(EXAMPLE), "--steps", "100000000",
+         "--no-plot", "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    time.sleep(4)  # imported and stepping (the run takes far longer)
+    assert p.poll() is None
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130
+    assert err.strip().splitlines() == [
+        "astrocpg emulate: interrupted; files already written are kept (sweep and reproduce resume from them)"
+    ]
+    assert not out.exists()

@@ -72,6 +72,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except AstrocpgError as e:
         print(f"astrocpg {args.command}: error: {e.for_flags(flag_names(parser, argv))}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: one line, not a traceback (130 = 128 + SIGINT)
+        print(f"astrocpg {args.command}: interrupted; files already written are kept "
+              "(sweep and reproduce resume from them)", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

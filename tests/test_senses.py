@@ -122,11 +122,13 @@ def test_sense_inputs_are_seeded_apart() -> None:
 
 
 def test_network_size_beside_the_papers_64() -> None:
-    for senses, extra in (("elevator", 6 * 10), ("load", 6), ("posture", 12), ("heading", 4), ("all", 82)):
+    # posture: PF, PX and the return's PI, PN, QF, QX per leg
+    for senses, extra in (("elevator", 6 * 10), ("load", 6), ("posture", 6 * 6), ("heading", 4), ("all", 106)):
         ctl = CpgController(senses=senses)
         assert ctl.emulator.net.n == 64 + extra, senses
+    assert CpgController(load_params("astrocpg-cpg-1.4"), senses="posture").emulator.net.n == 64 + 12  # no return
     on = CpgController(senses="on").emulator.net
-    assert on.n == 140 and cores_needed(on.n) == 1
+    assert on.n == 164 and cores_needed(on.n) == 1
     g = GaitController(senses="on").emulator.net
     assert cores_needed(g.n) == 1
     # the danger loop: two inputs and 16 synapses (one veto per coxa motor neuron, 12, and
@@ -210,6 +212,24 @@ def test_posture_sides() -> None:
     assert (off[left] > 0.05).all() and (off[~left] < -0.05).all()  # flex the high side, extend the low
 
 
+@pytest.mark.parametrize("seed", [1, 2])
+def test_posture_offset_returns_once_level(seed: int) -> None:
+    """A roll of 0.5 s, then a level body: the return circuit (1.5) brings the offset back
+    towards 0 with its time constant (2 s); without it (1.4) the offset stays."""
+    kept = {}
+    for version in ("astrocpg-cpg-1.4", "astrocpg-cpg-1.5"):
+        ctl = CpgController(load_params(version), seed=seed, senses="posture")
+        for k in range(650):  # 6.5 s: 0.5 s of roll, then 3 time constants level
+            ctl.feel_signals(np.full(6, 3.0), Z12, 0.15 if k < 50 else 0.0, 0.0, 0.0)
+            ctl.decode(ctl.step_counts(5.0))
+            if k == 49:
+                peak = ctl.link.decoder.posture_offset.copy()
+        kept[version] = ctl.link.decoder.posture_offset / peak
+        assert (peak[:3] > 0.05).all()
+    assert (kept["astrocpg-cpg-1.4"] >= 0.95).all()
+    assert (np.abs(kept["astrocpg-cpg-1.5"]) <= 0.1).all()  # e^-3 = 0.05, and the last spike's step
+
+
 def test_load_reflex_vetoes_the_supporters_lift() -> None:
     """LM's foot without load: its neighbours' (LF, LH, RM) F_T spikes are vetoed."""
     assert set(supporters("LM")) == {"LF", "LH", "RM"}
@@ -247,9 +267,13 @@ def test_senses_do_not_start_the_cpg_at_5hz(seed: int) -> None:
 def test_parameter_sets() -> None:
     assert load_params("astrocpg-cpg-1.2").senses is None
     assert senses_params(load_params("astrocpg-cpg-1.2")) == DEFAULT_SENSES
-    p14 = load_params("astrocpg-cpg-1.4")
-    assert p14.senses == DEFAULT_SENSES
+    p14, p15 = load_params("astrocpg-cpg-1.4"), load_params("astrocpg-cpg-1.5")
+    assert p15.senses == DEFAULT_SENSES  # the newest set's senses are the default ones
     assert p14.gaits == load_params("astrocpg-cpg-1.3").gaits  # 1.3 plus [senses]
+    # 1.5 is 1.4 with the posture return on, nothing else
+    assert p14.senses is not None and p14.senses.w_posture_return == 0 and DEFAULT_SENSES.w_posture_return > 0
+    assert dataclasses.replace(p14.senses, w_posture_return=DEFAULT_SENSES.w_posture_return) == p15.senses
+    assert dataclasses.replace(p14, version=p15.version, senses=p15.senses) == p15
     q = with_senses(default_params(), {"senses.lift_max_rad": 0.4})
     assert q.senses is not None and q.senses.lift_max_rad == 0.4 and q.motor == default_params().motor
     with pytest.raises(AstrocpgError, match="senses.w_support_veto"):

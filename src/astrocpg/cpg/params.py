@@ -252,6 +252,12 @@ class SensesParams:
     w_posture: int = doc("tilt input -> PF / PX", rng=R.WEIGHT_MANT)
     posture_max_rad: float = doc("largest posture offset (rad) of a tibia, either way", lo=0.0, hi=1.0)
     posture_tolerance: int = doc("PF/PX spikes for the full posture offset (one side)", lo=1, hi=10000)
+    posture_return: Registers = doc("QF / QX: ADD(PI) / ADD(PN) integrate-and-fire over a copy of the posture offset; "
+                                    "they fire at a rate proportional to it (vth_mant steps per spike and spike of "
+                                    "offset) and undo it through PX / PF: the offset returns to 0 once the body is "
+                                    "level, with a time constant of vth_mant steps")
+    w_posture_return: int = doc("QF / QX -> PF / PX (0: no return circuit, the offset is a pure integral)",
+                                rng=R.WEIGHT_MANT)
     # heading hold
     heading: Registers = doc("HL / HR: perfect integrators of the yaw events, of opposite signs: the heading error and its negative")
     w_heading: int = doc("yaw input -> its side's integrator (+) and the other's (-)", rng=R.WEIGHT_MANT)

@@ -21,7 +21,12 @@ only sets the sense inputs' rates (cpg/senses.py) and decodes spike counts (eq. 
 - **posture** (per leg): ``PF`` / ``PX`` relay the roll (and, at a pitch gain above 0,
   the pitch) inputs of their sign onto one tibia: the legs on the low side extend, those on the high side flex; the
   decoder integrates PF - PX into a tibia offset within +-``posture_max_rad`` (integral
-  control: the offset grows while the body is tilted beyond the deadband).
+  control: the offset grows while the body is tilted beyond the deadband). With
+  ``w_posture_return`` (set 1.5) each leg also has ``PI`` / ``PN``, a copy of its offset
+  and its negative, and ``QX`` / ``QF`` (ADD joins over them) that fire at a rate
+  proportional to the offset and undo it through ``PX`` / ``PF``: the offset decays back
+  to 0 once the body is level, so a brief tilt (a leg rearing up on a riser) leaves no
+  lasting lean.
 - **heading**: ``HL`` and ``HR`` are perfect integrators of the yaw events (each,
   T_epoch spikes, is ``yaw_event_rad`` of turn) with opposite signs: HL is the heading
   error (+ = turned left), HR its negative; ``TR`` / ``TL`` (ADD joins over them,
@@ -40,7 +45,7 @@ import numpy as np
 from ..anatomy import JOINTS, LEGS, MOTOR_NEURONS, OPPOSITE
 from ..errors import AstrocpgError
 from ..loihi import Emulator, Join, Network
-from .params import CpgParams, Registers, SensesParams
+from .params import REGISTER_DEFAULTS, CpgParams, Registers, SensesParams
 from .senses import BodyReading, SensesConfig, input_names, sense_seed
 
 #: The legs on the same side, front to hind.
@@ -143,6 +148,26 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
             if name not in names:
                 continue
             syn(name, [f"PF_{leg}" for leg in flex] + [f"PX_{leg}" for leg in ext], p.w_posture)
+        if p.w_posture_return:
+            # the return: PI holds the leg's offset as the decoder does (each PF spike +1,
+            # each PX spike -1, clipped where the decoder clips), PN its negative; QX / QF
+            # fire at a rate proportional to a flexed / extended offset and undo it through
+            # PX / PF, so the offset decays to 0 (time constant: posture_return's vth_mant
+            # steps) unless the tilt keeps it up: a transient tilt leaves no lasting offset
+            span = p.posture_tolerance << 6
+            held = Registers(**{**REGISTER_DEFAULTS, "decay_u": 4096, "decay_v": 0, "vmin": -span, "vmax": span})
+            for leg in LEGS:
+                pf, px, pi, pn, qf, qx = (f"{k}_{leg}" for k in ("PF", "PX", "PI", "PN", "QF", "QX"))
+                net.add_compartment(pi, threshold="pass", **held.as_kwargs())
+                net.add_compartment(pn, threshold="pass", **held.as_kwargs())
+                net.add_compartment(qx, threshold="spike", join=Join("add", dendrites=(pi,)), **p.posture_return.as_kwargs())
+                net.add_compartment(qf, threshold="spike", join=Join("add", dendrites=(pn,)), **p.posture_return.as_kwargs())
+                syn(pf, [pi], 1)
+                syn(pf, [pn], -1)
+                syn(px, [pi], -1)
+                syn(px, [pn], 1)
+                syn(qx, [px], p.w_posture_return)
+                syn(qf, [pf], p.w_posture_return)
     if "heading" in config:
         if turn_inputs:
             # a commanded turn (or backward walking) is not drift: while its inputs run, the

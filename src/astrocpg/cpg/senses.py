@@ -34,7 +34,7 @@ import numpy as np
 
 from ..anatomy import JOINTS, LEGS
 from ..errors import AstrocpgError
-from .params import REGISTER_DEFAULTS, CpgParams, Registers, SensesParams
+from .params import CpgParams, SensesParams
 
 #: The reflexes, each a circuit in the network (cpg/reflexes.py).
 REFLEXES: tuple[str, ...] = ("elevator", "load", "posture", "heading")
@@ -151,58 +151,22 @@ class BodyReading(Protocol):
     def tracking_error_rad(self) -> Sequence[float]: ...
 
 
-def _regs(**kw: int) -> Registers:
-    return Registers(**{**REGISTER_DEFAULTS, **kw})
+#: The newest shipped set with a [senses] section: its values are the senses of every set
+#: that has none (1.2, 1.3), so `--senses on` with the paper's set uses them.
+SENSES_VERSION = "astrocpg-cpg-1.5"
 
 
-#: The [senses] values used when a set has none (1.2, 1.3): those of astrocpg-cpg-1.4.
-DEFAULT_SENSES = SensesParams(
-    max_hz=1000.0,
-    load_hz_per_n=100.0,
-    load_floor_n=0.3,
-    err_hz_per_rad=2000.0,
-    err_floor_rad=0.45,
-    tilt_hz_per_rad=1000.0,
-    tilt_deadband_rad=0.02,
-    pitch_hz_per_rad=1000.0,
-    pitch_deadband_rad=0.12,
-    pitch_up_deadband_rad=0.3,
-    yaw_event_rad=0.0025,
-    swing_window=_regs(decay_u=4096, decay_v=0, vth_mant=1, vmin=0, vmax=100000),
-    w_lift_window=60,
-    w_lift_window_shut=-255,
-    stumble_window=_regs(decay_u=4096, decay_v=36, vth_mant=80, vmin=0),
-    w_stumble_window=20,
-    stumble_delay=50,
-    stumble=_regs(decay_u=4096, decay_v=1024, vth_mant=96),
-    w_load_stumble=60,
-    w_err_stumble=60,
-    memory=_regs(decay_u=4096, decay_v=1, vth_mant=0, vmin=0, vmax=25600),
-    w_memory=1,
-    w_spread=1,
-    elevator=_regs(decay_u=4096, decay_v=0, vth_mant=200, vmin=0),
-    w_stumble_lift=255,
-    release=_regs(decay_u=4096, decay_v=0, vth_mant=47, bias_mant=301),
-    lift_max_rad=0.7,
-    lift_tolerance=16,
-    ride=_regs(decay_u=4096, decay_v=0, vth_mant=200, vmin=0),
-    ride_max_rad=0.25,
-    ride_tolerance=16,
-    unloaded=_regs(decay_u=41, decay_v=4096, vth_mant=47, bias_mant=4000, vmin=0),
-    w_load_unloaded=-255,
-    w_support_veto=-100,
-    posture=_regs(decay_u=4096, decay_v=4096, vth_mant=47),
-    w_posture=60,
-    posture_max_rad=0.45,
-    posture_tolerance=200,
-    heading=_regs(decay_u=4096, decay_v=0, vth_mant=0, vmin=-1000000, vmax=1000000),
-    w_heading=1,
-    steer=_regs(decay_u=4096, decay_v=0, vth_mant=340, bias_mant=-3840, vmin=0),
-    w_steer_veto=-31,
-    danger_near_m=0.30,
-    danger_far_m=1.20,
-    danger_cone_rad=1.5708,
-)
+def _newest_senses() -> SensesParams:
+    from .params import load_params
+
+    sp = load_params(SENSES_VERSION).senses
+    assert sp is not None, f"{SENSES_VERSION} has a [senses] section"
+    return sp
+
+
+#: The [senses] values used when a set has none: those of SENSES_VERSION, read from its file
+#: (one source of truth).
+DEFAULT_SENSES: SensesParams = _newest_senses()
 
 
 def check_senses(p: SensesParams) -> SensesParams:
@@ -216,7 +180,7 @@ def check_senses(p: SensesParams) -> SensesParams:
 
 
 def senses_params(params: CpgParams | None) -> SensesParams:
-    """A set's [senses] section, or the defaults (1.4's values) for a set without one."""
+    """A set's [senses] section, or the defaults (SENSES_VERSION's values) for a set without one."""
     sp = None if params is None else params.senses
     return DEFAULT_SENSES if sp is None else check_senses(sp)
 
@@ -293,7 +257,7 @@ def describe(params: SensesParams) -> dict[str, float]:
 
 
 def with_senses(params: CpgParams, updates: dict[str, object] | None = None) -> CpgParams:
-    """``params`` with a [senses] section (its own, or the defaults of 1.4) and ``updates``
+    """``params`` with a [senses] section (its own, or the defaults of SENSES_VERSION) and ``updates``
     applied by dotted key (``{"senses.lift_max_rad": 0.4}``): how a study varies the senses
     on a set that has none (the paper's 1.2)."""
     from .params import _section_to_dict, params_from_dict

@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 from astrocpg.cpg.commands import CommandSchedule
+from astrocpg.cpg.params import default_params
 from astrocpg.cpg.schedule import RateSchedule
+from astrocpg.cpg.senses import with_senses
 from astrocpg.experiments.approach import approach
 from astrocpg.faults import FaultSchedule
 from astrocpg.loop import run_walk
@@ -34,6 +36,30 @@ def test_steps_30_climbed_with_senses_and_not_without(seed: int) -> None:
     assert off.position[-1, 0] < 0.3  # stopped at the first riser (0.25 m)
     assert not on.fell and on.position[-1, 0] > 0.9  # three risers and more
     assert on.reflex_lift_rad.max() > 0.3  # the elevator lifted the feet beyond the CPG's 0.35 rad
+
+
+#: The senses as set 1.4 had them: the posture offset a pure integral (no return circuit).
+def _senses_1_4():
+    return with_senses(default_params(), {"senses.w_posture_return": 0})
+
+
+@pytest.mark.parametrize("seed, fall_s", [(9, 32.4), (10, 48.1)])
+def test_steps_40_climbed_without_a_lasting_lean(seed: int, fall_s: float) -> None:
+    """With 1.4's senses these seeds fall on steps:40 (the torso catches a riser, the body
+    leaning nose down on an offset a rearing leg left); with the posture return they climb on."""
+    old = _walk("steps:40", "on", seed, fall_s, params=_senses_1_4())
+    new = _walk("steps:40", "on", seed, fall_s)
+    assert old.fell
+    assert not new.fell and new.position[-1, 0] > 1.5  # five risers and more
+
+
+def test_rough_50_without_a_fall() -> None:
+    old = _walk("rough:50", "on", 5, 38.0, params=_senses_1_4())
+    new = _walk("rough:50", "on", 5, 38.0)
+    flat = _walk("flat", "on", 5, 38.0)
+    assert old.fell and not new.fell
+    v_new, v_flat = (float((w.position[-1, 0] - w.position[500, 0]) / (w.time_s[-1] - w.time_s[500])) for w in (new, flat))
+    assert v_new >= 0.6 * v_flat
 
 
 @pytest.mark.parametrize("seed", [1, 2])

@@ -19,6 +19,7 @@ from .hexapod import SENSORY, build_cpg
 from .params import CpgParams, as_params, default_params
 from .reflexes import SenseLink, add_danger, add_reflexes
 from .senses import BodyReading, SensesConfig, senses_params
+from .stroke import SG, StrokeDecoder, add_stroke
 
 
 @dataclass(frozen=True)
@@ -73,7 +74,8 @@ class ChipInputs:
         senses on (the reflex channels), or where the chip takes its general path, it is
         ``step`` and ``decode``."""
         emu = self.emulator
-        packs = emu.epoch_packs() if getattr(self, "link", None) is None else None
+        packs = emu.epoch_packs() if getattr(self, "link", None) is None and getattr(self, "_sg", None) is None \
+            else None
         n = self.t_epoch
         if packs is None or type(n) is not int or n < 0 or len(outs) > 2:
             counts = self.step()
@@ -107,12 +109,19 @@ class CpgController(ChipInputs):
         self.senses = SensesConfig.parse(senses)
         sp = senses_params(self.params)
         add_reflexes(net, sp, self.senses, self.seed, coxa_delay=self.params.motor.coxa_delay)
+        if self.params.stroke is not None:  # a stroke that grows with the drive (cpg/stroke.py)
+            add_stroke(net, self.params.stroke, SENSORY)
         if danger:  # the obstacle loop's inputs (docs/senses.md)
             add_danger(net, sp, self.seed, coxa_delay=self.params.motor.coxa_delay)
         self.emulator = Emulator(net, probes=probes)
         self.link = SenseLink(self.emulator, sp, self.senses) if self.senses.on else None
         self._motor_idx = np.array([self.emulator.index(n) for n in MOTOR_NEURONS])
         self.decoder = JointDecoder(self.params)
+        self._sg: int | None = None
+        if self.params.stroke is not None:
+            self._sg = self.emulator.index(SG)
+            self._read_idx = np.append(self._motor_idx, self._sg)
+            self.decoder = StrokeDecoder(self.params)
         self.t_epoch = self.params.t_epoch
         self.input_names = tuple(self.emulator.net.input_names)
         self._rates = {SENSORY: 0.0}
@@ -140,6 +149,14 @@ class CpgController(ChipInputs):
     def step(self) -> np.ndarray:
         """The chip side of a tick at the rates set: T_epoch steps, one read of the motor counts."""
         self.ticks += 1
+        if self._sg is not None:  # the stroke-gain neuron's count goes to its decoder
+            if self.link is None:
+                c = self.emulator.epoch_counts(self.t_epoch, self._read_idx)
+                self.decoder.sg_count = int(c[-1])  # type: ignore[attr-defined]
+                return c[:-1]
+            self.link.counts = self.emulator.run_epoch(self.t_epoch)[0]
+            self.decoder.sg_count = int(self.link.counts[self._sg])  # type: ignore[attr-defined]
+            return self.link.counts[self._motor_idx]
         if self.link is None:
             return self.emulator.epoch_counts(self.t_epoch, self._motor_idx)
         self.link.counts = self.emulator.run_epoch(self.t_epoch)[0]

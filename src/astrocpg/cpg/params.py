@@ -264,6 +264,21 @@ class SensesParams:
     danger_cone_rad: float = doc("danger: obstacles within this bearing (rad) of the heading are seen", lo=0.0, hi=3.1416)
 
 
+@dataclass(frozen=True, kw_only=True)
+class StrokeParams:
+    """A stroke that grows with the drive (cpg/stroke.py, docs/tune.md): the stroke-gain neuron
+    SG codes the sensory rate above a floor into its own rate; the decoder's ranges (and
+    steps) are scaled by 1 + gain * SG's spikes per step over the last window."""
+
+    sg: Registers = doc("SG: slow filter of the sensory input in u, an integrate-and-fire soma in v; its negative "
+                        "bias is the floor (the rate below which it is silent), vmin 0 so it starts afresh")
+    w_sg: int = doc("sensory input -> SG weight", rng=R.WEIGHT_MANT)
+    exp_sg: int = doc("exponent of w_sg", rng=R.WEIGHT_EXP)
+    window_ticks: int = doc("ticks over which the decoder reads SG's rate (spikes per step)", lo=1, hi=1000)
+    coxa_gain: float = doc("coxa range scaled by 1 + coxa_gain * SG's spikes per step", lo=0.0, hi=100.0)
+    tibia_gain: float = doc("tibia range (the lift) scaled by 1 + tibia_gain * SG's spikes per step", lo=0.0, hi=100.0)
+
+
 #: Section name in the TOML file -> its dataclass, in file order.
 SECTIONS: dict[str, type] = {
     "timing": TimingParams,
@@ -279,6 +294,7 @@ OPTIONAL_SECTIONS: dict[str, type] = {
     "gaits": GaitsParams,
     "sensing": SensingParams,
     "senses": SensesParams,
+    "stroke": StrokeParams,
 }
 
 
@@ -297,6 +313,7 @@ class CpgParams:
     gaits: GaitsParams | None = None
     sensing: SensingParams | None = None
     senses: SensesParams | None = None
+    stroke: StrokeParams | None = None
     #: Where the set was read from: a shipped version's name, a file's path, or None (built
     #: in code, e.g. by ``replace``). Not part of the values: equal sets compare equal.
     source: str | None = field(default=None, compare=False)

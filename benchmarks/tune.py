@@ -1,18 +1,26 @@
 """Benchmark: `astrocpg tune` trial throughput on local processes and on a 2-worker Dask cluster on
 loopback, side by side in one run (target: Dask >= 0.9 of local processes).
 
-    python benchmarks/tune.py [--trials 12] [--duration 10] [--workers 2] [--rounds 3]
+    python benchmarks/tune.py [--trials 12] [--rates 35,50] [--duration 20] [--workers 2] [--rounds 3]
 
-Each round runs the same tune (TPE over the coxa stroke, one 50 Hz walk of DURATION s per
-trial, batches of WORKERS) from a cold start on each executor, in alternating order, and
-times it end to end (pool or cluster start-up and shut-down included, as a user sees it)
-and in steady state (trials told per second between the first and the last batch). The
-two stores are checked to hold the same trials. Median and range over the rounds.
+Each round runs the same tune (TPE over the coxa stroke and the lift, one walk of DURATION s
+per rate per trial, the four constraints, batches of WORKERS) from a cold start on each
+executor, in alternating order, and times it end to end (pool or cluster start-up and
+shut-down included, as a user sees it) and in steady state (trials told per second between
+the first and the last batch). The two stores are checked to hold the same trials. Median
+and range over the rounds, and the median of each round's own Dask / local ratio (the two
+executors of a round run minutes apart, under the same load). Where the time goes: each
+trial's wall time in its worker, and each batch's overhead (from asking its trials to
+telling them, less its slowest trial's wall time: the executor's round trip and the sampler).
+The default trial (two 20 s walks, ~2 s) is the size of a real tune's (docs/tune.md: six
+20 s walks); ``--rates 50 --duration 10`` gives the 0.3 s trials of earlier runs, whose
+fixed per-batch cost weighs five times as much.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import statistics
 import tempfile
@@ -31,44 +39,60 @@ def cpu_model() -> str:
     return platform.processor() or "unknown CPU"
 
 
-def run(kind: str, out: Path, a: argparse.Namespace) -> tuple[float, float, list[Any]]:
+def run(kind: str, out: Path, a: argparse.Namespace) -> tuple[float, float, list[Any], list[float], list[float]]:
     from astrocpg.experiments.tune import tune
 
     where = {"processes": a.workers} if kind == "local" else {"workers": a.workers}
     t0 = time.perf_counter()
     r = tune(param=["decoder.coxa_range[1]=0.2:0.45", "decoder.tibia_range[1]=0.3:0.6"], trials=a.trials,
-             rates="50", seeds=1, duration_s=a.duration, batch=a.workers, seed=3, out=out, progress=False,
+             rates=a.rates, seeds=1, duration_s=a.duration, batch=a.workers, seed=3, out=out, progress=False,
              log=lambda m: None, **where)  # type: ignore[arg-type]
     wall = time.perf_counter() - t0
     told = sorted(t.datetime_complete.timestamp() for t in r.study.trials if t.datetime_complete)
     per_batch = a.workers
     steady = (len(told) - per_batch) / (told[-1] - told[per_batch - 1]) if len(told) > per_batch else float("nan")
-    return wall, steady, [(t.number, t.values, sorted(t.params.items())) for t in r.study.trials]
+    trials = sorted(r.study.trials, key=lambda t: t.number)
+    walls = [float(t.user_attrs["wall_s"]) for t in trials]
+    overheads = []
+    for b in range(0, len(trials), per_batch):
+        batch = trials[b:b + per_batch]
+        span = max(t.datetime_complete for t in batch) - min(t.datetime_start for t in batch)
+        overheads.append(span.total_seconds() - max(float(t.user_attrs["wall_s"]) for t in batch))
+    return wall, steady, [(t.number, t.values, sorted(t.params.items())) for t in trials], walls, overheads
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=12)
-    ap.add_argument("--duration", type=float, default=10.0, help="seconds per walk")
+    ap.add_argument("--duration", type=float, default=20.0, help="seconds per walk")
+    ap.add_argument("--rates", default="35,50", help="a walk at each of these rates per trial")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--rounds", type=int, default=3)
     a = ap.parse_args()
     walls: dict[str, list[float]] = {"local": [], "dask": []}
     steady: dict[str, list[float]] = {"local": [], "dask": []}
+    trial_s: dict[str, list[float]] = {"local": [], "dask": []}
+    batch_s: dict[str, list[float]] = {"local": [], "dask": []}
+    paired: dict[str, list[float]] = {"end": [], "steady": []}
     same = True
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
-        run("local", root / "warm", argparse.Namespace(trials=1, duration=1.0, workers=1))  # numba caches
+        run("local", root / "warm", argparse.Namespace(trials=1, duration=1.0, workers=1, rates="50"))  # numba caches
         for k in range(a.rounds):
             order = ("local", "dask") if k % 2 == 0 else ("dask", "local")
             trials = {}
             for kind in order:
-                w, s, t = run(kind, root / f"{kind}{k}", a)
+                w, s, t, tw, bo = run(kind, root / f"{kind}{k}", a)
                 walls[kind].append(w)
                 steady[kind].append(s)
                 trials[kind] = t
+                trial_s[kind] += tw
+                batch_s[kind] += bo
             same = same and trials["local"] == trials["dask"]
-    print(f"CPU: {cpu_model()}; tune of {a.trials} trials (one {a.duration:g} s walk each, batches of {a.workers}), "
+            paired["end"].append(walls["local"][-1] / walls["dask"][-1])
+            paired["steady"].append(steady["dask"][-1] / steady["local"][-1])
+    print(f"CPU: {cpu_model()}; load average {' '.join(f'{x:.1f}' for x in os.getloadavg())}; tune of {a.trials} "
+          f"trials (a {a.duration:g} s walk at each of {a.rates} Hz and the constraints, batches of {a.workers}), "
           f"{a.workers} workers, {a.rounds} rounds")
     print(f"{'executor':<30}{'trials/s end to end':>22}{'range':>16}{'trials/s steady':>18}{'range':>16}")
     rate = {k: [a.trials / w for w in v] for k, v in walls.items()}
@@ -79,6 +103,13 @@ def main() -> None:
     print(f"Dask / local (medians): end to end {statistics.median(rate['dask']) / statistics.median(rate['local']):.2f}, "
           f"steady {statistics.median(steady['dask']) / statistics.median(steady['local']):.2f} (target >= 0.9); "
           f"same trials on both: {same}")
+    print("Dask / local, each round's own (median, range): end to end "
+          f"{statistics.median(paired['end']):.2f} ({min(paired['end']):.2f}-{max(paired['end']):.2f}), steady "
+          f"{statistics.median(paired['steady']):.2f} ({min(paired['steady']):.2f}-{max(paired['steady']):.2f})")
+    for kind, label in (("local", "local processes"), ("dask", "Dask")):
+        t, b = trial_s[kind], batch_s[kind]
+        print(f"{label}: a trial {statistics.median(t):.3f} s in its worker ({min(t):.3f}-{max(t):.3f}), "
+              f"a batch's overhead {statistics.median(b):.3f} s ({min(b):.3f}-{max(b):.3f})")
 
 
 if __name__ == "__main__":

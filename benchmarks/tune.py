@@ -39,15 +39,29 @@ def cpu_model() -> str:
     return platform.processor() or "unknown CPU"
 
 
+#: ``--compare-settings``: the event-loop monitor's tick (20 ms), the memory monitor (100 ms) and
+#: the system monitor (500 ms) of each worker slowed, beside the package's settings (profiler off).
+QUIET = {"distributed.admin.tick.interval": "1s", "distributed.worker.memory.monitor-interval": "1s",
+         "distributed.admin.system-monitor.interval": "2s"}
+
+
 def run(kind: str, out: Path, a: argparse.Namespace) -> tuple[float, float, list[Any], list[float], list[float]]:
     from astrocpg.experiments.tune import tune
 
+    from astrocpg.experiments.study import executors
+
     where = {"processes": a.workers} if kind == "local" else {"workers": a.workers}
+    # "dask-quiet": the workers' event-loop callbacks slowed too (each takes the GIL from the trial)
+    saved = dict(executors.WORKER_CONFIG)
+    if kind == "dask-quiet":
+        executors.WORKER_CONFIG.update(QUIET)
     t0 = time.perf_counter()
     r = tune(param=["decoder.coxa_range[1]=0.2:0.45", "decoder.tibia_range[1]=0.3:0.6"], trials=a.trials,
              rates=a.rates, seeds=1, duration_s=a.duration, batch=a.workers, seed=3, out=out, progress=False,
              log=lambda m: None, **where)  # type: ignore[arg-type]
     wall = time.perf_counter() - t0
+    executors.WORKER_CONFIG.clear()
+    executors.WORKER_CONFIG.update(saved)
     told = sorted(t.datetime_complete.timestamp() for t in r.study.trials if t.datetime_complete)
     per_batch = a.workers
     steady = (len(told) - per_batch) / (told[-1] - told[per_batch - 1]) if len(told) > per_batch else float("nan")
@@ -68,18 +82,21 @@ def main() -> None:
     ap.add_argument("--rates", default="35,50", help="a walk at each of these rates per trial")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--compare-settings", action="store_true",
+                    help="also a Dask cluster whose workers' event-loop callbacks are slowed (QUIET)")
     a = ap.parse_args()
-    walls: dict[str, list[float]] = {"local": [], "dask": []}
-    steady: dict[str, list[float]] = {"local": [], "dask": []}
-    trial_s: dict[str, list[float]] = {"local": [], "dask": []}
-    batch_s: dict[str, list[float]] = {"local": [], "dask": []}
+    kinds = ("local", "dask", "dask-quiet") if a.compare_settings else ("local", "dask")
+    walls: dict[str, list[float]] = {k: [] for k in kinds}
+    steady: dict[str, list[float]] = {k: [] for k in kinds}
+    trial_s: dict[str, list[float]] = {k: [] for k in kinds}
+    batch_s: dict[str, list[float]] = {k: [] for k in kinds}
     paired: dict[str, list[float]] = {"end": [], "steady": []}
     same = True
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         run("local", root / "warm", argparse.Namespace(trials=1, duration=1.0, workers=1, rates="50"))  # numba caches
         for k in range(a.rounds):
-            order = ("local", "dask") if k % 2 == 0 else ("dask", "local")
+            order = kinds if k % 2 == 0 else kinds[::-1]
             trials = {}
             for kind in order:
                 w, s, t, tw, bo = run(kind, root / f"{kind}{k}", a)
@@ -88,7 +105,7 @@ def main() -> None:
                 trials[kind] = t
                 trial_s[kind] += tw
                 batch_s[kind] += bo
-            same = same and trials["local"] == trials["dask"]
+            same = same and all(trials[kind] == trials["local"] for kind in kinds)
             paired["end"].append(walls["local"][-1] / walls["dask"][-1])
             paired["steady"].append(steady["dask"][-1] / steady["local"][-1])
     print(f"CPU: {cpu_model()}; load average {' '.join(f'{x:.1f}' for x in os.getloadavg())}; tune of {a.trials} "
@@ -96,7 +113,10 @@ def main() -> None:
           f"{a.workers} workers, {a.rounds} rounds")
     print(f"{'executor':<30}{'trials/s end to end':>22}{'range':>16}{'trials/s steady':>18}{'range':>16}")
     rate = {k: [a.trials / w for w in v] for k, v in walls.items()}
-    for kind, label in (("local", "local processes (spawned)"), ("dask", "Dask LocalCluster, loopback")):
+    labels = {"local": "local processes (spawned)", "dask": "Dask LocalCluster, loopback",
+              "dask-quiet": "Dask, callbacks slowed"}
+    for kind in kinds:
+        label = labels[kind]
         e, s = rate[kind], steady[kind]
         print(f"{label:<30}{statistics.median(e):>22.3f}{f'{min(e):.3f}-{max(e):.3f}':>16}"
               f"{statistics.median(s):>18.3f}{f'{min(s):.3f}-{max(s):.3f}':>16}")
@@ -106,7 +126,11 @@ def main() -> None:
     print("Dask / local, each round's own (median, range): end to end "
           f"{statistics.median(paired['end']):.2f} ({min(paired['end']):.2f}-{max(paired['end']):.2f}), steady "
           f"{statistics.median(paired['steady']):.2f} ({min(paired['steady']):.2f}-{max(paired['steady']):.2f})")
-    for kind, label in (("local", "local processes"), ("dask", "Dask")):
+    if a.compare_settings:
+        print(f"Dask with the callbacks slowed / local (medians): steady "
+              f"{statistics.median(steady['dask-quiet']) / statistics.median(steady['local']):.2f}")
+    for kind in kinds:
+        label = labels[kind]
         t, b = trial_s[kind], batch_s[kind]
         print(f"{label}: a trial {statistics.median(t):.3f} s in its worker ({min(t):.3f}-{max(t):.3f}), "
               f"a batch's overhead {statistics.median(b):.3f} s ({min(b):.3f}-{max(b):.3f})")

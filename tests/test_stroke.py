@@ -102,3 +102,23 @@ def test_a_stroke_set_is_checked_like_any_other() -> None:
     assert len(emu.net.names) == 65 and emu.net.names[emu.index(SG)] == SG  # the 64 of the paper and SG
     with pytest.raises(AstrocpgError, match="no compartment named 'SG'"):
         CpgController(default_params()).emulator.index(SG)  # set 1.2's network has no SG
+
+
+def test_the_shipped_stroke_set_walks_as_documented(tmp_path) -> None:
+    """docs/tune.md: set 1.2-stroke-tuned on 10 unseen seeds x 60 s walks 12.10 cm/s at 50 Hz and
+    8.36 at 35 Hz; here 2 seeds x 60 s of the same sequence: each mean within its seeds' spread of
+    the figure (3 % at 50 Hz, 5 % at 35 Hz, where the ten seeds span 11.87-12.46 and 8.00-8.65),
+    50 Hz at least 1.15 times 35 Hz, no fall, the rhythm and the astrocytes set 1.2's."""
+    from astrocpg.experiments.tune.judge import judge
+
+    j = judge("astrocpg-cpg-1.2-stroke-tuned", rates="35,50", trials=2, duration_s=60.0, seed=1001, out=tmp_path,
+              processes=2)
+    r35, r50 = j["per_rate"]
+    assert r35["falls"] == r50["falls"] == 0
+    assert r35["mean_speed_m_s"] == pytest.approx(0.0836, rel=0.05), r35
+    assert r50["mean_speed_m_s"] == pytest.approx(0.1210, rel=0.03), r50
+    assert r50["mean_speed_m_s"] >= 1.15 * r35["mean_speed_m_s"]
+    p = load_params("astrocpg-cpg-1.2-stroke-tuned")
+    d12 = default_params()
+    assert (p.triplet_bn, p.tibia_bn, p.network, p.input) == (d12.triplet_bn, d12.tibia_bn, d12.network, d12.input)
+    assert p.stroke is not None and p.stroke.coxa_gain > 0

@@ -39,13 +39,14 @@ def main() -> int:
 
     from astrocpg.cpg.schedule import RateSchedule
     from astrocpg.loop import run_walk
+    from astrocpg.ros.config import Ros1Launch
     from astrocpg.ros.launch import run_launch
 
     out = Path(a.out)
     duration = a.minutes * 60.0
     t0 = time.perf_counter()
-    res = run_launch(mode="lockstep", duration_s=duration, schedule=f"{a.rate:g}", seed=a.seed,
-                     out_dir=str(out / "launch"), quiet=True, tf=False)
+    res = run_launch(Ros1Launch(mode="lockstep", duration_s=duration, schedule=f"{a.rate:g}", seed=a.seed,
+                                out_dir=str(out / "launch"), quiet=True, tf=False))
     ros_wall = time.perf_counter() - t0
     t1 = time.perf_counter()
     ref = run_walk(RateSchedule.constant(a.rate), duration, seed=a.seed)

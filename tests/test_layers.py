@@ -132,3 +132,31 @@ def test_only_the_loop_advances_the_body():
             if isinstance(node, ast.Attribute) and node.attr == "advance":
                 offenders.append(str(rel))
     assert not offenders, offenders
+
+
+#: The modules of ``ros`` that either ROS version uses (and ROS 2 imports): the launch's
+#: typed config, its process handling, the shared command-line flags, the real-time figure.
+VERSION_FREE = ("ros/config.py", "ros/processes.py", "ros/options.py", "ros/rtf_figure.py", "ros2/config.py")
+ROS_LIBRARIES = {"rospy", "rclpy", "rosgraph", "rosbag", "roslib", "rclpy_message_converter"}
+
+
+def ros_library_imports(text: str) -> set[str]:
+    """The ROS client libraries a module's source imports, anywhere in it (a function's body too)."""
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, ast.Import):
+            found.update(a.name.split(".")[0] for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            found.add(node.module.split(".")[0])
+    return found & ROS_LIBRARIES
+
+
+@pytest.mark.parametrize("rel", VERSION_FREE)
+def test_the_shared_ros_modules_import_no_ros_library(rel):
+    """The config, the process handling, the flags and the figure that ROS 1 and ROS 2 share
+    import neither rospy nor rclpy (so the command line and either version can use them)."""
+    assert not ros_library_imports((SRC / rel).read_text()), rel
+
+
+def test_the_ros_library_check_sees_one():
+    assert ros_library_imports("def f():\n    import rclpy.node\n    from rospy import Publisher\n") == {"rclpy", "rospy"}

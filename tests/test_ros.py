@@ -76,10 +76,12 @@ def count(log: Path, text: str) -> int:
 # -- the two nodes walk the robot; paced timing -----------------------------------------
 @pytest.fixture(scope="module")
 def paced_run(roscore, tmp_path_factory):
+    from astrocpg.ros.config import Ros1Launch
     from astrocpg.ros.launch import run_launch
 
     out = tmp_path_factory.mktemp("paced")
-    res = run_launch(mode="paced", duration_s=30.0, schedule="0:30", out_dir=str(out), quiet=True, realtime=True)
+    res = run_launch(Ros1Launch(mode="paced", duration_s=30.0, schedule="0:30", out_dir=str(out), quiet=True,
+                                realtime=True))
     assert res.ok, f"exit codes {res.exit_codes}; logs in {out}"
     return res
 
@@ -121,12 +123,13 @@ def test_paced_run_ticks_in_order_and_reports_its_timing(paced_run):
 # -- lockstep is exact --------------------------------------------------------------------
 def test_lockstep_over_ros_equals_the_in_process_loop(roscore, tmp_path):
     from astrocpg.loop import run_walk
+    from astrocpg.ros.config import Ros1Launch
     from astrocpg.ros.launch import run_launch
     from astrocpg.ros.protocol import RateSchedule
 
     duration = 4.0
-    res = run_launch(mode="lockstep", duration_s=duration, schedule="walk", seed=3,
-                     out_dir=str(tmp_path), quiet=True)
+    res = run_launch(Ros1Launch(mode="lockstep", duration_s=duration, schedule="walk", seed=3,
+                                out_dir=str(tmp_path), quiet=True))
     assert res.ok, f"exit codes {res.exit_codes}; logs in {tmp_path}"
     ref = run_walk(RateSchedule.from_spec("walk", duration), duration, seed=3)
     sim, cpg = np.load(tmp_path / "sim.npz"), np.load(tmp_path / "cpg.npz")

@@ -51,13 +51,14 @@ def test_lockstep_over_ros2_equals_the_in_process_loop_and_the_bag_has_every_tic
 
     from astrocpg.loop import run_walk
     from astrocpg.ros.protocol import RateSchedule
+    from astrocpg.ros2.config import Ros2Launch
     from astrocpg.ros2.launch import run_launch2
 
     duration = 3.0
     # At most real time: the recorder (a Python node taking 21 topics) keeps up on a loaded
     # machine; the trajectory does not depend on the pace.
-    res = run_launch2(mode="lockstep", duration_s=duration, seed=3, out_dir=str(tmp_path / "run"), quiet=True,
-                      domain_id=_domain(), record=str(tmp_path / "walk.mcap"), max_speed=1.0)
+    res = run_launch2(Ros2Launch(mode="lockstep", duration_s=duration, seed=3, out_dir=str(tmp_path / "run"),
+                                 quiet=True, domain_id=_domain(), record=str(tmp_path / "walk.mcap"), max_speed=1.0))
     assert res.ok, f"exit codes {res.exit_codes}; problems {res.problems}; logs in {tmp_path}"
     ref = run_walk(RateSchedule.from_spec("walk", duration), duration, seed=3)
     sim, cpg = np.load(tmp_path / "run" / "sim.npz"), np.load(tmp_path / "run" / "cpg.npz")
@@ -144,9 +145,10 @@ rclpy.shutdown()
 
 
 def test_an_outside_rclpy_node_drives_with_cmd_vel_and_reads_odom_and_tf(tmp_path):
+    from astrocpg.ros2.config import Ros2Launch
     from astrocpg.ros2.launch import run_launch2
 
-    from astrocpg.ros.launch import LaunchInterrupted, StopFlag
+    from astrocpg.ros.processes import LaunchInterrupted, StopFlag
 
     dom, drive_s = _domain(), 10.0
     res: dict = {}
@@ -154,8 +156,8 @@ def test_an_outside_rclpy_node_drives_with_cmd_vel_and_reads_odom_and_tf(tmp_pat
 
     def launch() -> None:
         try:
-            res["r"] = run_launch2(mode="paced", duration_s=60.0, drive="none", out_dir=str(tmp_path / "run"),
-                                   quiet=True, domain_id=dom, stop=stop)
+            res["r"] = run_launch2(Ros2Launch(mode="paced", duration_s=60.0, drive="none",
+                                              out_dir=str(tmp_path / "run"), quiet=True, domain_id=dom), stop=stop)
         except LaunchInterrupted as e:  # stopped once the outside node is done
             res["r"] = e.result  # type: ignore[attr-defined]
 
@@ -200,6 +202,7 @@ rclpy.shutdown()
 
 def test_a_goal_from_an_outside_node_is_reached(tmp_path):
     from astrocpg.cpg.sensing import sensing_params
+    from astrocpg.ros2.config import Ros2Launch
     from astrocpg.ros2.launch import run_launch2
 
     dom = _domain()
@@ -207,8 +210,8 @@ def test_a_goal_from_an_outside_node_is_reached(tmp_path):
     p = outside(GOAL.replace("GX", str(gx)).replace("GY", str(gy)), dom, 90)
     try:
         time.sleep(1.0)
-        res = run_launch2(mode="lockstep", duration_s=14.0, drive="none", out_dir=str(tmp_path / "run"), quiet=True,
-                          domain_id=dom)
+        res = run_launch2(Ros2Launch(mode="lockstep", duration_s=14.0, drive="none", out_dir=str(tmp_path / "run"),
+                                     quiet=True, domain_id=dom))
     finally:
         p.send_signal(signal.SIGINT)
         p.wait(10)
@@ -324,13 +327,14 @@ def foxglove_client(port: int, seconds: float) -> dict[str, list]:
 
 def test_the_ros2_launch_live_view_serves_every_channel_to_a_foxglove_client(tmp_path):
     from astrocpg.ros2.live import channel_types
+    from astrocpg.ros2.config import Ros2Launch
     from astrocpg.ros2.launch import run_launch2
 
     port = 20000 + os.getpid() % 20000
     res: dict = {}
-    t = threading.Thread(target=lambda: res.update(r=run_launch2(
+    t = threading.Thread(target=lambda: res.update(r=run_launch2(Ros2Launch(
         mode="lockstep", duration_s=12.0, max_speed=1.0, schedule="30", out_dir=str(tmp_path / "run"), quiet=True,
-        domain_id=_domain(), live=True, live_port=port)))
+        domain_id=_domain(), live=True, live_port=port))))
     t.start()
     ready = tmp_path / "run" / "live.ready"
     deadline = time.monotonic() + 60

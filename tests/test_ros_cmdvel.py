@@ -33,6 +33,7 @@ def test_cmd_vel_from_an_outside_node_walks_forward_then_turns_counter_clockwise
     from geometry_msgs.msg import Twist
     from nav_msgs.msg import Odometry
 
+    from astrocpg.ros.config import Ros1Launch
     from astrocpg.ros.launch import run_launch
 
     odom: list[tuple[float, float, float, float]] = []  # (stamp s, x, y, yaw)
@@ -58,8 +59,8 @@ def test_cmd_vel_from_an_outside_node_walks_forward_then_turns_counter_clockwise
     th = threading.Thread(target=publish, daemon=True)
     th.start()
     try:
-        res = run_launch(mode="paced", duration_s=RUN_S, out_dir=str(tmp_path / "run"), quiet=True, drive="none",
-                         master=core.uri)
+        res = run_launch(Ros1Launch(mode="paced", duration_s=RUN_S, out_dir=str(tmp_path / "run"), quiet=True,
+                                    drive="none", master=core.uri))
     finally:
         stop.set()
         th.join(2.0)

@@ -30,6 +30,7 @@ def test_goal_from_an_outside_node_is_reached_and_the_robot_stops(rospy_node, tm
     from geometry_msgs.msg import PointStamped
     from nav_msgs.msg import Odometry
 
+    from astrocpg.ros.config import Ros1Launch
     from astrocpg.ros.launch import run_launch
 
     odom: list[tuple[float, float, float]] = []  # (stamp s, x, y)
@@ -50,8 +51,8 @@ def test_goal_from_an_outside_node_is_reached_and_the_robot_stops(rospy_node, tm
     th = threading.Thread(target=publish, daemon=True)
     th.start()
     try:
-        res = run_launch(mode="paced", duration_s=RUN_S, out_dir=str(tmp_path / "run"), quiet=True, drive="none",
-                         master=core.uri)
+        res = run_launch(Ros1Launch(mode="paced", duration_s=RUN_S, out_dir=str(tmp_path / "run"), quiet=True,
+                                    drive="none", master=core.uri))
     finally:
         stop.set()
         th.join(2.0)

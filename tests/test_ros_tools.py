@@ -45,6 +45,7 @@ def tf_run(node, roscore, tmp_path_factory):
     import tf2_ros
     from tf2_msgs.msg import TFMessage
 
+    from astrocpg.ros.config import Ros1Launch
     from astrocpg.ros.launch import run_launch
 
     rospy = node
@@ -60,8 +61,8 @@ def tf_run(node, roscore, tmp_path_factory):
 
     sub = rospy.Subscriber("/tf", TFMessage, on_tf, queue_size=10000)
     out = tmp_path_factory.mktemp("tf")
-    res = run_launch(mode="lockstep", duration_s=3.0, schedule="0:30", seed=2, out_dir=str(out / "logs"),
-                     master=roscore.uri, record=str(out / "run.mcap"), quiet=True)
+    res = run_launch(Ros1Launch(mode="lockstep", duration_s=3.0, schedule="0:30", seed=2, out_dir=str(out / "logs"),
+                                master=roscore.uri, record=str(out / "run.mcap"), quiet=True))
     time.sleep(0.5)  # the last TF messages in flight
     sub.unregister()
     del listener
@@ -128,6 +129,7 @@ def robot_pixels(img: np.ndarray) -> np.ndarray:
 
 
 def test_rviz_draws_the_robot_walking(node, roscore, tmp_path, monkeypatch):
+    from astrocpg.ros.config import Ros1Launch
     from astrocpg.ros.launch import run_launch
     from astrocpg.ros.viz import Xvfb, read_png, screenshot
     from rosgraph_msgs.msg import Clock
@@ -141,8 +143,9 @@ def test_rviz_draws_the_robot_walking(node, roscore, tmp_path, monkeypatch):
 
         def launch():
             try:
-                result["res"] = run_launch(mode="lockstep", duration_s=8.0, schedule="0:30", out_dir=str(tmp_path / "run"),
-                                           master=roscore.uri, rviz=True, rviz_linger_s=5.0, max_speed=1.0, quiet=True)
+                result["res"] = run_launch(Ros1Launch(
+                    mode="lockstep", duration_s=8.0, schedule="0:30", out_dir=str(tmp_path / "run"),
+                    master=roscore.uri, rviz=True, rviz_linger_s=5.0, max_speed=1.0, quiet=True))
             except BaseException as e:  # pragma: no cover - reported below
                 result["error"] = e
 

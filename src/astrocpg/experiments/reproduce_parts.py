@@ -287,9 +287,10 @@ def _fig7_inputs(quick: bool) -> dict[str, Any]:
 
 
 def _fig7(inp: dict[str, Any], d: Path, ctx: Context) -> Result:
+    from ..ros.config import Ros1Launch
     from ..ros.rtf import run_rtf
 
-    s = run_rtf(str(d), duration_s=inp["duration_s"], seed=inp["seed"], lockstep_duration_s=inp["lockstep_duration_s"])
+    s = run_rtf(str(d), Ros1Launch(duration_s=inp["duration_s"], seed=inp["seed"]), inp["lockstep_duration_s"])
     m = {"duration_s": inp["duration_s"], "iterations": int(s["iterations"]), "mean_ms": _num(s["mean_ms"]),
          "p99_ms": _num(s["p99_ms"]), "deadline_misses": int(s["deadline_misses"]), "t_wc_ms": _num(s["t_wc_ms"]),
          "headroom": _num(s["headroom_twc_over_texec"]), "texec_over_twc": _num(s["paper_rtf_texec_over_twc"]),

@@ -10,26 +10,19 @@ import math
 import sys
 from typing import Any, Callable
 
-from ..checks import check_duration, check_rate, check_seed
+from ..checks import check_duration, check_rate
 from ..commandline import checked, seconds, seed, validated
 from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
 from ..errors import AstrocpgError
+from .options import add_launch_options, add_rtf_options, add_terrain, guard, launch_command, rtf_command
 
 
 def _guard(fn: Callable[[argparse.Namespace], Any]) -> Callable[[argparse.Namespace], int]:
-    """Checks the arguments every ROS command shares before ``fn`` starts anything; a
-    RuntimeError of ROS (no master, no rospy) becomes the one-line error of `astrocpg.cli`."""
-
-    def run(args: argparse.Namespace) -> int:
-        _check_common(args)
-        try:
-            return int(fn(args) or 0)
-        except RuntimeError as e:
-            raise AstrocpgError(str(e)) from e
-
-    return run
+    """Checks the arguments every ROS command shares before ``fn`` starts anything
+    (`astrocpg.ros.options.guard`)."""
+    return guard(fn, _check_common)
 
 
 def _until_stopped(value: float) -> float:
@@ -51,7 +44,6 @@ def _positive(value: float, param: str) -> float:
 
 #: Argument types: each value checked while parsing, before rospy, numpy or MuJoCo load.
 node_seconds = checked(float, _until_stopped)
-terrain_seed = checked(int, check_seed, param="terrain_seed")
 initial_rate = checked(float, check_rate, param="initial_rate")
 
 
@@ -89,18 +81,6 @@ def _cpg(args):
 
 def _sim(args):
     from .sim_node import main
-
-    return main(args)
-
-
-def _launch(args):
-    from .launch import main
-
-    return main(args)
-
-
-def _rtf(args):
-    from .rtf import main
 
     return main(args)
 
@@ -153,12 +133,6 @@ def _startup(p: argparse.ArgumentParser, peer: str) -> None:
     p.add_argument("--startup-timeout", type=positive("startup_timeout"), default=STARTUP_GRACE_S,
                    help=f"lockstep: seconds for {peer} to connect and send its first tick before "
                         "stopping with exit status 4")
-
-
-def _terrain(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--terrain", default=None, metavar="SPEC",
-                   help="the ground: flat (default), rough:H_MM, slope:DEG or steps:H_MM (docs/terrain.md)")
-    p.add_argument("--terrain-seed", type=terrain_seed, default=1, help="seed of a rough terrain (default 1)")
 
 
 def _isolation(p: argparse.ArgumentParser, ros_ip: bool = True) -> None:
@@ -220,27 +194,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     s.add_argument("--command-tf", action="store_true",
                    help="also publish base_link -> command/base_link on /tf_static (RViz's ghost of the "
                         "commanded pose)")
-    _terrain(s)
+    add_terrain(s)
     s.set_defaults(func=_guard(_sim))
 
     _add_drive(sub).set_defaults(func=_guard(_drive))
 
     la = sub.add_parser("launch", help="roscore (unless one runs), both nodes and the walk protocol")
     _common(la, 60.0)
-    la.add_argument("--seed", type=seed, default=1, help="seed of the controller's Poisson inputs")
-    la.add_argument("--schedule", default="walk", help='input-rate schedule (default "walk")')
-    la.add_argument("--drive", choices=("schedule", "none"), default="schedule",
-                    help="schedule (default): a drive node publishes --schedule; none: no built-in input, "
-                         "the robot stands until an outside node publishes <ns>/cmd_vel (geometry_msgs/Twist), "
-                         "<ns>/gait (std_msgs/String) or <ns>/input_rate")
+    add_launch_options(la, "schedule (default): a drive node publishes --schedule; none: no built-in input, "
+                           "the robot stands until an outside node publishes <ns>/cmd_vel (geometry_msgs/Twist), "
+                           "<ns>/gait (std_msgs/String) or <ns>/input_rate")
     la.add_argument("--record", default=None, metavar="FILE",
                     help="record the run: FILE.bag a ROS 1 bag (rosbag record), FILE.mcap a ROS 2 bag "
                          "(rosbag2 directory FILE/ with MCAP storage)")
     la.add_argument("--format", default=None, choices=("ros1", "ros2"),
                     help="the bag's format, whatever FILE's extension")
-    la.add_argument("--out", default=None, help="folder for the nodes' logs, timing and ROS logs")
     _isolation(la, ros_ip=False)
-    _terrain(la)
+    add_terrain(la)
     la.add_argument("--rviz", action="store_true",
                     help="open RViz with the shipped configuration (robot model, TF, odometry trail, the "
                          "commanded pose); needs DISPLAY")
@@ -248,7 +218,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     help="with --rviz: close RViz S seconds after the run (default: when you close it)")
     la.add_argument("--max-speed", type=float, default=None, metavar="X",
                     help="lockstep: at most X times real time (e.g. 1 to watch it in RViz)")
-    la.set_defaults(func=_guard(_launch))
+    la.set_defaults(func=_guard(launch_command("astrocpg.ros.config:Ros1Launch", "astrocpg.ros.launch:main")))
 
     u = sub.add_parser("urdf", help="write the robot's URDF, generated from the MuJoCo model")
     u.add_argument("--out", dest="urdf_out", default=None, metavar="FILE",
@@ -256,13 +226,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     u.set_defaults(func=_guard(_urdf))
 
     r = sub.add_parser("rtf", help="the real-time figure (Fig. 7): iteration times, misses, RTF")
-    r.add_argument("--ns", default=DEFAULT_NS, help="topic namespace")
-    r.add_argument("--duration", type=seconds, default=60.0, help="seconds of the paced run")
-    r.add_argument("--seed", type=seed, default=1, help="seed of the controller's Poisson inputs")
-    r.add_argument("--schedule", default="walk", help='input-rate schedule: "walk", "30", or "0:20,20:30,40:45"')
-    r.add_argument("--out", required=True, help="output folder (summary.json, rtf.png)")
-    r.add_argument("--lockstep-duration", type=float, default=10.0,
-                   help="seconds of a lockstep run measuring the fastest sim/wall ratio (0: skip)")
+    add_rtf_options(r, DEFAULT_NS)
     _isolation(r)
-    r.set_defaults(func=_guard(_rtf))
+    r.set_defaults(func=_guard(rtf_command("astrocpg.ros.config:Ros1Launch", "astrocpg.ros.rtf:main")))
 

@@ -12,23 +12,14 @@ import sys
 from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
+from ..ros.options import add_launch_options, add_rtf_options, add_terrain, guard, launch_command, rtf_command
 
 NODE_COMMANDS = ("cpg", "sim")
 
 
 def _guard(fn):
-    """Checks every argument before ``fn`` starts anything; a RuntimeError (ROS 2 not
-    installed, a node that did not start) becomes the one-line error of `astrocpg.cli`."""
-
-    def run(args: argparse.Namespace) -> int:
-        from ..errors import AstrocpgError
-
-        check_args(args)
-        try:
-            return int(fn(args) or 0)
-        except RuntimeError as e:
-            raise AstrocpgError(str(e)) from e
-    return run
+    """Checks every argument before ``fn`` starts anything (`astrocpg.ros.options.guard`)."""
+    return guard(fn, check_args)
 
 
 def _positive(value: float, param: str) -> None:
@@ -98,18 +89,6 @@ def _node(kind: str):
     return run
 
 
-def _launch(args):
-    from .launch import main
-
-    return main(args)
-
-
-def _rtf(args):
-    from .rtf import main
-
-    return main(args)
-
-
 def _common(p: argparse.ArgumentParser, duration_default: float) -> None:
     p.add_argument("--ns", default=DEFAULT_NS, help=f"topic namespace (default {DEFAULT_NS})")
     p.add_argument("--mode", choices=("paced", "lockstep"), default="paced",
@@ -131,14 +110,9 @@ def _wait_for(p: argparse.ArgumentParser) -> None:
                         "recorder (repeatable)")
 
 
-def _terrain(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--terrain", default=None, metavar="SPEC",
-                   help="the ground: flat (default), rough:H_MM, slope:DEG or steps:H_MM (docs/terrain.md)")
-    p.add_argument("--terrain-seed", type=int, default=1, help="seed of a rough terrain (default 1)")
-
-
-def _cpg_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=int, default=1, help="seed of the controller's Poisson inputs (parameter seed)")
+def _cpg_options(p: argparse.ArgumentParser, seed: bool = True) -> None:
+    if seed:
+        p.add_argument("--seed", type=int, default=1, help="seed of the controller's Poisson inputs (parameter seed)")
     p.add_argument("--params", default=None, help="parameter set file (parameter params; default: the built-in set)")
     p.add_argument("--gait", default="tripod", help="tripod, tetrapod, wave or auto (parameter gait; also at run time)")
 
@@ -181,21 +155,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     s.add_argument("--log", default=None, help="write the trajectory per tick: FILE.npz (+ FILE.json)")
     s.add_argument("--max-speed", type=float, default=None, metavar="X",
                    help="lockstep: at most X times real time (the trajectory is the same)")
-    _terrain(s)
+    add_terrain(s)
     _wait_for(s)
     s.set_defaults(func=_guard(_node("sim")))
 
     la = sub.add_parser("launch", help="both ROS 2 nodes and the walk protocol, discovery on loopback, "
                                        "in the domain --domain-id")
     _common(la, 60.0)
-    _cpg_options(la)
-    la.add_argument("--schedule", default="walk", help='input-rate schedule (default "walk")')
-    la.add_argument("--drive", choices=("schedule", "none"), default="schedule",
-                    help="schedule (default): the CPG node follows --schedule; none: the robot stands until an "
-                         "outside node publishes <ns>/cmd_vel, <ns>/goal, <ns>/gait or <ns>/input_rate")
+    add_launch_options(la, "schedule (default): the CPG node follows --schedule; none: the robot stands until an "
+                           "outside node publishes <ns>/cmd_vel, <ns>/goal, <ns>/gait or <ns>/input_rate")
+    _cpg_options(la, seed=False)
     la.add_argument("--record", default=None, metavar="FILE.mcap",
                     help="record the live ROS 2 graph: a rosbag2 directory FILE/ with MCAP storage")
-    la.add_argument("--out", default=None, help="folder for the nodes' logs, timing and ROS logs")
     la.add_argument("--max-speed", type=float, default=None, metavar="X",
                     help="lockstep: at most X times real time")
     la.add_argument("--live", action="store_true",
@@ -203,19 +174,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     la.add_argument("--live-host", default="127.0.0.1", metavar="IP", help="the live view's address (default loopback)")
     la.add_argument("--live-port", type=int, default=8765, help="the live view's port (default %(default)s)")
     _isolation(la)
-    _terrain(la)
-    la.set_defaults(func=_guard(_launch))
+    add_terrain(la)
+    la.set_defaults(func=_guard(launch_command("astrocpg.ros2.config:Ros2Launch", "astrocpg.ros2.launch:main")))
 
     r = sub.add_parser("rtf", help="the real-time figure (Fig. 7) over ROS 2: iteration times, misses, RTF")
-    r.add_argument("--ns", default=DEFAULT_NS, help=f"topic namespace (default {DEFAULT_NS})")
-    r.add_argument("--duration", type=float, default=60.0, help="seconds of the paced run")
-    r.add_argument("--seed", type=int, default=1)
-    r.add_argument("--schedule", default="walk")
-    r.add_argument("--out", required=True, help="output folder (summary.json, rtf.png)")
-    r.add_argument("--lockstep-duration", type=float, default=10.0,
-                   help="seconds of a lockstep run measuring the fastest sim/wall ratio (0: skip)")
+    add_rtf_options(r, DEFAULT_NS)
     _isolation(r)
-    r.set_defaults(func=_guard(_rtf))
+    r.set_defaults(func=_guard(rtf_command("astrocpg.ros2.config:Ros2Launch", "astrocpg.ros2.rtf:main")))
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,113 @@
+"""What the parsers of `astrocpg ros ...` (`astrocpg.ros.cli`) and `astrocpg ros2 ...`
+(`astrocpg.ros2.cli`) share: the flags both launches and both real-time figures take,
+the guard every command runs through, and the one way a launch's config is built from
+the parsed flags (`launch_config`).
+
+A flag becomes a config field by its name: ``--drive`` sets ``drive``, ``--duration``
+``duration_s`` (the unit suffix, as `astrocpg.commandline.flag_names` maps errors back),
+``--out`` ``out_dir``, ``--format`` ``record_format``. An option of both launches is
+therefore a field of `astrocpg.ros.config.LaunchConfig` and one ``add_argument`` in
+`add_launch_options`. Building the parsers imports no numpy, MuJoCo or ROS library.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import importlib
+from typing import TYPE_CHECKING, Any, Callable, TypeVar
+
+from ..checks import check_seed
+from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
+from ..errors import AstrocpgError
+
+if TYPE_CHECKING:
+    from .config import LaunchConfig
+
+C = TypeVar("C", bound="LaunchConfig")
+#: Flags whose names are not their fields' (besides a unit suffix).
+FIELD_OF_DEST = {"out": "out_dir", "format": "record_format"}
+
+terrain_seed = checked(int, check_seed, param="terrain_seed")
+
+
+def guard(fn: Callable[[argparse.Namespace], Any],
+          check: Callable[[argparse.Namespace], None] | None = None) -> Callable[[argparse.Namespace], int]:
+    """``fn`` after ``check`` (what the argument types cannot check, before anything
+    starts); a RuntimeError of ROS (no master, not installed, a node that did not start)
+    becomes the one-line error of `astrocpg.cli`."""
+
+    def run(args: argparse.Namespace) -> int:
+        if check is not None:
+            check(args)
+        try:
+            return int(fn(args) or 0)
+        except RuntimeError as e:
+            raise AstrocpgError(str(e)) from e
+
+    return run
+
+
+def launch_config(cls: type[C], args: argparse.Namespace, **fixed: Any) -> C:
+    """The config of class `cls` from the parsed flags (each field from the flag of its
+    name, see the module's docstring; ``fixed`` fields as given), checked as it is built."""
+    values: dict[str, Any] = {}
+    names = {f.name for f in dataclasses.fields(cls)}
+    for dest, value in vars(args).items():
+        name = FIELD_OF_DEST.get(dest, dest)
+        if name not in names:
+            name = next((dest + u for u in UNIT_SUFFIXES if dest + u in names), name)
+        if name in names:
+            values[name] = value
+    values.update(fixed)
+    return cls(**values)
+
+
+def _named(target: str) -> Any:
+    module, _, name = target.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def launch_command(config: str, main: str) -> Callable[[argparse.Namespace], int]:
+    """A launch command: the config class ``"module:Class"`` built from the flags
+    (`launch_config`), handed to ``"module:main"``; both imported when it runs."""
+
+    def run(args: argparse.Namespace) -> int:
+        return int(_named(main)(launch_config(_named(config), args)))
+
+    return run
+
+
+def rtf_command(config: str, main: str) -> Callable[[argparse.Namespace], int]:
+    """An rtf command: ``main(out, config, lockstep_duration_s)`` with the launch's config
+    built from the flags (its ``out_dir`` is the runs' own, under ``--out``)."""
+
+    def run(args: argparse.Namespace) -> int:
+        return int(_named(main)(args.out, launch_config(_named(config), args, out_dir=None), args.lockstep_duration))
+
+    return run
+
+
+def add_terrain(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--terrain", default=None, metavar="SPEC",
+                   help="the ground: flat (default), rough:H_MM, slope:DEG or steps:H_MM (docs/terrain.md)")
+    p.add_argument("--terrain-seed", type=terrain_seed, default=1, help="seed of a rough terrain (default 1)")
+
+
+def add_launch_options(p: argparse.ArgumentParser, drive_help: str) -> None:
+    """The flags of `astrocpg.ros.config.LaunchConfig` that ``_common`` of each CLI does not add."""
+    p.add_argument("--seed", type=seed, default=1, help="seed of the controller's Poisson inputs")
+    p.add_argument("--schedule", default="walk", help='input-rate schedule (default "walk")')
+    p.add_argument("--drive", choices=("schedule", "none"), default="schedule", help=drive_help)
+    p.add_argument("--out", default=None, help="folder for the nodes' logs, timing and ROS logs")
+
+
+def add_rtf_options(r: argparse.ArgumentParser, ns_default: str) -> None:
+    """The flags of `astrocpg ros rtf` and `astrocpg ros2 rtf` beside their isolation's."""
+    r.add_argument("--ns", default=ns_default, help=f"topic namespace (default {ns_default})")
+    r.add_argument("--duration", type=seconds, default=60.0, help="seconds of the paced run")
+    r.add_argument("--seed", type=seed, default=1, help="seed of the controller's Poisson inputs")
+    r.add_argument("--schedule", default="walk", help='input-rate schedule: "walk", "30", or "0:20,20:30,40:45"')
+    r.add_argument("--out", required=True, help="output folder (summary.json, rtf.png)")
+    r.add_argument("--lockstep-duration", type=float, default=10.0,
+                   help="seconds of a lockstep run measuring the fastest sim/wall ratio (0: skip)")

@@ -1,0 +1,197 @@
+"""A ROS launch's options as one typed config: checked when built, built by the command line
+from every launch flag, and light (no ROS library, numpy or MuJoCo to build one).
+
+These need no ROS installation: nothing here starts a process."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import get_args
+
+import pytest
+
+from astrocpg.errors import AstrocpgError
+from astrocpg.ros.config import BAG_FORMATS, DRIVES, MODES, Drive, LaunchConfig, Mode, Ros1Launch
+from astrocpg.ros2.config import Discovery, Ros2Launch
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: (config class, field values, the field the one line must name, and the value)
+BAD = [
+    (Ros1Launch, dict(mode="Paced"), "mode", "'Paced'"),
+    (Ros2Launch, dict(mode="fast"), "mode", "'fast'"),
+    (Ros1Launch, dict(drive="off"), "drive", "'off'"),
+    (Ros2Launch, dict(drive=None), "drive", "None"),
+    (Ros1Launch, dict(duration_s=float("nan")), "duration_s", "nan"),
+    (Ros2Launch, dict(duration_s=-3), "duration_s", "-3"),
+    (Ros1Launch, dict(seed=1.5), "seed", "1.5"),
+    (Ros1Launch, dict(schedule="0:abc"), "schedule", "'0:abc'"),
+    (Ros2Launch, dict(max_speed=2.0), "max_speed", "2.0"),                     # paced: not for it
+    (Ros1Launch, dict(mode="lockstep", max_speed=0), "max_speed", "0"),
+    (Ros1Launch, dict(terrain="rough:99"), "terrain", "'rough:99'"),
+    (Ros2Launch, dict(terrain_seed=-1), "terrain_seed", "-1"),
+    (Ros1Launch, dict(record="run.txt"), "record", "'run.txt'"),
+    (Ros1Launch, dict(record="run.bag", record_format="bag"), "record_format", "'bag'"),
+    (Ros1Launch, dict(master="localhost:11311"), "master", "'localhost:11311'"),
+    (Ros1Launch, dict(ros_ip="nowhere"), "ros_ip", "'nowhere'"),
+    (Ros1Launch, dict(rviz_linger_s="5"), "rviz_linger_s", "'5'"),
+    (Ros2Launch, dict(record="run.bag"), "record", "'run.bag'"),
+    (Ros2Launch, dict(gait="trot"), "gait", "'trot'"),
+    (Ros2Launch, dict(domain_id=102), "domain_id", "102"),
+    (Ros2Launch, dict(discovery="everywhere"), "discovery", "'everywhere'"),
+    (Ros2Launch, dict(live_port=70000), "live_port", "70000"),
+    (Ros2Launch, dict(live_host="host"), "live_host", "'host'"),
+]
+
+
+@pytest.mark.parametrize("cls, values, field, shown", BAD, ids=[f"{c.__name__}-{f}" for c, _, f, _ in BAD])
+def test_a_bad_field_is_one_line_naming_it_and_its_value(cls, values, field, shown):
+    with pytest.raises(AstrocpgError) as e:
+        cls(**values)
+    msg = str(e.value)
+    assert e.value.param == field and msg.startswith(f"{field} = {shown} ") and "\n" not in msg, msg
+
+
+def test_a_config_is_frozen_and_a_changed_copy_is_checked_again():
+    c = Ros1Launch(mode="lockstep", duration_s=4, max_speed=1)
+    assert (c.duration_s, c.max_speed) == (4.0, 1.0) and isinstance(c.duration_s, float)  # normalised once
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        c.mode = "paced"  # type: ignore[misc]
+    with pytest.raises(AstrocpgError, match="max_speed = 1.0 applies to --mode lockstep only"):
+        c.but(mode="paced")
+    assert c.but(mode="paced", max_speed=None).mode == "paced" and c.mode == "lockstep"
+
+
+def test_the_closed_sets_are_the_types_and_the_flags_choices():
+    """mode, drive, the bag's format and ROS 2's discovery: one list each, the Literal type
+    the checks and the command line's choices read."""
+    from astrocpg.cli import build_parser
+    from astrocpg.ros2.env import DISCOVERY_RANGES
+
+    assert MODES == get_args(Mode) == ("paced", "lockstep") and DRIVES == get_args(Drive) == ("schedule", "none")
+    assert BAG_FORMATS == ("ros1", "ros2") and get_args(Discovery) == DISCOVERY_RANGES
+    for words, flag, values in ((("ros", "launch"), "--mode", MODES), (("ros2", "launch"), "--mode", MODES),
+                                (("ros", "launch"), "--drive", DRIVES), (("ros2", "launch"), "--drive", DRIVES),
+                                (("ros", "launch"), "--format", BAG_FORMATS),
+                                (("ros2", "launch"), "--discovery", DISCOVERY_RANGES)):
+        action = next(a for a in _parser(build_parser(), words)._actions if flag in a.option_strings)
+        assert tuple(action.choices) == values, (words, flag, action.choices)
+
+
+def _parser(parser, words):
+    import argparse
+
+    p = parser
+    for w in words:
+        p = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction)).choices[w]
+    return p
+
+
+@pytest.mark.parametrize("cls, words", [(Ros1Launch, ("ros", "launch")), (Ros2Launch, ("ros2", "launch"))])
+def test_every_launch_flag_is_a_field_and_the_defaults_agree(cls, words):
+    """No flag is dropped on its way to the config (a new option needs its field), and the
+    command line's defaults are the config's."""
+    from astrocpg.cli import build_parser
+    from astrocpg.ros.options import launch_config
+
+    fields = {f.name for f in dataclasses.fields(cls)}
+    p = _parser(build_parser(), words)
+    dests = {a.dest for a in p._actions if a.option_strings and a.dest != "help"}
+    built = launch_config(cls, build_parser().parse_args(list(words)))
+    unmatched = [d for d in dests if not any(n in fields for n in (d, d + "_s", {"out": "out_dir",
+                                                                                "format": "record_format"}.get(d)))]
+    assert not unmatched, unmatched
+    assert built == cls(), (built, cls())
+    flags = build_parser().parse_args([*words, "--mode", "lockstep", "--duration", "7", "--drive", "none",
+                                       "--max-speed", "2", "--terrain", "slope:5", "--out", "o", "--seed", "4"])
+    c = launch_config(cls, flags)
+    assert (c.mode, c.duration_s, c.drive, c.max_speed, c.terrain, c.out_dir, c.seed) == \
+        ("lockstep", 7.0, "none", 2.0, "slope:5", "o", 4)
+
+
+def test_both_launches_share_the_common_fields():
+    common = [f.name for f in dataclasses.fields(LaunchConfig)]
+    assert [f.name for f in dataclasses.fields(Ros1Launch)][:len(common)] == common
+    assert [f.name for f in dataclasses.fields(Ros2Launch)][:len(common)] == common
+    assert issubclass(Ros1Launch, LaunchConfig) and issubclass(Ros2Launch, LaunchConfig)
+
+
+def test_the_nodes_flags_follow_from_the_config(tmp_path):
+    c = Ros2Launch(mode="lockstep", duration_s=5, max_speed=2, terrain="rough:10", terrain_seed=3, seed=9)
+    sim, cpg = c.sim_args(tmp_path), c.cpg_args(tmp_path)
+    assert sim[sim.index("--duration") + 1] == "5.0" and sim[sim.index("--max-speed") + 1] == "2.0"
+    assert sim[sim.index("--terrain") + 1:sim.index("--terrain") + 4] == ["rough:10", "--terrain-seed", "3"]
+    assert cpg[cpg.index("--seed") + 1] == "9" and "--realtime" not in cpg
+    paced = c.but(mode="paced", max_speed=None, realtime=True)
+    assert paced.sim_args(tmp_path)[paced.sim_args(tmp_path).index("--duration") + 1] == "0"  # until stopped
+    assert "--realtime" in paced.cpg_args(tmp_path)
+
+
+def test_building_a_config_imports_no_ros_library_numpy_or_mujoco():
+    code = ("import sys; from astrocpg.ros.config import Ros1Launch; from astrocpg.ros2.config import Ros2Launch; "
+            "Ros1Launch(mode='lockstep', terrain='rough:10', record='x.bag', master='http://127.0.0.1:1'); "
+            "Ros2Launch(gait='wave', domain_id=7); "
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in ('rospy', 'rclpy', 'numpy', 'mujoco')))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "[]", r.stdout + r.stderr
+
+
+def test_what_only_the_machine_can_say_is_refused_before_any_folder_exists(tmp_path, monkeypatch):
+    """A bag in a folder that cannot be written, RViz without a display: AstrocpgError from the
+    launch itself before its run folder is made."""
+    from astrocpg.ros.launch import run_launch
+    from astrocpg.ros2.launch import run_launch2
+
+    (tmp_path / "file").write_text("")
+    out = tmp_path / "run"
+    with pytest.raises(AstrocpgError, match="record = .* cannot be written"):
+        run_launch(Ros1Launch(record=str(tmp_path / "file" / "x.bag"), out_dir=str(out)))
+    monkeypatch.delenv("DISPLAY", raising=False)
+    with pytest.raises(AstrocpgError, match="rviz = True needs an X display"):
+        run_launch(Ros1Launch(rviz=True, out_dir=str(out)))
+    (tmp_path / "taken").mkdir()
+    with pytest.raises(AstrocpgError, match="exists already"):
+        run_launch2(Ros2Launch(record=str(tmp_path / "taken.mcap"), out_dir=str(out)))
+    with pytest.raises(AstrocpgError, match="record = .* would be the run's folder"):
+        run_launch2(Ros2Launch(record=str(tmp_path / "run.mcap"), out_dir=str(out)))
+    assert not out.exists()
+
+
+def test_the_rtf_summary_is_one_function_for_both_versions(tmp_path, monkeypatch):
+    """`measure_rtf` with a stand-in launch (only to isolate the summary from ROS): the paced
+    run's statistics, the lockstep run's ratio, the files, for ROS 1 and ROS 2 alike."""
+    import numpy as np
+
+    from astrocpg.ros.processes import LaunchResult, StopFlag
+    from astrocpg.ros.rtf_figure import measure_rtf, rtf_configs
+
+    stats = {"iterations": 100, "p50_ms": 0.5, "p90_ms": 0.8, "p99_ms": 1.5, "max_ms": 3.0, "mean_ms": 0.6,
+             "deadline_misses": 0, "real_time_factor": 1.0, "paper_rtf_texec_over_twc": 0.06}
+    seen = []
+
+    def launch(config, stop):
+        seen.append(config)
+        out = Path(config.out_dir)
+        out.mkdir(parents=True)
+        if config.mode == "paced":
+            np.savez(out / "cpg_stats.npz", exec_s=np.full(100, 6e-4), start_s=np.arange(100) * 0.01)
+            return LaunchResult("paced", config.duration_s, out, exit_codes={"cpg": 0}, cpg=dict(stats),
+                                sim={"final_position": [0.5, 0, 0]})
+        return LaunchResult("lockstep", config.duration_s, out, exit_codes={"cpg": 0},
+                            cpg={**stats, "real_time_factor": 4.25})
+
+    for cls, mw in ((Ros1Launch, None), (Ros2Launch, "ROS 2")):
+        seen.clear()
+        d = tmp_path / cls.__name__
+        paced, ls = rtf_configs(cls(duration_s=12, seed=3, realtime=True), str(d), 5.0)
+        s = measure_rtf(launch, paced, ls, str(d), StopFlag(), middleware=mw)
+        assert [c.mode for c in seen] == ["paced", "lockstep"] and seen[1].duration_s == 5.0 and not seen[1].realtime
+        assert (s["iterations"], s["p99_ms"], s["duration_s"], s["seed"], s["realtime"]) == (100, 1.5, 12.0, 3, True)
+        assert s["headroom_twc_over_texec"] == pytest.approx(10 / 0.6) and s["sim_distance_m"] == 0.5
+        assert s["lockstep_real_time_factor"] == 4.25 and s.get("middleware") == mw
+        assert json.loads((d / "summary.json").read_text()) == s
+        assert (d / "rtf.png").stat().st_size > 0 and len((d / "iterations.csv").read_text().splitlines()) == 101

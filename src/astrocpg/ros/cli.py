@@ -52,17 +52,13 @@ def positive(param: str) -> Callable[[str], float]:
 
 
 def _check_common(args: argparse.Namespace) -> None:
-    """What the argument types cannot check, before anything starts: --ros-ip an IP
-    address (it then applies to this process's nodes), --master a master's URI, the
-    terrain, the schedule."""
+    """What the argument types of a node or tool command cannot check, before anything
+    starts: --ros-ip an IP address (it then applies to this process's nodes), the terrain,
+    the schedule. (`launch` and `rtf` check every flag in their config.)"""
     if hasattr(args, "ros_ip"):
         from .master import choose_ros_ip
 
         choose_ros_ip(args.ros_ip)
-    if getattr(args, "master", None) is not None:
-        from .master import check_master_uri
-
-        check_master_uri(args.master)
     if getattr(args, "terrain", None) is not None:
         from astrocpg.robot.terrain import Terrain
 
@@ -218,7 +214,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     help="with --rviz: close RViz S seconds after the run (default: when you close it)")
     la.add_argument("--max-speed", type=float, default=None, metavar="X",
                     help="lockstep: at most X times real time (e.g. 1 to watch it in RViz)")
-    la.set_defaults(func=_guard(launch_command("astrocpg.ros.config:Ros1Launch", "astrocpg.ros.launch:main")))
+    la.set_defaults(func=guard(launch_command("astrocpg.ros.config:Ros1Launch", "astrocpg.ros.launch:main")))
 
     u = sub.add_parser("urdf", help="write the robot's URDF, generated from the MuJoCo model")
     u.add_argument("--out", dest="urdf_out", default=None, metavar="FILE",
@@ -228,5 +224,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     r = sub.add_parser("rtf", help="the real-time figure (Fig. 7): iteration times, misses, RTF")
     add_rtf_options(r, DEFAULT_NS)
     _isolation(r)
-    r.set_defaults(func=_guard(rtf_command("astrocpg.ros.config:Ros1Launch", "astrocpg.ros.rtf:main")))
+    r.set_defaults(func=guard(rtf_command("astrocpg.ros.config:Ros1Launch", "astrocpg.ros.rtf:main")))
 

@@ -64,8 +64,8 @@ def check_factor(value: object, param: str) -> float:
     return x
 
 
-def check_writable_file(path: str, param: str) -> Path:
-    """A file that can be created at `path` (not a folder, in a writable folder): resolved."""
+def check_bag_file(path: str, param: str) -> Path:
+    """A ROS 1 bag file that can be created at `path` (not a folder, in a writable folder): resolved."""
     p = Path(path).resolve()
     if p.is_dir():
         raise AstrocpgError(param=param, value=path, reason="is a folder; a ROS 1 bag is a file")
@@ -238,7 +238,7 @@ class Ros1Launch(LaunchConfig):
                 require_extra("rosbags", "ros", "recording a ROS 2 bag", param="record")
                 rec = check_bag2_path(self.record, param="record").resolve()
             else:
-                rec = check_writable_file(self.record, "record")
+                rec = check_bag_file(self.record, "record")
         if self.rviz:
             if not os.environ.get("DISPLAY"):
                 raise AstrocpgError(param="rviz", value=True, reason="needs an X display and DISPLAY is not set "

@@ -34,8 +34,9 @@ terrain_seed = checked(int, check_seed, param="terrain_seed")
 def guard(fn: Callable[[argparse.Namespace], Any],
           check: Callable[[argparse.Namespace], None] | None = None) -> Callable[[argparse.Namespace], int]:
     """``fn`` after ``check`` (what the argument types cannot check, before anything
-    starts); a RuntimeError of ROS (no master, not installed, a node that did not start)
-    becomes the one-line error of `astrocpg.cli`."""
+    starts; a launch or rtf command needs none, its config checks every flag); a
+    RuntimeError of ROS (no master, not installed, a node that did not start) becomes the
+    one-line error of `astrocpg.cli`."""
 
     def run(args: argparse.Namespace) -> int:
         if check is not None:
@@ -73,7 +74,8 @@ def launch_command(config: str, main: str) -> Callable[[argparse.Namespace], int
     (`launch_config`), handed to ``"module:main"``; both imported when it runs."""
 
     def run(args: argparse.Namespace) -> int:
-        return int(_named(main)(launch_config(_named(config), args)))
+        checked_config = launch_config(_named(config), args)  # before the command's heavy imports
+        return int(_named(main)(checked_config))
 
     return run
 
@@ -83,7 +85,8 @@ def rtf_command(config: str, main: str) -> Callable[[argparse.Namespace], int]:
     built from the flags (its ``out_dir`` is the runs' own, under ``--out``)."""
 
     def run(args: argparse.Namespace) -> int:
-        return int(_named(main)(args.out, launch_config(_named(config), args, out_dir=None), args.lockstep_duration))
+        checked_config = launch_config(_named(config), args, out_dir=None)  # before the command's heavy imports
+        return int(_named(main)(args.out, checked_config, args.lockstep_duration))
 
     return run
 

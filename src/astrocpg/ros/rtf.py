@@ -8,14 +8,13 @@ ROS 2. Writes DIR/rtf.png, DIR/iterations.csv and DIR/summary.json.
 
 from __future__ import annotations
 
-import sys
 from typing import Any
 
 from .config import Ros1Launch
-from .launch import LaunchInterrupted, run_launch
+from .launch import run_launch
 from .master import require_rospy
 from .processes import stop_signals
-from .rtf_figure import measure_rtf, print_rtf, rtf_configs
+from .rtf_figure import measure_rtf, report_rtf, rtf_configs
 
 __all__ = ["main", "run_rtf"]
 
@@ -32,10 +31,4 @@ def run_rtf(out_dir: str, config: Ros1Launch | None = None, lockstep_duration_s:
 
 def main(out_dir: str, config: Ros1Launch, lockstep_duration_s: float) -> int:
     """`astrocpg ros rtf` (its options built by `astrocpg.ros.cli`)."""
-    try:
-        s = run_rtf(out_dir, config, lockstep_duration_s)
-    except LaunchInterrupted as e:
-        print(f"astrocpg ros rtf: {e}: stopped every process it started; no figure written", file=sys.stderr)
-        return 128 + e.signum
-    print_rtf(s, out_dir)
-    return 0
+    return report_rtf(lambda: run_rtf(out_dir, config, lockstep_duration_s), "astrocpg ros rtf", out_dir)

@@ -22,13 +22,14 @@ Definitions (docs/ros.md):
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
 from ..errors import AstrocpgError
 from ..lazy import lazy_module
 from .config import LaunchConfig
-from .processes import LaunchResult, StopFlag
+from .processes import LaunchInterrupted, LaunchResult, StopFlag
 from .timing import PERIOD_S
 
 if TYPE_CHECKING:
@@ -100,8 +101,20 @@ def measure_rtf(launch: Callable[[C, StopFlag], LaunchResult], paced: C, lockste
     return summary
 
 
+def report_rtf(run: Callable[[], dict[str, Any]], who: str, out_dir: str, label: str = "") -> int:
+    """Measure for the command line `who`: the summary's line and exit status 0, or one line
+    and 128 + the signal's number if a signal stopped it (no figure then)."""
+    try:
+        s = run()
+    except LaunchInterrupted as e:
+        print(f"{who}: {e}: stopped every process it started; no figure written", file=sys.stderr)
+        return 128 + e.signum
+    print_rtf(s, out_dir, label)
+    return 0
+
+
 def print_rtf(s: dict[str, Any], out_dir: str, label: str = "") -> None:
-    """The summary's line and where the files are, as `astrocpg ros rtf` prints them."""
+    """The summary's line and where the files are."""
     print(f"[rtf] {label}{s['iterations']} iterations: p50 {s['p50_ms']:.3f} ms, p99 {s['p99_ms']:.3f} ms, "
           f"max {s['max_ms']:.3f} ms, {s['deadline_misses']} deadline misses; sim/wall "
           f"{s['real_time_factor']:.3f}; t_exec/t_wc {s['paper_rtf_texec_over_twc']:.4f}"

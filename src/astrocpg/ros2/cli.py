@@ -175,19 +175,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     la.add_argument("--live-port", type=int, default=8765, help="the live view's port (default %(default)s)")
     _isolation(la)
     add_terrain(la)
-    la.set_defaults(func=_guard(launch_command("astrocpg.ros2.config:Ros2Launch", "astrocpg.ros2.launch:main")))
+    la.set_defaults(func=guard(launch_command("astrocpg.ros2.config:Ros2Launch", "astrocpg.ros2.launch:main")))
 
     r = sub.add_parser("rtf", help="the real-time figure (Fig. 7) over ROS 2: iteration times, misses, RTF")
     add_rtf_options(r, DEFAULT_NS)
     _isolation(r)
-    r.set_defaults(func=_guard(rtf_command("astrocpg.ros2.config:Ros2Launch", "astrocpg.ros2.rtf:main")))
+    r.set_defaults(func=guard(rtf_command("astrocpg.ros2.config:Ros2Launch", "astrocpg.ros2.rtf:main")))
 
 
 def main(argv=None) -> int:
+    """`python -m astrocpg.ros2 ...`, how a launch starts its nodes. A SIGINT that arrives
+    before a node has installed its own handler (its launcher stopping it while it still
+    loads rclpy) ends it quietly with 130, not with a KeyboardInterrupt traceback."""
     p = argparse.ArgumentParser(prog="astrocpg")
     register(p.add_subparsers(dest="command", required=True))
     args = p.parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:
+        return 130  # 128 + SIGINT
 
 
 if __name__ == "__main__":

@@ -8,11 +8,10 @@ Writes DIR/rtf.png, DIR/iterations.csv and DIR/summary.json (``middleware``: ROS
 
 from __future__ import annotations
 
-import sys
 from typing import Any
 
-from ..ros.processes import LaunchInterrupted, stop_signals
-from ..ros.rtf_figure import measure_rtf, print_rtf, rtf_configs
+from ..ros.processes import stop_signals
+from ..ros.rtf_figure import measure_rtf, report_rtf, rtf_configs
 from .config import Ros2Launch
 from .env import require_installed
 from .launch import run_launch2
@@ -28,10 +27,4 @@ def run_rtf2(out_dir: str, config: Ros2Launch | None = None, lockstep_duration_s
 
 def main(out_dir: str, config: Ros2Launch, lockstep_duration_s: float) -> int:
     """`astrocpg ros2 rtf` (its options built by `astrocpg.ros2.cli`)."""
-    try:
-        s = run_rtf2(out_dir, config, lockstep_duration_s)
-    except LaunchInterrupted as e:
-        print(f"astrocpg ros2 rtf: {e}: stopped every process it started; no figure written", file=sys.stderr)
-        return 128 + e.signum
-    print_rtf(s, out_dir, "ROS 2: ")
-    return 0
+    return report_rtf(lambda: run_rtf2(out_dir, config, lockstep_duration_s), "astrocpg ros2 rtf", out_dir, "ROS 2: ")

@@ -159,4 +159,5 @@ def test_the_shared_ros_modules_import_no_ros_library(rel):
 
 
 def test_the_ros_library_check_sees_one():
-    assert ros_library_imports("def f():\n    import rclpy.node\n    from rospy import Publisher\n") == {"rclpy", "rospy"}
+    text = "def f():\n    import rclpy.node\n    from rospy import Publisher\n"
+    assert ros_library_imports(text) == {"rclpy", "rospy"}

@@ -44,8 +44,8 @@ else:  # loaded on first use: checking a launch's arguments needs none
 
 from .config import Ros1Launch
 from .master import Roscore, free_port, loopback_env, master_proxy, master_up, master_uri, require_rospy
-from .processes import (LaunchInterrupted, LaunchResult, Procs, StopFlag, ended, read_summaries, report, run_folder,
-                        run_to_end, spawn, stop_children, stop_signals, wait_proc)
+from .processes import (LaunchInterrupted, LaunchResult, Procs, StopFlag, ended, node_logs, read_summaries, report,
+                        run_folder, run_to_end, spawn, stop_children, stop_signals, wait_proc)
 from .protocol import Topics
 
 __all__ = ["LaunchInterrupted", "LaunchResult", "Ros1Launch", "StopFlag", "main", "run_launch", "run_ticks"]
@@ -188,7 +188,7 @@ def run_launch(config: Ros1Launch | None = None, stop: StopFlag | None = None) -
     core: Roscore | None = None
     interrupted: LaunchInterrupted | None = None
     quiet = config.quiet
-    node_log = (lambda name: out / f"{name}.log") if quiet else (lambda name: None)
+    node_log = node_logs(out, quiet)
     with stop_signals(stop) as sig:
         try:
             sig.check()

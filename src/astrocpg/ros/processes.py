@@ -221,6 +221,11 @@ def run_folder(out_dir: str | None, prefix: str) -> tuple[Path, str | None]:
     return out, None
 
 
+def node_logs(out: Path, quiet: bool) -> Callable[[str], Path | None]:
+    """Where a node's output goes: ``out/<name>.log`` when quiet, else the launcher's own."""
+    return (lambda name: out / f"{name}.log") if quiet else (lambda name: None)
+
+
 def print_result(res: LaunchResult, out_given: bool) -> None:
     """The run's few lines: the CPG node's timing, where the robot got to, the bag, the logs."""
     cpg, sim = res.cpg, res.sim

@@ -20,8 +20,8 @@ import sys
 import time
 from pathlib import Path
 
-from ..ros.processes import (LaunchInterrupted, LaunchResult, Procs, StopFlag, ended, read_summaries, report, run_folder,
-                             run_to_end, spawn, stop_children, stop_signals, wait_ready)
+from ..ros.processes import (LaunchInterrupted, LaunchResult, Procs, StopFlag, ended, node_logs, read_summaries,
+                             report, run_folder, run_to_end, spawn, stop_children, stop_signals, wait_ready)
 from .config import Ros2Launch
 from .env import require_installed, ros2_env
 
@@ -49,7 +49,7 @@ def run_launch2(config: Ros2Launch | None = None, stop: StopFlag | None = None) 
     t_start = time.monotonic()
     procs: Procs = {}
     interrupted: LaunchInterrupted | None = None
-    log = (lambda n: out / f"{n}.log") if quiet else (lambda n: None)
+    log = node_logs(out, quiet)
     with stop_signals(stop) as sig:
         try:
             sig.check()

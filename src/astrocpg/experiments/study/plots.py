@@ -3,19 +3,31 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
-from .spec import _numeric_axis
-from .store import StudyResult, format_value
+from .spec import StudySpec, _numeric_axis, format_value
+
+
+class PlottableStudy(Protocol):
+    """What the plots read of a study (the store's `StudyResult` is one): the store saves its plots, so
+    the plots name only this and never import the store."""
+
+    spec: StudySpec
+    rows: list[dict[str, Any]]
+
+    def combinations(self, *, without: str | None = None) -> list[dict[str, Any]]: ...
+
+    def by_axis(self, axis: str, column: str = ..., fixed: dict[str, Any] | None = None) -> dict[str, list[Any]]: ...
+
 
 def combination_label(fixed: dict[str, Any]) -> str:
     """``motor.coxa_delay=10, terrain=flat`` (empty when nothing else is swept)."""
     return ", ".join(f"{k}={format_value(v)}" for k, v in fixed.items())
 
 
-def plot_study(result: StudyResult, out: Path, column: str = "speed_m_s") -> dict[str, str]:
+def plot_study(result: PlottableStudy, out: Path, column: str = "speed_m_s") -> dict[str, str]:
     """One plot per swept numeric input, a line per combination of the other swept inputs (its band:
     the range over that combination's trials); a heat map for two, a panel per combination of the rest."""
     import matplotlib

@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
@@ -130,6 +131,20 @@ def params_for(inputs: dict[str, Any], base_params: dict[str, Any] | None) -> An
 
 
 _NUMERIC = set(WALK_COLUMNS)
+
+
+def format_value(v: Any) -> str:
+    """Deterministic text: repr of floats (exact round trip), integers, names; None -> empty."""
+    if v is None:
+        return ""
+    if isinstance(v, (bool, np.bool_)):
+        return str(int(v))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        x = float(v)
+        return repr(x) if math.isfinite(x) else ""
+    return str(v)
 
 
 def _numeric_axis(a: Axis) -> bool:

@@ -20,20 +20,8 @@ from typing import Any, Iterable
 import numpy as np
 
 from ...errors import AstrocpgError
-from .spec import _NUMERIC, StudySpec, _number_or_name, _numeric_axis, code_fingerprint
+from .spec import _NUMERIC, StudySpec, _number_or_name, _numeric_axis, code_fingerprint, format_value
 
-def format_value(v: Any) -> str:
-    """Deterministic text: repr of floats (exact round trip), integers, names; None -> empty."""
-    if v is None:
-        return ""
-    if isinstance(v, (bool, np.bool_)):
-        return str(int(v))
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        x = float(v)
-        return repr(x) if math.isfinite(x) else ""
-    return str(v)
 
 
 def _row_text(cells: Iterable[str]) -> str:

@@ -3,6 +3,7 @@
 - `space`: the search space (``KEY=LO:HI[:log]``, list elements as ``KEY[i]``);
 - `objectives`: what a tune optimises (speed, progress, cost of transport, support), the
   constraints every trial must meet, and the trial function the workers run;
+- `spec`: `TuneSpec`, what defines a tune's trials (plain data);
 - `runner`: `tune()`, Optuna's ask-and-tell in batches over a real RDB store (resumable);
 - `report`: the chosen parameter sets with their provenance, and the HTML report;
 - `command`: `astrocpg tune`.
@@ -17,14 +18,15 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 #: Public name -> the module (of this package) that defines it.
-_HOME = {"CONSTRAINTS": "objectives", "OBJECTIVES": "objectives", "SAMPLERS": "runner", "TuneResult": "runner",
-         "TuneSpec": "runner", "make_spec": "runner", "tune": "runner"}
+_HOME = {"CONSTRAINTS": "objectives", "OBJECTIVES": "objectives", "SAMPLERS": "spec", "TuneResult": "runner",
+         "TuneSpec": "spec", "make_spec": "runner", "tune": "runner"}
 
 __all__ = sorted(_HOME)
 
 if TYPE_CHECKING:
     from .objectives import CONSTRAINTS, OBJECTIVES
-    from .runner import SAMPLERS, TuneResult, TuneSpec, make_spec, tune
+    from .runner import TuneResult, make_spec, tune
+    from .spec import SAMPLERS, TuneSpec
 
 
 def __getattr__(name: str) -> Any:

@@ -12,23 +12,40 @@ from __future__ import annotations
 import html
 import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import tomli_w
 
 from .objectives import CONSTRAINTS, objective_info
+from .space import trial_params
 
-if TYPE_CHECKING:
-    from .runner import TuneResult
+from .spec import TuneSpec
+
+
+class TuneView(Protocol):
+    """What the report reads of a finished tune (the runner's `TuneResult` is one): the result writes
+    its report, so the report names only this and never imports the runner."""
+
+    spec: TuneSpec
+    study: Any
+    name: str
+    storage: str
+    files: dict[str, Any]
+
+    @property
+    def best(self) -> list[Any]: ...
+
+    @property
+    def summary(self) -> dict[str, Any]: ...
 
 REPORT_FILE = "tune.html"
 
 
-def set_name(result: "TuneResult", trial: Any) -> str:
+def set_name(result: TuneView, trial: Any) -> str:
     return "best.toml" if len(result.spec.objectives) == 1 else f"pareto-trial-{trial.number}.toml"
 
 
-def provenance(result: "TuneResult", trial: Any, command: str | None) -> list[str]:
+def provenance(result: TuneView, trial: Any, command: str | None) -> list[str]:
     """The opening comment of a chosen set: where it came from, line by line."""
     spec = result.spec
     vals = ", ".join(f"{o} = {v:.6g}{' ' + objective_info(o)[1] if objective_info(o)[1] else ''} ({objective_info(o)[0]})"
@@ -56,16 +73,15 @@ def provenance(result: "TuneResult", trial: Any, command: str | None) -> list[st
     return lines
 
 
-def write_sets(result: "TuneResult", out: Path, command: str | None = None) -> list[str]:
+def write_sets(result: TuneView, out: Path, command: str | None = None) -> list[str]:
     """One parameter set file per chosen trial (earlier files of this tune replaced)."""
-    from .runner import values_params
 
     for old in [*out.glob("pareto-trial-*.toml"), out / "best.toml"]:
         if old.exists():
             old.unlink()
     names = []
     for t in result.best:
-        p = values_params(result, t).replace({}, version=f"{result.name}-trial-{t.number}")
+        p = trial_params(result.spec.base_params, dict(t.params)).replace({}, version=f"{result.name}-trial-{t.number}")
         head = "".join(f"# {line}\n" for line in provenance(result, t, command))
         name = set_name(result, t)
         (out / name).write_text(head + "\n" + tomli_w.dumps(p.to_dict()))
@@ -75,7 +91,7 @@ def write_sets(result: "TuneResult", out: Path, command: str | None = None) -> l
 
 # -- pictures ----------------------------------------------------------------------------------
 
-def _plots(result: "TuneResult", out: Path) -> list[dict[str, str]]:
+def _plots(result: TuneView, out: Path) -> list[dict[str, str]]:
     """The report's pictures (PNG files in ``out``), each with a caption; a note where one cannot be drawn."""
     import matplotlib
 
@@ -123,7 +139,7 @@ def _plots(result: "TuneResult", out: Path) -> list[dict[str, str]]:
     return images
 
 
-def render_html(result: "TuneResult", images: list[dict[str, str]], out: Path) -> str:
+def render_html(result: TuneView, images: list[dict[str, str]], out: Path) -> str:
     from ..report import CSS, data_uri
 
     e = html.escape
@@ -168,7 +184,7 @@ sampler {e(spec.sampler)}; code {e(", ".join(s['codes']))}</p>
 """
 
 
-def write_report(result: "TuneResult", out: Path) -> dict[str, Any]:
+def write_report(result: TuneView, out: Path) -> dict[str, Any]:
     images = _plots(result, out)
     (out / REPORT_FILE).write_text(render_html(result, images, out))
     return {"report": REPORT_FILE, "images": [im["file"] for im in images if im["file"]]}

@@ -16,7 +16,6 @@ again with the parameters they were asked with, then the tune goes on.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import sys
@@ -27,68 +26,17 @@ from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 from ...errors import AstrocpgError
 from ...lazy import lazy_module
-from .objectives import CONSTRAINTS, OBJECTIVES, TUNE_TRIAL, conditions, objective_info, split_objective, walk_seed
-from .space import Dim, apply, check_space, current_value, parse_dim
+from .objectives import CONSTRAINTS, OBJECTIVES, objective_info, split_objective
+from .space import check_space, current_value, params_from_dict, parse_dim
+from .spec import NSGA2_POPULATION, SAMPLERS, STORE_FILE, TPE_STARTUP, TuneSpec
 
-SAMPLERS = ("tpe", "cmaes", "nsga2")
-#: TPE's random start-up trials; NSGA-II's default population (both part of the tune's definition).
-TPE_STARTUP = 10
-NSGA2_POPULATION = 16
-STORE_FILE = "tune.db"
+__all__ = ["NSGA2_POPULATION", "SAMPLERS", "STORE_FILE", "TPE_STARTUP", "TuneResult", "TuneSpec", "make_spec", "tune"]
+
 
 if TYPE_CHECKING:
     import numpy as np
 else:  # loaded on first use: checking a tune's words needs none (the CLI's argument errors)
     np = lazy_module("numpy")
-
-
-@dataclass(frozen=True)
-class TuneSpec:
-    """Everything that defines a tune's trials (not how many run at once, nor where)."""
-
-    space: tuple[Dim, ...]
-    objectives: tuple[str, ...] = ("speed",)
-    constraints: tuple[str, ...] = tuple(CONSTRAINTS)
-    rates_hz: tuple[float, ...] = (50.0,)
-    terrains: tuple[str, ...] = ("flat",)
-    gaits: tuple[str, ...] | None = None
-    seeds: int = 2
-    duration_s: float = 20.0
-    heading_deg: float = 0.0
-    sampler: str = "tpe"
-    batch: int = 2
-    population: int = NSGA2_POPULATION
-    seed: int = 1
-    base_params: dict[str, Any] | None = None
-
-    @property
-    def directions(self) -> list[Any]:
-        return [objective_info(o)[0] for o in self.objectives]
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "space": [d.to_dict() for d in self.space], "objectives": list(self.objectives),
-            "constraints": list(self.constraints), "rates_hz": list(self.rates_hz), "terrains": list(self.terrains),
-            "gaits": None if self.gaits is None else list(self.gaits), "seeds": self.seeds,
-            "duration_s": self.duration_s, "heading_deg": self.heading_deg, "sampler": self.sampler,
-            "batch": self.batch, "population": self.population, "seed": self.seed, "base_params": self.base_params,
-        }
-
-    def digest(self) -> str:
-        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
-
-    def walks_per_trial(self) -> int:
-        return len(conditions(self.trial_spec()))
-
-    def trial_spec(self) -> dict[str, Any]:
-        """What a worker needs besides the values (plain data: it crosses to any cluster)."""
-        return {k: self.to_dict()[k] for k in ("objectives", "constraints", "rates_hz", "terrains", "gaits",
-                                              "seeds", "heading_deg", "seed")}
-
-    def payload(self, number: int, values: dict[str, Any]) -> dict[str, Any]:
-        return {"index": number, "seed": walk_seed(self.seed, number, 0), "fn": TUNE_TRIAL,
-                "inputs": {"values": values, "number": number, "spec": self.trial_spec()},
-                "duration_s": self.duration_s, "base_params": self.base_params}
 
 
 def require(module: str, what: str) -> None:
@@ -367,7 +315,7 @@ def tune(*, param: Sequence[str], trials: int = 40, out: str | Path = "results/t
     logging.getLogger("optuna").setLevel(logging.WARNING)
     from ..results import resolve_params
 
-    base = resolve_params(None if spec.base_params is None else _params_from(spec.base_params))
+    base = resolve_params(None if spec.base_params is None else params_from_dict(spec.base_params))
     code = code_fingerprint()
     study = optuna.create_study(storage=store, study_name=study_name, directions=spec.directions,
                                 load_if_exists=True, sampler=make_sampler(spec, 0, base))
@@ -450,17 +398,3 @@ def _params_of(study: Any, spec: TuneSpec, base: Any, dists: dict[str, Any], fro
     for name, d in dists.items():
         trial._suggest(name, d)
     return dict(trial.params)
-
-
-def _params_from(d: dict[str, Any]) -> Any:
-    from ...cpg.params import params_from_dict
-
-    return params_from_dict(d)
-
-
-def values_params(result: TuneResult, trial: Any) -> Any:
-    """The parameter set of ``trial``: the base set with the trial's values."""
-    from ...cpg.params import default_params
-
-    base = default_params() if result.spec.base_params is None else _params_from(result.spec.base_params)
-    return apply(base, dict(trial.params))

@@ -132,3 +132,18 @@ def check_space(dims: list[Dim]) -> None:
         raise AstrocpgError(param="param", reason="is needed: at least one KEY=LO:HI to search")
     if len(set(keys)) != len(keys):
         raise AstrocpgError(param="param", value=keys, reason="names a key twice")
+
+
+def params_from_dict(d: dict[str, Any]) -> Any:
+    """A parameter set from the plain dict a study's storage keeps of it."""
+    from ...cpg.params import params_from_dict as from_dict
+
+    return from_dict(d)
+
+
+def trial_params(base_params: dict[str, Any] | None, values: dict[str, Any]) -> Any:
+    """The parameter set a trial ran: the base set (the default one when None) with the trial's values."""
+    from ...cpg.params import default_params
+
+    base = default_params() if base_params is None else params_from_dict(base_params)
+    return apply(base, values)

@@ -45,6 +45,9 @@ BAD = [
     (Ros2Launch, dict(discovery="everywhere"), "discovery", "'everywhere'"),
     (Ros2Launch, dict(live_port=70000), "live_port", "70000"),
     (Ros2Launch, dict(live_host="host"), "live_host", "'host'"),
+    (Ros1Launch, dict(rviz="no"), "rviz", "'no'"),
+    (Ros2Launch, dict(live=1), "live", "1"),
+    (Ros1Launch, dict(realtime=None), "realtime", "None"),
 ]
 
 

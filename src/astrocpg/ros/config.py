@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, Sequence, TypeVar, get_args
 
@@ -128,6 +128,9 @@ class LaunchConfig:
 
             Terrain.parse(self.terrain)
         self._set("terrain_seed", check_seed(self.terrain_seed, param="terrain_seed"))
+        for f in fields(self):  # the yes/no options, a subclass's too: True or False, not "no"
+            if f.type == "bool" and not isinstance(getattr(self, f.name), bool):
+                raise AstrocpgError(param=f.name, value=getattr(self, f.name), reason="must be True or False")
 
     def rate_schedule(self) -> RateSchedule:
         """The input-rate schedule over the run's duration."""
@@ -153,7 +156,7 @@ class LaunchConfig:
 
     def cpg_args(self, out: Path) -> list[str]:
         """The CPG node's flags that follow from the shared options (the input it starts
-        from is each launch's: `start_rate_args`)."""
+        from is each launch's: its schedule, or `standing_args`)."""
         args = ["--ns", self.ns, "--mode", self.mode, "--duration", str(self.duration_s), "--seed", str(self.seed),
                 "--stats", str(out / "cpg_stats.json"), "--log", str(out / "cpg.npz")]
         if self.realtime:

@@ -132,3 +132,79 @@ def test_only_the_loop_advances_the_body():
             if isinstance(node, ast.Attribute) and node.attr == "advance":
                 offenders.append(str(rel))
     assert not offenders, offenders
+
+
+def module_graph() -> dict[str, set[str]]:
+    """Module -> the package's modules it imports (at module level or inside a function: a lazy
+    import ties two modules as much as an eager one), e.g. ``cpg.reflexes`` -> ``cpg.controller``."""
+    mods = {".".join(f.relative_to(SRC).with_suffix("").parts).removesuffix(".__init__"): f for f in SRC.rglob("*.py")}
+    graph: dict[str, set[str]] = {}
+    for name, f in mods.items():
+        pkg = name.split(".") if f.name == "__init__.py" else name.split(".")[:-1]
+        out: set[str] = set()
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                if node.level:  # relative: against the module's package
+                    target = ".".join(pkg[: len(pkg) - node.level + 1] + (node.module.split(".") if node.module else []))
+                elif node.module and node.module.split(".")[0] == "astrocpg":
+                    target = ".".join(node.module.split(".")[1:])
+                else:
+                    continue
+                for a in node.names:  # "from . import kernel" names a module, "from .kernel import f" a name in one
+                    sub = f"{target}.{a.name}" if target else a.name
+                    out.add(sub if sub in mods else target)
+            elif isinstance(node, ast.Import):
+                out.update(a.name.removeprefix("astrocpg.") for a in node.names if a.name.startswith("astrocpg."))
+        graph[name] = {m for m in out if m in mods and m != name}
+    return graph
+
+
+def import_circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected groups of more than one module (Tarjan's algorithm)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            group = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                group.append(w)
+                if w == v:
+                    break
+            if len(group) > 1:
+                out.append(sorted(group))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_circles_between_modules():
+    """Each module can be read after the ones it imports: no two modules of a package import each
+    other, directly or round a ring, not even through a function-level import. A package's
+    ``__init__`` that re-exports its modules is left out (its modules never import it back)."""
+    graph = {m: {d for d in deps if not _is_package(d)} for m, deps in module_graph().items() if not _is_package(m)}
+    assert import_circles(graph) == []
+
+
+def _is_package(name: str) -> bool:
+    return (SRC.joinpath(*name.split(".")) / "__init__.py").exists() or name == ""
+
+
+def test_the_circle_finder_sees_a_ring():
+    assert import_circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]

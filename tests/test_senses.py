@@ -14,7 +14,8 @@ from astrocpg.cpg.controller import CpgController
 from astrocpg.cpg.gaits import GaitController, cores_needed
 from astrocpg.cpg.hexapod import build_cpg
 from astrocpg.cpg.params import default_params, load_params
-from astrocpg.cpg.reflexes import reflex_latencies, supporters
+from astrocpg.cpg.reflex_figures import reflex_latencies
+from astrocpg.cpg.reflexes import supporters
 from astrocpg.cpg.senses import (DEFAULT_SENSES, ON, REFLEXES, SENSE_INPUTS, SenseEncoder, SensesConfig, check_senses,
                                  sense_seed, senses_params, with_senses)
 from astrocpg.errors import AstrocpgError

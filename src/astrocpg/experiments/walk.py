@@ -20,7 +20,7 @@ from ..checks import check_duration, check_flag, check_seed
 from ..cpg.commands import CommandSchedule
 from ..cpg.gaits import build_gait_cpg
 from ..cpg.params import CpgParams
-from ..cpg.reflexes import network_size
+from ..cpg.reflex_figures import network_size
 from ..cpg.schedule import FIG5_DURATION_S, FIG5_SCHEDULE, RateSchedule
 from ..cpg.senses import SensesConfig
 from ..robot.physics import parse_obstacles

@@ -407,6 +407,16 @@ def test_sweep_from_a_script_with_main_guard_runs(tmp_path: Path) -> None:
     assert float(r.stdout.split()[-1]) > 0.01
 
 
+@pytest.mark.parametrize("where", ["processes=2", "workers=2"])
+def test_sweep_from_a_piped_script_runs(tmp_path: Path, where: str) -> None:
+    """``python - < study.py``: the script's file name is ``<stdin>``; the spawned workers (local
+    processes, a local Dask cluster's) must not try to re-run it (they need none of it)."""
+    script = SCRIPT.format(indent_head="", indent="").replace("processes=1", where)
+    r = subprocess.run([sys.executable, "-"], input=script, capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert float(r.stdout.split()[-1]) > 0.01 and "Traceback" not in r.stderr
+
+
 def test_sweep_through_python_m_astrocpg_runs(tmp_path: Path) -> None:
     """A package's __main__ is never re-imported by spawned workers: no guard is needed there."""
     r = subprocess.run([sys.executable, "-m", "astrocpg", "sweep", "--rates", "30", "--trials", "2", "--duration", "1",

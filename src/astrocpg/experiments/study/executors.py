@@ -12,6 +12,7 @@ import json
 import multiprocessing
 import os
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -24,6 +25,24 @@ from .trial import execute_trial
 MAX_POOL_RESTARTS = 3
 #: Dask: times a task that raised is retried (a dead worker's task is reassigned anyway).
 DASK_RETRIES = 2
+
+
+@contextmanager
+def _main_without_a_missing_file() -> Iterator[None]:
+    """A spawned process re-runs the parent's ``__main__`` from its file; a script read from a pipe
+    (``python - < study.py``) has the file name ``<stdin>``, which names no file, and every spawn
+    would die. The trials need nothing of the user's script (they run astrocpg's own function),
+    so while processes start that name is hidden, as for an interactive session."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if main is None or path is None or os.path.exists(path):
+        yield
+        return
+    del main.__file__
+    try:
+        yield
+    finally:
+        main.__file__ = path
 
 
 class LocalExecutor:
@@ -60,7 +79,8 @@ class LocalExecutor:
                 ex = ProcessPoolExecutor(max_workers=size, mp_context=ctx)
                 if self.keep_pool:
                     self._pool = ex
-            futs: dict[Future[dict[str, Any]], int] = {ex.submit(execute_trial, p): i for i, p in pending.items()}
+            with _main_without_a_missing_file():  # the processes start as trials are submitted
+                futs: dict[Future[dict[str, Any]], int] = {ex.submit(execute_trial, p): i for i, p in pending.items()}
             broken = False
             try:
                 todo = set(futs)
@@ -114,7 +134,7 @@ class DaskExecutor:
 
             # The workers' statistical profiler takes the GIL every 10 ms from the thread that
             # runs the trial: on a loaded machine that costs trials up to half their speed.
-            with dask.config.set(WORKER_CONFIG):
+            with dask.config.set(WORKER_CONFIG), _main_without_a_missing_file():
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                             host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                             silence_logs=logging.ERROR)

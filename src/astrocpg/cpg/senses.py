@@ -34,7 +34,7 @@ import numpy as np
 
 from ..anatomy import JOINTS, LEGS
 from ..errors import AstrocpgError
-from .params import CpgParams, SensesParams
+from .params import CpgParams, SensesParams, load_params
 
 #: The reflexes, each a circuit in the network (cpg/reflexes.py).
 REFLEXES: tuple[str, ...] = ("elevator", "load", "posture", "heading")
@@ -157,10 +157,9 @@ SENSES_VERSION = "astrocpg-cpg-1.5"
 
 
 def _newest_senses() -> SensesParams:
-    from .params import load_params
-
     sp = load_params(SENSES_VERSION).senses
-    assert sp is not None, f"{SENSES_VERSION} has a [senses] section"
+    if sp is None:
+        raise AstrocpgError(param="params", value=SENSES_VERSION, reason="has no [senses] section")
     return sp
 
 

@@ -122,11 +122,12 @@ def test_sense_inputs_are_seeded_apart() -> None:
 
 
 def test_network_size_beside_the_papers_64() -> None:
-    for senses, extra in (("elevator", 6 * 10), ("load", 6), ("posture", 12), ("heading", 4), ("all", 82)):
+    # heading: HL, HR, TL, TR and per leg the stroke extension's GF, GE, VF, VE, XF, XE
+    for senses, extra in (("elevator", 6 * 10), ("load", 6), ("posture", 12), ("heading", 4 + 6 * 6), ("all", 118)):
         ctl = CpgController(senses=senses)
         assert ctl.emulator.net.n == 64 + extra, senses
     on = CpgController(senses="on").emulator.net
-    assert on.n == 140 and cores_needed(on.n) == 1
+    assert on.n == 176 and cores_needed(on.n) == 1
     g = GaitController(senses="on").emulator.net
     assert cores_needed(g.n) == 1
     # the danger loop: two inputs and 16 synapses (one veto per coxa motor neuron, 12, and
@@ -198,6 +199,34 @@ def test_heading_integrates_the_events_exactly() -> None:
     per_event = 10 * 64 * DEFAULT_SENSES.w_heading
     assert d["HL.v"][0, -1] == 4 * per_event and d["HR.v"][0, -1] == -4 * per_event
     assert d["TR.spikes"].sum() == 0  # 0.01 rad: inside the deadband
+
+
+@pytest.mark.parametrize("seed", [1, 3])
+def test_heading_error_lengthens_the_lagging_sides_strokes(seed: int) -> None:
+    """A heading turned left beyond the deadband: TR vetoes the right side's coxa spikes and,
+    once its steering is past the boost's threshold, the left legs' strokes reach further
+    (both ways, graded, within stroke_max_rad); the right legs' do not. A heading held
+    (no yaw event) extends nothing."""
+    p = DEFAULT_SENSES
+    left = np.array([leg[0] == "L" for leg in LEGS])
+    coxa = [2 * i for i in range(6)]
+    runs = {}
+    for name, events in (("held", 0), ("turned", 40)):  # 40 events: 0.1 rad, TR fires every step
+        ctl = CpgController(seed=seed, senses="heading")
+        fwd, back, reach = np.zeros(6), np.zeros(6), np.zeros(6)
+        for k in range(400):
+            ctl.feel_signals(Z6, Z12, 0.0, 0.0, p.yaw_event_rad / 0.01 if k < events else 0.0)
+            t = ctl.decode(ctl.step_counts(35.0))
+            d = ctl.link.decoder
+            fwd, back = np.maximum(fwd, d.stroke_fwd), np.maximum(back, d.stroke_back)
+            reach = np.maximum(reach, np.abs(t[coxa]))
+        runs[name] = (fwd, back, reach)
+    fwd, back, reach = runs["held"]
+    assert not fwd.any() and not back.any() and reach.max() == pytest.approx(0.27)
+    fwd, back, reach = runs["turned"]
+    assert (fwd[left] > 0.1).all() and (back[left] > 0.1).all() and (fwd[left] <= p.stroke_max_rad).all()
+    assert not fwd[~left].any() and not back[~left].any()
+    assert (reach[left] > 0.37).all() and reach[~left].max() <= 0.27 + 1e-9
 
 
 def test_posture_sides() -> None:

@@ -257,6 +257,16 @@ class SensesParams:
     w_heading: int = doc("yaw input -> its side's integrator (+) and the other's (-)", rng=R.WEIGHT_MANT)
     steer: Registers = doc("TL / TR: ADD(H) integrate-and-fire; a negative bias is the deadband: fire at a rate proportional to the heading error beyond it")
     w_steer_veto: int = doc("TL / TR -| one side's F_C and E_C (as a turn input's spike)", rng=R.WEIGHT_MANT)
+    stroke_window: Registers = doc("GF / GE: a leg's stroke windows, open for the step after each of its F_C (GF) or E_C (GE) spikes")
+    w_stroke_window: int = doc("F_C -> GF, E_C -> GE", rng=R.WEIGHT_MANT)
+    boost: Registers = doc("VF / VE: leaky integrators of the other side's steer spikes: how far this side lags")
+    w_boost: int = doc("TR -> VF / VE of the left legs, TL -> those of the right legs", rng=R.WEIGHT_MANT)
+    stroke: Registers = doc("XF / XE: PASS(gate=GF|GE, value=VF|VE) integrate-and-fire: at each of the leg's coxa spikes "
+                            "a share (VF / vth) of one more spike in the same direction")
+    stroke_max_rad: float = doc("largest extra coxa stroke (rad) each way of the lagging side's legs (0: no stroke "
+                                "extension, the heading held by the veto alone)", lo=0.0, hi=0.4)
+    stroke_tolerance: int = doc("XF (XE) spikes for the full extra stroke forward (back); the leg's own E_C (F_C) "
+                                "spikes release it as fast", lo=1, hi=1000)
     # danger: the obstacle loop
     danger_near_m: float = doc("danger: clearance (m, obstacle surface to torso centre) at which the danger "
                                "input runs at max_hz", lo=0.0, hi=10.0)

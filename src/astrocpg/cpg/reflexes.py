@@ -29,6 +29,8 @@ only sets the sense inputs' rates (cpg/senses.py) and decodes spike counts (eq. 
   beyond a deadband (their negative bias) and veto one side's coxa spikes, as a turn
   command does. In the multi-gait network a commanded turn or backward walking blocks
   the yaw events from the integrators (BLOCK joins) and silences TL / TR meanwhile.
+  Sustained steering also lengthens the lagging side's coxa strokes (`add_stroke_extension`):
+  the veto alone can only slow the leading side.
 """
 
 from __future__ import annotations
@@ -174,6 +176,36 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
             syn(steer, posts, p.w_steer_veto, 0, coxa_delay)
         for t in turn_inputs:  # and no steering of its own meanwhile
             syn(t, ["TL", "TR"], -255, 7)
+        if p.stroke_max_rad > 0.0:
+            add_stroke_extension(net, p)
+
+
+def add_stroke_extension(net: Network, p: SensesParams) -> None:
+    """The heading hold's second arm: the lagging side's legs take longer coxa strokes.
+
+    The veto alone holds a heading by shortening the other side's strokes, so a robot
+    whose middle leg is stuck (it pivots on it every other step) keeps only half its
+    speed. Here the steer neuron's spikes (TR: the heading has turned left, the left side
+    lags) also charge, per leg of the lagging side, ``VF`` and ``VE`` (leaky integrators:
+    how hard the hold has been steering). ``GF`` / ``GE`` open for one step after each of
+    the leg's own F_C / E_C spikes; ``XF = PASS(gate=GF, value=VF)`` (and ``XE``) add VF
+    at each such step and fire when it crosses threshold: a share VF / vth of one extra
+    spike per coxa spike, in the stroke's own direction, so the extra stroke is graded by
+    the steering and symmetric fore and aft. The decoder integrates XF - XE into an extra
+    coxa angle within +-``stroke_max_rad``."""
+    def syn(pre: str, posts: list[str], w: int, exp: int = 0) -> None:
+        net.add_synapse(pre, posts, w, exp=exp)
+
+    for steer, sidechar in (("TR", "L"), ("TL", "R")):
+        legs = [leg for leg in LEGS if leg[0] == sidechar]
+        for leg in legs:
+            for d, motor in (("F", "F_C"), ("E", "E_C")):
+                g, v, x = f"G{d}_{leg}", f"V{d}_{leg}", f"X{d}_{leg}"
+                net.add_compartment(g, threshold="pass", **p.stroke_window.as_kwargs())
+                net.add_compartment(v, threshold="pass", **p.boost.as_kwargs())
+                net.add_compartment(x, threshold="spike", join=Join("pass", gate=g, value=v), **p.stroke.as_kwargs())
+                syn(f"{motor}_{leg}", [g], p.w_stroke_window)
+        syn(steer, [f"V{d}_{leg}" for leg in legs for d in ("F", "E")], p.w_boost)
 
 
 class SenseLink:
@@ -221,14 +253,22 @@ class SenseLink:
 class ReflexDecoder:
     """Eq. 4 for the reflex channels: per leg an extra tibia lift (EL - ER spikes, 0 to
     ``lift_max_rad``), a stance extension (RU - RD, -``ride_max_rad`` to 0) and a posture offset (PF - PX, +-``posture_max_rad``), added to the
-    CPG's own tibia targets."""
+    CPG's own tibia targets; and the heading's extra coxa strokes, forward (XF - E_C spikes) and back
+    (XE - F_C), each 0 to ``stroke_max_rad``, added to the coxa targets."""
 
     def __init__(self, p: SensesParams, config: SensesConfig, names: tuple[str, ...]) -> None:
         self.config = config
         idx = {n: i for i, n in enumerate(names)}
         self.tibia = np.array([JOINTS.index(f"{leg}_tibia") for leg in LEGS], dtype=np.intp)
+        self.coxa = np.array([JOINTS.index(f"{leg}_coxa") for leg in LEGS], dtype=np.intp)
         self.elevator = "elevator" in config
         self.posture = "posture" in config
+        self.strokes = "heading" in config and p.stroke_max_rad > 0.0
+        if self.strokes:
+            self._xf, self._xe, self._fc, self._ec = (np.array([idx[f"{k}_{leg}"] for leg in LEGS], dtype=np.intp)
+                                                      for k in ("XF", "XE", "F_C", "E_C"))
+        self.stroke_max = p.stroke_max_rad
+        self.stroke_step = p.stroke_max_rad / p.stroke_tolerance
         if self.elevator:
             self._el = np.array([idx[f"EL_{leg}"] for leg in LEGS], dtype=np.intp)
             self._er = np.array([idx[f"ER_{leg}"] for leg in LEGS], dtype=np.intp)
@@ -249,6 +289,8 @@ class ReflexDecoder:
         self.lift = np.zeros(len(LEGS))
         self.ride = np.zeros(len(LEGS))
         self.posture_offset = np.zeros(len(LEGS))
+        self.stroke_fwd = np.zeros(len(LEGS))
+        self.stroke_back = np.zeros(len(LEGS))
 
     def update(self, counts: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """Add this tick's reflex channels (from the full count vector) to ``targets`` in place."""
@@ -262,6 +304,13 @@ class ReflexDecoder:
             d = (counts[self._pf] - counts[self._px]) * self.post_step
             np.clip(self.posture_offset + d, -self.post_max, self.post_max, out=self.posture_offset)
             targets[self.tibia] += self.posture_offset
+        if self.strokes:
+            # each extra is raised by its X spikes and released by the leg's own strokes the other way
+            d = (counts[self._xf] - counts[self._ec]) * self.stroke_step
+            np.clip(self.stroke_fwd + d, 0.0, self.stroke_max, out=self.stroke_fwd)
+            d = (counts[self._xe] - counts[self._fc]) * self.stroke_step
+            np.clip(self.stroke_back + d, 0.0, self.stroke_max, out=self.stroke_back)
+            targets[self.coxa] += self.stroke_fwd - self.stroke_back
         return targets
 
 

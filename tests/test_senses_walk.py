@@ -102,3 +102,69 @@ def test_obstacle_passed_on_the_way_to_the_target() -> None:
     assert s["targets"][0]["reached"] and s["closest_obstacle_clearance_m"] > 0.0
     blind = approach(["3,0"], duration_s=40.0, seed=1, obstacles=["1.5,0,0.15"], danger=False)
     assert not blind.summary["targets"][0]["reached"] and blind.summary["obstacle_touched_ticks"] > 100
+
+
+def _swing_onsets(log) -> list[list[int]]:
+    from astrocpg.anatomy import LEGS, MOTOR_NEURONS
+
+    out = []
+    for leg in LEGS:
+        nz = np.flatnonzero(log.counts[:, MOTOR_NEURONS.index(f"F_T_{leg}")] > 0)
+        out.append(nz[np.r_[True, np.diff(nz) > 20]].tolist() if nz.size else [])
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 10])
+def test_senses_leave_the_20hz_rhythm_as_it_is(seed: int) -> None:
+    """Set 1.2 at 20 Hz: the swings start at the same ticks with senses on as off (no reflex
+    feeds a bursting neuron), stall included: a step cycle over 1.5 x the median."""
+    from astrocpg.cpg.params import load_params
+
+    p = load_params("astrocpg-cpg-1.2")
+    logs = {s: run_walk(RateSchedule.constant(20.0), 30.0, seed=seed, senses=s, params=p) for s in ("off", "on")}
+    on, off = (_swing_onsets(logs[s]) for s in ("on", "off"))
+    assert on == off
+    iv = np.concatenate([np.diff(o[1:]) for o in off if len(o) > 2])
+    assert iv.max() > 1.5 * np.median(iv)
+
+
+def test_20hz_pauses_are_the_astrocytes() -> None:
+    """The chip alone, set 1.2 (docs/senses.md): in 20 Hz pauses the BN's AM stays below 0.8 of
+    its threshold for over half a cycle, on every seed, while after Fig. 3's switch to 5 Hz
+    AM falls below 0.8 within 1 s but stays above 0.7 beyond 4 s on some seed: no gate on
+    AM both bridges the pauses and lets go within 1 s."""
+    from astrocpg.cpg.analysis import find_bursts
+    from astrocpg.cpg.hexapod import build_cpg
+    from astrocpg.cpg.params import load_params
+    from astrocpg.loihi import Emulator
+
+    p = load_params("astrocpg-cpg-1.2")
+    vth = p.triplet_bn.am.vth_mant * 64
+    net, _ = build_cpg(p)
+    seeds = list(range(4))
+    emu = Emulator(net, batch=4, probes=["BN_L.AM.v", "BN_L.S.spikes"], seeds={"sensory": seeds},
+                   rates={"sensory": 20.0})
+    emu.run(60_000)
+    d = emu.probe_data()
+    for k in seeds:
+        st = [b.start_ms for b in find_bursts(d["BN_L.S.spikes"][k])][1:]
+        cyc = np.diff(st)
+        med = float(np.median(cyc))
+        blocked = 0
+        for a, b in zip(st[:-1], st[1:]):
+            if b - a > 1.5 * med:
+                low = np.r_[0, (d["BN_L.AM.v"][k, a:b] <= 0.8 * vth).astype(np.int8), 0]
+                e = np.diff(low)
+                blocked += int((np.flatnonzero(e == -1) - np.flatnonzero(e == 1)).max(initial=0) > 0.5 * med)
+        assert blocked >= 1, k
+    seeds = list(range(16))
+    emu = Emulator(net, batch=16, probes=["BN_L.AM.v", "BN_R.AM.v"], seeds={"sensory": seeds}, rates={"sensory": 40.0})
+    emu.run(10_000)
+    emu.set_rate("sensory", 5.0)
+    emu.run(5_000)
+    e = emu.probe_data()
+    am = np.maximum(e["BN_L.AM.v"], e["BN_R.AM.v"])[:, 10_000:]
+
+    def last_above(g: float) -> int:
+        return max(int(np.flatnonzero(am[k] > g * vth)[-1]) + 1 if (am[k] > g * vth).any() else 0 for k in seeds)
+    assert last_above(0.8) < 1000 and last_above(0.7) > 4000

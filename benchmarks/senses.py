@@ -16,6 +16,7 @@ the Poisson inputs and places the rough terrain's bumps). Figures per run:
 
 Usage: python benchmarks/senses.py [--seeds 10] [--duration 60] [--workers 2]
        [--groups steps,rough,bank,slope,heading,faults,obstacle,paper] [--reflexes on] [--out FILE.md]
+       [--senses-set stroke_max_rad=0.3]
 """
 
 from __future__ import annotations
@@ -41,8 +42,10 @@ def _roll(qwxyz: np.ndarray) -> np.ndarray:
     return np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
 
 
-def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, skip_s: float) -> dict[str, Any]:
-    """One walk; returns its figures (runs in a worker process)."""
+def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, skip_s: float,
+            senses_set: dict[str, float] | None = None) -> dict[str, Any]:
+    """One walk; returns its figures (runs in a worker process). ``senses_set``: [senses]
+    values for the senses-on runs (`cpg.senses.with_senses`, keys without the section)."""
     from astrocpg.cpg.commands import CommandSchedule
     from astrocpg.cpg.schedule import RateSchedule
     from astrocpg.faults import FaultSchedule
@@ -65,6 +68,11 @@ def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, ski
                 "roll": 0.0, "yaw": 0.0, "min_feet": 3, "motor": 0, "stall": False,
                 "wall_s": time.perf_counter() - t0}
     kw: dict[str, Any] = {"seed": seed, "terrain": case.get("terrain", "flat"), "senses": senses}
+    if senses_set and senses != "off":
+        from astrocpg.cpg.params import default_params
+        from astrocpg.cpg.senses import with_senses
+
+        kw["params"] = with_senses(default_params(), {f"senses.{k}": v for k, v in senses_set.items()})
     if case.get("fault"):
         kw["faults"] = FaultSchedule([case["fault"]])
     if case.get("gait"):
@@ -263,14 +271,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--groups", default="steps,rough,bank,slope,heading,faults,paper")
     ap.add_argument("--reflexes", default="on", help="the senses of the 'on' column: on, all or a list")
     ap.add_argument("--out", type=Path, default=None, help="also write the table (markdown) and rows (json) here")
+    ap.add_argument("--senses-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a [senses] value for the senses-on runs, e.g. stroke_max_rad=0.3 (repeatable)")
     a = ap.parse_args(argv)
+    senses_set: dict[str, float] = {}
+    for item in a.senses_set:
+        key, sep, value = item.partition("=")
+        try:
+            senses_set[key.strip()] = float(value)
+        except ValueError:
+            sep = ""
+        if not sep or not key.strip():
+            ap.error(f"--senses-set {item!r}: must be KEY=NUMBER, e.g. stroke_max_rad=0.3")
     groups = set(a.groups.split(","))
     jobs = []
     for c in cases(groups, a.duration):
         n = int(c.get("seeds", a.seeds))
         for s in (a.first_seed + k for k in range(n)):
             for senses in ("off", a.reflexes):
-                jobs.append((c, senses, s, a.duration, a.skip))
+                jobs.append((c, senses, s, a.duration, a.skip, senses_set))
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
     with ProcessPoolExecutor(a.workers) as ex:
@@ -289,7 +308,7 @@ def main(argv: list[str] | None = None) -> int:
                 break
     except OSError:
         pass
-    head = (f"senses off vs {a.reflexes}; tripod {RATE:g} Hz unless said; seeds {a.first_seed}..{a.first_seed + a.seeds - 1}; "
+    head = (f"senses off vs {a.reflexes}{''.join(f' ({k} = {v:g})' for k, v in senses_set.items())}; tripod {RATE:g} Hz unless said; seeds {a.first_seed}..{a.first_seed + a.seeds - 1}; "
             f"{a.duration:g} s walks; {len(jobs)} runs in {time.perf_counter() - t0:.0f} s on {a.workers} workers ({cpu})")
     lines = [head, "", "| target | senses off | senses on | met |", "|---|---|---|---|"]
     lines += [f"| {t} | {x} | {y} | {m} |" for t, x, y, m in T]

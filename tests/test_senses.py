@@ -123,12 +123,14 @@ def test_sense_inputs_are_seeded_apart() -> None:
 
 
 def test_network_size_beside_the_papers_64() -> None:
-    # heading: HL, HR, TL, TR and per leg the stroke extension's GF, GE, VF, VE, XF, XE
-    for senses, extra in (("elevator", 6 * 10), ("load", 6), ("posture", 12), ("heading", 4 + 6 * 6), ("all", 118)):
+    for senses, extra in (("elevator", 6 * 10), ("load", 6), ("posture", 12), ("heading", 4), ("all", 82)):
         ctl = CpgController(senses=senses)
         assert ctl.emulator.net.n == 64 + extra, senses
     on = CpgController(senses="on").emulator.net
-    assert on.n == 176 and cores_needed(on.n) == 1
+    assert on.n == 140 and cores_needed(on.n) == 1
+    # the heading's stroke extension (off in 1.4): per leg GF, GE, VF, VE, XF, XE
+    stroke = with_senses(default_params(), {"senses.stroke_max_rad": 0.3})
+    assert CpgController(stroke, senses="heading").emulator.net.n == 64 + 4 + 6 * 6
     g = GaitController(senses="on").emulator.net
     assert cores_needed(g.n) == 1
     # the danger loop: two inputs and 16 synapses (one veto per coxa motor neuron, 12, and
@@ -208,12 +210,14 @@ def test_heading_error_lengthens_the_lagging_sides_strokes(seed: int) -> None:
     once its steering is past the boost's threshold, the left legs' strokes reach further
     (both ways, graded, within stroke_max_rad); the right legs' do not. A heading held
     (no yaw event) extends nothing."""
-    p = DEFAULT_SENSES
+    params = with_senses(default_params(), {"senses.stroke_max_rad": 0.3})
+    p = params.senses
+    assert p is not None
     left = np.array([leg[0] == "L" for leg in LEGS])
     coxa = [2 * i for i in range(6)]
     runs = {}
     for name, events in (("held", 0), ("turned", 40)):  # 40 events: 0.1 rad, TR fires every step
-        ctl = CpgController(seed=seed, senses="heading")
+        ctl = CpgController(params, seed=seed, senses="heading")
         fwd, back, reach = np.zeros(6), np.zeros(6), np.zeros(6)
         for k in range(400):
             ctl.feel_signals(Z6, Z12, 0.0, 0.0, p.yaw_event_rad / 0.01 if k < events else 0.0)

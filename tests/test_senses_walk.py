@@ -60,17 +60,18 @@ def test_bank_10_levelled(seed: int) -> None:
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_stuck_coxa_heading_held(seed: int) -> None:
-    """A stuck middle coxa: the heading held within 15 degrees, and with the stroke extension
-    the progress along it is more than 0.55 of the fault-free walk (the veto alone: under 0.5)."""
+    """A stuck middle coxa: the heading held within 15 degrees; the veto alone (1.4's default)
+    keeps under 0.5 of the fault-free progress, with the stroke extension more than 0.55."""
     fs = FaultSchedule(["5:stuck:RM_coxa"])
     off = _walk("flat", "off", seed, 25.0, faults=fs)
-    on = _walk("flat", "on", seed, 25.0, faults=FaultSchedule(["5:stuck:RM_coxa"]))
-    dev = {k: math.degrees(np.abs(np.unwrap(w.heading_rad)[500:]).max()) for k, w in (("off", off), ("on", on))}
-    assert dev["off"] > 30.0 and dev["on"] <= 15.0
+    veto = _walk("flat", "on", seed, 25.0, faults=FaultSchedule(["5:stuck:RM_coxa"]))
+    stroke = with_senses(default_params(), {"senses.stroke_max_rad": 0.3})
+    on = _walk("flat", "on", seed, 25.0, faults=FaultSchedule(["5:stuck:RM_coxa"]), params=stroke)
+    dev = {k: math.degrees(np.abs(np.unwrap(w.heading_rad)[500:]).max()) for k, w in (("off", off), ("veto", veto),
+                                                                                    ("on", on))}
+    assert dev["off"] > 30.0 and dev["veto"] <= 15.0 and dev["on"] <= 15.0
     assert on.position[-1, 0] - on.position[500, 0] > 1.5 * (off.position[-1, 0] - off.position[500, 0])
-    veto = _walk("flat", "on", seed, 25.0, faults=FaultSchedule(["5:stuck:RM_coxa"]),
-                 params=with_senses(default_params(), {"senses.stroke_max_rad": 0.0}))
-    free = _walk("flat", "on", seed, 25.0)
+    free = _walk("flat", "on", seed, 25.0, params=stroke)
 
     def progress(w) -> float:
         return float(w.position[-1, 0] - w.position[500, 0]) / float(free.position[-1, 0] - free.position[500, 0])

@@ -29,7 +29,7 @@ only sets the sense inputs' rates (cpg/senses.py) and decodes spike counts (eq. 
   beyond a deadband (their negative bias) and veto one side's coxa spikes, as a turn
   command does. In the multi-gait network a commanded turn or backward walking blocks
   the yaw events from the integrators (BLOCK joins) and silences TL / TR meanwhile.
-  Sustained steering also lengthens the lagging side's coxa strokes (`add_stroke_extension`):
+  With ``stroke_max_rad`` > 0, sustained steering also lengthens the lagging side's coxa strokes (`add_stroke_extension`):
   the veto alone can only slow the leading side.
 """
 

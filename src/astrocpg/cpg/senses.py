@@ -204,7 +204,7 @@ DEFAULT_SENSES = SensesParams(
     boost=_regs(decay_u=4096, decay_v=4, vth_mant=0, bias_mant=-154, vmin=0, vmax=1000000),
     w_boost=8,
     stroke=_regs(decay_u=4096, decay_v=0, vth_mant=1500, vmin=0),
-    stroke_max_rad=0.3,
+    stroke_max_rad=0.0,
     stroke_tolerance=16,
     danger_near_m=0.30,
     danger_far_m=1.20,

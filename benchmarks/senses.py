@@ -274,11 +274,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--senses-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a [senses] value for the senses-on runs, e.g. stroke_max_rad=0.3 (repeatable)")
     a = ap.parse_args(argv)
-    senses_set: dict[str, float] = {}
+    senses_set: dict[str, float] = {}  # int values are floats to the type checker
     for item in a.senses_set:
         key, sep, value = item.partition("=")
         try:
-            senses_set[key.strip()] = float(value)
+            # an integer field (a weight, a delay) takes an integer: "60" is 60, "0.3" stays a float
+            senses_set[key.strip()] = int(value) if value.strip().lstrip("+-").isdigit() else float(value)
         except ValueError:
             sep = ""
         if not sep or not key.strip():

@@ -194,6 +194,54 @@ def test_elevator_lifts_only_a_swing_that_meets_something(seed: int) -> None:
     assert n > 50 and lift == pytest.approx(DEFAULT_SENSES.lift_max_rad)
 
 
+def _lf_swing_loads(ctl: CpgController, load: "dict[str, list[float]]", ticks: int = 900) -> tuple[int, float]:
+    """As `_lf_swing`, with LF's load given per tick of each phase (``load["lift"][k]``: the
+    k-th tick after the lift's first F_T spike, the last value held; ``load["lower"]`` from
+    the first E_T spike on, 3 N after it runs out). Returns LF's stumble spikes and its
+    largest extra lift."""
+    li = LEGS.index("LF")
+    ft, et = MOTOR_NEURONS.index("F_T_LF"), MOTOR_NEURONS.index("E_T_LF")
+    st = ctl.emulator.index("ST_LF")
+    phase, since = "stance", 0
+    n_st, lift = 0, 0.0
+    for _ in range(ticks):
+        f = np.full(6, 3.0)
+        if phase == "lift":
+            f[li] = load["lift"][min(since, len(load["lift"]) - 1)]
+        elif phase == "lower" and since < len(load["lower"]):
+            f[li] = load["lower"][since]
+        ctl.feel_signals(f, Z12, 0.0, 0.0, 0.0)
+        c = ctl.step_counts(35.0)
+        ctl.decode(c)
+        n_st += int(ctl.link.counts[st])
+        lift = max(lift, float(ctl.link.decoder.lift[li]))
+        since += 1
+        if c[ft] > 0 and phase != "lift":
+            phase, since = "lift", 0
+        elif c[et] > 0 and phase == "lift":
+            phase, since = "lower", 0
+    return n_st, lift
+
+
+@pytest.mark.parametrize("seed", [2, 4])
+def test_unload_gate_ignores_a_late_lift_off_but_not_a_stumble(seed: int) -> None:
+    """Set 1.6's unload gate: a foot still carrying 5.5 N 100 ms into its lift (past the
+    stumble window's 50 ms delay, as a lifting triplet's foot on flat ground can) is a
+    stumble to 1.5 but not to 1.6; a foot that lets go for 30 ms and then meets 7 N still
+    stumbles and lifts."""
+    late = {"lift": [5.5] * 10 + [0.0], "lower": [0.0] * 19}
+    sets = {v: load_params(f"astrocpg-cpg-{v}") for v in ("1.5", "1.6")}
+    n15, lift15 = _lf_swing_loads(CpgController(sets["1.5"], seed=seed, senses="elevator"), late)
+    n16, lift16 = _lf_swing_loads(CpgController(sets["1.6"], seed=seed, senses="elevator"), late)
+    step = DEFAULT_SENSES.lift_max_rad / DEFAULT_SENSES.lift_tolerance
+    assert n15 > 20 and lift15 > 4 * step  # the fixed delay alone reads the late lift-off as a stumble
+    assert n16 <= n15 / 10 and lift16 <= 2 * step  # the landing's stray spike or two at most
+    hit = {"lift": [3.0] * 6 + [0.0] * 3 + [7.0], "lower": [7.0] * 19}
+    n16, lift16 = _lf_swing_loads(CpgController(sets["1.6"], seed=seed, senses="elevator"), hit)
+    # (fewer stumble spikes than 1.5 counts: the gate shuts at the lowering's first E_T)
+    assert n16 > 50 and lift16 >= 0.5 * DEFAULT_SENSES.lift_max_rad
+
+
 def test_heading_integrates_the_events_exactly() -> None:
     ctl = CpgController(seed=1, senses="heading", probes=("HL.v", "HR.v", "TR.spikes"))
     q = DEFAULT_SENSES.yaw_event_rad
@@ -308,6 +356,11 @@ def test_parameter_sets() -> None:
     assert p14.senses is not None and p14.senses.w_posture_return == 0 and DEFAULT_SENSES.w_posture_return > 0
     assert dataclasses.replace(p14.senses, w_posture_return=DEFAULT_SENSES.w_posture_return) == p15.senses
     assert dataclasses.replace(p14, version=p15.version, senses=p15.senses) == p15
+    # 1.6 is 1.5 with the elevator's unload gate on, nothing else
+    p16 = load_params("astrocpg-cpg-1.6")
+    assert p15.senses.w_unload_window == 0 and p16.senses is not None and p16.senses.w_unload_window > 0
+    assert dataclasses.replace(p16, version=p15.version,
+                               senses=dataclasses.replace(p16.senses, w_unload_window=0)) == p15
     q = with_senses(default_params(), {"senses.lift_max_rad": 0.4})
     assert q.senses is not None and q.senses.lift_max_rad == 0.4 and q.motor == default_params().motor
     with pytest.raises(AstrocpgError, match="senses.w_support_veto"):

@@ -231,6 +231,13 @@ class SensesParams:
     stumble: Registers = doc("ST: AND(SW) relay of the foot's load and coxa error spikes: a swing foot that hits something")
     w_load_stumble: int = doc("load input -> ST", rng=R.WEIGHT_MANT)
     w_err_stumble: int = doc("coxa tracking error input -> ST", rng=R.WEIGHT_MANT)
+    unload: Registers = doc("UL: fires every step once the foot's load spikes have been silent for a few steps "
+                            "(the foot has let go)")
+    w_load_unload: int = doc("load input -| UL", rng=R.WEIGHT_MANT)
+    unload_window: Registers = doc("UW: a latch set by UL's spikes and shut by the leg's E_T: the foot has unloaded in "
+                                   "this swing; ST becomes AND(SW, UW)")
+    w_unload_window: int = doc("UL -> UW (0: no unload gate, ST is AND(SW) and a lift-off still loaded inside the "
+                               "stumble window reads as a stumble)", rng=R.WEIGHT_MANT)
     memory: Registers = doc("MEM: slow integrator of the leg's stumbles (and its anterior neighbour's)")
     w_memory: int = doc("ST -> own MEM", rng=R.WEIGHT_MANT)
     w_spread: int = doc("ST -> MEM of the ipsilateral legs behind it", rng=R.WEIGHT_MANT)

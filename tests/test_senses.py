@@ -238,7 +238,6 @@ def test_unload_gate_ignores_a_late_lift_off_but_not_a_stumble(seed: int) -> Non
     assert n16 <= n15 / 10 and lift16 <= 2 * step  # the landing's stray spike or two at most
     hit = {"lift": [3.0] * 6 + [0.0] * 3 + [7.0], "lower": [7.0] * 19}
     n16, lift16 = _lf_swing_loads(CpgController(sets["1.6"], seed=seed, senses="elevator"), hit)
-    # (fewer stumble spikes than 1.5 counts: the gate shuts at the lowering's first E_T)
     assert n16 > 50 and lift16 >= 0.5 * DEFAULT_SENSES.lift_max_rad
 
 

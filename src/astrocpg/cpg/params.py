@@ -234,8 +234,9 @@ class SensesParams:
     unload: Registers = doc("UL: fires every step once the foot's load spikes have been silent for a few steps "
                             "(the foot has let go)")
     w_load_unload: int = doc("load input -| UL", rng=R.WEIGHT_MANT)
-    unload_window: Registers = doc("UW: a latch set by UL's spikes and shut by the leg's E_T: the foot has unloaded in "
-                                   "this swing; ST becomes AND(SW, UW)")
+    unload_window: Registers = doc("UW: a leaky latch of UL's spikes (open for some 300 ms once the foot has let go, "
+                                   "shut long before the next swing): the foot has unloaded in this swing; ST becomes "
+                                   "AND(SW, UW)")
     w_unload_window: int = doc("UL -> UW (0: no unload gate, ST is AND(SW) and a lift-off still loaded inside the "
                                "stumble window reads as a stumble)", rng=R.WEIGHT_MANT)
     memory: Registers = doc("MEM: slow integrator of the leg's stumbles (and its anterior neighbour's)")

@@ -9,8 +9,9 @@ only sets the sense inputs' rates (cpg/senses.py) and decodes spike counts (eq. 
   (stumble: an AND(SW) relay of the foot's load and tracking-error spikes: a swing foot
   that meets something; with ``w_unload_window`` (set 1.6) AND(SW, UW), where ``UL``
   fires once the foot's load input has been silent a few steps while the lift window is
-  open (AND over ``LU``, a copy of LW) and ``UW`` latches that until the leg's E_T: only a foot that has let go in this swing can stumble), ``MEM`` (a slow integrator of the leg's stumbles and of those
-  of the legs in front of it on its side), ``EL`` (the reflex lift neuron: PASS(gate=LW,
+  open (AND over ``LU``, a copy of LW) and ``UW``, a leaky latch, holds that for some
+  300 ms: only a foot that has let go in this swing can stumble), ``MEM`` (a slow
+  integrator of the leg's stumbles and of those of the legs in front of it on its side), ``EL`` (the reflex lift neuron: PASS(gate=LW,
   value=MEM) integrate-and-fire, so while the leg swings it fires at a rate set by MEM;
   ST also excites it directly: the stumbling foot lifts at once) and ``ER`` (a tonic
   release neuron). The decoder integrates EL - ER into an extra tibia lift, 0 to
@@ -105,7 +106,7 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
             gates: tuple[str, ...] = (sw,)
             if p.w_unload_window:
                 # the unload gate: a stumble counts only once the foot has let go in this swing
-                # (UL fires while the load input is silent, UW latches it until E_T), so a
+                # (UL fires while the load input is silent, UW holds it ~300 ms), so a
                 # lift-off that still carries load inside the stumble window is not one
                 # only while the leg's lift window is open (LU, a copy of LW, is UL's AND dendrite):
                 # a foot lightly loaded in stance, or still in the air after E_T, opens nothing
@@ -117,7 +118,6 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
                 syn(f"E_T_{leg}", [lu], p.w_lift_window_shut, 7)
                 syn(f"load_{leg}", [ul], p.w_load_unload)
                 syn(ul, [uw], p.w_unload_window)
-                syn(f"E_T_{leg}", [uw], p.w_lift_window_shut, 7)
                 gates = (sw, uw)
             net.add_compartment(st, threshold="spike", join=Join("and", dendrites=gates), **p.stumble.as_kwargs())
             net.add_compartment(mem, threshold="pass", **p.memory.as_kwargs())

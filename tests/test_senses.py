@@ -123,11 +123,16 @@ def test_sense_inputs_are_seeded_apart() -> None:
 
 
 def test_network_size_beside_the_papers_64() -> None:
-    for senses, extra in (("elevator", 6 * 10), ("load", 6), ("posture", 12), ("heading", 4), ("all", 82)):
+    # posture: PF, PX and the return's PI, PN, QF, QX per leg
+    for senses, extra in (("elevator", 6 * 10), ("load", 6), ("posture", 6 * 6), ("heading", 4), ("all", 106)):
         ctl = CpgController(senses=senses)
         assert ctl.emulator.net.n == 64 + extra, senses
+    assert CpgController(load_params("astrocpg-cpg-1.4"), senses="posture").emulator.net.n == 64 + 12  # no return
     on = CpgController(senses="on").emulator.net
-    assert on.n == 140 and cores_needed(on.n) == 1
+    assert on.n == 164 and cores_needed(on.n) == 1
+    # the heading's stroke extension (off in 1.4): per leg GF, GE, VF, VE, XF, XE
+    stroke = with_senses(default_params(), {"senses.stroke_max_rad": 0.3})
+    assert CpgController(stroke, senses="heading").emulator.net.n == 64 + 4 + 6 * 6
     g = GaitController(senses="on").emulator.net
     assert cores_needed(g.n) == 1
     # the danger loop: two inputs and 16 synapses (one veto per coxa motor neuron, 12, and
@@ -201,6 +206,36 @@ def test_heading_integrates_the_events_exactly() -> None:
     assert d["TR.spikes"].sum() == 0  # 0.01 rad: inside the deadband
 
 
+@pytest.mark.parametrize("seed", [1, 3])
+def test_heading_error_lengthens_the_lagging_sides_strokes(seed: int) -> None:
+    """A heading turned left beyond the deadband: TR vetoes the right side's coxa spikes and,
+    once its steering is past the boost's threshold, the left legs' strokes reach further
+    (both ways, graded, within stroke_max_rad); the right legs' do not. A heading held
+    (no yaw event) extends nothing."""
+    params = with_senses(default_params(), {"senses.stroke_max_rad": 0.3})
+    p = params.senses
+    assert p is not None
+    left = np.array([leg[0] == "L" for leg in LEGS])
+    coxa = [2 * i for i in range(6)]
+    runs = {}
+    for name, events in (("held", 0), ("turned", 40)):  # 40 events: 0.1 rad, TR fires every step
+        ctl = CpgController(params, seed=seed, senses="heading")
+        fwd, back, reach = np.zeros(6), np.zeros(6), np.zeros(6)
+        for k in range(400):
+            ctl.feel_signals(Z6, Z12, 0.0, 0.0, p.yaw_event_rad / 0.01 if k < events else 0.0)
+            t = ctl.decode(ctl.step_counts(35.0))
+            d = ctl.link.decoder
+            fwd, back = np.maximum(fwd, d.stroke_fwd), np.maximum(back, d.stroke_back)
+            reach = np.maximum(reach, np.abs(t[coxa]))
+        runs[name] = (fwd, back, reach)
+    fwd, back, reach = runs["held"]
+    assert not fwd.any() and not back.any() and reach.max() == pytest.approx(0.27)
+    fwd, back, reach = runs["turned"]
+    assert (fwd[left] > 0.1).all() and (back[left] > 0.1).all() and (fwd[left] <= p.stroke_max_rad).all()
+    assert not fwd[~left].any() and not back[~left].any()
+    assert (reach[left] > 0.37).all() and reach[~left].max() <= 0.27 + 1e-9
+
+
 def test_posture_sides() -> None:
     ctl = CpgController(seed=1, senses="posture")
     for _ in range(50):
@@ -209,6 +244,24 @@ def test_posture_sides() -> None:
     off = ctl.link.decoder.posture_offset
     left = np.array([leg[0] == "L" for leg in LEGS])
     assert (off[left] > 0.05).all() and (off[~left] < -0.05).all()  # flex the high side, extend the low
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_posture_offset_returns_once_level(seed: int) -> None:
+    """A roll of 0.5 s, then a level body: the return circuit (1.5) brings the offset back
+    towards 0 with its time constant (2 s); without it (1.4) the offset stays."""
+    kept = {}
+    for version in ("astrocpg-cpg-1.4", "astrocpg-cpg-1.5"):
+        ctl = CpgController(load_params(version), seed=seed, senses="posture")
+        for k in range(650):  # 6.5 s: 0.5 s of roll, then 3 time constants level
+            ctl.feel_signals(np.full(6, 3.0), Z12, 0.15 if k < 50 else 0.0, 0.0, 0.0)
+            ctl.decode(ctl.step_counts(5.0))
+            if k == 49:
+                peak = ctl.link.decoder.posture_offset.copy()
+        kept[version] = ctl.link.decoder.posture_offset / peak
+        assert (peak[:3] > 0.05).all()
+    assert (kept["astrocpg-cpg-1.4"] >= 0.95).all()
+    assert (np.abs(kept["astrocpg-cpg-1.5"]) <= 0.1).all()  # e^-3 = 0.05, and the last spike's step
 
 
 def test_load_reflex_vetoes_the_supporters_lift() -> None:
@@ -248,9 +301,13 @@ def test_senses_do_not_start_the_cpg_at_5hz(seed: int) -> None:
 def test_parameter_sets() -> None:
     assert load_params("astrocpg-cpg-1.2").senses is None
     assert senses_params(load_params("astrocpg-cpg-1.2")) == DEFAULT_SENSES
-    p14 = load_params("astrocpg-cpg-1.4")
-    assert p14.senses == DEFAULT_SENSES
+    p14, p15 = load_params("astrocpg-cpg-1.4"), load_params("astrocpg-cpg-1.5")
+    assert p15.senses == DEFAULT_SENSES  # the newest set's senses are the default ones
     assert p14.gaits == load_params("astrocpg-cpg-1.3").gaits  # 1.3 plus [senses]
+    # 1.5 is 1.4 with the posture return on, nothing else
+    assert p14.senses is not None and p14.senses.w_posture_return == 0 and DEFAULT_SENSES.w_posture_return > 0
+    assert dataclasses.replace(p14.senses, w_posture_return=DEFAULT_SENSES.w_posture_return) == p15.senses
+    assert dataclasses.replace(p14, version=p15.version, senses=p15.senses) == p15
     q = with_senses(default_params(), {"senses.lift_max_rad": 0.4})
     assert q.senses is not None and q.senses.lift_max_rad == 0.4 and q.motor == default_params().motor
     with pytest.raises(AstrocpgError, match="senses.w_support_veto"):

@@ -252,11 +252,27 @@ class SensesParams:
     w_posture: int = doc("tilt input -> PF / PX", rng=R.WEIGHT_MANT)
     posture_max_rad: float = doc("largest posture offset (rad) of a tibia, either way", lo=0.0, hi=1.0)
     posture_tolerance: int = doc("PF/PX spikes for the full posture offset (one side)", lo=1, hi=10000)
+    posture_return: Registers = doc("QF / QX: ADD(PI) / ADD(PN) integrate-and-fire over a copy of the posture offset; "
+                                    "they fire at a rate proportional to it (vth_mant steps per spike and spike of "
+                                    "offset) and undo it through PX / PF: the offset returns to 0 once the body is "
+                                    "level, with a time constant of vth_mant steps")
+    w_posture_return: int = doc("QF / QX -> PF / PX (0: no return circuit, the offset is a pure integral)",
+                                rng=R.WEIGHT_MANT)
     # heading hold
     heading: Registers = doc("HL / HR: perfect integrators of the yaw events, of opposite signs: the heading error and its negative")
     w_heading: int = doc("yaw input -> its side's integrator (+) and the other's (-)", rng=R.WEIGHT_MANT)
     steer: Registers = doc("TL / TR: ADD(H) integrate-and-fire; a negative bias is the deadband: fire at a rate proportional to the heading error beyond it")
     w_steer_veto: int = doc("TL / TR -| one side's F_C and E_C (as a turn input's spike)", rng=R.WEIGHT_MANT)
+    stroke_window: Registers = doc("GF / GE: a leg's stroke windows, open for the step after each of its F_C (GF) or E_C (GE) spikes")
+    w_stroke_window: int = doc("F_C -> GF, E_C -> GE", rng=R.WEIGHT_MANT)
+    boost: Registers = doc("VF / VE: leaky integrators of the other side's steer spikes: how far this side lags")
+    w_boost: int = doc("TR -> VF / VE of the left legs, TL -> those of the right legs", rng=R.WEIGHT_MANT)
+    stroke: Registers = doc("XF / XE: PASS(gate=GF|GE, value=VF|VE) integrate-and-fire: at each of the leg's coxa spikes "
+                            "a share (VF / vth) of one more spike in the same direction")
+    stroke_max_rad: float = doc("largest extra coxa stroke (rad) each way of the lagging side's legs (0: no stroke "
+                                "extension, the heading held by the veto alone)", lo=0.0, hi=0.4)
+    stroke_tolerance: int = doc("XF (XE) spikes for the full extra stroke forward (back); the leg's own E_C (F_C) "
+                                "spikes release it as fast", lo=1, hi=1000)
     # danger: the obstacle loop
     danger_near_m: float = doc("danger: clearance (m, obstacle surface to torso centre) at which the danger "
                                "input runs at max_hz", lo=0.0, hi=10.0)

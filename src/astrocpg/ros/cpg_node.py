@@ -11,6 +11,12 @@ counts read once), and publishes
   ``<ns>/motor_spike_counts`` (order in the ``<ns>/motor_names`` parameter);
 * the input rate it applied, std_msgs/Float64 on ``<ns>/applied_input_rate``.
 
+Paced, the tick's timed part ends with the bundle (the message the simulator applies);
+the other 14 messages go out right after it from a publisher thread of their own
+(`astrocpg.ros.cpg_core.OffTickPublisher`), which keeps rospy's socket writes and the
+receivers' wake-ups off the ticking thread. Lockstep, every topic is published in the
+tick, the bundle last (it releases the simulator's step).
+
 It subscribes to the input rate (std_msgs/Float64, Hz) on ``<ns>/input_rate`` and,
 optionally, to sensory spike counts (std_msgs/Int32MultiArray) on
 ``<ns>/sensory_spike_counts``: the spikes the sensory neurons fired during the last
@@ -37,41 +43,13 @@ a cmd_vel message cancels it.
 
 from __future__ import annotations
 
-import gc
-import json
-import sys
 import time
-from pathlib import Path
 
-import numpy as np
-
-from .inputs import CpgInputs
+from .cpg_core import CpgCore, Liveness, OffTickPublisher, TickOut, realtime_thread, run_paced
 from .node import (STARTUP_GRACE_S, NodeBase, make_publisher, wait_connections,
                    wait_for_subscribers)
-from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, RateSchedule, Topics
-from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
-
-
-def _load_params(params_path: str | None):
-    if not params_path:
-        return None
-    from astrocpg.cpg.params import load_params
-
-    return load_params(params_path)
-
-
-def _make_controller(seed: int, params_path: str | None):
-    params = None
-    if params_path:
-        from astrocpg.cpg import params as params_mod
-
-        loader = getattr(params_mod, "load_params", None) or getattr(params_mod, "load", None)
-        if loader is None:
-            raise RuntimeError("astrocpg.cpg.params has no load_params(path)")
-        params = loader(params_path)
-    from astrocpg.cpg.gaits import GaitController
-
-    return GaitController(params=params, seed=seed)
+from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, Topics
+from .timing import PERIOD_S, PacedClock, TickMailbox, tick_of_stamp
 
 
 class CpgNode(NodeBase):
@@ -83,34 +61,26 @@ class CpgNode(NodeBase):
                  startup_timeout_s: float = STARTUP_GRACE_S, realtime: bool = False):
         if mode not in ("paced", "lockstep"):
             raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
-        # Build (and JIT-compile) the controller before joining the graph.
-        self.ctl = _make_controller(seed, params_path)
-        self._warm_up(seed, params_path)
+        # Build (and JIT-compile) the controller before joining the graph; the inputs'
+        # rules (rate, sensory counts, cmd_vel, gait, goal) are shared with ROS 2.
+        self.core = CpgCore(seed, params_path, initial_rate, schedule, duration_s, log=bool(log_path))
+        self.inputs = self.core.inputs
         super().__init__(name)
         rospy = self.rospy
         from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64, Int32MultiArray, MultiArrayDimension
 
-        self._Float64, self._JointState = Float64, JointState
         self.mode = mode
         self.topics = Topics(ns)
-        self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
-        self.schedule = RateSchedule.from_spec(schedule, duration_s or 60.0) if schedule else None
+        self.n_ticks = self.core.n_ticks
         self.timeout_s = timeout_s
         self.startup_timeout_s = startup_timeout_s
         self.stats_path, self.log_path = stats_path, log_path
-        self.sim_stale_s = sim_stale_s
         self.realtime = realtime
-        self.joint_names = tuple(self.ctl.joint_names)
-        self.motor_names = tuple(self.ctl.motor_names)
-
-        from astrocpg.checks import check_rate as check_rate_arg
-        from astrocpg.cpg.sensing import TargetSensor, sensing_params
-
-        ok = check_rate_arg(initial_rate, param="initial_rate")  # AstrocpgError names it
-        # The inputs' rules (rate, sensory counts, cmd_vel, gait, goal) are shared with ROS 2.
-        self.inputs = CpgInputs(ok, TargetSensor(sensing_params(_load_params(params_path))), self.schedule)
+        self.joint_names = self.core.joint_names
+        self.motor_names = self.core.motor_names
+        self.sim_alive = Liveness(sim_stale_s)
 
         latch = mode == "lockstep"
         self.pub_cmd = [make_publisher(rospy, self.topics.command(j), Float64, latch)
@@ -131,8 +101,6 @@ class CpgNode(NodeBase):
         self._f64_rate = Float64()
 
         self.clock_box = TickMailbox()
-        self._last_state_wall: float | None = None
-        self._sim_stale_logged = False
         rospy.Subscriber(self.topics.input_rate, Float64, self._on_rate, queue_size=10)
         from geometry_msgs.msg import Twist
         from std_msgs.msg import String
@@ -146,26 +114,18 @@ class CpgNode(NodeBase):
 
         self.goal_topic = f"{self.topics.ns}/goal"
         rospy.Subscriber(self.goal_topic, PointStamped, self._on_goal, queue_size=10)
-        rospy.Subscriber(self.topics.odom, Odometry, self._on_odom, queue_size=1)
+        self._Odometry = Odometry
+        self._odom_raw: object | None = None  # the latest /odom, undecoded
+        rospy.Subscriber(self.topics.odom, rospy.AnyMsg, self._on_odom, queue_size=1)
         self._Clock = Clock
         self.sub_clock = rospy.Subscriber(self.topics.clock, Clock, self._on_clock, queue_size=10)
         # Only its liveness matters here: AnyMsg skips deserialising 100 messages a second.
         rospy.Subscriber(self.topics.joint_states, rospy.AnyMsg, self._on_state, queue_size=1)
 
-        self.ticks_done = 0
-        self._log_targets: list[np.ndarray] = []
-        self._log_counts: list[np.ndarray] = []
-        self._log_rates: list[float] = []
         self.clock = PacedClock()
+        self.offtick: OffTickPublisher | None = None  # paced: the secondary messages' thread
         self.wall_start: float | None = None
         self.wall_end: float | None = None
-
-    def _warm_up(self, seed: int, params_path: str | None) -> None:
-        """Tick a throw-away controller so the first real tick is not a JIT compile."""
-        tmp = _make_controller(seed, params_path)
-        for _ in range(3):
-            tmp.tick(30.0)
-        del tmp
 
     # -- callbacks (rospy's threads) ----------------------------------------------------
     def _warn(self, w) -> None:
@@ -183,8 +143,18 @@ class CpgNode(NodeBase):
 
     def _on_goal(self, msg) -> None:
         self._warn(self.inputs.on_goal(msg.point.x, msg.point.y, self.goal_topic))
+        if self._odom_raw is not None and self.inputs.wants_pose():
+            self._read_pose(self._odom_raw)
 
-    def _on_odom(self, msg) -> None:
+    def _on_odom(self, raw) -> None:
+        # Decoded only while a goal steers: 100 undecoded messages a second cost the
+        # ticking thread almost nothing in interpreter time.
+        self._odom_raw = raw
+        if self.inputs.wants_pose():
+            self._read_pose(raw)
+
+    def _read_pose(self, raw) -> None:
+        msg = self._Odometry().deserialize(raw._buff)
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         self.inputs.on_pose(p.x, p.y, q.w, q.x, q.y, q.z)
 
@@ -199,87 +169,49 @@ class CpgNode(NodeBase):
         self.sub_clock = self.rospy.Subscriber(self.topics.clock, self._Clock, self._on_clock, queue_size=10)
 
     def _on_state(self, _msg) -> None:
-        self._last_state_wall = time.monotonic()
+        self.sim_alive.seen()
 
     # -- the tick -------------------------------------------------------------------------
-    def current_rate(self, k: int) -> float:
-        return self.inputs.current_rate(k)
-
-    def tick(self, k: int, stamp) -> None:
-        rate, cmd = self.inputs.for_tick(k)
-        if cmd is not None:
-            self.ctl.set_command(cmd)
-        out = self.ctl.tick(rate)
-        targets = np.asarray(out.targets, dtype=np.float64)
-        counts = np.asarray(out.counts)
-        for pub, m, q in zip(self.pub_cmd, self._f64, targets.tolist()):
-            m.data = q
-            pub.publish(m)
+    def tick(self, k: int, stamp) -> TickOut:
+        """Tick k. Lockstep: every topic, the bundle (which releases the simulator's step)
+        last. Paced: the bundle only; the rest goes to the off-tick publisher."""
+        out = self.core.step(k)
+        if self.offtick is None:
+            self.publish_secondary(out)
         b = self._bundle
         b.header.stamp = stamp
-        b.position = targets.tolist()
+        b.position = out.targets
         self.pub_bundle.publish(b)
-        self._counts_msg.data = counts.astype(np.int64).tolist()
+        return out
+
+    def publish_secondary(self, out: TickOut) -> None:
+        """The per-joint ros_control commands, the spike counts and the applied rate."""
+        for pub, m, q in zip(self.pub_cmd, self._f64, out.targets):
+            m.data = q
+            pub.publish(m)
+        self._counts_msg.data = out.counts
         self.pub_counts.publish(self._counts_msg)
-        self._f64_rate.data = rate
+        self._f64_rate.data = out.rate
         self.pub_applied.publish(self._f64_rate)
-        if self.log_path:
-            self._log_targets.append(targets.copy())
-            self._log_counts.append(counts.copy())
-            self._log_rates.append(rate)
-        self.ticks_done = k + 1
 
     def _check_sim(self) -> None:
-        last = self._last_state_wall
-        if last is None:
-            return
-        stale = time.monotonic() - last > self.sim_stale_s
-        if stale and not self._sim_stale_logged:
-            self._sim_stale_logged = True
+        change = self.sim_alive.check()
+        if change == "stale":
             self.rospy.logwarn(f"{self.name}: the simulator stopped publishing {self.topics.joint_states} "
-                               f"(nothing for {self.sim_stale_s:g} s); still commanding")
-        elif not stale and self._sim_stale_logged:
-            self._sim_stale_logged = False
+                               f"(nothing for {self.sim_alive.stale_s:g} s); still commanding")
+        elif change == "resumed":
             self.rospy.loginfo(f"{self.name}: {self.topics.joint_states} resumed")
 
-    def _realtime(self) -> None:
-        """For a paced run: a short GIL switch interval (rospy's threads hand the
-        interpreter back within 0.5 ms, not 5 ms) and, only if asked (``--realtime``) and
-        where permitted, the SCHED_FIFO real-time policy for the ticking thread."""
-        import os
-
-        sys.setswitchinterval(0.0005)
-        if self.realtime and hasattr(os, "sched_setscheduler"):
-            try:
-                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))
-                self.rospy.loginfo(f"{self.name}: ticking thread runs SCHED_FIFO")
-            except (PermissionError, OSError) as e:
-                self.rospy.loginfo(f"{self.name}: no real-time scheduling ({e}); normal priority")
-
     def run_paced(self) -> None:
-        rospy = self.rospy
-        clk = self.clock
-        self._realtime()
-        gc.collect()
-        gc.freeze()
-        gc.disable()
+        realtime_thread(self.realtime, lambda m: self.rospy.loginfo(f"{self.name}: {m}"))
+        now = self.rospy.Time.now
+        self.offtick = OffTickPublisher(self.publish_secondary)
         try:
-            clk.start()
-            self.wall_start = time.monotonic()
-            k = 0
-            while not self.stop.is_set() and (self.n_ticks is None or k < self.n_ticks):
-                if not clk.wait_next(self.stop):
-                    break
-                t = clk.begin()
-                self.tick(k, rospy.Time.now())
-                clk.end(t)
-                k += 1
-                if k % 100 == 0:
-                    self._check_sim()
-                    gc.collect(0)  # a cheap young-generation pass, off the tick's clock
-            self.wall_end = time.monotonic()
+            self.wall_start, self.wall_end = run_paced(self.clock, self.stop, self.n_ticks,
+                                                       lambda k: self.tick(k, now()),
+                                                       self.offtick.submit, self._check_sim)
         finally:
-            gc.enable()
+            self.offtick.close()
 
     def run_lockstep(self) -> None:
         deadline = self.start_lockstep("the simulator", self.pub_bundle, self.topics.clock,
@@ -307,22 +239,18 @@ class CpgNode(NodeBase):
         wait_for_subscribers(self.pub_bundle, 1, 2.0, self.stop)
         wait_connections(self._all_pubs, self.name, 5.0, self.stop)
 
+    @property
+    def ticks_done(self) -> int:
+        return self.core.ticks_done
+
     def summary(self) -> dict:
-        return self.base_summary(self.ticks_done)
+        s = self.base_summary(self.ticks_done)
+        if self.offtick is not None:
+            s.update(self.offtick.summary())
+        return s
 
     def write_outputs(self) -> None:
-        if self.stats_path:
-            p = Path(self.stats_path)
-            p.parent.mkdir(parents=True, exist_ok=True)
-            np.savez(p.with_suffix(".npz"), **self.clock.stats.arrays())
-            p.write_text(json.dumps(self.summary(), indent=2))
-        if self.log_path:
-            p = Path(self.log_path)
-            p.parent.mkdir(parents=True, exist_ok=True)
-            np.savez(p, targets=np.asarray(self._log_targets).reshape(-1, len(self.joint_names)),
-                     counts=np.asarray(self._log_counts).reshape(-1, len(self.motor_names)),
-                     rates=np.asarray(self._log_rates), joint_names=np.asarray(self.joint_names),
-                     motor_names=np.asarray(self.motor_names))
+        self.core.write_outputs(self.stats_path, self.log_path, self.clock, self.summary())
 
 
 def main(args) -> int:

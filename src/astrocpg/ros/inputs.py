@@ -96,6 +96,11 @@ class CpgInputs:
             self.goal = (x, y)
         return None
 
+    def wants_pose(self) -> bool:
+        """Whether a goal is set: only then does the pose from /odom steer (a node may
+        leave the 100 messages a second undecoded until then)."""
+        return self.goal is not None
+
     def on_pose(self, x: float, y: float, qw: float, qx: float, qy: float, qz: float) -> None:
         yaw = yaw_of(qw, qx, qy, qz)
         with self._lock:

@@ -15,17 +15,11 @@ a bad value is refused with its reason).
 
 from __future__ import annotations
 
-import gc
-import json
-import sys
 import time
-from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from ..ros.inputs import CpgInputs
-from ..ros.protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, RateSchedule, Topics
+from ..ros.cpg_core import CpgCore, Liveness, OffTickPublisher, TickOut, realtime_thread, run_paced
+from ..ros.protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, Topics
 from ..ros.timing import PERIOD_S, PacedClock, TickMailbox, tick_to_nsec
 from . import qos
 from .node import STARTUP_GRACE_S, Node2Base, stamp, tick_of
@@ -38,20 +32,10 @@ class Cpg2Node(Node2Base):
                  startup_timeout_s: float = STARTUP_GRACE_S, stats_path: str | None = None,
                  log_path: str | None = None, realtime: bool = False, name: str = "astrocpg_cpg",
                  wait_for: tuple[str, ...] = ()):
-        from ..checks import check_rate
-        from ..cpg.commands import check_gait
-        from ..cpg.gaits import GaitController
-        from ..cpg.params import load_params
-        from ..cpg.sensing import TargetSensor, sensing_params
-
-        params = load_params(params_path) if params_path else None
-        self.ctl = GaitController(params=params, seed=seed)
-        tmp = GaitController(params=params, seed=seed)  # the first real tick is not a JIT compile
-        for _ in range(3):
-            tmp.tick(30.0)
-        del tmp
-        initial_rate = check_rate(initial_rate, param="initial_rate")
-        gait = check_gait(gait)
+        # The controller, its inputs' rules and the log, as the ROS 1 node has them.
+        self.core = CpgCore(seed, params_path, initial_rate, schedule, duration_s, gait, log=bool(log_path))
+        self.inputs = self.core.inputs
+        initial_rate, gait = self.core.initial_rate, self.core.gait
         super().__init__(name, overrides=dict(seed=int(seed), params=params_path or "", mode=mode,
                                               duration=float(duration_s), schedule=schedule or "",
                                               gait=gait, input_rate=float(initial_rate)),
@@ -65,18 +49,13 @@ class Cpg2Node(Node2Base):
         self.param("gait", gait)
         self.param("input_rate", float(initial_rate))
         self.topics = Topics(ns)
-        self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
-        sched = RateSchedule.from_spec(schedule, duration_s or 60.0) if schedule else None
-        self.inputs = CpgInputs(initial_rate, TargetSensor(sensing_params(params)), sched)
-        if gait != "tripod":
-            self.inputs.on_gait(gait, "the gait parameter")
+        self.n_ticks = self.core.n_ticks
         self.timeout_s, self.startup_timeout_s = timeout_s, startup_timeout_s
         self.stats_path, self.log_path, self.realtime = stats_path, log_path, realtime
         self.wait_for = tuple(wait_for)
         if realtime and mode == "paced":
             self.spin_fifo = 9  # the ticking thread asks for 10
-        self.joint_names = tuple(self.ctl.joint_names)
-        self.motor_names = tuple(self.ctl.motor_names)
+        self.joint_names, self.motor_names = self.core.joint_names, self.core.motor_names
         node.declare_parameter("joint_names", list(self.joint_names))
         node.declare_parameter("motor_names", list(self.motor_names))
         node.add_on_set_parameters_callback(self._on_set_parameters)
@@ -103,12 +82,14 @@ class Cpg2Node(Node2Base):
             self.inputs.on_gait(m.data, self.gait_topic)), qos.reliable())
         node.create_subscription(Int32MultiArray, t.sensory_counts, lambda m: self._warn(
             self.inputs.on_sensory(m.data, t.sensory_counts)), qos.reliable())
-        node.create_subscription(PointStamped, self.goal_topic, lambda m: self._warn(
-            self.inputs.on_goal(m.point.x, m.point.y, self.goal_topic)), qos.reliable())
-        node.create_subscription(Odometry, t.odom, self._on_odom, qos.sensor_data())
+        node.create_subscription(PointStamped, self.goal_topic, self._on_goal, qos.reliable())
+        self._Odometry = Odometry
+        self._odom_raw: bytes | None = None  # the latest /odom, undecoded
+        node.create_subscription(Odometry, t.odom, self._on_odom, qos.sensor_data(), raw=True)
+        self.sim_alive = Liveness(1.0)
         if self.mode == "paced":  # only its liveness matters: the simulator's stop is logged
-            node.create_subscription(JointState, t.joint_states, self._on_state, qos.sensor_data(), raw=True)
-        self._sim_stale_logged = False
+            node.create_subscription(JointState, t.joint_states, lambda _m: self.sim_alive.seen(),
+                                     qos.sensor_data(), raw=True)
         self.clock_box = TickMailbox()
         self.sub_clock = node.create_subscription(Clock, t.clock, lambda m: self.clock_box.put(tick_of(m.clock), m),
                                                   qos.handshake())
@@ -120,38 +101,40 @@ class Cpg2Node(Node2Base):
         self._bundle.name = list(self.joint_names)
         self._f64 = [Float64() for _ in self.joint_names]
         self._f64_rate = Float64()
-        self._last_state_wall: float | None = None
-        self.ticks_done = 0
-        self._log_targets: list[np.ndarray] = []
-        self._log_counts: list[np.ndarray] = []
-        self._log_rates: list[float] = []
         self.clock = PacedClock()
+        self.offtick: OffTickPublisher | None = None  # paced: the secondary messages' thread
 
     # -- callbacks (the executor's thread) ----------------------------------------------------
     def _warn(self, w) -> None:
         if w is not None:
             self.warn_once(w[0], f"{self.name}: {w[1]}")
 
-    def _on_odom(self, m) -> None:
+    def _on_odom(self, raw: bytes) -> None:
+        # Decoded only while a goal steers (as the ROS 1 node does).
+        self._odom_raw = raw
+        if self.inputs.wants_pose():
+            self._read_pose(raw)
+
+    def _read_pose(self, raw: bytes) -> None:
+        from rclpy.serialization import deserialize_message
+
+        m = deserialize_message(raw, self._Odometry)
         p, q = m.pose.pose.position, m.pose.pose.orientation
         self.inputs.on_pose(p.x, p.y, q.w, q.x, q.y, q.z)
 
-    def _on_state(self, _m) -> None:
-        self._last_state_wall = time.monotonic()
+    def _on_goal(self, m) -> None:
+        self._warn(self.inputs.on_goal(m.point.x, m.point.y, self.goal_topic))
+        if self._odom_raw is not None and self.inputs.wants_pose():
+            self._read_pose(self._odom_raw)
 
-    def _check_sim(self, stale_s: float = 1.0) -> None:
+    def _check_sim(self) -> None:
         """Paced: say once that the simulator stopped publishing (and when it resumes);
         the CPG node keeps commanding, open loop."""
-        last = self._last_state_wall
-        if last is None:
-            return
-        stale = time.monotonic() - last > stale_s
-        if stale and not self._sim_stale_logged:
-            self._sim_stale_logged = True
+        change = self.sim_alive.check()
+        if change == "stale":
             self.log.warning(f"{self.name}: the simulator stopped publishing {self.topics.joint_states} "
-                             f"(nothing for {stale_s:g} s); still commanding")
-        elif not stale and self._sim_stale_logged:
-            self._sim_stale_logged = False
+                             f"(nothing for {self.sim_alive.stale_s:g} s); still commanding")
+        elif change == "resumed":
             self.log.info(f"{self.name}: {self.topics.joint_states} resumed")
 
     def _on_set_parameters(self, params: list) -> Any:
@@ -173,67 +156,45 @@ class Cpg2Node(Node2Base):
         return SetParametersResult(successful=True)
 
     # -- the tick ---------------------------------------------------------------------------
-    def tick(self, k: int, st) -> None:
-        rate, cmd = self.inputs.for_tick(k)
-        if cmd is not None:
-            self.ctl.set_command(cmd)
-        out = self.ctl.tick(rate)
-        targets = np.asarray(out.targets, dtype=np.float64)
-        counts = np.asarray(out.counts)
-        for pub, m, q in zip(self.pub_cmd, self._f64, targets.tolist()):
-            m.data = q
-            pub.publish(m)
-        self._counts_msg.data = counts.astype(np.int32).tolist()
-        self.pub_counts.publish(self._counts_msg)
-        self._f64_rate.data = float(rate)
-        self.pub_applied.publish(self._f64_rate)
+    def tick(self, k: int, st) -> TickOut:
+        """Tick k. Lockstep: every topic, the bundle (which releases the simulator's step)
+        last. Paced: the bundle only; the rest goes to the off-tick publisher."""
+        out = self.core.step(k)
+        if self.offtick is None:
+            self.publish_secondary(out)
         b = self._bundle
         b.header.stamp = st
-        b.position = targets.tolist()
-        self.pub_bundle.publish(b)  # last: in lockstep it releases the simulator's step
-        if self.log_path:
-            self._log_targets.append(targets.copy())
-            self._log_counts.append(counts.copy())
-            self._log_rates.append(rate)
-        self.ticks_done = k + 1
+        b.position = out.targets
+        self.pub_bundle.publish(b)
+        return out
+
+    def publish_secondary(self, out: TickOut) -> None:
+        """The per-joint ros_control commands, the spike counts and the applied rate."""
+        for pub, m, q in zip(self.pub_cmd, self._f64, out.targets):
+            m.data = q
+            pub.publish(m)
+        self._counts_msg.data = out.counts
+        self.pub_counts.publish(self._counts_msg)
+        self._f64_rate.data = out.rate
+        self.pub_applied.publish(self._f64_rate)
 
     def run_paced(self) -> None:
-        import os
-
-        sys.setswitchinterval(0.0005)  # the executor's thread hands the interpreter back quickly
-        if self.realtime and hasattr(os, "sched_setscheduler"):
-            try:
-                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))
-                self.log.info(f"{self.name}: ticking thread runs SCHED_FIFO")
-            except (PermissionError, OSError) as e:
-                self.log.info(f"{self.name}: no real-time scheduling ({e}); normal priority")
+        realtime_thread(self.realtime, lambda m: self.log.info(f"{self.name}: {m}"))
         # A moment for subscribers to match so that the first ticks are not lost.
         t_end = time.monotonic() + 2.0
         while time.monotonic() < t_end and self.pub_bundle.get_subscription_count() < 1 and not self.stop.is_set():
             self.stop.wait(0.02)
         self.wait_others()
-        clk = self.clock
-        gc.collect()
-        gc.freeze()
-        gc.disable()
+        ros_clock = self.node.get_clock()
+        # Under --realtime the publisher thread runs SCHED_FIFO too, below the ticking thread:
+        # a thread preempted while it holds the interpreter would stall the tick.
+        self.offtick = OffTickPublisher(self.publish_secondary, fifo=8 if self.realtime else None)
         try:
-            clk.start()
-            self.wall_start = time.monotonic()
-            k = 0
-            ros_clock = self.node.get_clock()
-            while not self.stop.is_set() and (self.n_ticks is None or k < self.n_ticks):
-                if not clk.wait_next(self.stop):
-                    break
-                t = clk.begin()
-                self.tick(k, ros_clock.now().to_msg())
-                clk.end(t)
-                k += 1
-                if k % 100 == 0:
-                    self._check_sim()
-                    gc.collect(0)
-            self.wall_end = time.monotonic()
+            self.wall_start, self.wall_end = run_paced(self.clock, self.stop, self.n_ticks,
+                                                       lambda k: self.tick(k, ros_clock.now().to_msg()),
+                                                       self.offtick.submit, self._check_sim)
         finally:
-            gc.enable()
+            self.offtick.close()
 
     def run_lockstep(self) -> None:
         if not self.wait_matched("the simulator", self.pub_bundle, self.sub_clock, self.startup_timeout_s):
@@ -253,22 +214,18 @@ class Cpg2Node(Node2Base):
         self.wall_end = time.monotonic()
         time.sleep(0.2)  # the last command stays up for late readers
 
+    @property
+    def ticks_done(self) -> int:
+        return self.core.ticks_done
+
     def summary(self) -> dict:
-        return self.base_summary(self.ticks_done)
+        s = self.base_summary(self.ticks_done)
+        if self.offtick is not None:
+            s.update(self.offtick.summary())
+        return s
 
     def write_outputs(self) -> None:
-        if self.stats_path:
-            p = Path(self.stats_path)
-            p.parent.mkdir(parents=True, exist_ok=True)
-            np.savez(p.with_suffix(".npz"), **self.clock.stats.arrays())
-            p.write_text(json.dumps(self.summary(), indent=2))
-        if self.log_path:
-            p = Path(self.log_path)
-            p.parent.mkdir(parents=True, exist_ok=True)
-            np.savez(p, targets=np.asarray(self._log_targets).reshape(-1, len(self.joint_names)),
-                     counts=np.asarray(self._log_counts).reshape(-1, len(self.motor_names)),
-                     rates=np.asarray(self._log_rates), joint_names=np.asarray(self.joint_names),
-                     motor_names=np.asarray(self.motor_names))
+        self.core.write_outputs(self.stats_path, self.log_path, self.clock, self.summary())
 
 
 def main(args) -> int:

@@ -1,0 +1,237 @@
+"""What a CPG node does every tick, whatever middleware carries it (ROS 1 or ROS 2).
+
+`CpgCore` builds the controller (and ticks a throw-away copy once, so the first real
+tick is not a JIT compile), keeps the inputs' rules (`astrocpg.ros.inputs.CpgInputs`),
+runs one tick into plain lists (`TickOut`) and writes the node's stats and log files.
+`run_paced` is the paced loop both nodes run: the timed iteration on absolute
+deadlines, the garbage collector kept off it, and each tick's secondary messages handed
+to an `OffTickPublisher` thread after the iteration's clock has stopped. `Liveness`
+says once when a peer's topic goes quiet and when it resumes. Nothing here imports a ROS
+client library.
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import os
+import queue
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .inputs import CpgInputs
+from .timing import PERIOD_S, PacedClock
+
+
+@dataclass(frozen=True)
+class TickOut:
+    """One tick's output, as the lists a message takes."""
+
+    k: int
+    targets: list[float]  # joint targets (rad), in the controller's joint order
+    counts: list[int]     # motor-neuron spike counts of the tick, in its motor order
+    rate: float           # the input rate applied (Hz)
+
+
+class CpgCore:
+    """The controller, its inputs and the per-tick log of a CPG node."""
+
+    def __init__(self, seed: int = 1, params_path: str | None = None, initial_rate: float = 30.0,
+                 schedule: str | None = None, duration_s: float = 0.0, gait: str = "tripod",
+                 log: bool = False):
+        from ..checks import check_rate
+        from ..cpg.commands import check_gait
+        from ..cpg.gaits import GaitController
+        from ..cpg.params import load_params
+        from ..cpg.schedule import RateSchedule
+        from ..cpg.sensing import TargetSensor, sensing_params
+
+        initial_rate = check_rate(initial_rate, param="initial_rate")  # AstrocpgError names it
+        gait = check_gait(gait)
+        params = load_params(params_path) if params_path else None
+        self.ctl = GaitController(params=params, seed=seed)
+        tmp = GaitController(params=params, seed=seed)
+        for _ in range(3):
+            tmp.tick(30.0)
+        del tmp
+        self.initial_rate, self.gait = initial_rate, gait
+        sched = RateSchedule.from_spec(schedule, duration_s or 60.0) if schedule else None
+        self.inputs = CpgInputs(initial_rate, TargetSensor(sensing_params(params)), sched)
+        if gait != "tripod":
+            self.inputs.on_gait(gait, "the gait parameter")
+        self.joint_names = tuple(self.ctl.joint_names)
+        self.motor_names = tuple(self.ctl.motor_names)
+        self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
+        self.log = log
+        self._log_targets: list[list[float]] = []
+        self._log_counts: list[list[int]] = []
+        self._log_rates: list[float] = []
+        self.ticks_done = 0
+
+    def step(self, k: int) -> TickOut:
+        """Tick k: the inputs' rate and command, the controller's tick, the log."""
+        rate, cmd = self.inputs.for_tick(k)
+        if cmd is not None:
+            self.ctl.set_command(cmd)
+        out = self.ctl.tick(rate)
+        r = TickOut(k, np.asarray(out.targets, dtype=np.float64).tolist(), np.asarray(out.counts).tolist(),
+                    float(rate))
+        if self.log:
+            self._log_targets.append(r.targets)
+            self._log_counts.append(r.counts)
+            self._log_rates.append(r.rate)
+        self.ticks_done = k + 1
+        return r
+
+    def write_outputs(self, stats_path: str | None, log_path: str | None, clock: PacedClock, summary: dict) -> None:
+        """``stats_path``: the summary (JSON) and each iteration's times (.npz beside it);
+        ``log_path``: each tick's targets, counts and rate (.npz)."""
+        if stats_path:
+            p = Path(stats_path)
+            p.parent.mkdir(parents=True, exist_ok=True)
+            np.savez(p.with_suffix(".npz"), **clock.stats.arrays())
+            p.write_text(json.dumps(summary, indent=2))
+        if log_path:
+            p = Path(log_path)
+            p.parent.mkdir(parents=True, exist_ok=True)
+            np.savez(p, targets=np.asarray(self._log_targets, dtype=np.float64).reshape(-1, len(self.joint_names)),
+                     counts=np.asarray(self._log_counts, dtype=np.int64).reshape(-1, len(self.motor_names)),
+                     rates=np.asarray(self._log_rates, dtype=np.float64), joint_names=np.asarray(self.joint_names),
+                     motor_names=np.asarray(self.motor_names))
+
+
+class Liveness:
+    """Whether a topic that should arrive steadily has gone quiet for more than `stale_s`:
+    `check` returns "stale" once when it goes quiet and "resumed" once when it is back."""
+
+    def __init__(self, stale_s: float):
+        self.stale_s = stale_s
+        self.last: float | None = None
+        self.quiet = False
+
+    def seen(self) -> None:
+        self.last = time.monotonic()
+
+    def check(self) -> str | None:
+        last = self.last
+        if last is None:
+            return None
+        stale = time.monotonic() - last > self.stale_s
+        if stale and not self.quiet:
+            self.quiet = True
+            return "stale"
+        if not stale and self.quiet:
+            self.quiet = False
+            return "resumed"
+        return None
+
+
+def realtime_thread(realtime: bool, info: Callable[[str], None], priority: int = 10) -> None:
+    """For a paced run's ticking thread: a short GIL switch interval (another thread hands
+    the interpreter back within 0.5 ms, not 5 ms) and, only if asked and where permitted,
+    the SCHED_FIFO real-time policy at `priority`."""
+    sys.setswitchinterval(0.0005)
+    if realtime:
+        info(set_fifo(priority) or "ticking thread runs SCHED_FIFO")
+
+
+def set_fifo(priority: int) -> str | None:
+    """SCHED_FIFO at `priority` for the calling thread; None, or why not."""
+    if not hasattr(os, "sched_setscheduler"):
+        return "no real-time scheduling on this system; normal priority"
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (PermissionError, OSError) as e:
+        return f"no real-time scheduling ({e}); normal priority"
+    return None
+
+
+class OffTickPublisher:
+    """Publishes each paced tick's secondary messages (the per-joint command topics, the
+    spike counts, the applied rate) on a thread of its own, after the tick's timed part:
+    the iteration ends with the joint command bundle, the message the simulator applies.
+    Nothing is dropped; how long after the tick's start its last message left is kept
+    (`done_s`), and a tick whose messages left after its 10 ms slot is counted late."""
+
+    def __init__(self, publish: Callable[[TickOut], None], fifo: int | None = None):
+        self._publish = publish
+        self._fifo = fifo
+        self._q: queue.SimpleQueue[tuple[TickOut, float] | None] = queue.SimpleQueue()
+        self.done_s: list[float] = []
+        self.late = 0
+        self.error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="off-tick publisher", daemon=True)
+        self._thread.start()
+
+    def submit(self, out: TickOut, t_begin: float) -> None:
+        """Hand over tick `out`, whose iteration began at `t_begin` (perf_counter)."""
+        self._q.put((out, t_begin))
+
+    def _run(self) -> None:
+        if self._fifo is not None:
+            set_fifo(self._fifo)  # under --realtime: never preempted while it holds the interpreter
+        while True:
+            item = self._q.get()
+            if item is None:
+                return
+            out, t_begin = item
+            try:
+                self._publish(out)
+            except Exception as e:  # a publisher closed at shutdown: the ticking thread stops anyway
+                self.error = e
+                return
+            dt = time.perf_counter() - t_begin
+            self.done_s.append(dt)
+            self.late += dt > PERIOD_S
+
+    def close(self, timeout: float = 5.0) -> None:
+        """Publish what is queued, then end the thread."""
+        self._q.put(None)
+        self._thread.join(timeout)
+
+    def summary(self) -> dict:
+        d = np.asarray(self.done_s, dtype=float) * 1e3
+        return {"secondary_publish_done_p50_ms": float(np.percentile(d, 50)) if d.size else None,
+                "secondary_publish_done_p99_ms": float(np.percentile(d, 99)) if d.size else None,
+                "secondary_publish_done_max_ms": float(d.max()) if d.size else None,
+                "secondary_publish_late": int(self.late)}
+
+
+def run_paced(clock: PacedClock, stop: threading.Event, n_ticks: int | None, tick: Callable[[int], TickOut],
+              after: Callable[[TickOut, float], None] | None = None,
+              every_second: Callable[[], None] | None = None) -> tuple[float, float]:
+    """The paced loop: tick k at t0 + k * 10 ms, timed from its wake-up to the end of
+    `tick` (which publishes what the peer needs), then `after(out, t_begin)` off the
+    clock (the secondary messages). The garbage collector stays off the timed path: the
+    objects made before the run are frozen out of it, and a young-generation pass runs
+    once a second between ticks. Returns the run's (wall start, wall end), monotonic."""
+    gc.collect()
+    gc.freeze()
+    gc.disable()
+    try:
+        clock.start()
+        wall_start = time.monotonic()
+        k = 0
+        while not stop.is_set() and (n_ticks is None or k < n_ticks):
+            if not clock.wait_next(stop):
+                break
+            t = clock.begin()
+            out = tick(k)
+            clock.end(t)
+            if after is not None:
+                after(out, t)
+            k += 1
+            if k % 100 == 0:
+                if every_second is not None:
+                    every_second()
+                gc.collect(0)
+        return wall_start, time.monotonic()
+    finally:
+        gc.enable()
+

@@ -203,6 +203,53 @@ class OffTickPublisher:
                 "secondary_publish_late": int(self.late)}
 
 
+class CpgOutputs:
+    """A CPG node's publishers and their preallocated messages, over either middleware
+    (rospy's and rclpy's publishers and std_msgs/sensor_msgs messages have the same
+    fields): `publish` sends a tick's messages; paced, between `start_offtick` and
+    `stop_offtick`, it sends the bundle only and `after_tick` hands the rest to the
+    `OffTickPublisher`."""
+
+    def __init__(self, cmd: list, bundle, counts, applied, cmd_msgs: list, bundle_msg, counts_msg, rate_msg):
+        self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied = cmd, bundle, counts, applied
+        self._f64, self._bundle, self._counts, self._rate = cmd_msgs, bundle_msg, counts_msg, rate_msg
+        self.offtick: OffTickPublisher | None = None
+
+    def publish(self, out: TickOut, stamp) -> None:
+        """Lockstep: every topic, the bundle (which releases the simulator's step) last.
+        Paced (off-tick publisher started): the bundle only."""
+        if self.offtick is None:
+            self.secondary(out)
+        b = self._bundle
+        b.header.stamp = stamp
+        b.position = out.targets
+        self.pub_bundle.publish(b)
+
+    def secondary(self, out: TickOut) -> None:
+        """The per-joint ros_control commands, the spike counts and the applied rate."""
+        for pub, m, q in zip(self.pub_cmd, self._f64, out.targets):
+            m.data = q
+            pub.publish(m)
+        self._counts.data = out.counts
+        self.pub_counts.publish(self._counts)
+        self._rate.data = out.rate
+        self.pub_applied.publish(self._rate)
+
+    def start_offtick(self, fifo: int | None = None) -> None:
+        self.offtick = OffTickPublisher(self.secondary, fifo)
+
+    def after_tick(self, out: TickOut, t_begin: float) -> None:
+        if self.offtick is not None:
+            self.offtick.submit(out, t_begin)
+
+    def stop_offtick(self) -> None:
+        if self.offtick is not None:
+            self.offtick.close()
+
+    def summary(self) -> dict:
+        return self.offtick.summary() if self.offtick is not None else {}
+
+
 def run_paced(clock: PacedClock, stop: threading.Event, n_ticks: int | None, tick: Callable[[int], TickOut],
               after: Callable[[TickOut, float], None] | None = None,
               every_second: Callable[[], None] | None = None) -> tuple[float, float]:

@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import time
 
-from .cpg_core import CpgCore, Liveness, OffTickPublisher, TickOut, realtime_thread, run_paced
+from .cpg_core import CpgCore, CpgOutputs, Liveness, TickOut, realtime_thread, run_paced
 from .node import (STARTUP_GRACE_S, NodeBase, make_publisher, wait_connections,
                    wait_for_subscribers)
 from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, Topics
@@ -92,13 +92,13 @@ class CpgNode(NodeBase):
         rospy.set_param(f"{self.topics.ns}/motor_names", list(self.motor_names))
         rospy.set_param(f"{self.topics.ns}/joint_names", list(self.joint_names))
 
-        self._counts_msg = Int32MultiArray()
-        self._counts_msg.layout.dim = [MultiArrayDimension(label="motor_neuron", size=len(self.motor_names),
+        counts_msg = Int32MultiArray()
+        counts_msg.layout.dim = [MultiArrayDimension(label="motor_neuron", size=len(self.motor_names),
                                                            stride=len(self.motor_names))]
-        self._bundle = JointState()
-        self._bundle.name = list(self.joint_names)
-        self._f64 = [Float64() for _ in self.joint_names]
-        self._f64_rate = Float64()
+        bundle = JointState()
+        bundle.name = list(self.joint_names)
+        self.outputs = CpgOutputs(self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied,
+                                  [Float64() for _ in self.joint_names], bundle, counts_msg, Float64())
 
         self.clock_box = TickMailbox()
         rospy.Subscriber(self.topics.input_rate, Float64, self._on_rate, queue_size=10)
@@ -123,7 +123,6 @@ class CpgNode(NodeBase):
         rospy.Subscriber(self.topics.joint_states, rospy.AnyMsg, self._on_state, queue_size=1)
 
         self.clock = PacedClock()
-        self.offtick: OffTickPublisher | None = None  # paced: the secondary messages' thread
         self.wall_start: float | None = None
         self.wall_end: float | None = None
 
@@ -173,26 +172,9 @@ class CpgNode(NodeBase):
 
     # -- the tick -------------------------------------------------------------------------
     def tick(self, k: int, stamp) -> TickOut:
-        """Tick k. Lockstep: every topic, the bundle (which releases the simulator's step)
-        last. Paced: the bundle only; the rest goes to the off-tick publisher."""
         out = self.core.step(k)
-        if self.offtick is None:
-            self.publish_secondary(out)
-        b = self._bundle
-        b.header.stamp = stamp
-        b.position = out.targets
-        self.pub_bundle.publish(b)
+        self.outputs.publish(out, stamp)
         return out
-
-    def publish_secondary(self, out: TickOut) -> None:
-        """The per-joint ros_control commands, the spike counts and the applied rate."""
-        for pub, m, q in zip(self.pub_cmd, self._f64, out.targets):
-            m.data = q
-            pub.publish(m)
-        self._counts_msg.data = out.counts
-        self.pub_counts.publish(self._counts_msg)
-        self._f64_rate.data = out.rate
-        self.pub_applied.publish(self._f64_rate)
 
     def _check_sim(self) -> None:
         change = self.sim_alive.check()
@@ -205,13 +187,13 @@ class CpgNode(NodeBase):
     def run_paced(self) -> None:
         realtime_thread(self.realtime, lambda m: self.rospy.loginfo(f"{self.name}: {m}"))
         now = self.rospy.Time.now
-        self.offtick = OffTickPublisher(self.publish_secondary)
+        self.outputs.start_offtick()
         try:
             self.wall_start, self.wall_end = run_paced(self.clock, self.stop, self.n_ticks,
                                                        lambda k: self.tick(k, now()),
-                                                       self.offtick.submit, self._check_sim)
+                                                       self.outputs.after_tick, self._check_sim)
         finally:
-            self.offtick.close()
+            self.outputs.stop_offtick()
 
     def run_lockstep(self) -> None:
         deadline = self.start_lockstep("the simulator", self.pub_bundle, self.topics.clock,
@@ -244,10 +226,7 @@ class CpgNode(NodeBase):
         return self.core.ticks_done
 
     def summary(self) -> dict:
-        s = self.base_summary(self.ticks_done)
-        if self.offtick is not None:
-            s.update(self.offtick.summary())
-        return s
+        return {**self.base_summary(self.ticks_done), **self.outputs.summary()}
 
     def write_outputs(self) -> None:
         self.core.write_outputs(self.stats_path, self.log_path, self.clock, self.summary())

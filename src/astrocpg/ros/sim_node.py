@@ -13,19 +13,15 @@ in the world (``odom``) frame per tick, to check the TF tree against.
 
 from __future__ import annotations
 
-import json
-import math
-import sys
-import threading
 import time
-from pathlib import Path
 
 import numpy as np
 
 from .bag2 import rotate_into
 from .node import STARTUP_GRACE_S, NodeBase, make_publisher
 from .protocol import DEFAULT_NS, Topics
-from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
+from .sim_core import JointTargets, SimLog
+from .timing import PERIOD_S, PacedClock, stamp_for_tick, tick_of_stamp
 
 #: The TF topic: the simulator publishes ``odom -> base_link`` there.
 TF_TOPIC = "/tf"
@@ -69,11 +65,8 @@ class SimNode(NodeBase):
         self.log_path = log_path
         self.max_speed = max_speed if max_speed and max_speed > 0 else None
 
-        self._lock = threading.Lock()
-        self.targets = np.zeros(len(self.joint_names))
-        self._last_cmd_wall: float | None = None
-        self._holding = False
-        self.bundle_box = TickMailbox()
+        # The targets the command topics set, and the hold rule (shared with ROS 2).
+        self.inbox = JointTargets(self.joint_names, self.mode == "lockstep", hold_s, self.topics.joint_command)
 
         latch = mode == "lockstep"
         self.pub_js = make_publisher(rospy, self.topics.joint_states, JointState, latch)
@@ -101,16 +94,6 @@ class SimNode(NodeBase):
         self._tf_base.header.frame_id = "odom"
         self._tf_base.child_frame_id = "base_link"
         self._tf_msg = TFMessage(transforms=[self._tf_base])
-        from astrocpg.robot import LEG_NAMES
-
-        self._foot_sites = [self.hx.model.site(f"{leg}_foot_site").id for leg in LEG_NAMES]
-        import mujoco
-
-        # After mj_step, MuJoCo's positions (xpos, site_xpos) are those of the state before
-        # the last integration step; the log's feet come from the current qpos, computed
-        # on a scratch copy so the simulation itself is untouched.
-        self._mj_kinematics = mujoco.mj_kinematics
-        self._kin = mujoco.MjData(self.hx.model)
         self._clock_msg = Clock()
 
         for i, j in enumerate(self.joint_names):
@@ -119,64 +102,29 @@ class SimNode(NodeBase):
         self.sub_bundle = rospy.Subscriber(self.topics.joint_command, JointState, self._on_bundle, queue_size=100)
 
         self.tick_index = 0
-        self._log: dict[str, list] = {"time_s": [], "qpos": [], "qvel": [], "targets": [], "position": [], "heading": [],
-                     "fallen": [], "quat": [], "feet": [], "stamp_ns": []}
+        self.sim_log = SimLog(self.hx, self.joint_names)
         self._fell_logged = False
         self.clock = PacedClock()
         self.wall_start: float | None = None
         self.wall_end: float | None = None
 
     # -- commands (rospy's threads) -------------------------------------------------------
+    def _warn(self, warnings) -> None:
+        for key, text in warnings:
+            self.warn_once(key, f"{self.name}: {text}")
+
     def _on_joint_cmd(self, msg, i: int) -> None:
-        q = msg.data
-        if not math.isfinite(q):
-            self.warn_once(f"cmd:{i}", f"{self.name}: rejected non-finite command {q!r} for "
-                           f"{self.joint_names[i]}; holding {self.targets[i]:.4f} rad")
-            return
-        if self.mode == "lockstep":
-            return  # lockstep applies the stamped bundle only
-        with self._lock:
-            self.targets[i] = q
-            self._last_cmd_wall = time.monotonic()
+        w = self.inbox.on_joint(i, msg.data)
+        if w is not None:
+            self._warn([w])
 
     def _resubscribe_bundle(self) -> None:
         self.sub_bundle.unregister()
         self.sub_bundle = self.rospy.Subscriber(self.topics.joint_command, self._JointState, self._on_bundle,
                                                 queue_size=100)
 
-    def _parse_bundle(self, msg):
-        names, pos = list(msg.name), list(msg.position)
-        if len(names) != len(pos):
-            self.warn_once("bundle:len", f"{self.name}: rejected {self.topics.joint_command}: "
-                           f"{len(names)} names but {len(pos)} positions")
-            return None
-        idx, vals = [], []
-        for n, q in zip(names, pos):
-            i = self._index.get(n)
-            if i is None:
-                self.warn_once(f"unknown:{n}", f"{self.name}: ignored a command for unknown joint "
-                               f"{n!r} (known: {', '.join(self.joint_names)})")
-                continue
-            if not math.isfinite(q):
-                self.warn_once(f"bundle:nan:{n}", f"{self.name}: rejected a non-finite command for {n}; "
-                               "holding its last target")
-                continue
-            idx.append(i)
-            vals.append(q)
-        return np.asarray(idx, dtype=np.intp), np.asarray(vals, dtype=np.float64)
-
     def _on_bundle(self, msg) -> None:
-        parsed = self._parse_bundle(msg)
-        if parsed is None:
-            return
-        if self.mode == "lockstep":
-            if not self.bundle_box.put(tick_of_stamp(msg.header.stamp), parsed):
-                self.warn_once("bundle:stale", f"{self.name}: ignored a stale {self.topics.joint_command}")
-            return
-        idx, vals = parsed
-        with self._lock:
-            self.targets[idx] = vals
-            self._last_cmd_wall = time.monotonic()
+        self._warn(self.inbox.on_bundle(tick_of_stamp(msg.header.stamp), msg.name, msg.position))
 
     # -- state ----------------------------------------------------------------------------
     def publish_state(self, stamp) -> None:
@@ -218,37 +166,20 @@ class SimNode(NodeBase):
             self._fell_logged = True
             self.rospy.logwarn(f"{self.name}: the robot has fallen at t={m.time_s:.2f} s")
         if self.log_path:
-            L = self._log
-            L["time_s"].append(m.time_s)
-            L["qpos"].append(qpos)
-            L["qvel"].append(qvel)
-            L["position"].append(m.position)
-            L["heading"].append(m.heading_rad)
-            L["fallen"].append(m.fallen)
-            L["quat"].append(quat)
-            kin = self._kin
-            kin.qpos[:] = d.qpos
-            self._mj_kinematics(self.hx.model, kin)
-            L["feet"].append(np.array(kin.site_xpos[self._foot_sites]))
-            L["stamp_ns"].append(int(stamp.to_nsec()))
+            self.sim_log.state(m, qpos, qvel, quat, int(stamp.to_nsec()))
 
     def step(self, targets: np.ndarray) -> None:
         self.held.hold(targets)
         self.loop.tick()
         if self.log_path:
-            self._log["targets"].append(targets.copy())
+            self.sim_log.targets(targets)
         self.tick_index += 1
 
     def _check_commands(self) -> None:
-        last = self._last_cmd_wall
-        if last is None:
-            return
-        stale = time.monotonic() - last > self.hold_s
-        if stale and not self._holding:
-            self._holding = True
+        change = self.inbox.hold_change()
+        if change == "stale":
             self.rospy.logwarn(f"{self.name}: no joint command for {self.hold_s:g} s; holding the last targets")
-        elif not stale and self._holding:
-            self._holding = False
+        elif change == "resumed":
             self.rospy.loginfo(f"{self.name}: joint commands resumed")
 
     def run_paced(self) -> None:
@@ -260,9 +191,7 @@ class SimNode(NodeBase):
             if not clk.wait_next(self.stop):
                 break
             t = clk.begin()
-            with self._lock:
-                q = self.targets.copy()
-            self.step(q)
+            self.step(self.inbox.latest())
             self.publish_state(self.rospy.Time.now())
             clk.end(t)
             if self.tick_index % 10 == 0:
@@ -280,7 +209,7 @@ class SimNode(NodeBase):
             k = self.tick_index
             # The CPG node ticks once it has seen us connected and waited for its own
             # recorder: tick 0 is still the startup phase.
-            parsed = self.await_peer_tick(self.bundle_box, k, deadline, self.topics.joint_command, "the CPG node")
+            parsed = self.await_peer_tick(self.inbox.box, k, deadline, self.topics.joint_command, "the CPG node")
             if parsed is None:
                 break
             if self.max_speed is not None:  # never ahead of max_speed x real time
@@ -288,9 +217,7 @@ class SimNode(NodeBase):
                 if ahead > 0 and self.stop.wait(ahead):
                     break
             t = time.perf_counter()
-            idx, vals = parsed
-            self.targets[idx] = vals
-            self.step(self.targets.copy())
+            self.step(self.inbox.apply(parsed))
             self.publish_state(stamp_for_tick(self.tick_index))
             dt = time.perf_counter() - t
             self.clock.stats.record(time.monotonic() - self.wall_start, dt, 0.0, dt > PERIOD_S)
@@ -305,18 +232,8 @@ class SimNode(NodeBase):
         return s
 
     def write_outputs(self) -> None:
-        if not self.log_path:
-            return
-        p = Path(self.log_path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        L = self._log
-        np.savez(p, time_s=np.asarray(L["time_s"]), qpos=np.asarray(L["qpos"]).reshape(-1, 12),
-                 qvel=np.asarray(L["qvel"]).reshape(-1, 12), targets=np.asarray(L["targets"]).reshape(-1, 12),
-                 position=np.asarray(L["position"]).reshape(-1, 3), heading=np.asarray(L["heading"]),
-                 fallen=np.asarray(L["fallen"]), quat=np.asarray(L["quat"]).reshape(-1, 4),
-                 feet=np.asarray(L["feet"]).reshape(-1, 6, 3), stamp_ns=np.asarray(L["stamp_ns"], dtype=np.int64),
-                 joint_names=np.asarray(self.joint_names))
-        p.with_suffix(".json").write_text(json.dumps(self.summary(), indent=2))
+        if self.log_path:
+            self.sim_log.save(self.log_path, self.summary())
 
 
 def main(args) -> int:

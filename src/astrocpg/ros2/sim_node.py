@@ -14,17 +14,14 @@ of the ROS 1 simulator's.
 
 from __future__ import annotations
 
-import json
-import math
-import threading
 import time
-from pathlib import Path
 
 import numpy as np
 
 from ..ros.bag2 import rotate_into
 from ..ros.protocol import DEFAULT_NS, OnceLog, Topics
-from ..ros.timing import PERIOD_S, PacedClock, TickMailbox, tick_to_nsec
+from ..ros.sim_core import JointTargets, SimLog
+from ..ros.timing import PERIOD_S, PacedClock, tick_to_nsec
 from . import qos
 from .node import STARTUP_GRACE_S, Node2Base, stamp, stamp_ns, tick_of
 
@@ -70,11 +67,8 @@ class Sim2Node(Node2Base):
         self.log_path = log_path
         self.wait_for = tuple(wait_for)
         self.max_speed = max_speed if max_speed and max_speed > 0 else None
-        self._lock = threading.Lock()
-        self.targets = np.zeros(len(self.joint_names))
-        self._last_cmd_wall: float | None = None
-        self._holding = False
-        self.bundle_box = TickMailbox()
+        # The targets the command topics set, and the hold rule (shared with ROS 1).
+        self.inbox = JointTargets(self.joint_names, self.mode == "lockstep", hold_s, self.topics.joint_command)
         self.err_once = OnceLog(self.log.error)
 
         from geometry_msgs.msg import TransformStamped
@@ -127,11 +121,6 @@ class Sim2Node(Node2Base):
         self._tfs += [self._tf(s0, j.parent, j.child, j.origin) for j, _i in self._moving]
         self._tf_msg = TFMessage(transforms=self._tfs)
         self._clock_msg = Clock()
-        self._foot_sites = [self.hx.model.site(f"{leg}_foot_site").id for leg in LEG_NAMES]
-        import mujoco
-
-        self._mj_kinematics = mujoco.mj_kinematics
-        self._kin = mujoco.MjData(self.hx.model)
         if self.mode == "paced":  # lockstep applies the stamped bundle only: no callback per joint per tick
             for i, j in enumerate(self.joint_names):
                 node.create_subscription(Float64, t.command(j), lambda m, i=i: self._on_joint_cmd(m, i),
@@ -139,8 +128,7 @@ class Sim2Node(Node2Base):
         self.sub_bundle = node.create_subscription(
             JointState, t.joint_command, self._on_bundle, qos.handshake() if self.mode == "lockstep" else qos.reliable())
         self.tick_index = 0
-        self._log: dict[str, list] = {k: [] for k in ("time_s", "qpos", "qvel", "targets", "position", "heading",
-                                                       "fallen", "quat", "feet", "stamp_ns")}
+        self.sim_log = SimLog(self.hx, self.joint_names)
         self._fell_logged = False
         self.clock = PacedClock()
 
@@ -153,50 +141,17 @@ class Sim2Node(Node2Base):
         return ts
 
     # -- commands (the executor's thread) --------------------------------------------------
-    def _on_joint_cmd(self, msg, i: int) -> None:
-        q = msg.data
-        if not math.isfinite(q):
-            self.warn_once(f"cmd:{i}", f"{self.name}: rejected non-finite command {q!r} for "
-                           f"{self.joint_names[i]}; holding {self.targets[i]:.4f} rad")
-            return
-        if self.mode == "lockstep":
-            return  # lockstep applies the stamped bundle only
-        with self._lock:
-            self.targets[i] = q
-            self._last_cmd_wall = time.monotonic()
+    def _warn(self, warnings) -> None:
+        for key, text in warnings:
+            self.warn_once(key, f"{self.name}: {text}")
 
-    def _parse_bundle(self, msg):
-        names, pos = list(msg.name), list(msg.position)
-        if len(names) != len(pos):
-            self.warn_once("bundle:len", f"{self.name}: rejected {self.topics.joint_command}: "
-                           f"{len(names)} names but {len(pos)} positions")
-            return None
-        idx, vals = [], []
-        for n, q in zip(names, pos):
-            i = self._index.get(n)
-            if i is None:
-                self.warn_once(f"unknown:{n}", f"{self.name}: ignored a command for unknown joint {n!r}")
-                continue
-            if not math.isfinite(q):
-                self.warn_once(f"bundle:nan:{n}", f"{self.name}: rejected a non-finite command for {n}; "
-                               "holding its last target")
-                continue
-            idx.append(i)
-            vals.append(q)
-        return np.asarray(idx, dtype=np.intp), np.asarray(vals, dtype=np.float64)
+    def _on_joint_cmd(self, msg, i: int) -> None:
+        w = self.inbox.on_joint(i, msg.data)
+        if w is not None:
+            self._warn([w])
 
     def _on_bundle(self, msg) -> None:
-        parsed = self._parse_bundle(msg)
-        if parsed is None:
-            return
-        if self.mode == "lockstep":
-            if not self.bundle_box.put(tick_of(msg.header.stamp), parsed):
-                self.warn_once("bundle:stale", f"{self.name}: ignored a stale {self.topics.joint_command}")
-            return
-        idx, vals = parsed
-        with self._lock:
-            self.targets[idx] = vals
-            self._last_cmd_wall = time.monotonic()
+        self._warn(self.inbox.on_bundle(tick_of(msg.header.stamp), msg.name, msg.position))
 
     # -- state ------------------------------------------------------------------------------
     def publish_state(self, st) -> None:
@@ -253,37 +208,20 @@ class Sim2Node(Node2Base):
             self._fell_logged = True
             self.log.warning(f"{self.name}: the robot has fallen at t={m.time_s:.2f} s")
         if self.log_path:
-            L = self._log
-            L["time_s"].append(m.time_s)
-            L["qpos"].append(qpos)
-            L["qvel"].append(qvel)
-            L["position"].append(np.asarray(m.position))
-            L["heading"].append(m.heading_rad)
-            L["fallen"].append(m.fallen)
-            L["quat"].append(quat)
-            kin = self._kin
-            kin.qpos[:] = d.qpos
-            self._mj_kinematics(hx.model, kin)
-            L["feet"].append(np.array(kin.site_xpos[self._foot_sites]))
-            L["stamp_ns"].append(stamp_ns(st))
+            self.sim_log.state(m, qpos, qvel, quat, stamp_ns(st))
 
     def step(self, targets: np.ndarray) -> None:
         self.held.hold(targets)
         self.loop.tick()
         if self.log_path:
-            self._log["targets"].append(targets.copy())
+            self.sim_log.targets(targets)
         self.tick_index += 1
 
     def _check_commands(self) -> None:
-        last = self._last_cmd_wall
-        if last is None:
-            return
-        stale = time.monotonic() - last > self.hold_s
-        if stale and not self._holding:
-            self._holding = True
+        change = self.inbox.hold_change()
+        if change == "stale":
             self.log.warning(f"{self.name}: no joint command for {self.hold_s:g} s; holding the last targets")
-        elif not stale and self._holding:
-            self._holding = False
+        elif change == "resumed":
             self.log.info(f"{self.name}: joint commands resumed")
 
     def run_paced(self) -> None:
@@ -297,9 +235,7 @@ class Sim2Node(Node2Base):
             if not clk.wait_next(self.stop):
                 break
             t = clk.begin()
-            with self._lock:
-                q = self.targets.copy()
-            self.step(q)
+            self.step(self.inbox.latest())
             self.publish_state(ros_clock.now().to_msg())
             clk.end(t)
             if self.tick_index % 10 == 0:
@@ -315,7 +251,7 @@ class Sim2Node(Node2Base):
         while not self.stop.is_set() and (self.n_ticks is None or self.tick_index < self.n_ticks):
             k = self.tick_index
             timeout = self.startup_timeout_s if k == 0 else self.timeout_s
-            parsed = self.await_peer(self.bundle_box, k, self.topics.joint_command, "the CPG node", timeout)
+            parsed = self.await_peer(self.inbox.box, k, self.topics.joint_command, "the CPG node", timeout)
             if parsed is None:
                 break
             if self.max_speed is not None:  # never ahead of max_speed x real time, and no burst after a delay
@@ -325,9 +261,7 @@ class Sim2Node(Node2Base):
                 if ahead < 0:
                     anchor += -ahead  # re-anchor: late ticks are not made up by running faster
             t = time.perf_counter()
-            idx, vals = parsed
-            self.targets[idx] = vals
-            self.step(self.targets.copy())
+            self.step(self.inbox.apply(parsed))
             self.publish_state(stamp(tick_to_nsec(self.tick_index)))
             dt = time.perf_counter() - t
             self.clock.stats.record(time.monotonic() - self.wall_start, dt, 0.0, dt > PERIOD_S)
@@ -341,18 +275,8 @@ class Sim2Node(Node2Base):
         return s
 
     def write_outputs(self) -> None:
-        if not self.log_path:
-            return
-        p = Path(self.log_path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        L = self._log
-        np.savez(p, time_s=np.asarray(L["time_s"]), qpos=np.asarray(L["qpos"]).reshape(-1, 12),
-                 qvel=np.asarray(L["qvel"]).reshape(-1, 12), targets=np.asarray(L["targets"]).reshape(-1, 12),
-                 position=np.asarray(L["position"]).reshape(-1, 3), heading=np.asarray(L["heading"]),
-                 fallen=np.asarray(L["fallen"]), quat=np.asarray(L["quat"]).reshape(-1, 4),
-                 feet=np.asarray(L["feet"]).reshape(-1, 6, 3), stamp_ns=np.asarray(L["stamp_ns"], dtype=np.int64),
-                 joint_names=np.asarray(self.joint_names))
-        p.with_suffix(".json").write_text(json.dumps(self.summary(), indent=2))
+        if self.log_path:
+            self.sim_log.save(self.log_path, self.summary())
 
 
 def main(args) -> int:

@@ -1,0 +1,154 @@
+"""What a simulator node does with the joint commands, whatever middleware carries them.
+
+`JointTargets` keeps the targets the command topics set: a per-joint command
+(``<ns>/<joint>_position_controller/command``) or the stamped bundle
+(``<ns>/joint_command``, any subset of the joints by name) sets them at once when paced;
+in lockstep only the bundle counts, kept per tick for the step it belongs to. A
+non-finite or unknown entry is refused and the joint holds its last target; with no
+command for ``hold_s`` the simulator holds them all (said once, and once when commands
+resume). `SimLog` is the simulator's per-tick log (``--log``). Nothing here imports a ROS
+client library; a rejected message returns (key, text) warnings for the node to log once.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from .cpg_core import Liveness
+from .timing import TickMailbox
+
+Warning_ = tuple[str, str]
+Parsed = tuple[np.ndarray, np.ndarray]  # (joint indices, targets)
+
+
+class JointTargets:
+    """The latest valid joint targets and the lockstep mailbox of stamped bundles."""
+
+    def __init__(self, joint_names: tuple[str, ...], lockstep: bool, hold_s: float, bundle_topic: str):
+        self.joint_names = tuple(joint_names)
+        self._index = {n: i for i, n in enumerate(self.joint_names)}
+        self.lockstep = lockstep
+        self.bundle_topic = bundle_topic
+        self._lock = threading.Lock()
+        self.targets = np.zeros(len(self.joint_names))
+        self.box = TickMailbox()  # lockstep: tick -> Parsed
+        self.commands = Liveness(hold_s)
+
+    # -- messages (the middleware's threads) ----------------------------------------------
+    def on_joint(self, i: int, q: float) -> Warning_ | None:
+        """A per-joint command for joint i (applied when paced; lockstep takes the bundle only)."""
+        if not math.isfinite(q):
+            return (f"cmd:{i}", f"rejected non-finite command {q!r} for {self.joint_names[i]}; "
+                                f"holding {self.targets[i]:.4f} rad")
+        if self.lockstep:
+            return None
+        with self._lock:
+            self.targets[i] = q
+            self.commands.seen()
+        return None
+
+    def parse_bundle(self, names, positions) -> tuple[Parsed | None, list[Warning_]]:
+        """The known, finite entries of a bundle as (indices, targets), and what was refused."""
+        names, pos = list(names), list(positions)
+        if len(names) != len(pos):
+            return None, [("bundle:len", f"rejected {self.bundle_topic}: {len(names)} names but {len(pos)} positions")]
+        idx, vals, warns = [], [], []
+        for n, q in zip(names, pos):
+            i = self._index.get(n)
+            if i is None:
+                warns.append((f"unknown:{n}", f"ignored a command for unknown joint {n!r} "
+                                              f"(known: {', '.join(self.joint_names)})"))
+            elif not math.isfinite(q):
+                warns.append((f"bundle:nan:{n}", f"rejected a non-finite command for {n}; holding its last target"))
+            else:
+                idx.append(i)
+                vals.append(q)
+        return (np.asarray(idx, dtype=np.intp), np.asarray(vals, dtype=np.float64)), warns
+
+    def on_bundle(self, tick: int, names, positions) -> list[Warning_]:
+        """A stamped bundle of tick `tick`: kept for that tick (lockstep) or applied (paced)."""
+        parsed, warns = self.parse_bundle(names, positions)
+        if parsed is None:
+            return warns
+        if self.lockstep:
+            if not self.box.put(tick, parsed):
+                warns.append(("bundle:stale", f"ignored a stale {self.bundle_topic}"))
+            return warns
+        with self._lock:
+            self.targets[parsed[0]] = parsed[1]
+            self.commands.seen()
+        return warns
+
+    # -- the step (the ticking thread) -------------------------------------------------------
+    def latest(self) -> np.ndarray:
+        """Paced: a copy of the targets as the topics last set them."""
+        with self._lock:
+            return self.targets.copy()
+
+    def apply(self, parsed: Parsed) -> np.ndarray:
+        """Lockstep: the tick's bundle applied over the held targets; a copy of the result."""
+        with self._lock:
+            self.targets[parsed[0]] = parsed[1]
+            return self.targets.copy()
+
+    def hold_change(self) -> str | None:
+        """"stale" once when no command came for ``hold_s`` (the targets are held), "resumed" once after."""
+        return self.commands.check()
+
+
+class SimLog:
+    """The simulator's per-tick log: its keys, and the .npz (with a summary .json beside it).
+
+    Each foot's centre is logged in the world (``odom``) frame, to check the TF tree
+    against. After mj_step, MuJoCo's positions (xpos, site_xpos) are those of the state
+    before the last integration step; the feet come from the current qpos, computed on a
+    scratch copy so the simulation itself is untouched."""
+
+    KEYS = ("time_s", "qpos", "qvel", "targets", "position", "heading", "fallen", "quat", "feet", "stamp_ns")
+
+    def __init__(self, hx, joint_names: tuple[str, ...]):
+        import mujoco
+
+        from ..robot import LEG_NAMES
+
+        self.hx = hx
+        self.joint_names = tuple(joint_names)
+        self.rows: dict[str, list] = {k: [] for k in self.KEYS}
+        self._foot_sites = [hx.model.site(f"{leg}_foot_site").id for leg in LEG_NAMES]
+        self._mj_kinematics = mujoco.mj_kinematics
+        self._kin = mujoco.MjData(hx.model)
+
+    def targets(self, targets: np.ndarray) -> None:
+        self.rows["targets"].append(targets.copy())
+
+    def state(self, m, qpos: np.ndarray, qvel: np.ndarray, quat: np.ndarray, stamp_ns: int) -> None:
+        """The state published at stamp `stamp_ns`: `m` the body's measurement."""
+        L, kin = self.rows, self._kin
+        L["time_s"].append(m.time_s)
+        L["qpos"].append(qpos)
+        L["qvel"].append(qvel)
+        L["position"].append(np.asarray(m.position))
+        L["heading"].append(m.heading_rad)
+        L["fallen"].append(m.fallen)
+        L["quat"].append(quat)
+        kin.qpos[:] = self.hx.data.qpos
+        self._mj_kinematics(self.hx.model, kin)
+        L["feet"].append(np.array(kin.site_xpos[self._foot_sites]))
+        L["stamp_ns"].append(int(stamp_ns))
+
+    def save(self, path: str, summary: dict) -> None:
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        L, n = self.rows, len(self.joint_names)
+        np.savez(p, time_s=np.asarray(L["time_s"]), qpos=np.asarray(L["qpos"]).reshape(-1, n),
+                 qvel=np.asarray(L["qvel"]).reshape(-1, n), targets=np.asarray(L["targets"]).reshape(-1, n),
+                 position=np.asarray(L["position"]).reshape(-1, 3), heading=np.asarray(L["heading"]),
+                 fallen=np.asarray(L["fallen"]), quat=np.asarray(L["quat"]).reshape(-1, 4),
+                 feet=np.asarray(L["feet"]).reshape(-1, 6, 3), stamp_ns=np.asarray(L["stamp_ns"], dtype=np.int64),
+                 joint_names=np.asarray(self.joint_names))
+        p.with_suffix(".json").write_text(json.dumps(summary, indent=2))

@@ -18,7 +18,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from ..ros.cpg_core import CpgCore, Liveness, OffTickPublisher, TickOut, realtime_thread, run_paced
+from ..ros.cpg_core import CpgCore, CpgOutputs, Liveness, TickOut, realtime_thread, run_paced
 from ..ros.protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, Topics
 from ..ros.timing import PERIOD_S, PacedClock, TickMailbox, tick_to_nsec
 from . import qos
@@ -39,7 +39,8 @@ class Cpg2Node(Node2Base):
         super().__init__(name, overrides=dict(seed=int(seed), params=params_path or "", mode=mode,
                                               duration=float(duration_s), schedule=schedule or "",
                                               gait=gait, input_rate=float(initial_rate)),
-                         use_sim_time=(mode == "lockstep"))
+                         use_sim_time=(mode == "lockstep"),
+                         middleware_fifo=5 if realtime and mode == "paced" else None)
         node = self.node
         self.mode = str(self.param("mode", mode))
         self.param("seed", int(seed))
@@ -54,7 +55,9 @@ class Cpg2Node(Node2Base):
         self.stats_path, self.log_path, self.realtime = stats_path, log_path, realtime
         self.wait_for = tuple(wait_for)
         if realtime and mode == "paced":
-            self.spin_fifo = 9  # the ticking thread asks for 10
+            # SCHED_FIFO priorities: the ticking thread 10, the callbacks' thread 9, the
+            # off-tick publisher 8, the middleware's own threads 5.
+            self.spin_fifo = 9
         self.joint_names, self.motor_names = self.core.joint_names, self.core.motor_names
         node.declare_parameter("joint_names", list(self.joint_names))
         node.declare_parameter("motor_names", list(self.motor_names))
@@ -94,15 +97,14 @@ class Cpg2Node(Node2Base):
         self.sub_clock = node.create_subscription(Clock, t.clock, lambda m: self.clock_box.put(tick_of(m.clock), m),
                                                   qos.handshake())
 
-        self._counts_msg = Int32MultiArray()
-        self._counts_msg.layout.dim = [MultiArrayDimension(label="motor_neuron", size=len(self.motor_names),
+        counts_msg = Int32MultiArray()
+        counts_msg.layout.dim = [MultiArrayDimension(label="motor_neuron", size=len(self.motor_names),
                                                            stride=len(self.motor_names))]
-        self._bundle = JointState()
-        self._bundle.name = list(self.joint_names)
-        self._f64 = [Float64() for _ in self.joint_names]
-        self._f64_rate = Float64()
+        bundle = JointState()
+        bundle.name = list(self.joint_names)
+        self.outputs = CpgOutputs(self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied,
+                                  [Float64() for _ in self.joint_names], bundle, counts_msg, Float64())
         self.clock = PacedClock()
-        self.offtick: OffTickPublisher | None = None  # paced: the secondary messages' thread
 
     # -- callbacks (the executor's thread) ----------------------------------------------------
     def _warn(self, w) -> None:
@@ -156,27 +158,10 @@ class Cpg2Node(Node2Base):
         return SetParametersResult(successful=True)
 
     # -- the tick ---------------------------------------------------------------------------
-    def tick(self, k: int, st) -> TickOut:
-        """Tick k. Lockstep: every topic, the bundle (which releases the simulator's step)
-        last. Paced: the bundle only; the rest goes to the off-tick publisher."""
+    def tick(self, k: int, stamp) -> TickOut:
         out = self.core.step(k)
-        if self.offtick is None:
-            self.publish_secondary(out)
-        b = self._bundle
-        b.header.stamp = st
-        b.position = out.targets
-        self.pub_bundle.publish(b)
+        self.outputs.publish(out, stamp)
         return out
-
-    def publish_secondary(self, out: TickOut) -> None:
-        """The per-joint ros_control commands, the spike counts and the applied rate."""
-        for pub, m, q in zip(self.pub_cmd, self._f64, out.targets):
-            m.data = q
-            pub.publish(m)
-        self._counts_msg.data = out.counts
-        self.pub_counts.publish(self._counts_msg)
-        self._f64_rate.data = out.rate
-        self.pub_applied.publish(self._f64_rate)
 
     def run_paced(self) -> None:
         realtime_thread(self.realtime, lambda m: self.log.info(f"{self.name}: {m}"))
@@ -188,13 +173,13 @@ class Cpg2Node(Node2Base):
         ros_clock = self.node.get_clock()
         # Under --realtime the publisher thread runs SCHED_FIFO too, below the ticking thread:
         # a thread preempted while it holds the interpreter would stall the tick.
-        self.offtick = OffTickPublisher(self.publish_secondary, fifo=8 if self.realtime else None)
+        self.outputs.start_offtick(fifo=8 if self.realtime else None)
         try:
             self.wall_start, self.wall_end = run_paced(self.clock, self.stop, self.n_ticks,
                                                        lambda k: self.tick(k, ros_clock.now().to_msg()),
-                                                       self.offtick.submit, self._check_sim)
+                                                       self.outputs.after_tick, self._check_sim)
         finally:
-            self.offtick.close()
+            self.outputs.stop_offtick()
 
     def run_lockstep(self) -> None:
         if not self.wait_matched("the simulator", self.pub_bundle, self.sub_clock, self.startup_timeout_s):
@@ -219,10 +204,7 @@ class Cpg2Node(Node2Base):
         return self.core.ticks_done
 
     def summary(self) -> dict:
-        s = self.base_summary(self.ticks_done)
-        if self.offtick is not None:
-            s.update(self.offtick.summary())
-        return s
+        return {**self.base_summary(self.ticks_done), **self.outputs.summary()}
 
     def write_outputs(self) -> None:
         self.core.write_outputs(self.stats_path, self.log_path, self.clock, self.summary())

@@ -12,6 +12,7 @@ import time
 from typing import Any
 
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
+from ..ros.cpg_core import set_fifo
 from ..ros.protocol import OnceLog
 from ..ros.timing import PERIOD_S, PacedClock, TickMailbox
 
@@ -46,7 +47,14 @@ class Node2Base:
     wait_for: tuple[str, ...] = ()  # node names to see in the graph before tick 0
     spin_fifo: int | None = None  # SCHED_FIFO priority of the callbacks' thread (with --realtime)
 
-    def __init__(self, name: str, overrides: dict[str, Any] | None = None, use_sim_time: bool = False):
+    def __init__(self, name: str, overrides: dict[str, Any] | None = None, use_sim_time: bool = False,
+                 middleware_fifo: int | None = None):
+        """``middleware_fifo``: SCHED_FIFO at this priority for the calling thread before
+        rclpy starts, so that every thread the middleware starts (Fast DDS's receive and
+        event threads) inherits it: a normal-priority thread preempted while it holds a
+        lock the real-time ticking thread's publish needs would stall that tick."""
+        if middleware_fifo is not None:
+            set_fifo(middleware_fifo)
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.parameter import Parameter
@@ -81,12 +89,7 @@ class Node2Base:
             # The callbacks' thread holds the interpreter lock while it runs; at normal
             # priority on a loaded machine it can be preempted holding it, and the
             # real-time ticking thread then waits for it. Just below the ticking thread.
-            import os
-
-            try:
-                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(self.spin_fifo))
-            except (PermissionError, OSError):
-                pass
+            set_fifo(self.spin_fifo)
         try:
             while self.rclpy.ok() and not self.stop.is_set():
                 self.executor.spin_once(timeout_sec=0.05)

@@ -1,5 +1,5 @@
 """What the ROS 1 and ROS 2 nodes share, without a middleware: the CPG node's core (its
-tick against the controller's own, the paced loop, the off-tick publisher) and the
+tick against the controller's own, the paced loop and its publishing) and the
 simulator's joint-command rules. No roscore, no rclpy."""
 
 import gc
@@ -10,7 +10,7 @@ import time
 import numpy as np
 import pytest
 
-from astrocpg.ros.cpg_core import CpgCore, CpgOutputs, Liveness, OffTickPublisher, TickOut, run_paced
+from astrocpg.ros.cpg_core import CpgCore, CpgOutputs, Liveness, TickOut, run_paced
 from astrocpg.ros.sim_core import JointTargets
 from astrocpg.ros.timing import PERIOD_S, PacedClock
 
@@ -62,9 +62,9 @@ class _Msg:
         self.header = type("H", (), {"stamp": None})()
 
 
-def _outputs(log, delay=0.0):
+def _outputs(log, paced=False, delay=0.0):
     return CpgOutputs([_Pub(log, f"cmd{i}", delay) for i in range(3)], _Pub(log, "bundle"), _Pub(log, "counts"),
-                      _Pub(log, "applied"), [_Msg() for _ in range(3)], _Msg(), _Msg(), _Msg())
+                      _Pub(log, "applied"), [_Msg() for _ in range(3)], _Msg(), _Msg(), _Msg(), paced=paced)
 
 
 def test_outputs_lockstep_publish_every_topic_the_bundle_last():
@@ -77,10 +77,10 @@ def test_outputs_lockstep_publish_every_topic_the_bundle_last():
 
 def test_paced_loop_times_the_bundle_and_publishes_the_rest_after_every_tick_in_order():
     log: list = []
-    out = _outputs(log)
+    out = _outputs(log, paced=True)
     clock = PacedClock()
     stop = threading.Event()
-    ticks_at_after = []
+    timed_at_after, seen_at_after = [], []
 
     def tick(k):
         o = TickOut(k, [float(k)] * 3, [k], 30.0)
@@ -88,32 +88,25 @@ def test_paced_loop_times_the_bundle_and_publishes_the_rest_after_every_tick_in_
         return o
 
     def after(o, t):
-        ticks_at_after.append(len(clock.stats.exec_s))  # the iteration is timed before the hand-over
+        timed_at_after.append(len(clock.stats.exec_s))  # the iteration was timed before
+        seen_at_after.append([n for n, _ in log[-1:]])  # ... with the bundle its last message
         out.after_tick(o, t)
 
-    out.start_offtick()
     gc_was = gc.isenabled()
     start, end = run_paced(clock, stop, 20, tick, after)
-    out.stop_offtick()
     assert gc.isenabled() == gc_was and end > start
-    assert ticks_at_after == list(range(1, 21))
-    bundles = [n for n, _ in log].count("bundle")
-    assert bundles == 20 and len(log) == 20 * 6  # nothing dropped
-    cmd0 = [v for n, v in log if n == "cmd0"]
-    assert cmd0 == [float(k) for k in range(20)]  # in order
-    assert len(out.offtick.done_s) == 20  # when each tick's messages had left, kept for the stats
+    assert timed_at_after == list(range(1, 21)) and all(s == ["bundle"] for s in seen_at_after)
+    assert [n for n, _ in log].count("bundle") == 20 and len(log) == 20 * 6  # nothing dropped
+    assert [v for n, v in log if n == "cmd0"] == [float(k) for k in range(20)]  # in order
+    assert len(out.done_s) == 20 and out.summary()["all_published_late"] == out.late
 
 
-def test_offtick_publisher_counts_a_tick_whose_messages_left_after_its_slot():
-    done = []
-    pub = OffTickPublisher(lambda o: (time.sleep(0.015 if o.k == 1 else 0.0), done.append(o.k)))
-    for k in range(2):
-        pub.submit(TickOut(k, [], [], 0.0), time.perf_counter())
-        time.sleep(0.03)  # the next tick comes a few slots later
-    pub.close()
-    assert done == [0, 1] and pub.late == 1
-    assert pub.done_s[0] < PERIOD_S <= pub.done_s[1]
-    assert pub.summary()["secondary_publish_late"] == 1
+def test_a_tick_whose_messages_left_after_its_slot_is_counted_late():
+    out = _outputs([], paced=True, delay=0.001)  # 3 x 1 ms of per-joint commands
+    out.after_tick(TickOut(0, [0.0] * 3, [0], 30.0), time.perf_counter() + 1.0)  # a slot that ends later
+    out.after_tick(TickOut(1, [0.0] * 3, [0], 30.0), time.perf_counter() - 0.5)  # began long before
+    assert out.late == 1 and out.done_s[1] > PERIOD_S
+    assert out.summary()["all_published_late"] == out.late
 
 
 def test_liveness_says_once_when_a_topic_goes_quiet_and_once_when_it_resumes(monkeypatch):

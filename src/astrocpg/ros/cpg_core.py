@@ -3,11 +3,11 @@
 `CpgCore` builds the controller (and ticks a throw-away copy once, so the first real
 tick is not a JIT compile), keeps the inputs' rules (`astrocpg.ros.inputs.CpgInputs`),
 runs one tick into plain lists (`TickOut`) and writes the node's stats and log files.
-`run_paced` is the paced loop both nodes run: the timed iteration on absolute
-deadlines, the garbage collector kept off it, and each tick's secondary messages handed
-to an `OffTickPublisher` thread after the iteration's clock has stopped. `Liveness`
-says once when a peer's topic goes quiet and when it resumes. Nothing here imports a ROS
-client library.
+`CpgOutputs` publishes a tick over either middleware: paced, the timed iteration ends
+with the joint command bundle and the other messages follow once its clock has
+stopped. `run_paced` is the paced loop both nodes run: the iteration on absolute
+deadlines, the garbage collector kept off it. `Liveness` says once when a peer's topic
+goes quiet and when it resumes. Nothing here imports a ROS client library.
 """
 
 from __future__ import annotations
@@ -15,7 +15,6 @@ from __future__ import annotations
 import gc
 import json
 import os
-import queue
 import sys
 import threading
 import time
@@ -152,73 +151,31 @@ def set_fifo(priority: int) -> str | None:
     return None
 
 
-class OffTickPublisher:
-    """Publishes each paced tick's secondary messages (the per-joint command topics, the
-    spike counts, the applied rate) on a thread of its own, after the tick's timed part:
-    the iteration ends with the joint command bundle, the message the simulator applies.
-    Nothing is dropped; how long after the tick's start its last message left is kept
-    (`done_s`), and a tick whose messages left after its 10 ms slot is counted late."""
-
-    def __init__(self, publish: Callable[[TickOut], None], fifo: int | None = None):
-        self._publish = publish
-        self._fifo = fifo
-        self._q: queue.SimpleQueue[tuple[TickOut, float] | None] = queue.SimpleQueue()
-        self.done_s: list[float] = []
-        self.late = 0
-        self.error: BaseException | None = None
-        self._thread = threading.Thread(target=self._run, name="off-tick publisher", daemon=True)
-        self._thread.start()
-
-    def submit(self, out: TickOut, t_begin: float) -> None:
-        """Hand over tick `out`, whose iteration began at `t_begin` (perf_counter)."""
-        self._q.put((out, t_begin))
-
-    def _run(self) -> None:
-        if self._fifo is not None:
-            set_fifo(self._fifo)  # under --realtime: never preempted while it holds the interpreter
-        while True:
-            item = self._q.get()
-            if item is None:
-                return
-            out, t_begin = item
-            try:
-                self._publish(out)
-            except Exception as e:  # a publisher closed at shutdown: the ticking thread stops anyway
-                self.error = e
-                return
-            dt = time.perf_counter() - t_begin
-            self.done_s.append(dt)
-            self.late += dt > PERIOD_S
-
-    def close(self, timeout: float = 5.0) -> None:
-        """Publish what is queued, then end the thread."""
-        self._q.put(None)
-        self._thread.join(timeout)
-
-    def summary(self) -> dict:
-        d = np.asarray(self.done_s, dtype=float) * 1e3
-        return {"secondary_publish_done_p50_ms": float(np.percentile(d, 50)) if d.size else None,
-                "secondary_publish_done_p99_ms": float(np.percentile(d, 99)) if d.size else None,
-                "secondary_publish_done_max_ms": float(d.max()) if d.size else None,
-                "secondary_publish_late": int(self.late)}
-
-
 class CpgOutputs:
     """A CPG node's publishers and their preallocated messages, over either middleware
     (rospy's and rclpy's publishers and std_msgs/sensor_msgs messages have the same
-    fields): `publish` sends a tick's messages; paced, between `start_offtick` and
-    `stop_offtick`, it sends the bundle only and `after_tick` hands the rest to the
-    `OffTickPublisher`."""
+    fields).
 
-    def __init__(self, cmd: list, bundle, counts, applied, cmd_msgs: list, bundle_msg, counts_msg, rate_msg):
+    Lockstep, `publish` sends every topic of a tick, the bundle (which releases the
+    simulator's step) last. Paced (``paced=True``), `publish` sends the bundle only, the
+    message the simulator applies, and the timed iteration ends there; `after_tick`, called
+    by the same thread once the iteration's clock has stopped, sends the other 14 (the
+    per-joint commands, the spike counts, the applied rate). Same thread, so no
+    interpreter-lock hand-over: rospy's socket writes and the receivers' wake-ups stay
+    out of the iteration, and nothing is dropped or reordered. When each tick's last
+    message left, counted from the iteration's start, is kept (`done_s`); a tick whose
+    messages left after its 10 ms slot is counted late."""
+
+    def __init__(self, cmd: list, bundle, counts, applied, cmd_msgs: list, bundle_msg, counts_msg, rate_msg,
+                 paced: bool = False):
         self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied = cmd, bundle, counts, applied
         self._f64, self._bundle, self._counts, self._rate = cmd_msgs, bundle_msg, counts_msg, rate_msg
-        self.offtick: OffTickPublisher | None = None
+        self.paced = paced
+        self.done_s: list[float] = []
+        self.late = 0
 
     def publish(self, out: TickOut, stamp) -> None:
-        """Lockstep: every topic, the bundle (which releases the simulator's step) last.
-        Paced (off-tick publisher started): the bundle only."""
-        if self.offtick is None:
+        if not self.paced:
             self.secondary(out)
         b = self._bundle
         b.header.stamp = stamp
@@ -235,19 +192,21 @@ class CpgOutputs:
         self._rate.data = out.rate
         self.pub_applied.publish(self._rate)
 
-    def start_offtick(self, fifo: int | None = None) -> None:
-        self.offtick = OffTickPublisher(self.secondary, fifo)
-
     def after_tick(self, out: TickOut, t_begin: float) -> None:
-        if self.offtick is not None:
-            self.offtick.submit(out, t_begin)
-
-    def stop_offtick(self) -> None:
-        if self.offtick is not None:
-            self.offtick.close()
+        """Paced: the tick's other messages, after its timed part (`t_begin`: its start, perf_counter)."""
+        self.secondary(out)
+        dt = time.perf_counter() - t_begin
+        self.done_s.append(dt)
+        self.late += dt > PERIOD_S
 
     def summary(self) -> dict:
-        return self.offtick.summary() if self.offtick is not None else {}
+        if not self.paced:
+            return {}
+        d = np.asarray(self.done_s, dtype=float) * 1e3
+        return {"all_published_p50_ms": float(np.percentile(d, 50)) if d.size else None,
+                "all_published_p99_ms": float(np.percentile(d, 99)) if d.size else None,
+                "all_published_max_ms": float(d.max()) if d.size else None,
+                "all_published_late": int(self.late)}
 
 
 def run_paced(clock: PacedClock, stop: threading.Event, n_ticks: int | None, tick: Callable[[int], TickOut],

@@ -12,10 +12,9 @@ counts read once), and publishes
 * the input rate it applied, std_msgs/Float64 on ``<ns>/applied_input_rate``.
 
 Paced, the tick's timed part ends with the bundle (the message the simulator applies);
-the other 14 messages go out right after it from a publisher thread of their own
-(`astrocpg.ros.cpg_core.OffTickPublisher`), which keeps rospy's socket writes and the
-receivers' wake-ups off the ticking thread. Lockstep, every topic is published in the
-tick, the bundle last (it releases the simulator's step).
+the other 14 messages go out right after it, once the iteration's clock has stopped
+(`astrocpg.ros.cpg_core.CpgOutputs`). Lockstep, every topic is published in the tick,
+the bundle last (it releases the simulator's step).
 
 It subscribes to the input rate (std_msgs/Float64, Hz) on ``<ns>/input_rate`` and,
 optionally, to sensory spike counts (std_msgs/Int32MultiArray) on
@@ -98,7 +97,8 @@ class CpgNode(NodeBase):
         bundle = JointState()
         bundle.name = list(self.joint_names)
         self.outputs = CpgOutputs(self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied,
-                                  [Float64() for _ in self.joint_names], bundle, counts_msg, Float64())
+                                  [Float64() for _ in self.joint_names], bundle, counts_msg, Float64(),
+                                  paced=self.mode == "paced")
 
         self.clock_box = TickMailbox()
         rospy.Subscriber(self.topics.input_rate, Float64, self._on_rate, queue_size=10)
@@ -187,13 +187,9 @@ class CpgNode(NodeBase):
     def run_paced(self) -> None:
         realtime_thread(self.realtime, lambda m: self.rospy.loginfo(f"{self.name}: {m}"))
         now = self.rospy.Time.now
-        self.outputs.start_offtick()
-        try:
-            self.wall_start, self.wall_end = run_paced(self.clock, self.stop, self.n_ticks,
-                                                       lambda k: self.tick(k, now()),
-                                                       self.outputs.after_tick, self._check_sim)
-        finally:
-            self.outputs.stop_offtick()
+        self.wall_start, self.wall_end = run_paced(self.clock, self.stop, self.n_ticks,
+                                                   lambda k: self.tick(k, now()),
+                                                   self.outputs.after_tick, self._check_sim)
 
     def run_lockstep(self) -> None:
         deadline = self.start_lockstep("the simulator", self.pub_bundle, self.topics.clock,

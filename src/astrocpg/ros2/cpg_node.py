@@ -56,7 +56,7 @@ class Cpg2Node(Node2Base):
         self.wait_for = tuple(wait_for)
         if realtime and mode == "paced":
             # SCHED_FIFO priorities: the ticking thread 10, the callbacks' thread 9, the
-            # off-tick publisher 8, the middleware's own threads 5.
+            # middleware's own threads 5.
             self.spin_fifo = 9
         self.joint_names, self.motor_names = self.core.joint_names, self.core.motor_names
         node.declare_parameter("joint_names", list(self.joint_names))
@@ -103,7 +103,8 @@ class Cpg2Node(Node2Base):
         bundle = JointState()
         bundle.name = list(self.joint_names)
         self.outputs = CpgOutputs(self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied,
-                                  [Float64() for _ in self.joint_names], bundle, counts_msg, Float64())
+                                  [Float64() for _ in self.joint_names], bundle, counts_msg, Float64(),
+                                  paced=self.mode == "paced")
         self.clock = PacedClock()
 
     # -- callbacks (the executor's thread) ----------------------------------------------------
@@ -171,15 +172,9 @@ class Cpg2Node(Node2Base):
             self.stop.wait(0.02)
         self.wait_others()
         ros_clock = self.node.get_clock()
-        # Under --realtime the publisher thread runs SCHED_FIFO too, below the ticking thread:
-        # a thread preempted while it holds the interpreter would stall the tick.
-        self.outputs.start_offtick(fifo=8 if self.realtime else None)
-        try:
-            self.wall_start, self.wall_end = run_paced(self.clock, self.stop, self.n_ticks,
-                                                       lambda k: self.tick(k, ros_clock.now().to_msg()),
-                                                       self.outputs.after_tick, self._check_sim)
-        finally:
-            self.outputs.stop_offtick()
+        self.wall_start, self.wall_end = run_paced(self.clock, self.stop, self.n_ticks,
+                                                   lambda k: self.tick(k, ros_clock.now().to_msg()),
+                                                   self.outputs.after_tick, self._check_sim)
 
     def run_lockstep(self) -> None:
         if not self.wait_matched("the simulator", self.pub_bundle, self.sub_clock, self.startup_timeout_s):

@@ -8,9 +8,11 @@ DIR/summary.json. Nothing here imports rospy or rclpy.
 
 Definitions (docs/ros.md):
 
-* iteration time t_exec: the CPG node's work in one tick, from its wake-up to the last
-  message published (the controller's tick of T_epoch = 10 emulator steps with the SNIP
-  counts read once, the decoding, 15 publications);
+* iteration time t_exec: the CPG node's work in one tick, from its wake-up to the joint
+  command bundle published (the controller's tick of T_epoch = 10 emulator steps with
+  the SNIP counts read once, the decoding, the bundle); the tick's other 14 messages
+  follow it in the same slot: all_published_p50/p99/max_ms, from the wake-up to the last
+  of the 15, and all_published_late, ticks whose last message left after their slot;
 * deadline miss: an iteration that ends after its 10 ms slot;
 * real_time_factor: simulated time over wall time of the run (1.0 when paced and on
   time; above 1 in lockstep means faster than real time);
@@ -76,6 +78,8 @@ def measure_rtf(launch: Callable[[C, StopFlag], LaunchResult], paced: C, lockste
         "deadline_misses": int(c["deadline_misses"]),
         "real_time_factor": c["real_time_factor"],
         "paper_rtf_texec_over_twc": c["paper_rtf_texec_over_twc"],
+        **{k: c[k] for k in ("all_published_p50_ms", "all_published_p99_ms", "all_published_max_ms",
+                             "all_published_late") if k in c},
         "headroom_twc_over_texec": (PERIOD_S * 1e3) / c["mean_ms"] if c["mean_ms"] else None,
         "t_wc_ms": PERIOD_S * 1e3,
         "mode": "paced",

@@ -24,8 +24,9 @@ def test_core_ticks_as_the_controller_does_and_logs_each_tick(tmp_path, seed):
 
     core = CpgCore(seed=seed, initial_rate=30.0, schedule="0:20,0.05:40", duration_s=0.1, log=True)
     ref = GaitController(seed=seed)
-    outs = [core.step(k) for k in range(core.n_ticks or 0)]
-    assert core.n_ticks == 10 and core.ticks_done == 10
+    fed: list = []
+    outs = [core.step(k, feed=lambda ctl, k: fed.append((ctl is core.ctl, k))) for k in range(core.n_ticks or 0)]
+    assert core.n_ticks == 10 and core.ticks_done == 10 and fed == [(True, k) for k in range(10)]
     for k, o in enumerate(outs):
         want_rate = 20.0 if k < 5 else 40.0
         r = ref.tick(want_rate)

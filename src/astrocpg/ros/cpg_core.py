@@ -20,7 +20,7 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -43,7 +43,9 @@ class CpgCore:
 
     def __init__(self, seed: int = 1, params_path: str | None = None, initial_rate: float = 30.0,
                  schedule: str | None = None, duration_s: float = 0.0, gait: str = "tripod",
-                 log: bool = False):
+                 log: bool = False, controller_options: dict | None = None):
+        """``controller_options``: more keyword arguments of the `GaitController` (and of
+        its warm-up copy)."""
         from ..checks import check_rate
         from ..cpg.commands import check_gait
         from ..cpg.gaits import GaitController
@@ -54,8 +56,9 @@ class CpgCore:
         initial_rate = check_rate(initial_rate, param="initial_rate")  # AstrocpgError names it
         gait = check_gait(gait)
         params = load_params(params_path) if params_path else None
-        self.ctl = GaitController(params=params, seed=seed)
-        tmp = GaitController(params=params, seed=seed)
+        opts = dict(controller_options or {})
+        self.ctl = GaitController(params=params, seed=seed, **opts)
+        tmp = GaitController(params=params, seed=seed, **opts)
         for _ in range(3):
             tmp.tick(30.0)
         del tmp
@@ -73,11 +76,14 @@ class CpgCore:
         self._log_rates: list[float] = []
         self.ticks_done = 0
 
-    def step(self, k: int) -> TickOut:
-        """Tick k: the inputs' rate and command, the controller's tick, the log."""
+    def step(self, k: int, feed: Callable[[Any, int], None] | None = None) -> TickOut:
+        """Tick k: the inputs' rate and command, then ``feed(controller, k)`` if given
+        (what else the chip receives this tick), the controller's tick, the log."""
         rate, cmd = self.inputs.for_tick(k)
         if cmd is not None:
             self.ctl.set_command(cmd)
+        if feed is not None:
+            feed(self.ctl, k)
         out = self.ctl.tick(rate)
         r = TickOut(k, np.asarray(out.targets, dtype=np.float64).tolist(), np.asarray(out.counts).tolist(),
                     float(rate))

@@ -252,16 +252,47 @@ class SensesParams:
     w_posture: int = doc("tilt input -> PF / PX", rng=R.WEIGHT_MANT)
     posture_max_rad: float = doc("largest posture offset (rad) of a tibia, either way", lo=0.0, hi=1.0)
     posture_tolerance: int = doc("PF/PX spikes for the full posture offset (one side)", lo=1, hi=10000)
+    posture_return: Registers = doc("QF / QX: ADD(PI) / ADD(PN) integrate-and-fire over a copy of the posture offset; "
+                                    "they fire at a rate proportional to it (vth_mant steps per spike and spike of "
+                                    "offset) and undo it through PX / PF: the offset returns to 0 once the body is "
+                                    "level, with a time constant of vth_mant steps")
+    w_posture_return: int = doc("QF / QX -> PF / PX (0: no return circuit, the offset is a pure integral)",
+                                rng=R.WEIGHT_MANT)
     # heading hold
     heading: Registers = doc("HL / HR: perfect integrators of the yaw events, of opposite signs: the heading error and its negative")
     w_heading: int = doc("yaw input -> its side's integrator (+) and the other's (-)", rng=R.WEIGHT_MANT)
     steer: Registers = doc("TL / TR: ADD(H) integrate-and-fire; a negative bias is the deadband: fire at a rate proportional to the heading error beyond it")
     w_steer_veto: int = doc("TL / TR -| one side's F_C and E_C (as a turn input's spike)", rng=R.WEIGHT_MANT)
+    stroke_window: Registers = doc("GF / GE: a leg's stroke windows, open for the step after each of its F_C (GF) or E_C (GE) spikes")
+    w_stroke_window: int = doc("F_C -> GF, E_C -> GE", rng=R.WEIGHT_MANT)
+    boost: Registers = doc("VF / VE: leaky integrators of the other side's steer spikes: how far this side lags")
+    w_boost: int = doc("TR -> VF / VE of the left legs, TL -> those of the right legs", rng=R.WEIGHT_MANT)
+    stroke: Registers = doc("XF / XE: PASS(gate=GF|GE, value=VF|VE) integrate-and-fire: at each of the leg's coxa spikes "
+                            "a share (VF / vth) of one more spike in the same direction")
+    stroke_max_rad: float = doc("largest extra coxa stroke (rad) each way of the lagging side's legs (0: no stroke "
+                                "extension, the heading held by the veto alone)", lo=0.0, hi=0.4)
+    stroke_tolerance: int = doc("XF (XE) spikes for the full extra stroke forward (back); the leg's own E_C (F_C) "
+                                "spikes release it as fast", lo=1, hi=1000)
     # danger: the obstacle loop
     danger_near_m: float = doc("danger: clearance (m, obstacle surface to torso centre) at which the danger "
                                "input runs at max_hz", lo=0.0, hi=10.0)
     danger_far_m: float = doc("danger: clearance (m) from which the danger input is silent", lo=0.0, hi=10.0)
     danger_cone_rad: float = doc("danger: obstacles within this bearing (rad) of the heading are seen", lo=0.0, hi=3.1416)
+
+
+@dataclass(frozen=True, kw_only=True)
+class StrokeParams:
+    """A stroke that grows with the drive (cpg/stroke.py, docs/tune.md): the stroke-gain neuron
+    SG codes the sensory rate above a floor into its own rate; the decoder's ranges (and
+    steps) are scaled by 1 + gain * SG's spikes per step over the last window."""
+
+    sg: Registers = doc("SG: slow filter of the sensory input in u, an integrate-and-fire soma in v; its negative "
+                        "bias is the floor (the rate below which it is silent), vmin 0 so it starts afresh")
+    w_sg: int = doc("sensory input -> SG weight", rng=R.WEIGHT_MANT)
+    exp_sg: int = doc("exponent of w_sg", rng=R.WEIGHT_EXP)
+    window_ticks: int = doc("ticks over which the decoder reads SG's rate (spikes per step)", lo=1, hi=1000)
+    coxa_gain: float = doc("coxa range scaled by 1 + coxa_gain * SG's spikes per step", lo=0.0, hi=100.0)
+    tibia_gain: float = doc("tibia range (the lift) scaled by 1 + tibia_gain * SG's spikes per step", lo=0.0, hi=100.0)
 
 
 #: Section name in the TOML file -> its dataclass, in file order.
@@ -279,6 +310,7 @@ OPTIONAL_SECTIONS: dict[str, type] = {
     "gaits": GaitsParams,
     "sensing": SensingParams,
     "senses": SensesParams,
+    "stroke": StrokeParams,
 }
 
 
@@ -297,6 +329,7 @@ class CpgParams:
     gaits: GaitsParams | None = None
     sensing: SensingParams | None = None
     senses: SensesParams | None = None
+    stroke: StrokeParams | None = None
     #: Where the set was read from: a shipped version's name, a file's path, or None (built
     #: in code, e.g. by ``replace``). Not part of the values: equal sets compare equal.
     source: str | None = field(default=None, compare=False)

@@ -129,8 +129,8 @@ def test_liveness_says_once_when_a_topic_goes_quiet_and_once_when_it_resumes(mon
 # -- the simulator's joint commands -------------------------------------------------------
 def test_paced_targets_take_per_joint_commands_and_bundles_and_refuse_bad_entries():
     jt = JointTargets(JOINTS, lockstep=False, hold_s=0.5, bundle_topic="/ns/joint_command")
-    assert jt.on_joint(1, 0.25) is None
-    key, text = jt.on_joint(2, math.nan)
+    assert jt.on_joint(1, 0.25) == []
+    [(key, text)] = jt.on_joint(2, math.nan)
     assert key == "cmd:2" and "non-finite" in text and "c" in text and "holding 0.0000 rad" in text
     warns = jt.on_bundle(0, ["a", "zz", "c"], [0.5, 1.0, math.inf])
     np.testing.assert_array_equal(jt.latest(), [0.5, 0.25, 0.0])  # a set, c held, b untouched
@@ -143,7 +143,7 @@ def test_paced_targets_take_per_joint_commands_and_bundles_and_refuse_bad_entrie
 
 def test_lockstep_targets_take_the_stamped_bundle_of_each_tick_only():
     jt = JointTargets(JOINTS, lockstep=True, hold_s=0.5, bundle_topic="/ns/joint_command")
-    assert jt.on_joint(0, 0.7) is None  # per-joint commands do not step a lockstep run
+    assert jt.on_joint(0, 0.7) == []  # per-joint commands do not step a lockstep run
     np.testing.assert_array_equal(jt.latest(), [0.0, 0.0, 0.0])
     assert jt.on_bundle(0, ["b"], [0.3]) == []
     parsed = jt.box.wait_for(0, 0.1)

@@ -40,17 +40,16 @@ class JointTargets:
         self.commands = Liveness(hold_s)
 
     # -- messages (the middleware's threads) ----------------------------------------------
-    def on_joint(self, i: int, q: float) -> Warning_ | None:
+    def on_joint(self, i: int, q: float) -> list[Warning_]:
         """A per-joint command for joint i (applied when paced; lockstep takes the bundle only)."""
         if not math.isfinite(q):
-            return (f"cmd:{i}", f"rejected non-finite command {q!r} for {self.joint_names[i]}; "
-                                f"holding {self.targets[i]:.4f} rad")
-        if self.lockstep:
-            return None
-        with self._lock:
-            self.targets[i] = q
-            self.commands.seen()
-        return None
+            return [(f"cmd:{i}", f"rejected non-finite command {q!r} for {self.joint_names[i]}; "
+                                 f"holding {self.targets[i]:.4f} rad")]
+        if not self.lockstep:
+            with self._lock:
+                self.targets[i] = q
+                self.commands.seen()
+        return []
 
     def parse_bundle(self, names, positions) -> tuple[Parsed | None, list[Warning_]]:
         """The known, finite entries of a bundle as (indices, targets), and what was refused."""

@@ -114,9 +114,7 @@ class SimNode(NodeBase):
             self.warn_once(key, f"{self.name}: {text}")
 
     def _on_joint_cmd(self, msg, i: int) -> None:
-        w = self.inbox.on_joint(i, msg.data)
-        if w is not None:
-            self._warn([w])
+        self._warn(self.inbox.on_joint(i, msg.data))
 
     def _resubscribe_bundle(self) -> None:
         self.sub_bundle.unregister()

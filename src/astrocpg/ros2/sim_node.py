@@ -146,9 +146,7 @@ class Sim2Node(Node2Base):
             self.warn_once(key, f"{self.name}: {text}")
 
     def _on_joint_cmd(self, msg, i: int) -> None:
-        w = self.inbox.on_joint(i, msg.data)
-        if w is not None:
-            self._warn([w])
+        self._warn(self.inbox.on_joint(i, msg.data))
 
     def _on_bundle(self, msg) -> None:
         self._warn(self.inbox.on_bundle(tick_of(msg.header.stamp), msg.name, msg.position))

@@ -18,7 +18,7 @@ VENV="${1:-.venv}"
 SYS_PY="${ASTROCPG_SYSTEM_PYTHON:-/usr/bin/python3}"
 PKGS=(ros-core python3-rospy python3-std-msgs python3-sensor-msgs
       python3-geometry-msgs python3-nav-msgs python3-rosgraph python3-rosbag
-      python3-rosgraph-msgs)
+      python3-rosgraph-msgs python3-visualization-msgs)
 TOOL_PKGS=(rviz xvfb ros-robot-state-publisher python3-tf2-ros liburdfdom-tools)
 PIP_PKGS=(rosbags mcap mcap-ros2-support)
 PTH_NAME="astrocpg_ros_debian.pth"
@@ -42,7 +42,7 @@ sys_has_tools() {
 }
 
 sys_has_ros() {
-    "$SYS_PY" -c 'import rospy, rosbag, std_msgs.msg, sensor_msgs.msg, nav_msgs.msg, geometry_msgs.msg, rosgraph_msgs.msg' \
+    "$SYS_PY" -c 'import rospy, rosbag, std_msgs.msg, sensor_msgs.msg, nav_msgs.msg, geometry_msgs.msg, rosgraph_msgs.msg, visualization_msgs.msg' \
         >/dev/null 2>&1 && command -v roscore >/dev/null 2>&1
 }
 

@@ -22,6 +22,7 @@ import numpy as np
 from ..anatomy import JOINTS, LEGS
 from ..checks import check_seed
 from ..errors import AstrocpgError
+from .imu import imu_signals, quat_to_rpy as _quat_to_rpy
 from .terrain import HeightField, Terrain
 
 MJCF_PATH: Path = Path(__file__).with_name("hexapod.xml")
@@ -158,15 +159,6 @@ class Measurement:
     def n_feet_down(self) -> int:
         """Number of feet touching the floor."""
         return sum(self.foot_contacts)
-
-
-def _quat_to_rpy(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
-    """(w, x, y, z) unit quaternion to roll, pitch, yaw (ZYX convention)."""
-    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    sinp = max(-1.0, min(1.0, 2.0 * (w * y - z * x)))
-    pitch = math.asin(sinp)
-    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return roll, pitch, yaw
 
 
 class Hexapod:
@@ -426,13 +418,14 @@ class Hexapod:
         turned into the world frame (z component, rad/s, + = counter-clockwise)."""
         sd = self._data.sensordata
         qw, qx, qy, qz = sd[self._quat_adr:self._quat_adr + 4].tolist()
-        roll, pitch, _ = _quat_to_rpy(qw, qx, qy, qz)
         wx, wy, wz = sd[self._gyro_adr:self._gyro_adr + 3].tolist()
-        # third row of the body-to-world rotation matrix times the body-frame rate
-        r20 = 2.0 * (qx * qz - qw * qy)
-        r21 = 2.0 * (qy * qz + qw * qx)
-        r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
-        return roll, pitch, r20 * wx + r21 * wy + r22 * wz
+        return imu_signals(qw, qx, qy, qz, wx, wy, wz)
+
+    def imu_raw(self) -> tuple[np.ndarray, np.ndarray]:
+        """The IMU site's orientation (w, x, y, z) and gyro (rad/s, the site's frame) as the
+        sensors give them: what a simulator publishes as sensor_msgs/Imu (copies)."""
+        sd = self._data.sensordata
+        return sd[self._quat_adr:self._quat_adr + 4].copy(), sd[self._gyro_adr:self._gyro_adr + 3].copy()
 
     def body_signals(self) -> BodySignals:
         """This tick's foot loads, tracking errors and IMU readings."""

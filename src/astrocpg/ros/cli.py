@@ -75,6 +75,14 @@ def _check_common(args: argparse.Namespace) -> None:
         from astrocpg.robot.terrain import Terrain
 
         Terrain.parse(args.terrain)
+    if getattr(args, "senses", None) is not None:
+        from astrocpg.cpg.senses import SensesConfig
+
+        SensesConfig.parse(args.senses)
+    if getattr(args, "obstacle", None):
+        from astrocpg.robot.physics import parse_obstacles
+
+        parse_obstacles(args.obstacle)
     if args.ros_command in ("cpg", "sim", "drive") and getattr(args, "schedule", None):
         from .protocol import RateSchedule
 
@@ -161,6 +169,12 @@ def _terrain(p: argparse.ArgumentParser) -> None:
     p.add_argument("--terrain-seed", type=terrain_seed, default=1, help="seed of a rough terrain (default 1)")
 
 
+SENSES_HELP = ("the CPG's senses and reflexes, fed from /imu, <ns>/<LEG>_foot/wrench, /joint_states and "
+               "<ns>/obstacles only: off (default), on, all or a list such as elevator,heading (docs/senses.md)")
+OBSTACLE_HELP = ("a cylinder standing in the simulated world at (X, Y) with radius R, in m (repeatable), "
+                 "published on <ns>/obstacles")
+
+
 def _isolation(p: argparse.ArgumentParser, ros_ip: bool = True) -> None:
     p.add_argument("--master", default=None, metavar="URI",
                    help="use the ROS master at URI (default: start a roscore of its own on loopback, "
@@ -205,6 +219,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--realtime", action="store_true",
                    help="paced: ask for the SCHED_FIFO real-time policy for the ticking thread (root or "
                         "CAP_SYS_NICE; otherwise it says so and runs at normal priority). Off by default")
+    c.add_argument("--senses", default="off", help=SENSES_HELP)
     c.set_defaults(func=_guard(_cpg))
 
     s = sub.add_parser("sim", help="the MuJoCo hexapod as a ROS node (commands in, joint states out)")
@@ -221,6 +236,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="also publish base_link -> command/base_link on /tf_static (RViz's ghost of the "
                         "commanded pose)")
     _terrain(s)
+    s.add_argument("--obstacle", action="append", metavar="X,Y,R", help=OBSTACLE_HELP)
     s.set_defaults(func=_guard(_sim))
 
     _add_drive(sub).set_defaults(func=_guard(_drive))
@@ -248,6 +264,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     help="with --rviz: close RViz S seconds after the run (default: when you close it)")
     la.add_argument("--max-speed", type=float, default=None, metavar="X",
                     help="lockstep: at most X times real time (e.g. 1 to watch it in RViz)")
+    la.add_argument("--senses", default="off", help=SENSES_HELP)
+    la.add_argument("--obstacle", action="append", metavar="X,Y,R", help=OBSTACLE_HELP)
     la.set_defaults(func=_guard(_launch))
 
     u = sub.add_parser("urdf", help="write the robot's URDF, generated from the MuJoCo model")

@@ -33,6 +33,12 @@ distance and bearing from the latest nav_msgs/Odometry pose on ``/odom`` into th
 rate and the turn; within ``sensing.stop_m`` of the goal the drive is the 5 Hz noise
 level and the robot stops. A new goal replaces it (a planner sends waypoints this way);
 a cmd_vel message cancels it.
+
+Senses (``--senses on|all|LIST``): the CPG built with its sense inputs, reflex circuits
+and the danger loop, fed each tick from the robot's own topics only (sensor_msgs/Imu on
+``/imu``, geometry_msgs/WrenchStamped on ``<ns>/<LEG>_foot/wrench``, /joint_states against
+its own commands, visualization_msgs/MarkerArray on ``<ns>/obstacles``:
+`astrocpg.ros.senses`), so the same node drives a real robot.
 """
 
 from __future__ import annotations
@@ -46,6 +52,7 @@ from pathlib import Path
 import numpy as np
 
 from .inputs import CpgInputs
+from .senses import TopicSenses
 from .node import (STARTUP_GRACE_S, NodeBase, make_publisher, wait_connections,
                    wait_for_subscribers)
 from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, RateSchedule, Topics
@@ -60,7 +67,7 @@ def _load_params(params_path: str | None):
     return load_params(params_path)
 
 
-def _make_controller(seed: int, params_path: str | None):
+def _make_controller(seed: int, params_path: str | None, senses: str = "off"):
     params = None
     if params_path:
         from astrocpg.cpg import params as params_mod
@@ -70,8 +77,10 @@ def _make_controller(seed: int, params_path: str | None):
             raise RuntimeError("astrocpg.cpg.params has no load_params(path)")
         params = loader(params_path)
     from astrocpg.cpg.gaits import GaitController
+    from astrocpg.cpg.senses import SensesConfig
 
-    return GaitController(params=params, seed=seed)
+    cfg = SensesConfig.parse(senses)  # with senses, the danger loop's inputs too (<ns>/obstacles)
+    return GaitController(params=params, seed=seed, senses=cfg, danger=cfg.on)
 
 
 class CpgNode(NodeBase):
@@ -80,12 +89,12 @@ class CpgNode(NodeBase):
                  initial_rate: float = DEFAULT_INITIAL_RATE_HZ, timeout_s: float = 10.0,
                  stats_path: str | None = None, log_path: str | None = None,
                  sim_stale_s: float = 1.0, name: str = "astrocpg_cpg",
-                 startup_timeout_s: float = STARTUP_GRACE_S, realtime: bool = False):
+                 startup_timeout_s: float = STARTUP_GRACE_S, realtime: bool = False, senses: str = "off"):
         if mode not in ("paced", "lockstep"):
             raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
         # Build (and JIT-compile) the controller before joining the graph.
-        self.ctl = _make_controller(seed, params_path)
-        self._warm_up(seed, params_path)
+        self.ctl = _make_controller(seed, params_path, senses)
+        self._warm_up(seed, params_path, senses)
         super().__init__(name)
         rospy = self.rospy
         from rosgraph_msgs.msg import Clock
@@ -131,6 +140,7 @@ class CpgNode(NodeBase):
         self._f64_rate = Float64()
 
         self.clock_box = TickMailbox()
+        self.senses: TopicSenses | None = None  # with --senses
         self._last_state_wall: float | None = None
         self._sim_stale_logged = False
         rospy.Subscriber(self.topics.input_rate, Float64, self._on_rate, queue_size=10)
@@ -149,8 +159,11 @@ class CpgNode(NodeBase):
         rospy.Subscriber(self.topics.odom, Odometry, self._on_odom, queue_size=1)
         self._Clock = Clock
         self.sub_clock = rospy.Subscriber(self.topics.clock, Clock, self._on_clock, queue_size=10)
-        # Only its liveness matters here: AnyMsg skips deserialising 100 messages a second.
-        rospy.Subscriber(self.topics.joint_states, rospy.AnyMsg, self._on_state, queue_size=1)
+        if self.ctl.link is None:
+            # Only its liveness matters here: AnyMsg skips deserialising 100 messages a second.
+            rospy.Subscriber(self.topics.joint_states, rospy.AnyMsg, self._on_state, queue_size=1)
+        else:
+            self._subscribe_senses(rospy, JointState)
 
         self.ticks_done = 0
         self._log_targets: list[np.ndarray] = []
@@ -160,9 +173,33 @@ class CpgNode(NodeBase):
         self.wall_start: float | None = None
         self.wall_end: float | None = None
 
-    def _warm_up(self, seed: int, params_path: str | None) -> None:
+    def _subscribe_senses(self, rospy, JointState) -> None:
+        """The senses from the robot's own topics only (`astrocpg.ros.senses`): /imu, each
+        foot's wrench, /joint_states (also the simulator's liveness) and <ns>/obstacles."""
+        from geometry_msgs.msg import WrenchStamped
+        from sensor_msgs.msg import Imu
+        from visualization_msgs.msg import MarkerArray
+
+        from astrocpg.cpg.senses import senses_params
+
+        t, s = self.topics, TopicSenses(self.joint_names)
+        self.senses, self._senses_p = s, senses_params(self.ctl.params)
+
+        def js(msg) -> None:
+            self._last_state_wall = time.monotonic()
+            self._warn(s.on_joint_states(msg, t.joint_states))
+
+        rospy.Subscriber(t.joint_states, JointState, js, queue_size=1)
+        rospy.Subscriber(t.imu, Imu, lambda m: self._warn(s.on_imu(m, t.imu)), queue_size=1)
+        for i, leg in enumerate(s.legs):
+            rospy.Subscriber(t.foot_wrench(leg), WrenchStamped,
+                             lambda m, i=i, n=t.foot_wrench(leg): self._warn(s.on_wrench(i, m, n)), queue_size=1)
+        rospy.Subscriber(t.obstacles, MarkerArray, lambda m: self._warn(s.on_obstacles(m, t.obstacles)),
+                         queue_size=1)
+
+    def _warm_up(self, seed: int, params_path: str | None, senses: str = "off") -> None:
         """Tick a throw-away controller so the first real tick is not a JIT compile."""
-        tmp = _make_controller(seed, params_path)
+        tmp = _make_controller(seed, params_path, senses)
         for _ in range(3):
             tmp.tick(30.0)
         del tmp
@@ -187,6 +224,8 @@ class CpgNode(NodeBase):
     def _on_odom(self, msg) -> None:
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         self.inputs.on_pose(p.x, p.y, q.w, q.x, q.y, q.z)
+        if self.senses is not None:
+            self.senses.on_odom(msg)  # the pose of its tick is in (a lockstep danger loop waits for it)
 
     def _on_sensory(self, msg) -> None:
         self._warn(self.inputs.on_sensory(msg.data, self.topics.sensory_counts))
@@ -209,9 +248,14 @@ class CpgNode(NodeBase):
         rate, cmd = self.inputs.for_tick(k)
         if cmd is not None:
             self.ctl.set_command(cmd)
+        if self.senses is not None:  # tick k's senses (lockstep: once its messages are in)
+            self._warn(self.senses.feed(self.ctl, k, self.inputs.pose, self._senses_p,
+                                        self.timeout_s if self.mode == "lockstep" else None, self.stop))
         out = self.ctl.tick(rate)
         targets = np.asarray(out.targets, dtype=np.float64)
         counts = np.asarray(out.counts)
+        if self.senses is not None:
+            self.senses.command(targets)
         for pub, m, q in zip(self.pub_cmd, self._f64, targets.tolist()):
             m.data = q
             pub.publish(m)
@@ -329,5 +373,6 @@ def main(args) -> int:
     node = CpgNode(ns=args.ns, mode=args.mode, duration_s=args.duration, seed=args.seed,
                    params_path=args.params, schedule=args.schedule, initial_rate=args.initial_rate,
                    timeout_s=args.timeout, stats_path=args.stats, log_path=args.log,
-                   startup_timeout_s=args.startup_timeout, realtime=args.realtime)
+                   startup_timeout_s=args.startup_timeout, realtime=args.realtime,
+                   senses=getattr(args, "senses", "off"))
     return node.run()

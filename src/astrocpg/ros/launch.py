@@ -379,7 +379,8 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                master: str | None = None, ros_ip: str | None = None, tf: bool = True, rviz: bool = False,
                rviz_linger_s: float | None = 0.0, max_speed: float | None = None,
                realtime: bool = False, stop: StopFlag | None = None, drive: str = "schedule",
-               terrain: str | None = None, terrain_seed: int = 1) -> LaunchResult:
+               terrain: str | None = None, terrain_seed: int = 1, senses: str = "off",
+               obstacles: tuple[str, ...] = ()) -> LaunchResult:
     """Run the two nodes (and the tools asked for) once; see the module's docstring.
 
     ``record``: FILE.bag (ROS 1, recorded live by ``rosbag record``) or FILE.mcap / any
@@ -404,6 +405,9 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
 
         Terrain.parse(terrain)
         check_seed(terrain_seed, param="terrain_seed")
+    from .senses import check_senses_args
+
+    senses, obstacles = check_senses_args(senses, obstacles)
     require_rospy()
     sched, duration_s, mode = plan.schedule, plan.duration_s, plan.mode
     topics = Topics(ns)
@@ -491,10 +495,11 @@ def run_launch(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT_
                 sim_args += ["--command-tf"]
             if terrain is not None:
                 sim_args += ["--terrain", terrain, "--terrain-seed", str(terrain_seed)]
+            sim_args += [a for ob in obstacles for a in ("--obstacle", ob)]
             _spawn(procs, "sim", _node_cmd("sim", *sim_args), env, None if not quiet else out / "sim.log")
             cpg_args = ["--ns", ns, "--mode", mode, "--duration", str(duration_s), "--seed", str(plan.seed),
                         "--stats", str(out / "cpg_stats.json"), "--log", str(out / "cpg.npz"), *ip_args,
-                        *extra_cpg_args]
+                        "--senses", senses, *extra_cpg_args]
             if realtime:
                 cpg_args += ["--realtime"]
             if drive == "none":
@@ -630,7 +635,8 @@ def main(args) -> int:
                          record_format=args.format, master=args.master, ros_ip=args.ros_ip,
                          rviz=args.rviz, rviz_linger_s=args.rviz_linger, max_speed=args.max_speed,
                          realtime=args.realtime, drive=getattr(args, "drive", "schedule"),
-                         terrain=args.terrain, terrain_seed=args.terrain_seed)
+                         terrain=args.terrain, terrain_seed=args.terrain_seed, senses=args.senses,
+                         obstacles=tuple(args.obstacle or ()))
     except LaunchInterrupted as e:
         r: LaunchResult | None = getattr(e, "result", None)
         left = "" if r is None or not r.problems else f"; {'; '.join(r.problems)}"

@@ -63,6 +63,11 @@ class Topics:
         """A foot's load (geometry_msgs/WrenchStamped), named as a force-torque sensor broadcaster names it."""
         return f"{self.ns}/{leg}_foot/wrench"
 
+    @property
+    def obstacles(self) -> str:
+        """The obstacles the danger loop avoids (visualization_msgs/MarkerArray of cylinders)."""
+        return f"{self.ns}/obstacles"
+
     odom = "/odom"
     clock = "/clock"
 

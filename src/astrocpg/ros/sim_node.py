@@ -5,7 +5,10 @@ Subscribes to the ros_control command topics ``<ns>/<joint>_position_controller/
 (sensor_msgs/JointState, names + positions, any subset of the joints). Publishes
 sensor_msgs/JointState on ``/joint_states`` (position, velocity, actuator effort),
 nav_msgs/Odometry on ``/odom`` (frame ``odom``, child ``base_link``, twist in the body
-frame), the same pose as tf2_msgs/TFMessage ``odom -> base_link`` on ``/tf`` (with the URDF
+frame), the senses a real hexapod has (sensor_msgs/Imu on ``/imu``: the IMU site's
+orientation and gyro; each foot's contact force as geometry_msgs/WrenchStamped on
+``<ns>/<LEG>_foot/wrench``, frame ``odom``, the normal force as z; with ``--obstacle``
+the world's cylinders as a latched visualization_msgs/MarkerArray on ``<ns>/obstacles``), the same pose as tf2_msgs/TFMessage ``odom -> base_link`` on ``/tf`` (with the URDF
 and robot_state_publisher, the TF tree reaches every foot) and, in lockstep mode where it
 owns time, rosgraph_msgs/Clock on ``/clock``. Its log (``--log``) keeps each foot's centre
 in the world (``odom``) frame per tick, to check the TF tree against.
@@ -36,14 +39,14 @@ class SimNode(NodeBase):
                  timeout_s: float = 10.0, hold_s: float = 0.5, log_path: str | None = None,
                  name: str = "astrocpg_sim", startup_timeout_s: float = STARTUP_GRACE_S,
                  max_speed: float | None = None, command_tf: bool = False, terrain: str | None = None,
-                 terrain_seed: int = 1):
+                 terrain_seed: int = 1, obstacles: tuple[str, ...] = ()):
         if mode not in ("paced", "lockstep"):
             raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
         from astrocpg.robot import JOINT_NAMES, Hexapod
 
         from astrocpg.loop import ClosedLoop, HeldTargets
 
-        self.hx = Hexapod(terrain=terrain, terrain_seed=terrain_seed)
+        self.hx = Hexapod(terrain=terrain, terrain_seed=terrain_seed, obstacles=obstacles or None)
         self.terrain = terrain or "flat"
         self.hx.reset()
         # The package's one closed loop, with the targets that arrive on the topics as its controller.
@@ -80,7 +83,31 @@ class SimNode(NodeBase):
         self.pub_odom = make_publisher(rospy, self.topics.odom, Odometry, latch)
         self.pub_tf = make_publisher(rospy, TF_TOPIC, TFMessage, latch)
         self.pub_clock = make_publisher(rospy, self.topics.clock, Clock, True) if latch else None
-        self._all_pubs = [p for p in (self.pub_js, self.pub_odom, self.pub_tf, self.pub_clock) if p is not None]
+        # The senses a real hexapod has (docs/ros.md): the torso's IMU and each foot's load.
+        from geometry_msgs.msg import WrenchStamped
+        from sensor_msgs.msg import Imu
+
+        from astrocpg.robot import LEG_NAMES
+
+        self.pub_imu = make_publisher(rospy, self.topics.imu, Imu, latch)
+        self.pub_feet = [make_publisher(rospy, self.topics.foot_wrench(leg), WrenchStamped, latch)
+                         for leg in LEG_NAMES]
+        self._imu = Imu()
+        self._imu.header.frame_id = "torso"
+        self._imu.linear_acceleration_covariance[0] = -1.0  # REP 145: no accelerometer
+        self._wrenches = [WrenchStamped() for _ in LEG_NAMES]
+        for w in self._wrenches:
+            w.header.frame_id = "odom"  # the contact's normal force, as z of the world frame
+        self._all_pubs = [p for p in (self.pub_js, self.pub_odom, self.pub_tf, self.pub_imu, *self.pub_feet,
+                                      self.pub_clock) if p is not None]
+        if self.hx.obstacles:
+            # what a perception system would report: the world's obstacles, latched
+            from visualization_msgs.msg import Marker, MarkerArray
+
+            from .senses import obstacle_markers
+
+            self.pub_obstacles = rospy.Publisher(self.topics.obstacles, MarkerArray, queue_size=1, latch=True)
+            self.pub_obstacles.publish(obstacle_markers(MarkerArray, Marker, self.hx.obstacles, rospy.Time(0)))
         if command_tf:
             # The commanded pose (a robot_state_publisher on the joint commands, TF prefix
             # "command") drawn at the measured torso: one static identity transform.
@@ -210,6 +237,7 @@ class SimNode(NodeBase):
         tr.x, tr.y, tr.z = p.position.x, p.position.y, p.position.z
         rot.w, rot.x, rot.y, rot.z = p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z
         self.pub_tf.publish(self._tf_msg)
+        self._publish_senses(stamp)
         if self.pub_clock is not None:
             self._clock_msg.clock = stamp
             self.pub_clock.publish(self._clock_msg)
@@ -231,6 +259,21 @@ class SimNode(NodeBase):
             self._mj_kinematics(self.hx.model, kin)
             L["feet"].append(np.array(kin.site_xpos[self._foot_sites]))
             L["stamp_ns"].append(int(stamp.to_nsec()))
+
+    def _publish_senses(self, stamp) -> None:
+        """/imu (the IMU site's orientation and gyro, as its sensors give them) and each
+        foot's contact force on ``<ns>/<LEG>_foot/wrench``."""
+        quat, gyro = self.hx.imu_raw()
+        imu = self._imu
+        imu.header.stamp = stamp
+        o, w = imu.orientation, imu.angular_velocity
+        o.w, o.x, o.y, o.z = quat.tolist()
+        w.x, w.y, w.z = gyro.tolist()
+        self.pub_imu.publish(imu)
+        for pub, msg, f in zip(self.pub_feet, self._wrenches, self.hx.foot_forces().tolist()):
+            msg.header.stamp = stamp
+            msg.wrench.force.z = f
+            pub.publish(msg)
 
     def step(self, targets: np.ndarray) -> None:
         self.held.hold(targets)
@@ -323,5 +366,5 @@ def main(args) -> int:
     node = SimNode(ns=args.ns, mode=args.mode, duration_s=args.duration, timeout_s=args.timeout,
                    hold_s=args.hold, log_path=args.log, startup_timeout_s=args.startup_timeout,
                    max_speed=args.max_speed, command_tf=args.command_tf, terrain=args.terrain,
-                   terrain_seed=args.terrain_seed)
+                   terrain_seed=args.terrain_seed, obstacles=tuple(getattr(args, "obstacle", None) or ()))
     return node.run()

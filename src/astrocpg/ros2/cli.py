@@ -12,6 +12,7 @@ import sys
 from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
+from ..ros.cli import OBSTACLE_HELP, SENSES_HELP  # the ROS 1 parsers' words (no rospy)
 
 NODE_COMMANDS = ("cpg", "sim")
 
@@ -83,6 +84,14 @@ def check_args(args: argparse.Namespace) -> None:
         from ..cpg.params import load_params
 
         load_params(args.params)
+    if getattr(args, "senses", None) is not None:
+        from ..cpg.senses import SensesConfig
+
+        SensesConfig.parse(args.senses)
+    if getattr(args, "obstacle", None):
+        from ..robot.physics import parse_obstacles
+
+        parse_obstacles(args.obstacle)
 
 
 def _node(kind: str):
@@ -172,6 +181,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--realtime", action="store_true",
                    help="paced: ask for SCHED_FIFO for the ticking thread (root or CAP_SYS_NICE)")
     _wait_for(c)
+    c.add_argument("--senses", default="off", help=SENSES_HELP)
     c.set_defaults(func=_guard(_node("cpg")))
 
     s = sub.add_parser("sim", help="the MuJoCo hexapod as a ROS 2 node (commands in; joint states, odom, TF out)")
@@ -183,6 +193,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="lockstep: at most X times real time (the trajectory is the same)")
     _terrain(s)
     _wait_for(s)
+    s.add_argument("--obstacle", action="append", metavar="X,Y,R", help=OBSTACLE_HELP)
     s.set_defaults(func=_guard(_node("sim")))
 
     la = sub.add_parser("launch", help="both ROS 2 nodes and the walk protocol, discovery on loopback, "
@@ -204,6 +215,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     la.add_argument("--live-port", type=int, default=8765, help="the live view's port (default %(default)s)")
     _isolation(la)
     _terrain(la)
+    la.add_argument("--senses", default="off", help=SENSES_HELP)
+    la.add_argument("--obstacle", action="append", metavar="X,Y,R", help=OBSTACLE_HELP)
     la.set_defaults(func=_guard(_launch))
 
     r = sub.add_parser("rtf", help="the real-time figure (Fig. 7) over ROS 2: iteration times, misses, RTF")

@@ -8,7 +8,9 @@ sensor_msgs/JointState on ``<ns>/joint_command``, the 24 motor neurons' counts
 ``<ns>/applied_input_rate``. Inputs, with the rules shared with ROS 1
 (`astrocpg.ros.inputs.CpgInputs`): ``<ns>/input_rate``, ``<ns>/sensory_spike_counts``,
 ``<ns>/cmd_vel`` (Twist), ``<ns>/gait`` (String), ``<ns>/goal`` (PointStamped) with the
-pose from ``/odom``. ROS 2 parameters: ``seed``, ``params``, ``mode``, ``duration``,
+pose from ``/odom``; with ``--senses`` the body's senses from ``/imu``,
+``<ns>/<LEG>_foot/wrench``, ``/joint_states`` and ``<ns>/obstacles`` only (`astrocpg.ros.senses`).
+ROS 2 parameters: ``seed``, ``params``, ``mode``, ``duration``,
 ``schedule`` (read at start), ``gait`` and ``input_rate`` (also at run time, checked:
 a bad value is refused with its reason).
 """
@@ -25,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..ros.inputs import CpgInputs
+from ..ros.senses import TopicSenses
 from ..ros.protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, RateSchedule, Topics
 from ..ros.timing import PERIOD_S, PacedClock, TickMailbox, tick_to_nsec
 from . import qos
@@ -37,16 +40,19 @@ class Cpg2Node(Node2Base):
                  initial_rate: float = DEFAULT_INITIAL_RATE_HZ, gait: str = "tripod", timeout_s: float = 10.0,
                  startup_timeout_s: float = STARTUP_GRACE_S, stats_path: str | None = None,
                  log_path: str | None = None, realtime: bool = False, name: str = "astrocpg_cpg",
-                 wait_for: tuple[str, ...] = ()):
+                 wait_for: tuple[str, ...] = (), senses: str = "off"):
         from ..checks import check_rate
         from ..cpg.commands import check_gait
         from ..cpg.gaits import GaitController
         from ..cpg.params import load_params
         from ..cpg.sensing import TargetSensor, sensing_params
 
+        from ..cpg.senses import SensesConfig
+
         params = load_params(params_path) if params_path else None
-        self.ctl = GaitController(params=params, seed=seed)
-        tmp = GaitController(params=params, seed=seed)  # the first real tick is not a JIT compile
+        cfg = SensesConfig.parse(senses)  # with senses, the danger loop's inputs too (<ns>/obstacles)
+        self.ctl = GaitController(params=params, seed=seed, senses=cfg, danger=cfg.on)
+        tmp = GaitController(params=params, seed=seed, senses=cfg, danger=cfg.on)  # the first real tick is not a JIT compile
         for _ in range(3):
             tmp.tick(30.0)
         del tmp
@@ -105,8 +111,14 @@ class Cpg2Node(Node2Base):
             self.inputs.on_sensory(m.data, t.sensory_counts)), qos.reliable())
         node.create_subscription(PointStamped, self.goal_topic, lambda m: self._warn(
             self.inputs.on_goal(m.point.x, m.point.y, self.goal_topic)), qos.reliable())
-        node.create_subscription(Odometry, t.odom, self._on_odom, qos.sensor_data())
-        if self.mode == "paced":  # only its liveness matters: the simulator's stop is logged
+        # lockstep: the simulator's body topics are reliable and latched (a CPG with senses
+        # waits for each tick's, tick 0's too)
+        body_q = qos.latched() if self.mode == "lockstep" else qos.sensor_data()
+        node.create_subscription(Odometry, t.odom, self._on_odom, body_q)
+        self.senses: TopicSenses | None = None  # with --senses
+        if self.ctl.link is not None:
+            self._subscribe_senses(body_q)
+        elif self.mode == "paced":  # only its liveness matters: the simulator's stop is logged
             node.create_subscription(JointState, t.joint_states, self._on_state, qos.sensor_data(), raw=True)
         self._sim_stale_logged = False
         self.clock_box = TickMailbox()
@@ -135,6 +147,33 @@ class Cpg2Node(Node2Base):
     def _on_odom(self, m) -> None:
         p, q = m.pose.pose.position, m.pose.pose.orientation
         self.inputs.on_pose(p.x, p.y, q.w, q.x, q.y, q.z)
+        if self.senses is not None:
+            self.senses.on_odom(m)  # the pose of its tick is in (a lockstep danger loop waits for it)
+
+    def _subscribe_senses(self, body_q: Any) -> None:
+        """The senses from the robot's own topics only (`astrocpg.ros.senses`): /imu, each
+        foot's wrench, /joint_states (also the simulator's liveness) and <ns>/obstacles."""
+        from geometry_msgs.msg import WrenchStamped
+        from sensor_msgs.msg import Imu, JointState
+        from visualization_msgs.msg import MarkerArray
+
+        from ..cpg.senses import senses_params
+
+        node, t = self.node, self.topics
+        s = self.senses = TopicSenses(self.joint_names)
+        self._senses_p = senses_params(self.ctl.params)
+
+        def js(m: Any) -> None:
+            self._last_state_wall = time.monotonic()
+            self._warn(s.on_joint_states(m, t.joint_states))
+
+        node.create_subscription(JointState, t.joint_states, js, body_q)
+        node.create_subscription(Imu, t.imu, lambda m: self._warn(s.on_imu(m, t.imu)), body_q)
+        for i, leg in enumerate(s.legs):
+            node.create_subscription(WrenchStamped, t.foot_wrench(leg), lambda m, i=i, n=t.foot_wrench(leg):
+                                     self._warn(s.on_wrench(i, m, n)), body_q)
+        node.create_subscription(MarkerArray, t.obstacles, lambda m: self._warn(s.on_obstacles(m, t.obstacles)),
+                                 qos.latched())
 
     def _on_state(self, _m) -> None:
         self._last_state_wall = time.monotonic()
@@ -177,9 +216,14 @@ class Cpg2Node(Node2Base):
         rate, cmd = self.inputs.for_tick(k)
         if cmd is not None:
             self.ctl.set_command(cmd)
+        if self.senses is not None:  # tick k's senses (lockstep: once its messages are in)
+            self._warn(self.senses.feed(self.ctl, k, self.inputs.pose, self._senses_p,
+                                        self.timeout_s if self.mode == "lockstep" else None, self.stop))
         out = self.ctl.tick(rate)
         targets = np.asarray(out.targets, dtype=np.float64)
         counts = np.asarray(out.counts)
+        if self.senses is not None:
+            self.senses.command(targets)
         for pub, m, q in zip(self.pub_cmd, self._f64, targets.tolist()):
             m.data = q
             pub.publish(m)
@@ -275,5 +319,6 @@ def main(args) -> int:
     node = Cpg2Node(ns=args.ns, mode=args.mode, duration_s=args.duration, seed=args.seed, params_path=args.params,
                     schedule=args.schedule, initial_rate=args.initial_rate, gait=args.gait, timeout_s=args.timeout,
                     startup_timeout_s=args.startup_timeout, stats_path=args.stats, log_path=args.log,
-                    realtime=args.realtime, wait_for=tuple(args.wait_for or ()))
+                    realtime=args.realtime, wait_for=tuple(args.wait_for or ()),
+                    senses=getattr(args, "senses", "off"))
     return node.run()

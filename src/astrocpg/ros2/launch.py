@@ -75,7 +75,8 @@ def run_launch2(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT
                 *, gait: str = "tripod", params: str | None = None, drive: str = "schedule",
                 domain_id: int | None = None, discovery: str = "localhost", max_speed: float | None = None,
                 realtime: bool = False, terrain: str | None = None, terrain_seed: int = 1, live: bool = False,
-                live_host: str = "127.0.0.1", live_port: int = 8765, stop: StopFlag | None = None) -> LaunchResult:
+                live_host: str = "127.0.0.1", live_port: int = 8765, stop: StopFlag | None = None,
+                senses: str = "off", obstacles: tuple[str, ...] = ()) -> LaunchResult:
     """Run the two ROS 2 nodes (and the recorder, the live view) once; see the module's
     docstring. Raises AstrocpgError on a bad argument before anything starts,
     LaunchInterrupted (its ``result`` attached) after a stop signal."""
@@ -88,6 +89,9 @@ def run_launch2(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT
     if out_dir is not None and "record" in plan and Path(out_dir).resolve() == plan["record"]:
         raise AstrocpgError(param="record", value=record, reason=f"would be the run's folder {out_dir} (give "
                             "another name)")
+    from ..ros.senses import check_senses_args
+
+    senses, obstacles = check_senses_args(senses, obstacles)
     require_installed()
     duration_s, sched = plan["duration_s"], plan["schedule"]
     tmp = None
@@ -139,9 +143,11 @@ def run_launch2(mode: str = "paced", duration_s: float = 60.0, ns: str = DEFAULT
                 sim_args += ["--max-speed", str(max_speed)]
             if terrain is not None:
                 sim_args += ["--terrain", terrain, "--terrain-seed", str(terrain_seed)]
+            sim_args += [a for ob in obstacles for a in ("--obstacle", ob)]
             _spawn(procs, "sim", _cmd("astrocpg.ros2", "sim", *sim_args), env, log("sim"))
             cpg_args = ["--ns", ns, "--mode", mode, "--duration", str(duration_s), "--seed", str(plan["seed"]),
-                        "--gait", gait, "--stats", str(out / "cpg_stats.json"), "--log", str(out / "cpg.npz"), *waits]
+                        "--gait", gait, "--stats", str(out / "cpg_stats.json"), "--log", str(out / "cpg.npz"), *waits,
+                        "--senses", senses]
             if params:
                 cpg_args += ["--params", params]
             if realtime:
@@ -204,7 +210,7 @@ def main(args) -> int:
                           params=args.params, drive=args.drive, domain_id=args.domain_id, discovery=args.discovery,
                           max_speed=args.max_speed, realtime=args.realtime, terrain=args.terrain,
                           terrain_seed=args.terrain_seed, live=args.live, live_host=args.live_host,
-                          live_port=args.live_port)
+                          live_port=args.live_port, senses=args.senses, obstacles=tuple(args.obstacle or ()))
     except LaunchInterrupted as e:
         r: LaunchResult | None = getattr(e, "result", None)
         left = "" if r is None or not r.problems else f"; {'; '.join(r.problems)}"

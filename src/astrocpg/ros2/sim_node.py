@@ -6,7 +6,9 @@ physics), and publishes sensor_msgs/JointState on ``/joint_states``, nav_msgs/Od
 on ``/tf`` (``odom -> base_link`` and every leg joint from the URDF's kinematics: ROS 2
 has no robot_state_publisher wheel, so the simulator does its part), the fixed feet on
 ``/tf_static`` and the URDF on ``/robot_description`` (std_msgs/String, transient local,
-as robot_state_publisher offers it in ROS 2), and in lockstep, where it owns time,
+as robot_state_publisher offers it in ROS 2), the senses (``/imu``, ``<ns>/<LEG>_foot/wrench``:
+`astrocpg.ros.senses`), with ``--obstacle`` the world's cylinders on ``<ns>/obstacles``
+(visualization_msgs/MarkerArray, transient local), and in lockstep, where it owns time,
 rosgraph_msgs/Clock on ``/clock``. Commands: ``<ns>/<joint>_position_controller/command``
 (Float64) and the stamped bundle ``<ns>/joint_command``. Its log (``--log``) has the keys
 of the ROS 1 simulator's.
@@ -42,12 +44,12 @@ class Sim2Node(Node2Base):
     def __init__(self, ns: str = DEFAULT_NS, mode: str = "paced", duration_s: float = 0.0, timeout_s: float = 10.0,
                  hold_s: float = 0.5, log_path: str | None = None, startup_timeout_s: float = STARTUP_GRACE_S,
                  max_speed: float | None = None, terrain: str | None = None, terrain_seed: int = 1,
-                 name: str = "astrocpg_sim", wait_for: tuple[str, ...] = ()):
+                 name: str = "astrocpg_sim", wait_for: tuple[str, ...] = (), obstacles: tuple[str, ...] = ()):
         from ..loop import ClosedLoop, HeldTargets
         from ..robot import JOINT_NAMES, LEG_NAMES, Hexapod
         from ..robot.urdf import BASE_LINK, robot_description, urdf_joints
 
-        self.hx = Hexapod(terrain=terrain, terrain_seed=terrain_seed)
+        self.hx = Hexapod(terrain=terrain, terrain_seed=terrain_seed, obstacles=obstacles or None)
         self.terrain = terrain or "flat"
         self.hx.reset()
         # The package's one closed loop, with the targets that arrive on the topics as its
@@ -89,8 +91,12 @@ class Sim2Node(Node2Base):
         self._moving = [(j, self._index[j.name]) for j in joints if j.type != "fixed"]
         fixed = [j for j in joints if j.type == "fixed"]
         t = self.topics
-        self.pub_js = node.create_publisher(JointState, t.joint_states, qos.sensor_data())
-        self.pub_odom = node.create_publisher(Odometry, t.odom, qos.sensor_data())
+        # In lockstep the body's topics are reliable and keep their last message for a reader
+        # that matches late: a CPG node with senses waits for each tick's, tick 0's included
+        # (a best-effort reader, the recorder, still matches them).
+        body_q = qos.latched() if self.mode == "lockstep" else qos.sensor_data()
+        self.pub_js = node.create_publisher(JointState, t.joint_states, body_q)
+        self.pub_odom = node.create_publisher(Odometry, t.odom, body_q)
         self.pub_tf = node.create_publisher(TFMessage, "/tf", qos.tf())
         self.pub_static = node.create_publisher(TFMessage, "/tf_static", qos.latched())
         self.pub_desc = node.create_publisher(String, "/robot_description", qos.latched())
@@ -99,8 +105,8 @@ class Sim2Node(Node2Base):
         from geometry_msgs.msg import WrenchStamped
         from sensor_msgs.msg import Imu
 
-        self.pub_imu = node.create_publisher(Imu, t.imu, qos.sensor_data())
-        self.pub_feet = [node.create_publisher(WrenchStamped, t.foot_wrench(leg), qos.sensor_data())
+        self.pub_imu = node.create_publisher(Imu, t.imu, body_q)
+        self.pub_feet = [node.create_publisher(WrenchStamped, t.foot_wrench(leg), body_q)
                          for leg in LEG_NAMES]
         self._imu = Imu()
         self._imu.header.frame_id = "torso"
@@ -108,9 +114,17 @@ class Sim2Node(Node2Base):
         self._wrenches = [WrenchStamped() for _ in LEG_NAMES]
         for w, leg in zip(self._wrenches, LEG_NAMES):
             w.header.frame_id = ODOM_FRAME  # the contact's normal force, as z of the world frame
-        self._gyro = self.hx.data.sensor("imu_gyro").data
-        self.pubs = [p for p in (self.pub_js, self.pub_odom, self.pub_tf, self.pub_clock) if p is not None]
+        self.pubs = [p for p in (self.pub_js, self.pub_odom, self.pub_tf, self.pub_imu, *self.pub_feet,
+                                 self.pub_clock) if p is not None]
         self.pub_desc.publish(String(data=self.urdf))
+        if self.hx.obstacles:
+            # what a perception system would report: the world's obstacles (transient local)
+            from visualization_msgs.msg import Marker, MarkerArray
+
+            from ..ros.senses import obstacle_markers
+
+            self.pub_obstacles = node.create_publisher(MarkerArray, t.obstacles, qos.latched())
+            self.pub_obstacles.publish(obstacle_markers(MarkerArray, Marker, self.hx.obstacles, stamp(0)))
         s0 = stamp(0)
         self._TransformStamped = TransformStamped
         self.pub_static.publish(TFMessage(transforms=[self._tf(s0, j.parent, j.child, j.origin) for j in fixed]))
@@ -225,11 +239,13 @@ class Sim2Node(Node2Base):
         self.pub_odom.publish(o)
         imu = self._imu
         imu.header.stamp = st
-        imu.orientation = p.orientation
-        g = self._gyro  # MuJoCo's gyro: the site's angular velocity in its own (the torso's) frame
+        # the IMU site's orientation and gyro (its own, the torso's, frame) as its sensors give them
+        quat_s, g = hx.imu_raw()
+        io = imu.orientation
+        io.w, io.x, io.y, io.z = (float(v) for v in quat_s)
         imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = float(g[0]), float(g[1]), float(g[2])
         self.pub_imu.publish(imu)
-        for pub, w, f in zip(self.pub_feet, self._wrenches, m.foot_forces_n or (0.0,) * len(self._wrenches)):
+        for pub, w, f in zip(self.pub_feet, self._wrenches, hx.foot_forces().tolist()):
             w.header.stamp = st
             w.wrench.force.z = float(f)
             pub.publish(w)
@@ -358,5 +374,6 @@ class Sim2Node(Node2Base):
 def main(args) -> int:
     node = Sim2Node(ns=args.ns, mode=args.mode, duration_s=args.duration, timeout_s=args.timeout, hold_s=args.hold,
                     log_path=args.log, startup_timeout_s=args.startup_timeout, max_speed=args.max_speed,
-                    terrain=args.terrain, terrain_seed=args.terrain_seed, wait_for=tuple(args.wait_for or ()))
+                    terrain=args.terrain, terrain_seed=args.terrain_seed, wait_for=tuple(args.wait_for or ()),
+                    obstacles=tuple(getattr(args, "obstacle", None) or ()))
     return node.run()

@@ -422,8 +422,11 @@ class Hexapod:
         return imu_signals(qw, qx, qy, qz, wx, wy, wz)
 
     def imu_raw(self) -> tuple[np.ndarray, np.ndarray]:
-        """The IMU site's orientation (w, x, y, z) and gyro (rad/s, the site's frame) as the
-        sensors give them: what a simulator publishes as sensor_msgs/Imu (copies)."""
+        """The IMU site's orientation (w, x, y, z) and gyro (rad/s, its own frame) as its
+        sensors give them, one instant (MuJoCo computes sensors at the start of the last
+        physics step): what a simulator publishes as sensor_msgs/Imu (copies). ``imu`` and
+        ``body_signals`` read the same; ``measure`` takes roll and pitch from the torso's
+        pose at the end of the step."""
         sd = self._data.sensordata
         return sd[self._quat_adr:self._quat_adr + 4].copy(), sd[self._gyro_adr:self._gyro_adr + 3].copy()
 

@@ -100,6 +100,26 @@ def test_an_obstacle_on_the_topic_turns_the_robot_away(roscore, tmp_path):
     assert heading < -0.3, f"heading {heading:.3f} rad after 5 s with an obstacle 0.9 m ahead"
 
 
+def test_senses_over_ros2_climb_the_riser_as_in_process(tmp_path):
+    """The same over ROS 2 (rclpy nodes, Fast DDS on loopback, a domain of its own): the
+    lockstep run with senses from /imu, the feet's WrenchStamped and /joint_states is the
+    in-process one, tick for tick, and climbs past the first riser."""
+    import os
+
+    from astrocpg.ros2 import env as ros2env
+    from astrocpg.ros2.launch import run_launch2
+
+    assert ros2env.installed(), "ROS 2 Jazzy is not installed beside the venv: run `make ros2`"
+    domain = 10 + (os.getpid() * 7 + 3) % 90
+    res = run_launch2(mode="lockstep", duration_s=8.0, schedule="35", seed=2, out_dir=str(tmp_path), quiet=True,
+                      terrain="steps:40", senses="on", domain_id=domain)
+    assert res.ok, f"exit codes {res.exit_codes}; problems {res.problems}; logs in {tmp_path}"
+    ref = in_process(8.0, 2, "on", terrain="steps:40")
+    assert_same_run(tmp_path, ref, 800)
+    x = float(np.load(tmp_path / "sim.npz")["position"][-1, 0])
+    assert x > 0.25, f"senses on over ROS 2: x {x:.3f} m after 8 s on steps:40"
+
+
 # -- the conversion, on real message objects ------------------------------------------------
 def _ros1_msgs():
     try:

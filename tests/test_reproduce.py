@@ -1,5 +1,5 @@
 """`astrocpg reproduce`: the paper's 14 claims hold in the quick run (13 and one "not run"
-where ROS 1 is missing), the 4 beyond the paper too; claims.json has its schema; every
+where ROS 1 is missing), the 5 beyond the paper too; claims.json has its schema; every
 rule fails on a broken measurement; a broken parameter set (no input onto the astrocytes)
 exits 1 with the report written; the report shows each figure; a second run reuses the
 finished parts; bad input is refused before anything is written."""
@@ -22,7 +22,7 @@ from astrocpg.experiments.reproduce_parts import PARTS
 
 #: docs/reproduce.md: the paper's claims with a rule (the energy row is an estimate, not counted).
 PAPER_CLAIMS = 14
-BEYOND_CLAIMS = 4
+BEYOND_CLAIMS = 5
 ROS_MISSING = next((p.unavailable() for p in PARTS if p.name == "fig7"), None)
 ROW_KEYS = {"id", "figure", "table", "kind", "source", "claim", "rule", "reads", "values", "measured", "holds",
             "status"}
@@ -57,7 +57,7 @@ def test_the_papers_claims_hold(quick: Path) -> None:
     assert doc["counts"]["beyond"] == {"claims": BEYOND_CLAIMS, "hold": BEYOND_CLAIMS, "fail": 0, "not_run": 0,
                                        "estimates": 0}
     # The project's own claims are not among the paper's.
-    assert {r["id"] for r in rows if r["table"] == "beyond"} == {"gaits", "steering", "backward", "approach"}
+    assert {r["id"] for r in rows if r["table"] == "beyond"} == {"gaits", "steering", "backward", "approach", "senses"}
     energy = next(r for r in rows if r["id"] == "energy")
     assert (energy["kind"], energy["holds"], energy["status"]) == ("estimate", None, "estimate")
     assert "9 mW" in energy["measured"] and "Left out" in energy["measured"]
@@ -110,6 +110,7 @@ BREAK: dict[str, Callable[[dict[str, Any]], None]] = {
     "steering": lambda m: m["yaw_turn"].__setitem__(0, 0.0),
     "backward": lambda m: m["backward_m_s"].__setitem__(0, 0.0),
     "approach": lambda m: m.update(reached=m["reached"] - 1),
+    "senses": lambda m: m["steps_on_x_m"].__setitem__(0, 0.14),  # the reflexes did not lift the feet
 }
 
 
@@ -210,8 +211,10 @@ def test_bad_input_exits_2_before_any_output(tmp_path: Path, capsys: pytest.Capt
     assert main(["reproduce", "--out", str(out), "--workers", "0"]) == 2
     assert main(["reproduce", "--out", str(out), "--parts", "fig3,fig99"]) == 2
     assert main(["reproduce", "--out", str(out), "--parts", ""]) == 2  # not "every part"
+    assert main(["reproduce", "--out", str(out), "--senses", "elevator,wings"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 3 and "--workers" in err[0] and "fig99" in err[1] and "--parts" in err[2]
+    assert len(err) == 4 and "--workers" in err[0] and "fig99" in err[1] and "--parts" in err[2]
+    assert "--senses" in err[3] and "wings" in err[3]
     assert not out.exists()
 
 
@@ -229,7 +232,8 @@ def test_the_python_api_checks_like_the_cli(tmp_path: Path) -> None:
     out = tmp_path / "never"
     for kwargs, name in (({"parts": "fig3"}, "parts"), ({"parts": ["fig3", "fig99"]}, "parts"), ({"parts": []}, "parts"),
                          ({"quick": "yes"}, "quick"), ({"workers": 0}, "workers"), ({"log": "stderr"}, "log"),
-                         ({"params": {"input.w_am": 0}}, "params"), ({"command": 3}, "command")):
+                         ({"params": {"input.w_am": 0}}, "params"), ({"command": 3}, "command"),
+                         ({"senses": "On"}, "senses")):
         with pytest.raises(AstrocpgError) as e:
             reproduce(out, **kwargs)
         assert e.value.param == name, (kwargs, e.value)
@@ -276,3 +280,8 @@ def test_the_quick_runs_documented_figures(quick: Path) -> None:
     g = m["gaits"]
     assert (g["segments_checked"], g["wrong_gaits"]) == (3, [])
     assert g["yaw_turn"][0] == pytest.approx(0.172, abs=0.005) and g["backward_m_s"][0] == pytest.approx(-0.090, abs=0.001)
+    s = m["senses"]  # the senses row: tripod at 35 Hz, seeds 1 and 2, 20 s
+    assert s["steps_off_x_m"] == pytest.approx([0.141, 0.132], abs=0.005)
+    assert s["steps_on_x_m"] == pytest.approx([0.972, 1.035], abs=0.01) and s["steps_on_falls"] == 0
+    assert [100 * v for v in s["rough_on_m_s"]] == pytest.approx([7.45, 6.47], abs=0.05)
+    assert [100 * v for v in s["rough_off_m_s"]] == pytest.approx([3.74, 0.27], abs=0.05)

@@ -9,7 +9,7 @@ this one list, so a rule is stated once and the text beside it cannot drift from
 
 Two tables: ``PAPER`` (what the paper claims of its network and robot) and ``BEYOND``
 (what this project adds: gaits beyond the paper's tripod, steering, walking backward,
-walking to targets). A row of kind ``ESTIMATE`` is shown with its model but has no rule
+walking to targets, the body's senses and reflexes). A row of kind ``ESTIMATE`` is shown with its model but has no rule
 (the paper measured no power; an emulator cannot either) and is not counted.
 
 Adding a row is one entry in `CLAIMS` (and, for a new measurement, one `Part` in
@@ -62,6 +62,9 @@ CITED_POWER_MW, CITED_COMPARTMENTS = 9.0, 15_000
 TURN_MIN_RAD_S, STRAIGHT_MAX_RAD_S, BACKWARD_MAX_M_S = 0.05, 0.05, -0.01
 #: Approach: the speed near the target against far from it, and how far it may roll on (m).
 NEAR_SPEED_SHARE, MOVED_AFTER_MAX_M = 0.5, 0.25
+#: Senses (docs/senses.md): on steps:40 the open loop stays at the first riser (x under this, m) and
+#: the reflexes pass two risers (x at least this, m); rough:25's speed with them, as a share of flat.
+STEPS_STUCK_M, STEPS_CLIMBED_M, ROUGH_SHARE_MIN = 0.3, 0.6, 0.7
 
 
 @dataclass(frozen=True)
@@ -246,6 +249,30 @@ def _approach_text(m: Measurement) -> str:
             f"moved after the last target: {', '.join(f'{v:.2f}' for v in m['moved_after_m']) or 'n/a'} m")
 
 
+def _senses_ok(m: Measurement) -> bool:
+    n = len(m["steps_on_x_m"])
+    flat = sum(m["flat_on_m_s"]) / n if n else 0.0
+    return (n > 0 and max(m["steps_off_x_m"]) < STEPS_STUCK_M and min(m["steps_on_x_m"]) >= STEPS_CLIMBED_M
+            and m["steps_on_falls"] == 0 and m["rough_on_falls"] == 0
+            and all(a > b for a, b in zip(m["rough_on_m_s"], m["rough_off_m_s"]))
+            and sum(m["rough_on_m_s"]) / n >= ROUGH_SHARE_MIN * flat > 0)
+
+
+def _senses_text(m: Measurement) -> str:
+    n = len(m["steps_on_x_m"])
+    flat = sum(m["flat_on_m_s"]) / n if n else 0.0
+
+    def share(v: list[float]) -> str:
+        return f"{sum(v) / n / flat:.2f}" if n and flat > 0 else "n/a"
+
+    return (f"{n} seed(s), tripod at {m['rate_hz']:g} Hz, {m['duration_s']:g} s, senses {m['senses']}: steps:40 "
+            f"x {_rng(m['steps_off_x_m'], '.2f')} m off, {_rng(m['steps_on_x_m'], '.2f')} m on "
+            f"({m['steps_on_falls']} falls); rough:25 {_rng([100 * v for v in m['rough_off_m_s']], '.1f')} cm/s off "
+            f"({share(m['rough_off_m_s'])} of flat), {_rng([100 * v for v in m['rough_on_m_s']], '.1f')} cm/s on "
+            f"({share(m['rough_on_m_s'])} of flat, {m['rough_on_falls']} falls); flat with senses "
+            f"{_rng([100 * v for v in m['flat_on_m_s']], '.1f')} cm/s")
+
+
 CLAIMS: tuple[Claim, ...] = (
     Claim("fig2c-size", "Fig. 2C", "network",
           "Our SNN CPG controller utilized less than 10% of resources of a single Loihi core (64 compartments and "
@@ -404,6 +431,15 @@ CLAIMS: tuple[Claim, ...] = (
           f"{MOVED_AFTER_MAX_M:g} m after the last target",
           ("reached", "targets", "falls", "bands", "moved_after_m"), _approach_ok, _approach_text,
           table=BEYOND, source="the paper's outlook (Discussion), built here: astrocpg approach"),
+    Claim("senses", "Senses", "senses",
+          "SNN-based CPG controllers mostly operate in open-loop, which inhibits their ability to change their behavior in "
+          "response to their environment",
+          f"senses off against on, every seed, 20 s at 35 Hz: on steps:40 off stays at the first riser (x < "
+          f"{STEPS_STUCK_M:g} m) and on passes two (x >= {STEPS_CLIMBED_M:g} m) without falling; on rough:25 on is "
+          f"faster than off on every seed, without falling, at >= {ROUGH_SHARE_MIN:g} of its flat speed (means)",
+          ("steps_off_x_m", "steps_on_x_m", "steps_on_falls", "rough_off_m_s", "rough_on_m_s", "rough_on_falls",
+           "flat_on_m_s", "senses", "rate_hz", "duration_s"), _senses_ok, _senses_text,
+          table=BEYOND, source="the paper's Introduction (the weakness it names), built here: docs/senses.md"),
 )
 
 #: Part -> its claims, in report order.

@@ -36,6 +36,8 @@ RATES = validated("astrocpg.experiments.grid:parse_rates")
 GAITS = validated("astrocpg.experiments.grid:parse_gaits")
 GAIT = validated("astrocpg.cpg.commands:check_gait")
 TERRAINS = validated("astrocpg.experiments.grid:parse_terrains")
+SENSES_AXIS = validated("astrocpg.experiments.grid:parse_senses")
+SENSES_ONE = validated("astrocpg.cpg.senses:SensesConfig.parse")
 SWEPT_PARAM = validated("astrocpg.experiments.grid:parse_swept_param", append=True)
 #: At most one place for the trials (checked before the command's module is imported).
 PLACEMENT = ("astrocpg.experiments.grid:check_placement", ("processes", "workers", "scheduler"))
@@ -131,6 +133,9 @@ def sweep(sub: Subparsers) -> None:
                    help="terrain(s) to cross with the grid, e.g. flat,rough:15 (default: flat)")
     p.add_argument("--gait", action=GAITS, help="gait(s) to cross with the grid, e.g. tripod,tetrapod,wave (the multi-gait CPG; "
                                   "default: the paper's network)")
+    p.add_argument("--senses", action=SENSES_AXIS,
+                   help="senses to cross with the grid, e.g. off,on (a reflex list joined by +: elevator+heading; "
+                        "default: off; docs/senses.md)")
     p.add_argument("--out", default="results/sweep", help="output folder")
     p.set_defaults(func=lazy("astrocpg.experiments.sweep:_main", checks=[PLACEMENT, SWEPT_VALUES]))
 
@@ -216,7 +221,11 @@ def reproduce(sub: Subparsers) -> None:
     p.add_argument("--scheduler", help="run Fig. 6's trials on an existing Dask cluster, tcp://HOST:PORT")
     p.add_argument("--params", metavar="FILE", action=PARAMS, help=PARAMS_HELP)
     p.add_argument("--parts", help="only these parts, comma-separated (network, fig3, fig4, fig5, fig6, fig7, gaits, "
-                                   "approach)")
+                                   "approach, senses)")
+    p.add_argument("--senses", default="on", action=SENSES_ONE,
+                   help="the reflexes the beyond-the-paper senses row compares with senses off: on (default), all "
+                        "or a list such as elevator,heading; off: that row is not run (the paper's rows always "
+                        "run the paper's network)")
     p.set_defaults(func=lazy("astrocpg.experiments.reproduce:_cmd"))
 
 

@@ -1,7 +1,7 @@
 """A study's inputs from the user's words: the grid's axes, rates, gaits, terrains, where trials run.
 
 Pure Python (it imports only the library's light checks and spec parsers), so the command
-line refuses a bad ``--rates``, ``--param``, ``--gait``, ``--terrain`` or a bad choice of
+line refuses a bad ``--rates``, ``--param``, ``--gait``, ``--terrain``, ``--senses`` or a bad choice of
 ``--processes`` / ``--workers`` / ``--scheduler`` while it parses, before numpy, the
 simulators or Dask are imported. The studies package (`astrocpg.experiments.study`), the
 sweep and the tune use these same functions: one rule each.
@@ -17,7 +17,7 @@ from ..checks import check_rate
 from ..errors import AstrocpgError
 
 #: The inputs of a study that are not dotted keys of the parameter set.
-PLAIN_AXES = ("rate_hz", "gait", "terrain")
+PLAIN_AXES = ("rate_hz", "gait", "terrain", "senses")
 
 
 @dataclass(frozen=True)
@@ -135,6 +135,23 @@ def parse_terrains(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
     if not items or any(not t for t in items):
         raise AstrocpgError(param="terrain", value=text, reason="names no terrain")
     return tuple(str(Terrain.parse(t)) for t in items)
+
+
+def parse_senses(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
+    """``"off,on"`` (or a list) -> the senses of a study's axis, each as the walk's ``--senses``
+    takes it (off, on, all, or reflexes joined by ``+``: ``elevator+heading``, as a grid value
+    holds no comma); None = off, no senses column. Each value is written canonically."""
+    if text is None:
+        return None
+    from ..cpg.senses import SensesConfig
+
+    items = [t.strip() for t in text.split(",")] if isinstance(text, str) else [str(t).strip() for t in text]
+    if not items or any(not t for t in items):
+        raise AstrocpgError(param="senses", value=text, reason="names no senses (off, on, all or e.g. elevator+heading)")
+    out = tuple(str(SensesConfig.parse(t.replace("+", ","))).replace(",", "+") for t in items)
+    if len(set(out)) != len(out):
+        raise AstrocpgError(param="senses", value=text, reason="names the same senses twice")
+    return out
 
 
 #: Addresses a Dask scheduler can be given.

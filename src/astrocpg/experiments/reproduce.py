@@ -62,7 +62,7 @@ def run_part(part: "Part", root: Path, ctx: "Context", log: Callable[[str], None
     if reason:
         log(f"{part.figure}: not run ({reason})")
         return {**entry, "status": "not run", "reason": reason, "run_s": 0.0}
-    inputs = part.inputs(ctx.quick)
+    inputs = {**part.inputs(ctx.quick), **{k: getattr(ctx, k) for k in part.uses}}
     key = part_key(part, inputs, ctx.params)
     cache = d / "part.json"
     if cache.is_file():
@@ -203,10 +203,12 @@ def part_names() -> tuple[str, ...]:
 
 def reproduce(out: str | Path, *, quick: bool = False, params: Any = None, parts: Sequence[str] | None = None,
               processes: int | None = None, workers: int | None = None, scheduler: str | None = None,
-              log: Callable[[str], None] | None = None, command: str = "") -> ReproduceResult:
+              log: Callable[[str], None] | None = None, command: str = "", senses: str = "on") -> ReproduceResult:
     """Run (or reuse) every part into ``out/parts`` and judge every claim; returns the report
     (``save(out)`` writes it). ``processes`` / ``workers`` / ``scheduler``: where Fig. 6's
-    trials run (as for `astrocpg.sweep`)."""
+    trials run (as for `astrocpg.sweep`). ``senses``: the reflexes the senses row compares
+    with senses off (``on``, ``all`` or a list; ``off``: the row is not run); the paper's
+    rows always run the paper's network, senses off."""
     import time
     from datetime import datetime, timezone
 
@@ -228,14 +230,20 @@ def reproduce(out: str | Path, *, quick: bool = False, params: Any = None, parts
         if unknown or not parts:
             raise AstrocpgError(param="parts", value=unknown or list(parts), who="reproduce",
                                 reason=f"are not parts ({', '.join(part_names())})")
+    from ..cpg.senses import SensesConfig
+
+    sense_cfg = str(SensesConfig.parse(senses))
     from .claims import BEYOND, PAPER as PAPER_TABLE, counts, judge_all  # heavy: after the light checks
     from .study import make_executor
 
     p = resolve_params(params)
     executor = make_executor(processes, workers, scheduler)  # checks the three before anything runs
     chosen = PARTS if parts is None else tuple(x for x in PARTS if x.name in parts)
+    if sense_cfg == "off":  # nothing to compare with senses off: the senses row is not run
+        chosen = tuple(x for x in chosen if x.name != "senses")
     root = prepare_outdir(out)
-    ctx = Context(params=p, quick=quick, processes=processes, workers=workers, scheduler=scheduler)
+    ctx = Context(params=p, quick=quick, processes=processes, workers=workers, scheduler=scheduler,
+                  senses=sense_cfg)
     say = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
     t0 = time.perf_counter()
     entries = [run_part(part, root, ctx, say) for part in chosen]
@@ -267,9 +275,10 @@ def _cmd(a: argparse.Namespace) -> int:
     command = " ".join(["astrocpg reproduce", "--out", str(a.out)] + (["--quick"] if a.quick else [])
                        + ([f"--workers {a.workers}"] if a.workers is not None else [])
                        + ([f"--scheduler {a.scheduler}"] if a.scheduler else [])
-                       + ([f"--params {a.params}"] if a.params else []) + ([f"--parts {a.parts}"] if a.parts else []))
+                       + ([f"--params {a.params}"] if a.params else []) + ([f"--parts {a.parts}"] if a.parts else [])
+                       + ([f"--senses {a.senses}"] if a.senses != "on" else []))
     res = reproduce(a.out, quick=a.quick, params=a.params, parts=parts, workers=a.workers, scheduler=a.scheduler,
-                    command=command)
+                    command=command, senses=a.senses)
     res.save(a.out)
     from .claims import BEYOND, PAPER as PAPER_TABLE
 

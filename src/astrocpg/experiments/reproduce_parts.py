@@ -40,6 +40,8 @@ class Context:
     processes: int | None = None
     workers: int | None = None
     scheduler: str | None = None
+    #: The reflexes the senses part compares with senses off (``--senses``).
+    senses: str = "on"
 
 
 Result = dict[str, Any]
@@ -55,6 +57,8 @@ class Part:
     inputs: Callable[[bool], dict[str, Any]]
     measure: Callable[[dict[str, Any], Path, Context], Result]
     unavailable: Callable[[], str | None] = lambda: None
+    #: Fields of the `Context` that are inputs of this part too (in its cache key and report).
+    uses: tuple[str, ...] = ()
 
 
 def _num(x: Any) -> float | None:
@@ -394,6 +398,48 @@ def _approach(inp: dict[str, Any], d: Path, ctx: Context) -> Result:
             if (d / "path.png").is_file() else []}
 
 
+# -- beyond the paper: the senses and reflexes, off against on -------------------------------------------
+
+#: The senses part's ground: the riser the open loop stops at, and rough ground.
+SENSES_STEPS, SENSES_ROUGH = "steps:40", "rough:25"
+
+
+def _senses_inputs(quick: bool) -> dict[str, Any]:
+    return {"rate_hz": 35.0, "duration_s": 20.0, "seeds": [1, 2] if quick else [1, 2, 3, 4, 5]}
+
+
+def _senses(inp: dict[str, Any], d: Path, ctx: Context) -> Result:
+    """The paper's tripod at 35 Hz, each seed on steps:40 and rough:25 with senses off and on,
+    and on flat with senses on (rough ground's speed as a share of it)."""
+    from .walk import walk
+
+    def run(terrain: str, senses: str, seed: int, save: bool = False) -> dict[str, Any]:
+        r = walk(f"0:{inp['rate_hz']:g}", duration_s=inp["duration_s"], seed=seed, params=ctx.params,
+                 terrain=terrain, senses=senses, progress=False)
+        if save:
+            r.save(d)
+        s = r.summary
+        return {"x_m": _num(r.log.position[-1, 0]), "speed_m_s": _num(s["distance_m"] / inp["duration_s"]),
+                "fell": bool(s["fell"])}
+
+    on = inp["senses"]
+    m: dict[str, Any] = {"senses": on, "rate_hz": inp["rate_hz"], "duration_s": inp["duration_s"]}
+    for key, terrain in (("steps", SENSES_STEPS), ("rough", SENSES_ROUGH)):
+        for side, senses in (("off", "off"), ("on", on)):
+            runs = [run(terrain, senses, seed, save=(key == "steps" and side == "on" and k == 0))
+                    for k, seed in enumerate(inp["seeds"])]
+            m[f"{key}_{side}_x_m"] = [r["x_m"] for r in runs]
+            m[f"{key}_{side}_m_s"] = [r["speed_m_s"] for r in runs]
+            m[f"{key}_{side}_falls"] = sum(r["fell"] for r in runs)
+    flat = [run("flat", on, seed) for seed in inp["seeds"]]
+    m["flat_on_m_s"] = [r["speed_m_s"] for r in flat]
+    m["terrains"] = [SENSES_STEPS, SENSES_ROUGH]
+    images = [{"file": f, "caption": c} for f, c in (("path.png", f"{SENSES_STEPS}, senses {on}: the path"),
+                                                      ("walk.png", f"{SENSES_STEPS}, senses {on}: speed and spikes"))
+              if (d / f).is_file()]
+    return {"measurements": m, "seeds": inp["seeds"], "images": images}
+
+
 PARTS: tuple[Part, ...] = (
     Part("network", "Fig. 2C", "the CPG on one Loihi core", _network_inputs, _network),
     Part("fig3", "Fig. 3", "a bursting neuron responding only to meaningful stimuli", _fig3_inputs, _fig3),
@@ -406,4 +452,6 @@ PARTS: tuple[Part, ...] = (
     Part("gaits", "Gaits", "three gaits, steering and walking backward", _gaits_inputs, _gaits, _gaits_unavailable),
     Part("approach", "Approach", "walking to targets by rate-coded distance and bearing", _approach_inputs, _approach,
          _approach_unavailable),
+    Part("senses", "Senses", "the body's senses and reflexes on the chip, off against on (steps, rough ground)",
+         _senses_inputs, _senses, uses=("senses",)),
 )

@@ -25,7 +25,7 @@ import numpy as np
 from ..checks import check_count, check_duration, check_seed
 from ..defaults import SWEEP_RATES
 from ..loop import TICK_S
-from .grid import parse_gaits, parse_rates, parse_terrains  # the sweep's parsers (light: the CLI's too)
+from .grid import parse_gaits, parse_rates, parse_senses, parse_terrains  # the sweep's parsers (light: the CLI's too)
 from .outdir import pyplot, save_figure
 from .results import ExperimentResult
 from .study import Axis, StudyResult, StudySpec, check_spec, make_executor, parse_param, plot_study, run_study
@@ -82,14 +82,17 @@ class SweepResult(ExperimentResult):
 
 def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duration_s: float = 60.0, seed: int = 1,
           params: Any = None, param: Sequence[str | Axis] = (), terrain: str | Sequence[str] | None = None,
-          gait: str | Sequence[str] | None = None,
+          gait: str | Sequence[str] | None = None, senses: str | Sequence[str] | None = None,
           processes: int | None = None, workers: int | None = None, scheduler: str | None = None,
           out: str | Path | None = None, progress: bool = True) -> SweepResult:
     """Walk ``trials`` times for ``duration_s`` at every rate (and every swept parameter value).
 
     ``param``: ``"KEY=LO:HI:STEP"`` strings (or Axis objects) over dotted keys of the set;
     ``terrain``: ``"flat,rough:15"``; ``gait``: ``"tripod,tetrapod,wave"`` (the multi-gait CPG of
-    cpg/gaits.py under a constant command; without it, the paper's network); ``processes`` / ``workers`` / ``scheduler``: where the
+    cpg/gaits.py under a constant command; without it, the paper's network); ``senses``: ``"off,on"``
+    (or a list; a reflex list joined by ``+``: ``elevator+heading``) crossed with the grid, the
+    body's senses and reflexes of docs/senses.md (without it: off, no senses column);
+    ``processes`` / ``workers`` / ``scheduler``: where the
     trials run (at most one). Every input is checked before anything runs.
     """
     from .results import resolve_params
@@ -105,6 +108,9 @@ def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duratio
     terrains = parse_terrains(terrain)
     if terrains is not None:
         axes.append(Axis("terrain", terrains))
+    senses_axis = parse_senses(senses)
+    if senses_axis is not None:
+        axes.append(Axis("senses", senses_axis))
     axes.append(Axis("rate_hz", tuple(float(r) for r in rate_list)))
     base = None if params is None else resolve_params(params).to_dict()
     spec = StudySpec(axes=tuple(axes), trials=trials, duration_s=duration_s, seed=seed, base_params=base)
@@ -117,7 +123,7 @@ def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duratio
     else:
         res = run_study(spec, out, executor, progress=progress)
         text = (Path(out) / "results.csv").read_text()
-    return _result(res, rate_list, text, terrains, gaits)
+    return _result(res, rate_list, text, terrains, gaits, senses_axis)
 
 
 #: Per-rate figures of one combination (and, with only rates swept, of the whole sweep).
@@ -159,7 +165,7 @@ def _combination(res: StudyResult, fixed: dict[str, Any], rates: list[float]) ->
 
 
 def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str, ...] | None,
-            gaits: tuple[str, ...] | None) -> SweepResult:
+            gaits: tuple[str, ...] | None, senses: tuple[str, ...] | None = None) -> SweepResult:
     spec = res.spec
     combos = [_combination(res, fx, rates) for fx in res.combinations(without="rate_hz")]
     summary: dict[str, Any] = {
@@ -172,6 +178,7 @@ def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str
         "ticks_per_rate": spec.trials * int(round(spec.duration_s / TICK_S)),
         "terrain": list(terrains) if terrains else "flat",
         "gait": list(gaits) if gaits else "the paper's network (tripod)",
+        "senses": list(senses) if senses else "off",
         "swept": {a.name: list(a.values) for a in spec.axes},
         "trials_total": spec.n_trials,
         "trials_run": res.trials_run,
@@ -208,7 +215,7 @@ def _plot(path: Path, s: dict[str, Any]) -> None:
 
 def _main(a: argparse.Namespace) -> int:
     r = sweep(rates=a.rates, trials=a.trials, duration_s=a.duration, seed=a.seed, params=a.params, param=a.param,
-              terrain=a.terrain, gait=a.gait, processes=a.processes, workers=a.workers, scheduler=a.scheduler, out=a.out,
+              terrain=a.terrain, gait=a.gait, senses=a.senses, processes=a.processes, workers=a.workers, scheduler=a.scheduler, out=a.out,
               progress=not a.no_progress)
     out = r.save(a.out)
     for line in r.lines():

@@ -1,7 +1,7 @@
 """A study's definition: the grid of inputs, the trials' seeds, the checks, the code's fingerprint.
 
 A study is a grid: every swept input (a dotted key of the parameter set, ``rate_hz``,
-``gait``, ``terrain``) crossed with the others, times ``trials`` replicates. Trials are
+``gait``, ``terrain``, ``senses``) crossed with the others, times ``trials`` replicates. Trials are
 numbered in row-major order of that grid (replicates innermost); trial ``i`` draws its
 seed from ``numpy.random.SeedSequence(study_seed).spawn(n)[i]``, so a trial's result
 depends only on the study and its index, never on which worker ran it or when.
@@ -163,6 +163,10 @@ def check_spec(spec: StudySpec) -> None:
 
             for v in a.values:
                 Terrain.parse(v)
+        if a.name == "senses":
+            from ..grid import parse_senses
+
+            parse_senses(list(a.values))
     if spec.trial_fn == WALK_TRIAL:
         if "rate_hz" not in names:
             raise AstrocpgError(param="rates", reason="are needed by a walk study")

@@ -33,7 +33,8 @@ def execute_trial(payload: dict[str, Any]) -> dict[str, Any]:
 
 def walk_trial(inputs: dict[str, Any], seed: int, duration_s: float,
                base_params: dict[str, Any] | None = None) -> dict[str, Any]:
-    """One walk under a constant rate (``inputs["rate_hz"]``) with the trial's parameters."""
+    """One walk under a constant rate (``inputs["rate_hz"]``) with the trial's parameters (and
+    its ``gait``, ``terrain`` and ``senses`` if the study sweeps them)."""
     from ...cpg.schedule import RateSchedule
     from ...loihi.energy import walk_energy
     from ...loop import TICK_S, run_walk
@@ -41,13 +42,15 @@ def walk_trial(inputs: dict[str, Any], seed: int, duration_s: float,
     params = params_for(inputs, base_params)
     rate = float(inputs["rate_hz"])
     terrain = inputs.get("terrain")
+    senses = str(inputs.get("senses", "off")).replace("+", ",")  # the grid's "elevator+heading"
     if "gait" in inputs:  # the multi-gait CPG under one constant command
         from ...cpg.commands import CommandSchedule
 
         commands = CommandSchedule.parse(f"0:rate={rate:g},gait={inputs['gait']}")
-        log = run_walk(None, duration_s, seed=seed, params=params, terrain=terrain, commands=commands)
+        log = run_walk(None, duration_s, seed=seed, params=params, terrain=terrain, commands=commands, senses=senses)
     else:
-        log = run_walk(RateSchedule.constant(rate), duration_s, seed=seed, params=params, terrain=terrain)
+        log = run_walk(RateSchedule.constant(rate), duration_s, seed=seed, params=params, terrain=terrain,
+                       senses=senses)
     return walk_figures(log, TICK_S, walk_energy)
 
 

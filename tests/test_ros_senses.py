@@ -201,6 +201,8 @@ def test_loads_tracking_errors_and_obstacles_from_their_messages():
     s.command(cmd)
     assert not s.reading().tracking_error_rad.any()
     pos = np.linspace(0.1, 0.2, 12)
+    s.on_joint_states(JointState(name=list(JOINTS[:6]), position=[0.0] * 6))  # a driver's first half
+    assert not s.reading().tracking_error_rad.any()
     order = list(reversed(range(12)))
     s.on_joint_states(JointState(name=[JOINTS[i] for i in order] + ["gripper"],
                                  position=[pos[i] for i in order] + [9.0]))

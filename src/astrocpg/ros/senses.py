@@ -73,7 +73,7 @@ class TopicSenses:
 
     ``legs`` and ``joint_names`` give the orders of the foot loads and tracking errors
     (the anatomy's). Before a topic's first message its sense is silent: no load, a level
-    body, no tracking error."""
+    body, no tracking error (until every joint has been measured once)."""
 
     def __init__(self, joint_names: Sequence[str] = JOINTS, legs: Sequence[str] = LEGS) -> None:
         self.joint_names = tuple(joint_names)
@@ -83,7 +83,8 @@ class TopicSenses:
         self.forces = np.zeros(len(self.legs))
         self.positions = np.zeros(len(self.joint_names))
         self.commanded = np.zeros(len(self.joint_names))
-        self.have_positions = False
+        self.have_positions = False  # every joint measured at least once
+        self._measured: set[int] = set()
         self.roll = self.pitch = self.yaw_rate = 0.0
         self.obstacles: tuple[tuple[float, float, float], ...] = ()
         #: The tick of the latest message of each source ("imu", "joint_states", "odom", each leg).
@@ -138,7 +139,9 @@ class TopicSenses:
             vals.append(q)
         with self._cond:
             self.positions[idx] = vals
-            self.have_positions = self.have_positions or len(idx) == len(self.joint_names)
+            if not self.have_positions:  # a driver may publish its joints in several messages
+                self._measured.update(idx)
+                self.have_positions = len(self._measured) == len(self.joint_names)
             self._seen("joint_states", msg.header.stamp)
         return None
 

@@ -75,7 +75,7 @@ def _check_common(args: argparse.Namespace) -> None:
         from astrocpg.robot.terrain import Terrain
 
         Terrain.parse(args.terrain)
-    if getattr(args, "senses", None) is not None:
+    if getattr(args, "senses", "off") not in (None, "off"):  # (the default imports nothing)
         from astrocpg.cpg.senses import SensesConfig
 
         SensesConfig.parse(args.senses)

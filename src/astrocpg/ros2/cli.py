@@ -84,7 +84,7 @@ def check_args(args: argparse.Namespace) -> None:
         from ..cpg.params import load_params
 
         load_params(args.params)
-    if getattr(args, "senses", None) is not None:
+    if getattr(args, "senses", "off") not in (None, "off"):  # (the default imports nothing)
         from ..cpg.senses import SensesConfig
 
         SensesConfig.parse(args.senses)

@@ -48,15 +48,18 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .inputs import CpgInputs
-from .senses import TopicSenses
 from .node import (STARTUP_GRACE_S, NodeBase, make_publisher, wait_connections,
                    wait_for_subscribers)
 from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, RateSchedule, Topics
 from .timing import PERIOD_S, PacedClock, TickMailbox, stamp_for_tick, tick_of_stamp
+
+if TYPE_CHECKING:
+    from .senses import TopicSenses
 
 
 def _load_params(params_path: str | None):
@@ -140,7 +143,7 @@ class CpgNode(NodeBase):
         self._f64_rate = Float64()
 
         self.clock_box = TickMailbox()
-        self.senses: TopicSenses | None = None  # with --senses
+        self.senses: "TopicSenses | None" = None  # with --senses
         self._last_state_wall: float | None = None
         self._sim_stale_logged = False
         rospy.Subscriber(self.topics.input_rate, Float64, self._on_rate, queue_size=10)
@@ -181,6 +184,8 @@ class CpgNode(NodeBase):
         from visualization_msgs.msg import MarkerArray
 
         from astrocpg.cpg.senses import senses_params
+
+        from .senses import TopicSenses
 
         t, s = self.topics, TopicSenses(self.joint_names)
         self.senses, self._senses_p = s, senses_params(self.ctl.params)

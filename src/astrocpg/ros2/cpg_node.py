@@ -22,16 +22,18 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..ros.inputs import CpgInputs
-from ..ros.senses import TopicSenses
 from ..ros.protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, RateSchedule, Topics
 from ..ros.timing import PERIOD_S, PacedClock, TickMailbox, tick_to_nsec
 from . import qos
 from .node import STARTUP_GRACE_S, Node2Base, stamp, tick_of
+
+if TYPE_CHECKING:
+    from ..ros.senses import TopicSenses
 
 
 class Cpg2Node(Node2Base):
@@ -115,7 +117,7 @@ class Cpg2Node(Node2Base):
         # waits for each tick's, tick 0's too)
         body_q = qos.latched() if self.mode == "lockstep" else qos.sensor_data()
         node.create_subscription(Odometry, t.odom, self._on_odom, body_q)
-        self.senses: TopicSenses | None = None  # with --senses
+        self.senses: "TopicSenses | None" = None  # with --senses
         if self.ctl.link is not None:
             self._subscribe_senses(body_q)
         elif self.mode == "paced":  # only its liveness matters: the simulator's stop is logged
@@ -158,6 +160,7 @@ class Cpg2Node(Node2Base):
         from visualization_msgs.msg import MarkerArray
 
         from ..cpg.senses import senses_params
+        from ..ros.senses import TopicSenses
 
         node, t = self.node, self.topics
         s = self.senses = TopicSenses(self.joint_names)

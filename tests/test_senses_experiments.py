@@ -37,3 +37,23 @@ def test_sweep_senses_values_are_canonical_and_checked(tmp_path: Path, capsys: p
     assert len(err) == 4 and all("--senses" in e for e in err), err
     assert "wings" in err[0] and "twice" in err[2]
     assert not (tmp_path / "never").exists()
+
+
+def test_a_faster_replay_keeps_fewer_frames(tmp_path: Path) -> None:
+    """The videos' ``speed``: simulated seconds per played second (the senses' clips, at a
+    smaller size): twice the speed, half the frames, the same frame rate."""
+    import imageio.v3 as iio
+    import numpy as np
+
+    from astrocpg.robot import Hexapod
+    from astrocpg.robot.render import replay_video
+
+    hx = Hexapod()
+    hx.reset()
+    qpos = np.repeat(hx.data.qpos[None, :], 40, axis=0)
+    t = 0.01 * np.arange(40)
+    for speed, frames in ((1.0, 4), (2.0, 2)):
+        path = tmp_path / f"x{speed:g}.mp4"
+        replay_video(qpos, t, path, fps=10, width=160, height=120, speed=speed)
+        video = iio.imread(path)
+        assert video.shape == (frames, 120, 160, 3), (speed, video.shape)

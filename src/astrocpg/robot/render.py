@@ -33,15 +33,19 @@ class VideoRecorder:
         width: int = 640,
         height: int = 480,
         camera: str = "track",
+        speed: float = 1.0,
     ) -> None:
         if fps <= 0:
             raise ValueError(f"fps must be positive, got fps={fps!r}")
+        if not speed > 0:
+            raise ValueError(f"speed must be positive, got speed={speed!r}")
         if width <= 0 or height <= 0:
             raise ValueError(f"width and height must be positive, got {width}x{height}")
         self._hx = hexapod
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.fps = int(fps)
+        self.speed = float(speed)  # simulated seconds per played second (2: twice as fast)
         self._camera = camera
         self._renderer = mujoco.Renderer(hexapod.model, height=height, width=width)
         self._writer = imageio.get_writer(
@@ -62,7 +66,7 @@ class VideoRecorder:
         self._renderer.update_scene(self._hx.data, camera=self._camera)
         self._writer.append_data(self._renderer.render())
         self.frames += 1
-        period = 1.0 / self.fps
+        period = self.speed / self.fps
         # Skip ahead rather than bunch frames if ticks are coarser than frames.
         while self._next_t <= t + 1e-9:
             self._next_t += period
@@ -86,11 +90,13 @@ class VideoRecorder:
 
 
 def replay_video(qpos: "np.ndarray", time_s: "np.ndarray", path: str | Path, *, terrain: str = "flat",
-                 terrain_seed: int = 1, fps: int = 30, obstacles: "tuple[object, ...]" = ()) -> None:
+                 terrain_seed: int = 1, fps: int = 30, obstacles: "tuple[object, ...]" = (),
+                 width: int = 640, height: int = 480, speed: float = 1.0) -> None:
     """Render logged poses (one MuJoCo ``qpos`` per control tick) on the same ground into an MP4.
 
     The closed loop logs every tick's pose, so a video is made after the run, from the
-    log, and costs the walk nothing.
+    log, and costs the walk nothing. ``speed``: simulated seconds per played second (a
+    smaller, faster file to share: fewer frames).
     """
     from astrocpg.robot.physics import Hexapod
 
@@ -98,7 +104,7 @@ def replay_video(qpos: "np.ndarray", time_s: "np.ndarray", path: str | Path, *, 
     hx.data.qpos[:] = qpos[0]
     hx.data.time = float(time_s[0])
     mujoco.mj_forward(hx.model, hx.data)
-    with VideoRecorder(hx, path, fps=fps) as rec:
+    with VideoRecorder(hx, path, fps=fps, width=width, height=height, speed=speed) as rec:
         for k in range(len(time_s)):
             hx.data.qpos[:] = qpos[k]
             hx.data.time = float(time_s[k])

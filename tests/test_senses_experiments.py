@@ -57,3 +57,12 @@ def test_a_faster_replay_keeps_fewer_frames(tmp_path: Path) -> None:
         replay_video(qpos, t, path, fps=10, width=160, height=120, speed=speed)
         video = iio.imread(path)
         assert video.shape == (frames, 120, 160, 3), (speed, video.shape)
+
+
+def test_reproduce_senses_off_leaves_the_senses_row_not_run(tmp_path: Path) -> None:
+    from astrocpg import reproduce
+
+    res = reproduce(tmp_path / "r", parts=["network", "senses"], senses="off", log=lambda msg: None)
+    rows = {c["id"]: c for c in res.claims}
+    assert rows["senses"]["status"] == "not run" and rows["fig2c-size"]["status"] == "holds"
+    assert not (tmp_path / "r" / "parts" / "senses").exists()

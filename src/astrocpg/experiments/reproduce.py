@@ -47,6 +47,13 @@ def part_key(part: "Part", inputs: dict[str, Any], params: Any) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
+def not_run(part: "Part", reason: str, log: Callable[[str], None]) -> dict[str, Any]:
+    """The report's entry of a part left out on purpose (its claims: "not run", with the reason)."""
+    log(f"{part.figure}: not run ({reason})")
+    return {"name": part.name, "figure": part.figure, "title": part.title, "dir": f"parts/{part.name}",
+            "measurements": {}, "images": [], "seeds": [], "status": "not run", "reason": reason, "run_s": 0.0}
+
+
 def run_part(part: "Part", root: Path, ctx: "Context", log: Callable[[str], None]) -> dict[str, Any]:
     """Run one part, or reuse its cached result; returns the report's entry for it."""
     import json
@@ -60,8 +67,7 @@ def run_part(part: "Part", root: Path, ctx: "Context", log: Callable[[str], None
                              "dir": f"parts/{part.name}", "measurements": {}, "images": [], "seeds": []}
     reason = part.unavailable()
     if reason:
-        log(f"{part.figure}: not run ({reason})")
-        return {**entry, "status": "not run", "reason": reason, "run_s": 0.0}
+        return not_run(part, reason, log)
     inputs = {**part.inputs(ctx.quick), **{k: getattr(ctx, k) for k in part.uses}}
     key = part_key(part, inputs, ctx.params)
     cache = d / "part.json"
@@ -239,14 +245,13 @@ def reproduce(out: str | Path, *, quick: bool = False, params: Any = None, parts
     p = resolve_params(params)
     executor = make_executor(processes, workers, scheduler)  # checks the three before anything runs
     chosen = PARTS if parts is None else tuple(x for x in PARTS if x.name in parts)
-    if sense_cfg == "off":  # nothing to compare with senses off: the senses row is not run
-        chosen = tuple(x for x in chosen if x.name != "senses")
     root = prepare_outdir(out)
     ctx = Context(params=p, quick=quick, processes=processes, workers=workers, scheduler=scheduler,
                   senses=sense_cfg)
     say = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
     t0 = time.perf_counter()
-    entries = [run_part(part, root, ctx, say) for part in chosen]
+    entries = [not_run(part, "--senses off: nothing to compare with senses off", say)
+               if part.name == "senses" and sense_cfg == "off" else run_part(part, root, ctx, say) for part in chosen]
     rows = judge_all(entries)
     report = {
         "title": "astrocpg reproduces the paper",

@@ -178,7 +178,6 @@ def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str
         "ticks_per_rate": spec.trials * int(round(spec.duration_s / TICK_S)),
         "terrain": list(terrains) if terrains else "flat",
         "gait": list(gaits) if gaits else "the paper's network (tripod)",
-        "senses": list(senses) if senses else "off",
         "swept": {a.name: list(a.values) for a in spec.axes},
         "trials_total": spec.n_trials,
         "trials_run": res.trials_run,
@@ -189,6 +188,8 @@ def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str
         "energy_label": "estimates from counted operations, not measurements (docs/energy.md)",
         "per_axis": res.summary["per_axis"],
     }
+    if senses:  # (without a senses axis: the summary as it always was)
+        summary["senses"] = list(senses)
     if len(combos) == 1:  # only rates swept: the per-rate figures at the top, as Fig. 6 has them
         summary.update({k: combos[0][k] for k in PER_RATE_KEYS})
     return SweepResult(summary=summary, study=res, results_csv=text)

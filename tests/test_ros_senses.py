@@ -68,10 +68,11 @@ def test_senses_over_ros_climb_the_riser_the_open_loop_stops_at(roscore, tmp_pat
     riser (x beyond 0.25 m), tick for tick as the in-process loop fed from the same
     sensors, and about as far as `run_walk`'s senses take it; senses off, the robot stays
     in front of the riser (x < 0.16 m)."""
+    from astrocpg.ros.config import Ros1Launch
     from astrocpg.ros.launch import run_launch
 
-    res = run_launch(mode="lockstep", duration_s=8.0, schedule="35", seed=1, out_dir=str(tmp_path), quiet=True,
-                     terrain="steps:40", senses="on")
+    res = run_launch(Ros1Launch(mode="lockstep", duration_s=8.0, schedule="35", seed=1, out_dir=str(tmp_path),
+                                quiet=True, terrain="steps:40", senses="on"))
     assert res.ok, f"exit codes {res.exit_codes}; problems {res.problems}; logs in {tmp_path}"
     ref = in_process(8.0, 1, "on", terrain="steps:40")
     assert_same_run(tmp_path, ref, 800)
@@ -88,11 +89,12 @@ def test_an_obstacle_on_the_topic_turns_the_robot_away(roscore, tmp_path):
     """An obstacle of the simulated world, published on <ns>/obstacles (MarkerArray): the
     danger loop turns the robot away from it (clockwise: one dead ahead counts as left),
     the same run as in-process."""
+    from astrocpg.ros.config import Ros1Launch
     from astrocpg.ros.launch import run_launch
 
     ob = "0.9,0,0.15"
-    res = run_launch(mode="lockstep", duration_s=5.0, schedule="35", seed=1, out_dir=str(tmp_path), quiet=True,
-                     senses="on", obstacles=(ob,))
+    res = run_launch(Ros1Launch(mode="lockstep", duration_s=5.0, schedule="35", seed=1, out_dir=str(tmp_path),
+                                quiet=True, senses="on", obstacles=(ob,)))
     assert res.ok, f"exit codes {res.exit_codes}; problems {res.problems}; logs in {tmp_path}"
     ref = in_process(5.0, 1, "on", obstacles=(ob,))
     assert_same_run(tmp_path, ref, 500)
@@ -107,12 +109,13 @@ def test_senses_over_ros2_climb_the_riser_as_in_process(tmp_path):
     import os
 
     from astrocpg.ros2 import env as ros2env
+    from astrocpg.ros2.config import Ros2Launch
     from astrocpg.ros2.launch import run_launch2
 
     assert ros2env.installed(), "ROS 2 Jazzy is not installed beside the venv: run `make ros2`"
     domain = 10 + (os.getpid() * 7 + 3) % 90
-    res = run_launch2(mode="lockstep", duration_s=8.0, schedule="35", seed=2, out_dir=str(tmp_path), quiet=True,
-                      terrain="steps:40", senses="on", domain_id=domain)
+    res = run_launch2(Ros2Launch(mode="lockstep", duration_s=8.0, schedule="35", seed=2, out_dir=str(tmp_path),
+                                 quiet=True, terrain="steps:40", senses="on", domain_id=domain))
     assert res.ok, f"exit codes {res.exit_codes}; problems {res.problems}; logs in {tmp_path}"
     ref = in_process(8.0, 2, "on", terrain="steps:40")
     assert_same_run(tmp_path, ref, 800)

@@ -249,13 +249,3 @@ def obstacle_markers(marker_array_cls: Any, marker_cls: Any, obstacles: Sequence
         out.markers.append(m)
     return out
 
-
-def check_senses_args(senses: str, obstacles: Sequence[str] = ()) -> tuple[str, tuple[str, ...]]:
-    """A launch's ``--senses`` and ``--obstacle`` values, checked before anything starts
-    (AstrocpgError naming the flag), as the nodes' flags: (senses, obstacles "X,Y,R")."""
-    from ..cpg.senses import SensesConfig
-    from ..robot.physics import parse_obstacles
-
-    cfg = str(SensesConfig.parse(senses))
-    obs = tuple(f"{o.x!r},{o.y!r},{o.r!r}" for o in parse_obstacles(list(obstacles))) if obstacles else ()
-    return cfg, obs

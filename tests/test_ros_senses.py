@@ -251,3 +251,23 @@ def test_lockstep_waits_for_every_source_of_the_tick():
     assert time.monotonic() - t0 < 2.0
     t.join()
     assert s.wait_for(4, 0.05) != []  # the next tick's are not in
+
+
+def test_a_launchs_senses_and_obstacles_become_the_nodes_flags(tmp_path):
+    from astrocpg.errors import AstrocpgError
+    from astrocpg.ros.config import Ros1Launch
+    from astrocpg.ros2.config import Ros2Launch
+
+    for cls in (Ros1Launch, Ros2Launch):
+        c = cls(senses="heading,elevator", obstacles=["1.5,0,0.15", "3,1,0.2"])
+        assert c.senses == "elevator,heading"
+        cpg, sim = c.cpg_args(tmp_path), c.sim_args(tmp_path)
+        assert cpg[cpg.index("--senses") + 1] == "elevator,heading"
+        assert [sim[i + 1] for i, a in enumerate(sim) if a == "--obstacle"] == ["1.5,0.0,0.15", "3.0,1.0,0.2"]
+        d = cls()  # the defaults: the nodes' command lines as without senses
+        assert "--senses" not in d.cpg_args(tmp_path) and "--obstacle" not in d.sim_args(tmp_path)
+        for bad, name in (({"senses": "wings"}, "senses"), ({"obstacles": ["1,0"]}, "obstacles"),
+                          ({"obstacles": "1,0,0.1"}, "obstacles")):
+            with pytest.raises(AstrocpgError) as e:
+                cls(**bad)
+            assert e.value.param == name, (bad, e.value)

@@ -151,7 +151,11 @@ class LaunchConfig:
         if obs:
             from ..robot.physics import parse_obstacles
 
-            obs = tuple(f"{o.x!r},{o.y!r},{o.r!r}" for o in parse_obstacles(list(obs)))
+            try:
+                parsed = parse_obstacles(list(obs))
+            except AstrocpgError as e:  # named as the field (and its flag, --obstacle)
+                raise AstrocpgError(param="obstacles", value=e.value, reason=e.reason) from None
+            obs = tuple(f"{o.x!r},{o.y!r},{o.r!r}" for o in parsed)
         self._set("obstacles", tuple(obs))
 
     def rate_schedule(self) -> RateSchedule:

@@ -191,7 +191,7 @@ class TopicSenses:
                     return missing
                 self._cond.wait(min(left, 0.05))
 
-    def command(self, targets: np.ndarray) -> None:
+    def command(self, targets: "np.ndarray | Sequence[float]") -> None:
         """The targets the node has just commanded: the tracking errors' reference."""
         with self._cond:
             self.commanded[:] = targets

@@ -16,7 +16,8 @@ from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
 from ..errors import AstrocpgError
-from .options import add_launch_options, add_rtf_options, add_terrain, guard, launch_command, rtf_command
+from .options import (OBSTACLE_HELP, SENSES_HELP, add_launch_options, add_rtf_options, add_terrain, guard,
+                      launch_command, rtf_command)
 
 
 def _guard(fn: Callable[[argparse.Namespace], Any]) -> Callable[[argparse.Namespace], int]:
@@ -63,6 +64,14 @@ def _check_common(args: argparse.Namespace) -> None:
         from astrocpg.robot.terrain import Terrain
 
         Terrain.parse(args.terrain)
+    if getattr(args, "senses", "off") not in (None, "off"):  # (the default imports nothing)
+        from astrocpg.cpg.senses import SensesConfig
+
+        SensesConfig.parse(args.senses)
+    if getattr(args, "obstacle", None):
+        from astrocpg.robot.physics import parse_obstacles
+
+        parse_obstacles(args.obstacle)
     if args.ros_command in ("cpg", "sim", "drive") and getattr(args, "schedule", None):
         from .protocol import RateSchedule
 
@@ -175,6 +184,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--realtime", action="store_true",
                    help="paced: ask for the SCHED_FIFO real-time policy for the ticking thread (root or "
                         "CAP_SYS_NICE; otherwise it says so and runs at normal priority). Off by default")
+    c.add_argument("--senses", default="off", help=SENSES_HELP)
     c.set_defaults(func=_guard(_cpg))
 
     s = sub.add_parser("sim", help="the MuJoCo hexapod as a ROS node (commands in, joint states out)")
@@ -191,6 +201,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="also publish base_link -> command/base_link on /tf_static (RViz's ghost of the "
                         "commanded pose)")
     add_terrain(s)
+    s.add_argument("--obstacle", action="append", metavar="X,Y,R", help=OBSTACLE_HELP)
     s.set_defaults(func=_guard(_sim))
 
     _add_drive(sub).set_defaults(func=_guard(_drive))

@@ -94,6 +94,10 @@ class LaunchConfig:
     terrain: str | None = None
     terrain_seed: int = 1
     quiet: bool = False
+    #: The CPG node's senses (docs/senses.md), read from the robot's topics; the simulated
+    #: world's obstacles ("X,Y,R"), which the simulator publishes on <ns>/obstacles.
+    senses: str = "off"
+    obstacles: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         self._check()
@@ -128,9 +132,31 @@ class LaunchConfig:
 
             Terrain.parse(self.terrain)
         self._set("terrain_seed", check_seed(self.terrain_seed, param="terrain_seed"))
+        self._check_senses()
         for f in fields(self):  # the yes/no options, a subclass's too: True or False, not "no"
             if f.type == "bool" and not isinstance(getattr(self, f.name), bool):
                 raise AstrocpgError(param=f.name, value=getattr(self, f.name), reason="must be True or False")
+
+    def _check_senses(self) -> None:
+        """``senses`` as the nodes' ``--senses`` takes it (written canonically), ``obstacles``
+        as ``--obstacle`` (a list from the command line, None for none); the defaults load
+        nothing."""
+        if self.senses != "off":
+            from ..cpg.senses import SensesConfig
+
+            self._set("senses", str(SensesConfig.parse(self.senses)))
+        obs = () if self.obstacles is None else self.obstacles
+        if isinstance(obs, str) or not all(isinstance(o, str) for o in obs):
+            raise AstrocpgError(param="obstacles", value=self.obstacles, reason="must be a list of 'X,Y,R' texts")
+        if obs:
+            from ..robot.physics import parse_obstacles
+
+            try:
+                parsed = parse_obstacles(list(obs))
+            except AstrocpgError as e:  # named as the field (and its flag, --obstacle)
+                raise AstrocpgError(param="obstacles", value=e.value, reason=e.reason) from None
+            obs = tuple(f"{o.x!r},{o.y!r},{o.r!r}" for o in parsed)
+        self._set("obstacles", tuple(obs))
 
     def rate_schedule(self) -> RateSchedule:
         """The input-rate schedule over the run's duration."""
@@ -152,7 +178,7 @@ class LaunchConfig:
             args += ["--max-speed", str(self.max_speed)]
         if self.terrain is not None:
             args += ["--terrain", self.terrain, "--terrain-seed", str(self.terrain_seed)]
-        return args
+        return args + [a for ob in self.obstacles for a in ("--obstacle", ob)]
 
     def cpg_args(self, out: Path) -> list[str]:
         """The CPG node's flags that follow from the shared options (the input it starts
@@ -161,6 +187,8 @@ class LaunchConfig:
                 "--stats", str(out / "cpg_stats.json"), "--log", str(out / "cpg.npz")]
         if self.realtime:
             args += ["--realtime"]
+        if self.senses != "off":
+            args += ["--senses", self.senses]
         return args
 
     def standing_args(self) -> list[str]:

@@ -38,17 +38,27 @@ distance and bearing from the latest nav_msgs/Odometry pose on ``/odom`` into th
 rate and the turn; within ``sensing.stop_m`` of the goal the drive is the 5 Hz noise
 level and the robot stops. A new goal replaces it (a planner sends waypoints this way);
 a cmd_vel message cancels it.
+
+Senses (``--senses on|all|LIST``): the CPG built with its sense inputs, reflex circuits
+and the danger loop, fed each tick from the robot's own topics only (sensor_msgs/Imu on
+``/imu``, geometry_msgs/WrenchStamped on ``<ns>/<LEG>_foot/wrench``, /joint_states against
+its own commands, visualization_msgs/MarkerArray on ``<ns>/obstacles``:
+`astrocpg.ros.senses`), so the same node drives a real robot.
 """
 
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING, Any
 
 from .cpg_core import CpgCore, CpgOutputs, Liveness, TickOut, realtime_thread, run_paced
 from .node import (STARTUP_GRACE_S, NodeBase, make_publisher, wait_connections,
                    wait_for_subscribers)
 from .protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, Topics
 from .timing import PERIOD_S, PacedClock, TickMailbox, tick_of_stamp
+
+if TYPE_CHECKING:
+    from .senses import TopicSenses
 
 
 class CpgNode(NodeBase):
@@ -57,12 +67,16 @@ class CpgNode(NodeBase):
                  initial_rate: float = DEFAULT_INITIAL_RATE_HZ, timeout_s: float = 10.0,
                  stats_path: str | None = None, log_path: str | None = None,
                  sim_stale_s: float = 1.0, name: str = "astrocpg_cpg",
-                 startup_timeout_s: float = STARTUP_GRACE_S, realtime: bool = False):
+                 startup_timeout_s: float = STARTUP_GRACE_S, realtime: bool = False, senses: str = "off"):
         if mode not in ("paced", "lockstep"):
             raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
         # Build (and JIT-compile) the controller before joining the graph; the inputs'
         # rules (rate, sensory counts, cmd_vel, gait, goal) are shared with ROS 2.
-        self.core = CpgCore(seed, params_path, initial_rate, schedule, duration_s, log=bool(log_path))
+        from ..cpg.senses import SensesConfig
+
+        cfg = SensesConfig.parse(senses)  # with senses, the danger loop's inputs too (<ns>/obstacles)
+        self.core = CpgCore(seed, params_path, initial_rate, schedule, duration_s, log=bool(log_path),
+                            controller_options=dict(senses=cfg, danger=True) if cfg.on else None)
         self.inputs = self.core.inputs
         super().__init__(name)
         rospy = self.rospy
@@ -119,12 +133,47 @@ class CpgNode(NodeBase):
         rospy.Subscriber(self.topics.odom, rospy.AnyMsg, self._on_odom, queue_size=1)
         self._Clock = Clock
         self.sub_clock = rospy.Subscriber(self.topics.clock, Clock, self._on_clock, queue_size=10)
-        # Only its liveness matters here: AnyMsg skips deserialising 100 messages a second.
-        rospy.Subscriber(self.topics.joint_states, rospy.AnyMsg, self._on_state, queue_size=1)
+        self.senses: "TopicSenses | None" = None  # with --senses
+        if self.core.ctl.link is None:
+            # Only its liveness matters here: AnyMsg skips deserialising 100 messages a second.
+            rospy.Subscriber(self.topics.joint_states, rospy.AnyMsg, self._on_state, queue_size=1)
+        else:
+            self._subscribe_senses(rospy, JointState)
 
         self.clock = PacedClock()
         self.wall_start: float | None = None
         self.wall_end: float | None = None
+
+    def _subscribe_senses(self, rospy: Any, JointState: Any) -> None:
+        """The senses from the robot's own topics only (`astrocpg.ros.senses`): /imu, each
+        foot's wrench, /joint_states (also the simulator's liveness) and <ns>/obstacles."""
+        from geometry_msgs.msg import WrenchStamped
+        from sensor_msgs.msg import Imu
+        from visualization_msgs.msg import MarkerArray
+
+        from ..cpg.senses import senses_params
+        from .senses import TopicSenses
+
+        t, s = self.topics, TopicSenses(self.joint_names)
+        self.senses, self._senses_p = s, senses_params(self.core.ctl.params)
+
+        def js(msg: Any) -> None:
+            self.sim_alive.seen()
+            self._warn(s.on_joint_states(msg, t.joint_states))
+
+        rospy.Subscriber(t.joint_states, JointState, js, queue_size=1)
+        rospy.Subscriber(t.imu, Imu, lambda m: self._warn(s.on_imu(m, t.imu)), queue_size=1)
+        for i, leg in enumerate(s.legs):
+            rospy.Subscriber(t.foot_wrench(leg), WrenchStamped,
+                             lambda m, i=i, n=t.foot_wrench(leg): self._warn(s.on_wrench(i, m, n)), queue_size=1)
+        rospy.Subscriber(t.obstacles, MarkerArray, lambda m: self._warn(s.on_obstacles(m, t.obstacles)),
+                         queue_size=1)
+
+    def _feed(self, ctl: Any, k: int) -> None:
+        """Tick k's senses into the chip (lockstep: once the tick's messages are in)."""
+        assert self.senses is not None
+        self._warn(self.senses.feed(ctl, k, self.inputs.pose, self._senses_p,
+                                    self.timeout_s if self.mode == "lockstep" else None, self.stop))
 
     # -- callbacks (rospy's threads) ----------------------------------------------------
     def _warn(self, w) -> None:
@@ -149,13 +198,15 @@ class CpgNode(NodeBase):
         # Decoded only while a goal steers: 100 undecoded messages a second cost the
         # ticking thread almost nothing in interpreter time.
         self._odom_raw = raw
-        if self.inputs.wants_pose():
+        if self.inputs.wants_pose() or self.senses is not None:  # (the danger loop reads the pose)
             self._read_pose(raw)
 
     def _read_pose(self, raw) -> None:
         msg = self._Odometry().deserialize(raw._buff)
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         self.inputs.on_pose(p.x, p.y, q.w, q.x, q.y, q.z)
+        if self.senses is not None:
+            self.senses.on_odom(msg)  # the pose of its tick is in (a lockstep danger loop waits for it)
 
     def _on_sensory(self, msg) -> None:
         self._warn(self.inputs.on_sensory(msg.data, self.topics.sensory_counts))
@@ -172,7 +223,11 @@ class CpgNode(NodeBase):
 
     # -- the tick -------------------------------------------------------------------------
     def tick(self, k: int, stamp) -> TickOut:
-        out = self.core.step(k)
+        if self.senses is None:
+            out = self.core.step(k)
+        else:
+            out = self.core.step(k, self._feed)
+            self.senses.command(out.targets)  # the tracking errors' reference
         self.outputs.publish(out, stamp)
         return out
 
@@ -232,5 +287,6 @@ def main(args) -> int:
     node = CpgNode(ns=args.ns, mode=args.mode, duration_s=args.duration, seed=args.seed,
                    params_path=args.params, schedule=args.schedule, initial_rate=args.initial_rate,
                    timeout_s=args.timeout, stats_path=args.stats, log_path=args.log,
-                   startup_timeout_s=args.startup_timeout, realtime=args.realtime)
+                   startup_timeout_s=args.startup_timeout, realtime=args.realtime,
+                   senses=getattr(args, "senses", "off"))
     return node.run()

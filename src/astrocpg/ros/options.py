@@ -27,6 +27,10 @@ if TYPE_CHECKING:
 C = TypeVar("C", bound="LaunchConfig")
 #: Flags whose names are not their fields' (besides a unit suffix).
 FIELD_OF_DEST = {"out": "out_dir", "format": "record_format"}
+SENSES_HELP = ("the CPG's senses and reflexes, fed from /imu, <ns>/<LEG>_foot/wrench, /joint_states and "
+               "<ns>/obstacles only: off (default), on, all or a list such as elevator,heading (docs/senses.md)")
+OBSTACLE_HELP = ("a cylinder standing in the simulated world at (X, Y) with radius R, in m (repeatable), "
+                 "published on <ns>/obstacles")
 
 terrain_seed = checked(int, check_seed, param="terrain_seed")
 
@@ -103,6 +107,8 @@ def add_launch_options(p: argparse.ArgumentParser, drive_help: str) -> None:
     p.add_argument("--schedule", default="walk", help='input-rate schedule (default "walk")')
     p.add_argument("--drive", choices=("schedule", "none"), default="schedule", help=drive_help)
     p.add_argument("--out", default=None, help="folder for the nodes' logs, timing and ROS logs")
+    p.add_argument("--senses", default="off", help=SENSES_HELP)
+    p.add_argument("--obstacle", dest="obstacles", action="append", metavar="X,Y,R", help=OBSTACLE_HELP)
 
 
 def add_rtf_options(r: argparse.ArgumentParser, ns_default: str) -> None:

@@ -12,7 +12,8 @@ import sys
 from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
-from ..ros.options import add_launch_options, add_rtf_options, add_terrain, guard, launch_command, rtf_command
+from ..ros.options import (OBSTACLE_HELP, SENSES_HELP, add_launch_options, add_rtf_options, add_terrain, guard,
+                           launch_command, rtf_command)
 
 NODE_COMMANDS = ("cpg", "sim")
 
@@ -74,6 +75,14 @@ def check_args(args: argparse.Namespace) -> None:
         from ..cpg.params import load_params
 
         load_params(args.params)
+    if getattr(args, "senses", "off") not in (None, "off"):  # (the default imports nothing)
+        from ..cpg.senses import SensesConfig
+
+        SensesConfig.parse(args.senses)
+    if getattr(args, "obstacle", None):
+        from ..robot.physics import parse_obstacles
+
+        parse_obstacles(args.obstacle)
 
 
 def _node(kind: str):
@@ -146,6 +155,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--realtime", action="store_true",
                    help="paced: ask for SCHED_FIFO for the ticking thread (root or CAP_SYS_NICE)")
     _wait_for(c)
+    c.add_argument("--senses", default="off", help=SENSES_HELP)
     c.set_defaults(func=_guard(_node("cpg")))
 
     s = sub.add_parser("sim", help="the MuJoCo hexapod as a ROS 2 node (commands in; joint states, odom, TF out)")
@@ -157,6 +167,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="lockstep: at most X times real time (the trajectory is the same)")
     add_terrain(s)
     _wait_for(s)
+    s.add_argument("--obstacle", action="append", metavar="X,Y,R", help=OBSTACLE_HELP)
     s.set_defaults(func=_guard(_node("sim")))
 
     la = sub.add_parser("launch", help="both ROS 2 nodes and the walk protocol, discovery on loopback, "

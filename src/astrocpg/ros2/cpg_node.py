@@ -8,7 +8,9 @@ sensor_msgs/JointState on ``<ns>/joint_command``, the 24 motor neurons' counts
 ``<ns>/applied_input_rate``. Inputs, with the rules shared with ROS 1
 (`astrocpg.ros.inputs.CpgInputs`): ``<ns>/input_rate``, ``<ns>/sensory_spike_counts``,
 ``<ns>/cmd_vel`` (Twist), ``<ns>/gait`` (String), ``<ns>/goal`` (PointStamped) with the
-pose from ``/odom``. ROS 2 parameters: ``seed``, ``params``, ``mode``, ``duration``,
+pose from ``/odom``; with ``--senses`` the body's senses from ``/imu``,
+``<ns>/<LEG>_foot/wrench``, ``/joint_states`` and ``<ns>/obstacles`` only (`astrocpg.ros.senses`).
+ROS 2 parameters: ``seed``, ``params``, ``mode``, ``duration``,
 ``schedule`` (read at start), ``gait`` and ``input_rate`` (also at run time, checked:
 a bad value is refused with its reason).
 """
@@ -16,13 +18,16 @@ a bad value is refused with its reason).
 from __future__ import annotations
 
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..ros.cpg_core import CpgCore, CpgOutputs, Liveness, TickOut, realtime_thread, run_paced
 from ..ros.protocol import DEFAULT_INITIAL_RATE_HZ, DEFAULT_NS, Topics
 from ..ros.timing import PERIOD_S, PacedClock, TickMailbox, tick_to_nsec
 from . import qos
 from .node import STARTUP_GRACE_S, Node2Base, stamp, tick_of
+
+if TYPE_CHECKING:
+    from ..ros.senses import TopicSenses
 
 
 class Cpg2Node(Node2Base):
@@ -31,9 +36,14 @@ class Cpg2Node(Node2Base):
                  initial_rate: float = DEFAULT_INITIAL_RATE_HZ, gait: str = "tripod", timeout_s: float = 10.0,
                  startup_timeout_s: float = STARTUP_GRACE_S, stats_path: str | None = None,
                  log_path: str | None = None, realtime: bool = False, name: str = "astrocpg_cpg",
-                 wait_for: tuple[str, ...] = ()):
-        # The controller, its inputs' rules and the log, as the ROS 1 node has them.
-        self.core = CpgCore(seed, params_path, initial_rate, schedule, duration_s, gait, log=bool(log_path))
+                 wait_for: tuple[str, ...] = (), senses: str = "off"):
+        from ..cpg.senses import SensesConfig
+
+        # The controller, its inputs' rules and the log, as the ROS 1 node has them; with
+        # senses, the danger loop's inputs too (<ns>/obstacles).
+        cfg = SensesConfig.parse(senses)
+        self.core = CpgCore(seed, params_path, initial_rate, schedule, duration_s, gait, log=bool(log_path),
+                            controller_options=dict(senses=cfg, danger=True) if cfg.on else None)
         self.inputs = self.core.inputs
         initial_rate, gait = self.core.initial_rate, self.core.gait
         super().__init__(name, overrides=dict(seed=int(seed), params=params_path or "", mode=mode,
@@ -88,9 +98,15 @@ class Cpg2Node(Node2Base):
         node.create_subscription(PointStamped, self.goal_topic, self._on_goal, qos.reliable())
         self._Odometry = Odometry
         self._odom_raw: bytes | None = None  # the latest /odom, undecoded
-        node.create_subscription(Odometry, t.odom, self._on_odom, qos.sensor_data(), raw=True)
+        self.senses: "TopicSenses | None" = None  # with --senses
+        # with senses in lockstep the simulator's body topics are reliable and latched: the
+        # node waits for each tick's, tick 0's too
+        body_q = qos.latched() if self.mode == "lockstep" and cfg.on else qos.sensor_data()
+        node.create_subscription(Odometry, t.odom, self._on_odom, body_q, raw=True)
         self.sim_alive = Liveness(1.0)
-        if self.mode == "paced":  # only its liveness matters: the simulator's stop is logged
+        if cfg.on:
+            self._subscribe_senses(body_q)
+        elif self.mode == "paced":  # only its liveness matters: the simulator's stop is logged
             node.create_subscription(JointState, t.joint_states, lambda _m: self.sim_alive.seen(),
                                      qos.sensor_data(), raw=True)
         self.clock_box = TickMailbox()
@@ -113,9 +129,9 @@ class Cpg2Node(Node2Base):
             self.warn_once(w[0], f"{self.name}: {w[1]}")
 
     def _on_odom(self, raw: bytes) -> None:
-        # Decoded only while a goal steers (as the ROS 1 node does).
+        # Decoded only while a goal steers (as the ROS 1 node does), or for the danger loop.
         self._odom_raw = raw
-        if self.inputs.wants_pose():
+        if self.inputs.wants_pose() or self.senses is not None:
             self._read_pose(raw)
 
     def _read_pose(self, raw: bytes) -> None:
@@ -124,6 +140,40 @@ class Cpg2Node(Node2Base):
         m = deserialize_message(raw, self._Odometry)
         p, q = m.pose.pose.position, m.pose.pose.orientation
         self.inputs.on_pose(p.x, p.y, q.w, q.x, q.y, q.z)
+        if self.senses is not None:
+            self.senses.on_odom(m)  # the pose of its tick is in (a lockstep danger loop waits for it)
+
+    def _subscribe_senses(self, body_q: Any) -> None:
+        """The senses from the robot's own topics only (`astrocpg.ros.senses`): /imu, each
+        foot's wrench, /joint_states (also the simulator's liveness) and <ns>/obstacles."""
+        from geometry_msgs.msg import WrenchStamped
+        from sensor_msgs.msg import Imu, JointState
+        from visualization_msgs.msg import MarkerArray
+
+        from ..cpg.senses import senses_params
+        from ..ros.senses import TopicSenses
+
+        node, t = self.node, self.topics
+        s = self.senses = TopicSenses(self.joint_names)
+        self._senses_p = senses_params(self.core.ctl.params)
+
+        def js(m: Any) -> None:
+            self.sim_alive.seen()
+            self._warn(s.on_joint_states(m, t.joint_states))
+
+        node.create_subscription(JointState, t.joint_states, js, body_q)
+        node.create_subscription(Imu, t.imu, lambda m: self._warn(s.on_imu(m, t.imu)), body_q)
+        for i, leg in enumerate(s.legs):
+            node.create_subscription(WrenchStamped, t.foot_wrench(leg), lambda m, i=i, n=t.foot_wrench(leg):
+                                     self._warn(s.on_wrench(i, m, n)), body_q)
+        node.create_subscription(MarkerArray, t.obstacles, lambda m: self._warn(s.on_obstacles(m, t.obstacles)),
+                                 qos.latched())
+
+    def _feed(self, ctl: Any, k: int) -> None:
+        """Tick k's senses into the chip (lockstep: once the tick's messages are in)."""
+        assert self.senses is not None
+        self._warn(self.senses.feed(ctl, k, self.inputs.pose, self._senses_p,
+                                    self.timeout_s if self.mode == "lockstep" else None, self.stop))
 
     def _on_goal(self, m) -> None:
         self._warn(self.inputs.on_goal(m.point.x, m.point.y, self.goal_topic))
@@ -160,7 +210,11 @@ class Cpg2Node(Node2Base):
 
     # -- the tick ---------------------------------------------------------------------------
     def tick(self, k: int, stamp) -> TickOut:
-        out = self.core.step(k)
+        if self.senses is None:
+            out = self.core.step(k)
+        else:
+            out = self.core.step(k, self._feed)
+            self.senses.command(out.targets)  # the tracking errors' reference
         self.outputs.publish(out, stamp)
         return out
 
@@ -209,5 +263,6 @@ def main(args) -> int:
     node = Cpg2Node(ns=args.ns, mode=args.mode, duration_s=args.duration, seed=args.seed, params_path=args.params,
                     schedule=args.schedule, initial_rate=args.initial_rate, gait=args.gait, timeout_s=args.timeout,
                     startup_timeout_s=args.startup_timeout, stats_path=args.stats, log_path=args.log,
-                    realtime=args.realtime, wait_for=tuple(args.wait_for or ()))
+                    realtime=args.realtime, wait_for=tuple(args.wait_for or ()),
+                    senses=getattr(args, "senses", "off"))
     return node.run()

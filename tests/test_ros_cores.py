@@ -24,9 +24,8 @@ def test_core_ticks_as_the_controller_does_and_logs_each_tick(tmp_path, seed):
 
     core = CpgCore(seed=seed, initial_rate=30.0, schedule="0:20,0.05:40", duration_s=0.1, log=True)
     ref = GaitController(seed=seed)
-    fed: list = []
-    outs = [core.step(k, feed=lambda ctl, k: fed.append((ctl is core.ctl, k))) for k in range(core.n_ticks or 0)]
-    assert core.n_ticks == 10 and core.ticks_done == 10 and fed == [(True, k) for k in range(10)]
+    outs = [core.step(k) for k in range(core.n_ticks or 0)]
+    assert core.n_ticks == 10 and core.ticks_done == 10
     for k, o in enumerate(outs):
         want_rate = 20.0 if k < 5 else 40.0
         r = ref.tick(want_rate)
@@ -38,6 +37,30 @@ def test_core_ticks_as_the_controller_does_and_logs_each_tick(tmp_path, seed):
     assert log["targets"].shape == (10, 12) and log["counts"].shape == (10, len(core.motor_names))
     np.testing.assert_array_equal(log["rates"], [20.0] * 5 + [40.0] * 5)
     assert (tmp_path / "stats.npz").exists() and "ticks" in (tmp_path / "stats.json").read_text()
+
+
+class _RecordingSenses:
+    """Stands in for `ros.senses.TopicSenses` (isolates the core's order of calls from ROS)."""
+
+    def __init__(self) -> None:
+        self.calls: list = []
+
+    def feed(self, ctl, tick, pose, params, wait_s, stop):
+        self.calls.append(("feed", tick, wait_s))
+        return ("senses:late", "late") if tick == 1 else None
+
+    def command(self, targets):
+        self.calls.append(("command", len(targets)))
+
+
+def test_core_feeds_the_senses_before_each_tick_and_tells_them_the_targets_after():
+    core = CpgCore(seed=1, initial_rate=30.0, duration_s=0.03)
+    senses, warned = _RecordingSenses(), []
+    core.feel_from(senses, 2.5, None, warned.append)
+    for k in range(3):
+        core.step(k)
+    assert senses.calls == [c for k in range(3) for c in (("feed", k, 2.5), ("command", 12))]
+    assert warned == [None, ("senses:late", "late"), None]
 
 
 def test_a_bad_initial_rate_is_refused_naming_it():

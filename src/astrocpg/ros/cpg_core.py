@@ -75,16 +75,32 @@ class CpgCore:
         self._log_counts: list[list[int]] = []
         self._log_rates: list[float] = []
         self.ticks_done = 0
+        self.senses: Any = None  # a `ros.senses.TopicSenses`, with --senses
+        self._senses_wait: tuple[float | None, threading.Event | None] = (None, None)
+        self._warn: Callable[[Any], None] = lambda w: None
 
-    def step(self, k: int, feed: Callable[[Any, int], None] | None = None) -> TickOut:
-        """Tick k: the inputs' rate and command, then ``feed(controller, k)`` if given
-        (what else the chip receives this tick), the controller's tick, the log."""
+    def feel_from(self, senses: Any, wait_s: float | None, stop: threading.Event | None,
+                  warn: Callable[[Any], None]) -> None:
+        """From now on every tick first feeds ``senses`` (a `ros.senses.TopicSenses`: the body read
+        from its topics) into the chip, after waiting up to ``wait_s`` for the tick's messages
+        (lockstep; None: paced, the latest), and tells it the tick's targets afterwards (the
+        tracking errors' reference); ``warn`` gets its warnings."""
+        from ..cpg.senses import senses_params
+
+        self.senses, self._senses_wait, self._warn = senses, (wait_s, stop), warn
+        self._senses_p = senses_params(self.ctl.params)
+
+    def step(self, k: int) -> TickOut:
+        """Tick k: the inputs' rate and command, the senses (with `feel_from`), the
+        controller's tick, the log."""
         rate, cmd = self.inputs.for_tick(k)
         if cmd is not None:
             self.ctl.set_command(cmd)
-        if feed is not None:
-            feed(self.ctl, k)
+        if self.senses is not None:
+            self._warn(self.senses.feed(self.ctl, k, self.inputs.pose, self._senses_p, *self._senses_wait))
         out = self.ctl.tick(rate)
+        if self.senses is not None:
+            self.senses.command(out.targets)
         r = TickOut(k, np.asarray(out.targets, dtype=np.float64).tolist(), np.asarray(out.counts).tolist(),
                     float(rate))
         if self.log:

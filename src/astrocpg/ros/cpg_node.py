@@ -151,11 +151,11 @@ class CpgNode(NodeBase):
         from sensor_msgs.msg import Imu
         from visualization_msgs.msg import MarkerArray
 
-        from ..cpg.senses import senses_params
         from .senses import TopicSenses
 
         t, s = self.topics, TopicSenses(self.joint_names)
-        self.senses, self._senses_p = s, senses_params(self.core.ctl.params)
+        self.senses = s
+        self.core.feel_from(s, self.timeout_s if self.mode == "lockstep" else None, self.stop, self._warn)
 
         def js(msg: Any) -> None:
             self.sim_alive.seen()
@@ -168,12 +168,6 @@ class CpgNode(NodeBase):
                              lambda m, i=i, n=t.foot_wrench(leg): self._warn(s.on_wrench(i, m, n)), queue_size=1)
         rospy.Subscriber(t.obstacles, MarkerArray, lambda m: self._warn(s.on_obstacles(m, t.obstacles)),
                          queue_size=1)
-
-    def _feed(self, ctl: Any, k: int) -> None:
-        """Tick k's senses into the chip (lockstep: once the tick's messages are in)."""
-        assert self.senses is not None
-        self._warn(self.senses.feed(ctl, k, self.inputs.pose, self._senses_p,
-                                    self.timeout_s if self.mode == "lockstep" else None, self.stop))
 
     # -- callbacks (rospy's threads) ----------------------------------------------------
     def _warn(self, w) -> None:
@@ -223,11 +217,7 @@ class CpgNode(NodeBase):
 
     # -- the tick -------------------------------------------------------------------------
     def tick(self, k: int, stamp) -> TickOut:
-        if self.senses is None:
-            out = self.core.step(k)
-        else:
-            out = self.core.step(k, self._feed)
-            self.senses.command(out.targets)  # the tracking errors' reference
+        out = self.core.step(k)
         self.outputs.publish(out, stamp)
         return out
 

@@ -150,12 +150,11 @@ class Cpg2Node(Node2Base):
         from sensor_msgs.msg import Imu, JointState
         from visualization_msgs.msg import MarkerArray
 
-        from ..cpg.senses import senses_params
         from ..ros.senses import TopicSenses
 
         node, t = self.node, self.topics
         s = self.senses = TopicSenses(self.joint_names)
-        self._senses_p = senses_params(self.core.ctl.params)
+        self.core.feel_from(s, self.timeout_s if self.mode == "lockstep" else None, self.stop, self._warn)
 
         def js(m: Any) -> None:
             self.sim_alive.seen()
@@ -168,12 +167,6 @@ class Cpg2Node(Node2Base):
                                      self._warn(s.on_wrench(i, m, n)), body_q)
         node.create_subscription(MarkerArray, t.obstacles, lambda m: self._warn(s.on_obstacles(m, t.obstacles)),
                                  qos.latched())
-
-    def _feed(self, ctl: Any, k: int) -> None:
-        """Tick k's senses into the chip (lockstep: once the tick's messages are in)."""
-        assert self.senses is not None
-        self._warn(self.senses.feed(ctl, k, self.inputs.pose, self._senses_p,
-                                    self.timeout_s if self.mode == "lockstep" else None, self.stop))
 
     def _on_goal(self, m) -> None:
         self._warn(self.inputs.on_goal(m.point.x, m.point.y, self.goal_topic))
@@ -210,11 +203,7 @@ class Cpg2Node(Node2Base):
 
     # -- the tick ---------------------------------------------------------------------------
     def tick(self, k: int, stamp) -> TickOut:
-        if self.senses is None:
-            out = self.core.step(k)
-        else:
-            out = self.core.step(k, self._feed)
-            self.senses.command(out.targets)  # the tracking errors' reference
+        out = self.core.step(k)
         self.outputs.publish(out, stamp)
         return out
 

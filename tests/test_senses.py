@@ -163,26 +163,7 @@ def _lf_swing(ctl: CpgController, load_in_swing: float, ticks: int = 900) -> tup
     commands as the servo does (from measured walks): still loaded 60 ms into the lift, then
     ``load_in_swing`` N until the foot lands 190 ms after its lowering began. Returns LF's
     stumble spikes and its largest extra lift."""
-    li = LEGS.index("LF")
-    ft, et = MOTOR_NEURONS.index("F_T_LF"), MOTOR_NEURONS.index("E_T_LF")
-    st = ctl.emulator.index("ST_LF")
-    phase, since = "stance", 0
-    n_st, lift = 0, 0.0
-    for _ in range(ticks):
-        f = np.full(6, 3.0)
-        if phase == "lift" and since >= 6 or phase == "lower" and since < 19:
-            f[li] = load_in_swing
-        ctl.feel_signals(f, Z12, 0.0, 0.0, 0.0)
-        c = ctl.step_counts(35.0)
-        ctl.decode(c)
-        n_st += int(ctl.link.counts[st])
-        lift = max(lift, float(ctl.link.decoder.lift[li]))
-        since += 1
-        if c[ft] > 0 and phase != "lift":
-            phase, since = "lift", 0
-        elif c[et] > 0 and phase == "lift":
-            phase, since = "lower", 0
-    return n_st, lift
+    return _lf_swing_loads(ctl, {"lift": [3.0] * 6 + [load_in_swing], "lower": [load_in_swing] * 19}, ticks)
 
 
 @pytest.mark.parametrize("seed", [2, 4])

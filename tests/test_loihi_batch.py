@@ -163,6 +163,23 @@ def test_epochs_give_the_same_state_and_counts_as_one_long_run():
     assert np.array_equal(c.v, a.v) and np.array_equal(c.total_counts, a.total_counts)
 
 
+def test_a_long_run_given_to_the_kernel_in_pieces_is_one_run():
+    """`Emulator.run` hands a run longer than RUN_PIECE to the kernel in pieces (so Ctrl-C is
+    seen between them): the state, counts and probe traces are those of epochs of any length."""
+    from astrocpg.loihi.emulator import RUN_PIECE
+
+    n = 2 * RUN_PIECE + 7
+    a = Emulator(poisson_net(), batch=2, probes=PROBES)
+    b = Emulator(poisson_net(), batch=2, probes=PROBES)
+    a.run(np.int64(n))
+    for k in (RUN_PIECE - 3, 1000, n - RUN_PIECE - 997):
+        b._step(k, b.total_counts)  # one kernel call each, none split
+    assert a.t == b.t == n
+    assert np.array_equal(a.u, b.u) and np.array_equal(a.v, b.v) and np.array_equal(a.total_counts, b.total_counts)
+    da, db = a.probe_data(), b.probe_data()
+    assert all(np.array_equal(da[p], db[p]) and da[p].shape == (2, n) for p in PROBES)
+
+
 def test_run_epoch_counts_equal_probe_spike_sums():
     emu = Emulator(poisson_net(), batch=2, probes=["r.spikes", "soma.spikes", "inh.spikes"])
     for k in range(30):

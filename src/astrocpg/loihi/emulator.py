@@ -46,6 +46,9 @@ PARALLEL_MIN_BATCH = 8
 _SMALL_TRACES = 1 << 26
 
 
+#: The most steps `Emulator.run` gives the kernel in one call (about 10-100 ms of work).
+RUN_PIECE = 1 << 16
+
 class Emulator:
     """Step a network; probe it; count spikes per epoch.
 
@@ -256,7 +259,16 @@ class Emulator:
         return self._prep
 
     def run(self, steps: int) -> None:
-        """Advance ``steps`` steps, recording probes and accumulating spike counts."""
+        """Advance ``steps`` steps, recording probes and accumulating spike counts.
+
+        A long run goes to the kernel in pieces of `RUN_PIECE` steps (the same result, bit
+        for bit): Python sees Ctrl-C only between compiled calls, so a long run stays
+        interruptible."""
+        if not isinstance(steps, bool) and isinstance(steps, (int, np.integer)) and steps > RUN_PIECE:
+            steps = check_steps(steps, batch=self.batch, n_probes=len(self._pr_idx))
+            for _ in range(steps // RUN_PIECE):
+                self._step(RUN_PIECE, self.total_counts)
+            steps %= RUN_PIECE
         self._step(steps, self.total_counts)
 
     def run_epoch(self, t_epoch: int) -> np.ndarray:

@@ -241,9 +241,9 @@ def targets(S: dict[str, dict[str, dict[str, Any]]], on: str, rows: list[dict[st
             return (f"reached {sum(r['reached'] for r in runs)}/{len(runs)}; torso centre within R on "
                     f"{sum(r['clearance_m'] < 0 for r in runs)}; closest clearance {min(r['clearance_m'] for r in runs):.2f} m; "
                     f"legs touched it on {sum(r['touched_ticks'] > 0 for r in runs)} (most {max(r['touched_ticks'] for r in runs)} ticks)")
-        ok = all(r["reached"] and r["clearance_m"] >= 0 for r in b["runs"])
+        reached = all(r["reached"] and r["clearance_m"] >= 0 for r in b["runs"])
         T.append(("obstacle r 0.15 m on the line to a target at 3 m: reached, torso never within R (danger loop)",
-                  ob(a) + " (no danger loop)", ob(b), "yes" if ok else "no"))
+                  ob(a) + " (no danger loop)", ob(b), "yes" if reached else "no"))
     a, b = get("5Hz", "off"), get("5Hz", on)
     if a and b:
         T.append((f"5 Hz: the CPG silent (no motor spike, {b['n']} seeds x 10 s)", f"max {a['motor_max']} spikes",

@@ -231,6 +231,10 @@ class CpgOutputs:
                 "all_published_late": int(self.late)}
 
 
+#: The interpreter's thread switch interval during a paced run (Python's default: 5 ms).
+PACED_SWITCH_S = 0.0005
+
+
 def run_paced(clock: PacedClock, stop: threading.Event, n_ticks: int | None, tick: Callable[[int], TickOut],
               after: Callable[[TickOut, float], None] | None = None,
               every_second: Callable[[], None] | None = None) -> tuple[float, float]:
@@ -238,10 +242,15 @@ def run_paced(clock: PacedClock, stop: threading.Event, n_ticks: int | None, tic
     `tick` (which publishes what the peer needs), then `after(out, t_begin)` off the
     clock (the secondary messages). The garbage collector stays off the timed path: the
     objects made before the run are frozen out of it, and a young-generation pass runs
-    once a second between ticks. Returns the run's (wall start, wall end), monotonic."""
+    once a second between ticks. The interpreter lock changes hands every 0.5 ms instead of
+    5 ms while it runs: a tick that wakes while another thread (a callback, the publisher
+    of the secondary messages) holds the lock waits at most that long for it. Returns the
+    run's (wall start, wall end), monotonic."""
     gc.collect()
     gc.freeze()
     gc.disable()
+    switch = sys.getswitchinterval()
+    sys.setswitchinterval(PACED_SWITCH_S)
     try:
         clock.start()
         wall_start = time.monotonic()
@@ -261,5 +270,6 @@ def run_paced(clock: PacedClock, stop: threading.Event, n_ticks: int | None, tic
                 gc.collect(0)
         return wall_start, time.monotonic()
     finally:
+        sys.setswitchinterval(switch)
         gc.enable()
 

@@ -113,15 +113,21 @@ def parse_rates(text: str | list[float] | tuple[float, ...]) -> list[float]:
     return [check_rate(r, "rates") for r in values]
 
 
+def _list_items(text: str | Sequence[str], param: str, what: str) -> list[str]:
+    """``"a,b"`` (or a list) -> its stripped items; an empty one is refused, naming ``param``."""
+    items = [t.strip() for t in text.split(",")] if isinstance(text, str) else [str(t).strip() for t in text]
+    if not items or any(not t for t in items):
+        raise AstrocpgError(param=param, value=text, reason=f"names no {what}")
+    return items
+
+
 def parse_gaits(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
     """``"tripod,wave"`` (or a list) -> checked gait names; None = the paper's network, no gait column."""
     if text is None:
         return None
     from ..cpg.commands import check_gait
 
-    items = [t.strip() for t in text.split(",")] if isinstance(text, str) else [str(t).strip() for t in text]
-    if not items or any(not t for t in items):
-        raise AstrocpgError(param="gait", value=text, reason="names no gait")
+    items = _list_items(text, "gait", "gait")
     return tuple(check_gait(t) for t in items)
 
 
@@ -131,9 +137,7 @@ def parse_terrains(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
         return None
     from ..robot.terrain import Terrain
 
-    items = [t.strip() for t in text.split(",")] if isinstance(text, str) else [str(t).strip() for t in text]
-    if not items or any(not t for t in items):
-        raise AstrocpgError(param="terrain", value=text, reason="names no terrain")
+    items = _list_items(text, "terrain", "terrain")
     return tuple(str(Terrain.parse(t)) for t in items)
 
 
@@ -145,9 +149,7 @@ def parse_senses(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
         return None
     from ..cpg.senses import SensesConfig
 
-    items = [t.strip() for t in text.split(",")] if isinstance(text, str) else [str(t).strip() for t in text]
-    if not items or any(not t for t in items):
-        raise AstrocpgError(param="senses", value=text, reason="names no senses (off, on, all or e.g. elevator+heading)")
+    items = _list_items(text, "senses", "senses (off, on, all or e.g. elevator+heading)")
     out = tuple(str(SensesConfig.parse(t.replace("+", ","))).replace(",", "+") for t in items)
     if len(set(out)) != len(out):
         raise AstrocpgError(param="senses", value=text, reason="names the same senses twice")

@@ -14,6 +14,7 @@ import sys
 import textwrap
 import threading
 import time
+from typing import Callable
 from pathlib import Path
 
 import numpy as np
@@ -181,6 +182,9 @@ def test_an_outside_rclpy_node_drives_with_cmd_vel_and_reads_odom_and_tf(tmp_pat
     tf_x = [x for a, b, x in d["tf"] if (a, b) == ("odom", "base_link")][0]
     assert abs(tf_x - d["odom"][1]) < 0.05  # the TF tree's torso is the odometry's
     assert d["bad"][0] is False and "galloping" in d["bad"][1] and d["good"] == [True, ""]
+    # paced, the callbacks (cmd_vel, the parameters above) ran in the ticking thread's waits:
+    # no second Python thread to hold the interpreter lock when a tick wakes
+    assert r.cpg["python_threads_while_ticking"] == 1, r.cpg
 
 
 GOAL = """
@@ -284,8 +288,11 @@ def test_bad_arguments_are_refused_before_anything_starts(tmp_path):
 
 
 # -- the live view --------------------------------------------------------------------------------
-def foxglove_client(port: int, seconds: float) -> dict[str, list]:
-    """Subscribe to every advertised channel and decode what arrives (ROS 2 CDR)."""
+def foxglove_client(port: int, seconds: float, until: Callable[[dict[str, list]], bool] | None = None,
+                    clock: dict | None = None) -> dict[str, list]:
+    """Subscribe to every advertised channel and decode what arrives (ROS 2 CDR), for
+    `seconds` or, with ``until``, until it says enough has arrived (at most `seconds`);
+    ``clock["s"]``: how long it listened after subscribing."""
     import asyncio
     import struct
 
@@ -300,7 +307,10 @@ def foxglove_client(port: int, seconds: float) -> dict[str, list]:
         async with websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"],
                                       max_size=None) as ws:
             end = time.monotonic() + seconds
+            t_sub = None
             while time.monotonic() < end:
+                if until is not None and t_sub is not None and until(got):
+                    break
                 try:
                     m = await asyncio.wait_for(ws.recv(), 0.5)
                 except asyncio.TimeoutError:
@@ -316,10 +326,13 @@ def foxglove_client(port: int, seconds: float) -> dict[str, list]:
                             got.setdefault(c["topic"], [])
                             subs.append({"id": sid, "channelId": c["id"]})
                         await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+                        t_sub = time.monotonic() if t_sub is None else t_sub
                 elif m[0] == 1:  # message data: opcode, subscription id, log time, payload
                     sid = struct.unpack_from("<I", m, 1)[0]
                     c = sub[sid]
                     got[c["topic"]].append(ts.deserialize_cdr(bytes(m[13:]), c["schemaName"]))
+            if clock is not None:
+                clock["s"] = time.monotonic() - (t_sub if t_sub is not None else end - seconds)
         return got
 
     return asyncio.run(run())
@@ -340,18 +353,22 @@ def test_the_ros2_launch_live_view_serves_every_channel_to_a_foxglove_client(tmp
     deadline = time.monotonic() + 60
     while not ready.exists() and time.monotonic() < deadline:
         time.sleep(0.1)
-    time.sleep(4.0)  # the nodes are ticking
-    got = foxglove_client(port, 3.0)
+    listened: dict = {}
+    # until every channel has spoken, 100 commands came and a raster shows a spike (the motor
+    # neurons spike at 30 Hz), however slowly a loaded machine runs the lockstep
+    got = foxglove_client(port, 90.0, lambda g: bool(g) and all(g.values()) and len(g["/hexapod/joint_command"]) >= 100
+                          and any(i.data.any() for i in g["/hexapod/spike_raster"]), listened)
     t.join(120)
     assert res["r"].ok, res["r"].exit_codes
     assert set(got) == set(channel_types("/hexapod")), set(got)
     assert all(got[c] for c in got), {c: len(v) for c, v in got.items()}
-    assert 100 <= len(got["/hexapod/joint_command"]) <= 330  # 3 s at most at real time (max speed 1)
+    n = len(got["/hexapod/joint_command"])
+    assert 100 <= n <= 100 * listened["s"] + 30, (n, listened)  # never ahead of real time (max speed 1)
     assert got["/robot_description"][0].data.startswith("<?xml")
     assert {t.child_frame_id for t in got["/tf"][-1].transforms} >= {"base_link", "LF_coxa_link", "RH_tibia_link"}
     img = got["/hexapod/spike_raster"][-1]
     assert (img.height, img.width, img.encoding) == (24, 200, "mono8")
-    assert img.data.reshape(24, 200).max(axis=1).sum() > 0  # the motor neurons spike at 30 Hz
+    assert any(i.data.reshape(24, 200).max(axis=1).sum() > 0 for i in got["/hexapod/spike_raster"])
     assert len(got["/hexapod/motor_spike_counts"][-1].data) == 24
     assert list(got["/joint_states"][-1].name)[:2] == ["LF_coxa", "LF_tibia"]
 
@@ -366,7 +383,13 @@ def test_walk_live_serves_the_in_process_run_paced_to_real_time(tmp_path):
         assert p.stdout is not None
         line = p.stdout.readline()
         assert "ws://127.0.0.1" in line, line
-        got = foxglove_client(port, 3.0)
+        listened: dict = {}
+        # until every channel has spoken, 100 TF messages came, a raster shows a spike and
+        # the torso has moved 1 cm forward, however slowly a loaded machine runs the walk
+        got = foxglove_client(port, 60.0, lambda g: bool(g) and all(g.values()) and len(g["/tf"]) >= 100
+                              and any(i.data.any() for i in g["/hexapod/spike_raster"])
+                              and g["/odom"][-1].pose.pose.position.x - g["/odom"][0].pose.pose.position.x > 0.01,
+                              listened)
     finally:
         p.communicate(timeout=60)
     assert p.returncode == 0
@@ -374,12 +397,13 @@ def test_walk_live_serves_the_in_process_run_paced_to_real_time(tmp_path):
 
     assert set(got) == set(channel_types("/hexapod")) and all(got[c] for c in got), {c: len(v) for c, v in got.items()}
     n = len(got["/tf"])
-    assert 100 <= n <= 320, n  # 3 s of a run paced to real time: never ahead of the wall clock
+    assert 100 <= n <= 100 * listened["s"] + 20, (n, listened)  # paced to real time: never ahead of the wall clock
     x = [o.pose.pose.position.x for o in got["/odom"]]
-    assert x[-1] > x[0]  # it walks
+    assert x[-1] > x[0] + 0.01  # it walks
     assert {r.data for r in got["/hexapod/applied_input_rate"]} == {30.0}
     img = got["/hexapod/spike_raster"][-1]
-    assert (img.height, img.width) == (24, 200) and img.data.reshape(24, 200).max(axis=1).sum() > 0
+    assert (img.height, img.width) == (24, 200)
+    assert any(i.data.reshape(24, 200).max(axis=1).sum() > 0 for i in got["/hexapod/spike_raster"])
     assert sum(sum(c.data) for c in got["/hexapod/motor_spike_counts"]) > 0  # the motor neurons spike at 30 Hz
     assert {t.child_frame_id for t in got["/tf"][-1].transforms} >= {"base_link", "LF_coxa_link", "RH_tibia_link"}
 

@@ -136,6 +136,32 @@ def test_paced_clock_counts_a_miss_and_reanchors(fake_time):
     np.testing.assert_allclose(np.diff(start[3:]), 0.01, atol=1e-4)
 
 
+def test_paced_clock_fills_its_waits_with_idle_work_but_never_its_last_margin(fake_time):
+    """The middleware's callbacks run in the ticking thread's waits (`idle`): each call may
+    wait only until IDLE_MARGIN_S before the deadline, and the ticks keep their slots."""
+    from astrocpg.ros.timing import IDLE_MARGIN_S
+
+    calls: list[tuple[float, float, float]] = []  # (called at, its timeout, the deadline)
+    clk = PacedClock(100.0)
+    clk.start()
+
+    def idle(timeout: float) -> None:
+        deadline = clk.t0 + clk.k * clk.period
+        calls.append((fake_time.t, timeout, deadline))
+        fake_time.sleep(min(timeout, 0.0023))  # a callback came after 2.3 ms (or the wait timed out)
+
+    for _ in range(50):
+        assert clk.wait_next(idle=idle)
+        t = clk.begin()
+        fake_time.sleep(0.002)
+        clk.end(t)
+    at, timeout, deadline = (np.asarray(c) for c in zip(*calls))
+    assert len(calls) >= 50 * 3  # about 8 ms of each slot, in pieces of 2.3 ms
+    assert np.all(at + timeout <= deadline - IDLE_MARGIN_S + 1e-9)
+    np.testing.assert_allclose(np.asarray(clk.stats.start_s), np.arange(50) * 0.01, atol=1e-4)
+    assert clk.stats.misses == 0
+
+
 def test_iteration_summary_fields():
     st = IterationStats()
     for i in range(100):

@@ -16,8 +16,8 @@ from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
 from ..errors import AstrocpgError
-from .options import (OBSTACLE_HELP, SENSES_HELP, add_launch_options, add_rtf_options, add_terrain, guard,
-                      launch_command, rtf_command)
+from .options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options, add_sim_node_log,
+                      add_terrain, guard, launch_command, rtf_command)
 
 
 def _guard(fn: Callable[[argparse.Namespace], Any]) -> Callable[[argparse.Namespace], int]:
@@ -171,20 +171,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--seed", type=seed, default=1, help="seed of the controller's Poisson inputs")
     c.add_argument("--params", default=None, metavar="FILE", action=validated("astrocpg.cpg.params:load_params"),
                    help="a parameter set: a TOML file or a shipped version (default: the package's)")
-    c.add_argument("--schedule", default=None,
-                   help='input-rate schedule by simulated time, used until a rate arrives on the '
-                        'input topic: "walk", "30", or "0:20,20:30,40:45"')
     c.add_argument("--initial-rate", type=initial_rate, default=DEFAULT_INITIAL_RATE_HZ,
                    help="rate (Hz) held until one arrives")
     c.add_argument("--timeout", type=positive("timeout"), default=10.0,
                    help="lockstep: seconds to wait for the simulator's next tick before stopping")
     _startup(c, "the simulator")
-    c.add_argument("--stats", default=None, help="write per-iteration timing: FILE.json (+ FILE.npz)")
-    c.add_argument("--log", default=None, help="write targets, counts and rates per tick: FILE.npz")
-    c.add_argument("--realtime", action="store_true",
-                   help="paced: ask for the SCHED_FIFO real-time policy for the ticking thread (root or "
-                        "CAP_SYS_NICE; otherwise it says so and runs at normal priority). Off by default")
-    c.add_argument("--senses", default="off", help=SENSES_HELP)
+    add_cpg_node_options(c)
     c.set_defaults(func=_guard(_cpg))
 
     s = sub.add_parser("sim", help="the MuJoCo hexapod as a ROS node (commands in, joint states out)")
@@ -194,7 +186,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _startup(s, "the CPG node")
     s.add_argument("--hold", type=positive("hold"), default=0.5,
                    help="paced: seconds without a command before it logs that it holds")
-    s.add_argument("--log", default=None, help="write the trajectory per tick: FILE.npz (+ FILE.json)")
+    add_sim_node_log(s)
     s.add_argument("--max-speed", type=positive("max_speed"), default=None, metavar="X",
                    help="lockstep: at most X times real time (to watch a run; the trajectory is the same)")
     s.add_argument("--command-tf", action="store_true",

@@ -237,15 +237,18 @@ PACED_SWITCH_S = 0.0005
 
 def run_paced(clock: PacedClock, stop: threading.Event, n_ticks: int | None, tick: Callable[[int], TickOut],
               after: Callable[[TickOut, float], None] | None = None,
-              every_second: Callable[[], None] | None = None) -> tuple[float, float]:
+              every_second: Callable[[], None] | None = None,
+              idle: Callable[[float], None] | None = None) -> tuple[float, float]:
     """The paced loop: tick k at t0 + k * 10 ms, timed from its wake-up to the end of
     `tick` (which publishes what the peer needs), then `after(out, t_begin)` off the
     clock (the secondary messages). The garbage collector stays off the timed path: the
     objects made before the run are frozen out of it, and a young-generation pass runs
     once a second between ticks. The interpreter lock changes hands every 0.5 ms instead of
     5 ms while it runs: a tick that wakes while another thread (a callback, the publisher
-    of the secondary messages) holds the lock waits at most that long for it. Returns the
-    run's (wall start, wall end), monotonic."""
+    of the secondary messages) holds the lock waits at most that long for it. ``idle``
+    (`PacedClock.wait_next`'s) runs the middleware's callbacks in the ticking thread while
+    it waits, so that no other thread holds the lock when a tick wakes. Returns the run's
+    (wall start, wall end), monotonic."""
     gc.collect()
     gc.freeze()
     gc.disable()
@@ -256,7 +259,7 @@ def run_paced(clock: PacedClock, stop: threading.Event, n_ticks: int | None, tic
         wall_start = time.monotonic()
         k = 0
         while not stop.is_set() and (n_ticks is None or k < n_ticks):
-            if not clock.wait_next(stop):
+            if not clock.wait_next(stop, idle):
                 break
             t = clock.begin()
             out = tick(k)

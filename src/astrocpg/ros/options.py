@@ -95,6 +95,25 @@ def rtf_command(config: str, main: str) -> Callable[[argparse.Namespace], int]:
     return run
 
 
+def add_cpg_node_options(c: argparse.ArgumentParser) -> None:
+    """The flags of both CPG nodes (`ros cpg`, `ros2 cpg`) that mean the same and take
+    strings: the schedule, the stats and log files, --realtime and --senses."""
+    c.add_argument("--schedule", default=None,
+                   help='input-rate schedule by simulated time, used until a rate arrives on the '
+                        'input topic: "walk", "30", or "0:20,20:30,40:45"')
+    c.add_argument("--stats", default=None, help="write per-iteration timing: FILE.json (+ FILE.npz)")
+    c.add_argument("--log", default=None, help="write targets, counts and rates per tick: FILE.npz")
+    c.add_argument("--realtime", action="store_true",
+                   help="paced: ask for the SCHED_FIFO real-time policy for the ticking thread (root or "
+                        "CAP_SYS_NICE; otherwise it says so and runs at normal priority). Off by default")
+    c.add_argument("--senses", default="off", help=SENSES_HELP)
+
+
+def add_sim_node_log(s: argparse.ArgumentParser) -> None:
+    """Both simulator nodes' trajectory log."""
+    s.add_argument("--log", default=None, help="write the trajectory per tick: FILE.npz (+ FILE.json)")
+
+
 def add_terrain(p: argparse.ArgumentParser) -> None:
     p.add_argument("--terrain", default=None, metavar="SPEC",
                    help="the ground: flat (default), rough:H_MM, slope:DEG or steps:H_MM (docs/terrain.md)")

@@ -29,6 +29,7 @@ import math
 import threading
 import time
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -37,6 +38,9 @@ from ..cpg.params import TICK_S
 PERIOD_S = TICK_S  # one control tick, 10 ms (defined once, in the parameter set's timing)
 PERIOD_NS = round(TICK_S * 1e9)
 RATE_HZ = 1.0 / TICK_S
+#: How long before a deadline the paced loop stops running other work (`PacedClock.wait_next`'s
+#: ``idle``): a callback that starts just before it still ends before the tick.
+IDLE_MARGIN_S = 0.001
 
 
 def tick_to_nsec(k: int, period_ns: int = PERIOD_NS) -> int:
@@ -139,8 +143,13 @@ class PacedClock:
         self.t0 = time.perf_counter()
         self.k = 0
 
-    def wait_next(self, stop: threading.Event | None = None) -> bool:
-        """Sleep until the next deadline; False if `stop` was set meanwhile."""
+    def wait_next(self, stop: threading.Event | None = None,
+                  idle: Callable[[float], None] | None = None) -> bool:
+        """Sleep until the next deadline; False if `stop` was set meanwhile.
+
+        ``idle(timeout_s)``: work that may fill the wait (a middleware's callbacks), called
+        with at most the time left until `IDLE_MARGIN_S` before the deadline; it may return
+        early and is then called again. The last margin is slept and spun as without it."""
         if self.t0 is None:
             self.start()
         target = self._t0() + self.k * self.period
@@ -151,7 +160,9 @@ class PacedClock:
                 return False
             if remaining <= 0:
                 break
-            if remaining > self.spin_s + 0.001:
+            if idle is not None and remaining > IDLE_MARGIN_S:
+                idle(min(remaining - IDLE_MARGIN_S, 0.05))
+            elif remaining > self.spin_s + 0.001:
                 time.sleep(min(remaining - self.spin_s, 0.05))
             elif remaining > self.spin_s:
                 time.sleep(remaining - self.spin_s)

@@ -12,8 +12,8 @@ import sys
 from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
-from ..ros.options import (OBSTACLE_HELP, SENSES_HELP, add_launch_options, add_rtf_options, add_terrain, guard,
-                           launch_command, rtf_command)
+from ..ros.options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options,
+                           add_sim_node_log, add_terrain, guard, launch_command, rtf_command)
 
 NODE_COMMANDS = ("cpg", "sim")
 
@@ -144,25 +144,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     c = sub.add_parser("cpg", help="the CPG as a ROS 2 node (rate, cmd_vel, gait, goal in; joint commands out)")
     _common(c, 0.0)
     _cpg_options(c)
-    c.add_argument("--schedule", default=None,
-                   help='input-rate schedule by simulated time, used until a rate arrives: "walk", "30", '
-                        'or "0:20,20:30,40:45"')
     c.add_argument("--initial-rate", type=float, default=DEFAULT_INITIAL_RATE_HZ,
                    help="rate (Hz) held until one arrives (parameter input_rate; default %(default)s)")
     _startup(c, "the simulator")
-    c.add_argument("--stats", default=None, help="write per-iteration timing: FILE.json (+ FILE.npz)")
-    c.add_argument("--log", default=None, help="write targets, counts and rates per tick: FILE.npz")
-    c.add_argument("--realtime", action="store_true",
-                   help="paced: ask for SCHED_FIFO for the ticking thread (root or CAP_SYS_NICE)")
+    add_cpg_node_options(c)
     _wait_for(c)
-    c.add_argument("--senses", default="off", help=SENSES_HELP)
     c.set_defaults(func=_guard(_node("cpg")))
 
     s = sub.add_parser("sim", help="the MuJoCo hexapod as a ROS 2 node (commands in; joint states, odom, TF out)")
     _common(s, 0.0)
     _startup(s, "the CPG node")
     s.add_argument("--hold", type=float, default=0.5, help="paced: seconds without a command before it says it holds")
-    s.add_argument("--log", default=None, help="write the trajectory per tick: FILE.npz (+ FILE.json)")
+    add_sim_node_log(s)
     s.add_argument("--max-speed", type=float, default=None, metavar="X",
                    help="lockstep: at most X times real time (the trajectory is the same)")
     add_terrain(s)

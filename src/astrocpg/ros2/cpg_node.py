@@ -17,6 +17,7 @@ a bad value is refused with its reason).
 
 from __future__ import annotations
 
+import threading
 import time
 from typing import TYPE_CHECKING, Any
 
@@ -64,10 +65,6 @@ class Cpg2Node(Node2Base):
         self.timeout_s, self.startup_timeout_s = timeout_s, startup_timeout_s
         self.stats_path, self.log_path, self.realtime = stats_path, log_path, realtime
         self.wait_for = tuple(wait_for)
-        if realtime and mode == "paced":
-            # SCHED_FIFO priorities: the ticking thread 10, the callbacks' thread 9, the
-            # middleware's own threads 5.
-            self.spin_fifo = 9
         self.joint_names, self.motor_names = self.core.joint_names, self.core.motor_names
         node.declare_parameter("joint_names", list(self.joint_names))
         node.declare_parameter("motor_names", list(self.motor_names))
@@ -122,6 +119,7 @@ class Cpg2Node(Node2Base):
                                   [Float64() for _ in self.joint_names], bundle, counts_msg, Float64(),
                                   paced=self.mode == "paced")
         self.clock = PacedClock()
+        self.python_threads: int | None = None
 
     # -- callbacks (the executor's thread) ----------------------------------------------------
     def _warn(self, w) -> None:
@@ -205,6 +203,8 @@ class Cpg2Node(Node2Base):
     def tick(self, k: int, stamp) -> TickOut:
         out = self.core.step(k)
         self.outputs.publish(out, stamp)
+        if k == 1:  # the Python threads a tick could wait for (paced: this one only)
+            self.python_threads = threading.active_count()
         return out
 
     def run_paced(self) -> None:
@@ -215,9 +215,10 @@ class Cpg2Node(Node2Base):
             self.stop.wait(0.02)
         self.wait_others()
         ros_clock = self.node.get_clock()
+        self.take_over_spinning()
         self.wall_start, self.wall_end = run_paced(self.clock, self.stop, self.n_ticks,
                                                    lambda k: self.tick(k, ros_clock.now().to_msg()),
-                                                   self.outputs.after_tick, self._check_sim)
+                                                   self.outputs.after_tick, self._check_sim, idle=self.spin_for)
 
     def run_lockstep(self) -> None:
         if not self.wait_matched("the simulator", self.pub_bundle, self.sub_clock, self.startup_timeout_s):
@@ -242,7 +243,8 @@ class Cpg2Node(Node2Base):
         return self.core.ticks_done
 
     def summary(self) -> dict:
-        return {**self.base_summary(self.ticks_done), **self.outputs.summary()}
+        return {**self.base_summary(self.ticks_done), **self.outputs.summary(),
+                "python_threads_while_ticking": self.python_threads}
 
     def write_outputs(self) -> None:
         self.core.write_outputs(self.stats_path, self.log_path, self.clock, self.summary())

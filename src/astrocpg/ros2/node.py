@@ -1,7 +1,9 @@
 """The part of the ROS 2 CPG and simulator nodes that is the same for both: rclpy set up
 with an executor spinning in its own thread (the callbacks), the ticking loop in the
 main thread, a stop event set by SIGINT/SIGTERM/SIGHUP, the lockstep start-up (the peer
-matched both ways before tick 0) and the per-tick wait for the peer."""
+matched both ways before tick 0) and the per-tick wait for the peer. A paced loop takes
+the callbacks over (`take_over_spinning`, `spin_for`): they then run in its waits, and
+the process has one Python thread while it ticks."""
 
 from __future__ import annotations
 
@@ -45,7 +47,6 @@ class Node2Base:
     clock: PacedClock
     pubs: list = []
     wait_for: tuple[str, ...] = ()  # node names to see in the graph before tick 0
-    spin_fifo: int | None = None  # SCHED_FIFO priority of the callbacks' thread (with --realtime)
 
     def __init__(self, name: str, overrides: dict[str, Any] | None = None, use_sim_time: bool = False,
                  middleware_fifo: int | None = None):
@@ -76,6 +77,7 @@ class Node2Base:
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
         self._spin = threading.Thread(target=self._spin_loop, daemon=True)
+        self._handover = threading.Event()  # set: the spinning thread ends, the ticking thread spins
         self.wall_start: float | None = None
         self.wall_end: float | None = None
 
@@ -85,16 +87,29 @@ class Node2Base:
     def _spin_loop(self) -> None:
         from rclpy.executors import ExternalShutdownException
 
-        if self.spin_fifo is not None:
-            # The callbacks' thread holds the interpreter lock while it runs; at normal
-            # priority on a loaded machine it can be preempted holding it, and the
-            # real-time ticking thread then waits for it. Just below the ticking thread.
-            set_fifo(self.spin_fifo)
         try:
-            while self.rclpy.ok() and not self.stop.is_set():
-                self.executor.spin_once(timeout_sec=0.05)
+            while self.rclpy.ok() and not self.stop.is_set() and not self._handover.is_set():
+                self.executor.spin_once(timeout_sec=0.01)
         except ExternalShutdownException:
             pass
+
+    def take_over_spinning(self) -> None:
+        """From now on the calling thread runs the callbacks (`spin_for`): the spinning thread
+        ends. A paced loop calls it before tick 0: a second Python thread that holds the
+        interpreter lock when a tick wakes (running a callback) delays the tick, and on a
+        busy machine a preempted holder delays it by whole scheduler slices."""
+        self._handover.set()
+        if self._spin.is_alive():
+            self._spin.join()
+
+    def spin_for(self, timeout_s: float) -> None:
+        """Run the callbacks that are ready, waiting up to `timeout_s` for one (`PacedClock.wait_next`'s idle)."""
+        from rclpy.executors import ExternalShutdownException
+
+        try:
+            self.executor.spin_once(timeout_sec=timeout_s)
+        except ExternalShutdownException:
+            self.request_stop("rclpy shut down")
 
     def _on_signal(self, signum, _frame) -> None:
         self.request_stop(f"signal {signal.Signals(signum).name}")

@@ -22,6 +22,15 @@ the loop: its ``results.csv`` and ``speeds.csv`` hashes are still the old loop's
 ``python tests/test_loop_hashes.py --record`` rewrites the file; it was run with the code
 before the change on the import path (``PYTHONPATH=<that tree>/src``), so the hashes
 are the old loops' behaviour, with the same keys left out.
+
+The bytes depend on the CPU's instruction set. Those hashes were made on an Intel Xeon
+with AVX-512. On an AMD EPYC without it (2026-12-24), on the same code, the rough
+walks' ``ticks.csv`` differed in bytes and two walks' summaries (their ticks the same), while every
+other file was the same. Numpy, for one, picks its vector code by the CPU. A CPU class
+with a record of its own in ``tests/data/loop_hashes_by_cpu.json`` is checked against it
+(`cpu_class`). The AMD record was made with ``--record-cpu`` from the code whose hashes
+had matched the old loops' on the Intel machine (the merged loop, commit 391c17b). On
+that class the test is then a check against that code's own output, not the old loops'.
 """
 
 from __future__ import annotations
@@ -37,6 +46,7 @@ from typing import Any, Callable
 import pytest
 
 HASHES = Path(__file__).resolve().parent / "data" / "loop_hashes.json"
+BY_CPU = HASHES.with_name("loop_hashes_by_cpu.json")
 SEEDS = (1, 2, 3)
 #: Wall-clock figures: they differ between any two runs of the same code.
 VOLATILE = frozenset({"real_time_factor", "timing_s", "executor", "wall_s"})
@@ -132,16 +142,37 @@ def case_hashes(case: str, seed: int, tmp: Path) -> dict[str, str]:
     return {name: h(out / name) for name, h in files.items()}
 
 
+def cpu_class() -> str:
+    """The CPU's vendor and whether numpy uses AVX-512 on it: what the recorded bytes
+    were seen to depend on (see the module's docstring)."""
+    from numpy._core._multiarray_umath import __cpu_features__ as features
+
+    vendor = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("vendor_id"):
+                vendor = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{vendor}-{'avx512' if features.get('AVX512F') else 'no-avx512'}"
+
+
+def recorded_hashes(case: str, seed: int) -> dict[str, str]:
+    """This CPU class's record where it has one, else the old loops' (made on AVX-512)."""
+    own = json.loads(BY_CPU.read_text()).get(cpu_class(), {}) if BY_CPU.exists() else {}
+    return own.get(case, {}).get(str(seed)) or json.loads(HASHES.read_text())[case][str(seed)]
+
+
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("case", list(CASES))
 def test_the_loop_reproduces_the_recorded_runs(case: str, seed: int, tmp_path: Path) -> None:
-    recorded = json.loads(HASHES.read_text())[case][str(seed)]
-    assert case_hashes(case, seed, tmp_path) == recorded
+    assert case_hashes(case, seed, tmp_path) == recorded_hashes(case, seed), f"CPU class {cpu_class()}"
 
 
 def test_the_hashes_see_a_changed_tick(tmp_path: Path) -> None:
     """The check can fail: one changed digit in ticks.csv changes its hash."""
-    recorded = json.loads(HASHES.read_text())["walk_schedule"]["1"]
+    recorded = recorded_hashes("walk_schedule", 1)
     _walk_schedule(1, tmp_path / "w")
     p = tmp_path / "w" / "ticks.csv"
     assert file_hash(p) == recorded["ticks.csv"]
@@ -162,7 +193,28 @@ def record() -> None:
     HASHES.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
 
 
+def record_cpu() -> None:
+    """This CPU class's own record: the cases whose hashes differ here from the main record."""
+    import tempfile
+
+    main = json.loads(HASHES.read_text())
+    by_cpu = json.loads(BY_CPU.read_text()) if BY_CPU.exists() else {}
+    own: dict[str, dict[str, dict[str, str]]] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for case in CASES:
+            for s in SEEDS:
+                h = case_hashes(case, s, Path(tmp))
+                if h != main[case][str(s)]:
+                    own.setdefault(case, {})[str(s)] = h
+            print(case, sorted(own.get(case, {})), flush=True)
+    by_cpu[cpu_class()] = own
+    BY_CPU.write_text(json.dumps(by_cpu, indent=1, sort_keys=True) + "\n")
+
+
 if __name__ == "__main__":
-    if sys.argv[1:] != ["--record"]:
-        sys.exit("usage: python tests/test_loop_hashes.py --record")
-    record()
+    if sys.argv[1:] == ["--record"]:
+        record()
+    elif sys.argv[1:] == ["--record-cpu"]:
+        record_cpu()
+    else:
+        sys.exit("usage: python tests/test_loop_hashes.py --record | --record-cpu")

@@ -159,6 +159,24 @@ class WalkRecorder:
 
 
 @numba.njit(cache=True, nogil=True)
+def _record_state(k, row, c_targets, c_act, c_qpos, c_qvel, c_com, counts_out, counts, targets, qpos, qvel, act,
+                  com, torso):  # pragma: no cover
+    """The part of a tick's row both recorders write alike: targets, actuator forces, the
+    counts, qpos, qvel and the torso's centre of mass (``c_*``: the columns' starts)."""
+    for i in range(targets.shape[0]):
+        row[c_targets + i] = targets[i]
+        row[c_act + i] = act[i]
+    for i in range(counts_out.shape[1]):
+        counts_out[k, i] = counts[i]
+    for i in range(qpos.shape[0]):
+        row[c_qpos + i] = qpos[i]
+    for i in range(qvel.shape[0]):
+        row[c_qvel + i] = qvel[i]
+    row[c_com] = com[torso, 0]
+    row[c_com + 1] = com[torso, 1]
+
+
+@numba.njit(cache=True, nogil=True)
 def _record_tick(k, rows, lay, t, rate, heading, height, fallen, contacts_out, contacts, counts_out, counts,
                  forces, force_adr, targets, qpos, qvel, act, com, torso, xpos, feet):  # pragma: no cover
     """One tick's row of the table (columns from ``lay``: scalars, forces, targets, qpos,
@@ -172,17 +190,8 @@ def _record_tick(k, rows, lay, t, rate, heading, height, fallen, contacts_out, c
     for i in range(contacts_out.shape[1]):
         contacts_out[k, i] = contacts[i]
         row[lay[1] + i] = forces[force_adr[i]]
-    for i in range(targets.shape[0]):
-        row[lay[2] + i] = targets[i]
-        row[lay[5] + i] = act[i]
-    for i in range(counts_out.shape[1]):
-        counts_out[k, i] = counts[i]
-    for i in range(qpos.shape[0]):
-        row[lay[3] + i] = qpos[i]
-    for i in range(qvel.shape[0]):
-        row[lay[4] + i] = qvel[i]
-    row[lay[6]] = com[torso, 0]
-    row[lay[6] + 1] = com[torso, 1]
+    _record_state(k, row, lay[2], lay[5], lay[3], lay[4], lay[6], counts_out, counts, targets, qpos, qvel, act,
+                  com, torso)
     for f in range(feet.shape[0]):
         row[lay[7] + 2 * f] = xpos[feet[f], 0]
         row[lay[7] + 2 * f + 1] = xpos[feet[f], 1]
@@ -215,18 +224,8 @@ def _record_measured(k, rows, ix, t, rate, contacts_out, counts_out, counts, sd,
         f = sd[ix[11 + i]]
         contacts_out[k, i] = f > CONTACT_FORCE_N
         row[ix[1] + i] = f
-    for i in range(targets.shape[0]):
-        row[ix[2] + i] = targets[i]
-        row[ix[5] + i] = act[i]
-    for i in range(counts_out.shape[1]):
-        counts_out[k, i] = counts[i]
-    for i in range(qpos.shape[0]):
-        row[ix[3] + i] = qpos[i]
-    for i in range(qvel.shape[0]):
-        row[ix[4] + i] = qvel[i]
-    torso_b = ix[8]
-    row[ix[6]] = com[torso_b, 0]
-    row[ix[6] + 1] = com[torso_b, 1]
+    _record_state(k, row, ix[2], ix[5], ix[3], ix[4], ix[6], counts_out, counts, targets, qpos, qvel, act,
+                  com, ix[8])
     for f in range(nf):
         g = ix[11 + nf + f]
         row[ix[7] + 2 * f] = xpos[g, 0]

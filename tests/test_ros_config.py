@@ -196,5 +196,6 @@ def test_the_rtf_summary_is_one_function_for_both_versions(tmp_path, monkeypatch
         assert (s["iterations"], s["p99_ms"], s["duration_s"], s["seed"], s["realtime"]) == (100, 1.5, 12.0, 3, True)
         assert s["headroom_twc_over_texec"] == pytest.approx(10 / 0.6) and s["sim_distance_m"] == 0.5
         assert s["lockstep_real_time_factor"] == 4.25 and s.get("middleware") == mw
+        assert s["cpu_steal_s"] is None or s["cpu_steal_s"] >= 0.0  # the machine's, over the paced launch
         assert json.loads((d / "summary.json").read_text()) == s
         assert (d / "rtf.png").stat().st_size > 0 and len((d / "iterations.csv").read_text().splitlines()) == 101

@@ -162,6 +162,22 @@ def test_paced_clock_fills_its_waits_with_idle_work_but_never_its_last_margin(fa
     assert clk.stats.misses == 0
 
 
+def test_cpu_steal_reads_proc_stat(tmp_path, monkeypatch):
+    """The hypervisor's steal: the 8th number of /proc/stat's cpu line over the clock ticks."""
+    import builtins
+    import os
+
+    from astrocpg.ros.rtf_figure import cpu_steal_s
+
+    stat = tmp_path / "stat"
+    stat.write_text("cpu  100 0 50 9000 3 0 2 250 0 0\ncpu0 50 0 25 4500 1 0 1 125 0 0\n")
+    real_open = builtins.open
+    monkeypatch.setattr(builtins, "open", lambda f, *a, **k: real_open(stat if f == "/proc/stat" else f, *a, **k))
+    assert cpu_steal_s() == pytest.approx(250 / os.sysconf("SC_CLK_TCK"))
+    stat.write_text("intr 1 2 3\n")
+    assert cpu_steal_s() is None
+
+
 def test_iteration_summary_fields():
     st = IterationStats()
     for i in range(100):

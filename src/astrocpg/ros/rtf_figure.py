@@ -16,6 +16,9 @@ Definitions (docs/ros.md):
 * deadline miss: an iteration that ends after its 10 ms slot;
 * real_time_factor: simulated time over wall time of the run (1.0 when paced and on
   time; above 1 in lockstep means faster than real time);
+* cpu_steal_s: CPU time the hypervisor took from the machine's CPUs during the paced
+  launch (a virtual machine's /proc/stat; None elsewhere): a tick whose CPU is taken
+  waits, whatever its priority;
 * paper_rtf_texec_over_twc: the paper's RTF = t_exec / t_wc with t_wc = 10 ms, averaged
   over the iterations; its inverse, headroom_twc_over_texec, is how many times faster
   than its 10 ms budget an iteration runs.
@@ -66,7 +69,9 @@ def measure_rtf(launch: Callable[[C, StopFlag], LaunchResult], paced: C, lockste
     ``middleware``: the summary's ``middleware`` entry (the CPG node's own word first)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    steal0 = cpu_steal_s()
     res = launch(paced, stop)
+    steal1 = cpu_steal_s()
     if not res.ok or not res.cpg:
         raise RuntimeError(f"the paced run failed (exit codes {res.exit_codes}); logs in {paced.out_dir}")
     arr = np.load(Path(str(paced.out_dir)) / "cpg_stats.npz")
@@ -91,6 +96,7 @@ def measure_rtf(launch: Callable[[C, StopFlag], LaunchResult], paced: C, lockste
     if middleware is not None:
         summary["middleware"] = c.get("middleware", middleware)
     summary["sim_distance_m"] = res.sim.get("final_position", [None])[0] if res.sim else None
+    summary["cpu_steal_s"] = steal1 - steal0 if steal0 is not None and steal1 is not None else None
     stop.check()
     if lockstep is not None:
         ls = launch(lockstep, stop)
@@ -103,6 +109,21 @@ def measure_rtf(launch: Callable[[C, StopFlag], LaunchResult], paced: C, lockste
                header="wall_time_s,t_exec_ms", comments="", fmt="%.6f")
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     return summary
+
+
+def cpu_steal_s() -> float | None:
+    """CPU time the hypervisor took from this virtual machine's CPUs so far, all CPUs
+    summed (/proc/stat's steal), in s; None where there is no such count. A tick cannot
+    run while its CPU is taken, whatever its priority: the paced run's steal is in its
+    summary (``cpu_steal_s``)."""
+    import os
+
+    try:
+        with open("/proc/stat") as f:
+            fields = f.readline().split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK") if fields[0] == "cpu" and len(fields) > 8 else None
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 def report_rtf(run: Callable[[], dict[str, Any]], who: str, out_dir: str, label: str = "") -> int:
@@ -122,7 +143,8 @@ def print_rtf(s: dict[str, Any], out_dir: str, label: str = "") -> None:
     print(f"[rtf] {label}{s['iterations']} iterations: p50 {s['p50_ms']:.3f} ms, p99 {s['p99_ms']:.3f} ms, "
           f"max {s['max_ms']:.3f} ms, {s['deadline_misses']} deadline misses; sim/wall "
           f"{s['real_time_factor']:.3f}; t_exec/t_wc {s['paper_rtf_texec_over_twc']:.4f}"
-          + (f"; lockstep sim/wall {s['lockstep_real_time_factor']:.2f}" if "lockstep_real_time_factor" in s else ""))
+          + (f"; lockstep sim/wall {s['lockstep_real_time_factor']:.2f}" if "lockstep_real_time_factor" in s else "")
+          + (f"; CPU steal {s['cpu_steal_s']:.2f} s" if s.get("cpu_steal_s") is not None else ""))
     print(f"[rtf] wrote {Path(out_dir) / 'summary.json'} and {Path(out_dir) / 'rtf.png'}")
 
 

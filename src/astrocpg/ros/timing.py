@@ -76,6 +76,7 @@ class IterationStats:
     lateness_s: list = field(default_factory=list)  # wake-up time minus scheduled time
     misses: int = 0
     miss_iterations: list = field(default_factory=list)
+    t0_s: float = math.nan  # the run's t0 on the monotonic clock (time.perf_counter), to line up other logs
 
     def record(self, start: float, exec_time: float, lateness: float, missed: bool) -> None:
         if missed:
@@ -117,6 +118,7 @@ class IterationStats:
             "exec_s": np.asarray(self.exec_s),
             "start_s": np.asarray(self.start_s),
             "lateness_s": np.asarray(self.lateness_s),
+            "t0_s": np.float64(self.t0_s),
         }
 
 
@@ -140,7 +142,7 @@ class PacedClock:
         self._scheduled = 0.0
 
     def start(self) -> None:
-        self.t0 = time.perf_counter()
+        self.t0 = self.stats.t0_s = time.perf_counter()
         self.k = 0
 
     def wait_next(self, stop: threading.Event | None = None,

@@ -291,17 +291,11 @@ def ratio_fmt(x: float) -> str:
 
 
 def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from machine import cpu_model  # benchmarks/machine.py
+
     import numba
 
-    return f"{cpu}, {os.cpu_count()} CPUs, Python {platform.python_version()}, numba {numba.__version__}"
+    return f"{cpu_model()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, numba {numba.__version__}"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -20,22 +20,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import threading
 import time
 from pathlib import Path
 
 import numpy as np
 
-
-def cpu_model() -> str:
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
+from machine import cpu_model  # benchmarks/machine.py
 
 
 def steal_ticks() -> int:

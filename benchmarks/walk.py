@@ -23,7 +23,6 @@ only path.
 from __future__ import annotations
 
 import argparse
-import platform
 import time
 
 import numpy as np
@@ -32,16 +31,7 @@ from astrocpg.cpg.schedule import RateSchedule
 from astrocpg.loop import TICK_S, WalkLog, run_walk
 from astrocpg.robot import Hexapod
 
-
-def cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
+from machine import cpu_model  # benchmarks/machine.py
 
 
 def physics_alone(targets: np.ndarray) -> tuple[float, float]:

@@ -23,14 +23,16 @@ the loop: its ``results.csv`` and ``speeds.csv`` hashes are still the old loop's
 before the change on the import path (``PYTHONPATH=<that tree>/src``), so the hashes
 are the old loops' behaviour, with the same keys left out.
 
-The bytes depend on the CPU's instruction set. Those hashes were made on an Intel Xeon
-with AVX-512. On an AMD EPYC without it (2026-12-24), on the same code, the rough
-walks' ``ticks.csv`` differed in bytes and two walks' summaries (their ticks the same), while every
-other file was the same. Numpy, for one, picks its vector code by the CPU. A CPU class
-with a record of its own in ``tests/data/loop_hashes_by_cpu.json`` is checked against it
-(`cpu_class`). The AMD record was made with ``--record-cpu`` from the code whose hashes
-had matched the old loops' on the Intel machine (the merged loop, commit 391c17b). On
-that class the test is then a check against that code's own output, not the old loops'.
+Two things besides the code change the bytes. MuJoCo's version: 4.2 walks differently on
+height fields, so the project stays on 4.1.0 (pyproject.toml), with which the old loops'
+rough walks are reproduced byte for byte on both machines below. And the machine: those
+hashes were made on an Intel Xeon with AVX-512; on an AMD EPYC without it (2026-12-24,
+same code, same MuJoCo, numpy 2.3.5, 2.4.5 and 2.4.6 alike) two command walks' summaries
+differ while their ``ticks.csv`` is the same, so the difference is in the summary's
+arithmetic (numpy, for one, picks its vector code by the CPU), not in the loop. A CPU class
+with a record of its own in ``tests/data/loop_hashes_by_cpu.json`` (`cpu_class`) is checked
+against it for those cases; the AMD record was made with ``--record-cpu`` from the code
+whose hashes had matched the old loops' on the Intel machine (the merged loop, 391c17b).
 """
 
 from __future__ import annotations

@@ -281,6 +281,25 @@ class SensesParams:
                                 "extension, the heading held by the veto alone)", lo=0.0, hi=0.4)
     stroke_tolerance: int = doc("XF (XE) spikes for the full extra stroke forward (back); the leg's own E_C (F_C) "
                                 "spikes release it as fast", lo=1, hi=1000)
+    # the stroke extension's fault gate: only a failed coxa servo lets the extension act
+    fault_hz_per_rad: float = doc("coxa error magnitude (the cerr inputs): Hz per rad of |commanded - measured| coxa "
+                                  "angle above fault_floor_rad (0: no cerr inputs and no fault gate, the stroke "
+                                  "extension acts wherever the hold steers)", lo=0.0, hi=1000000.0)
+    fault_floor_rad: float = doc("coxa error magnitude (rad) that gives no cerr spikes: above a healthy servo's lag "
+                                 "at the end of a stroke, below a stuck one's", lo=0.0, hi=3.0)
+    sustain: Registers = doc("SE: per coxa, a counter of its cerr spikes that its negative bias empties while they "
+                             "stop: it fires once the error has stayed above the floor for vth / (w - bias) steps "
+                             "(a stuck servo's whole stroke hold; a healthy servo's lag decays sooner)")
+    w_sustain: int = doc("cerr input -> SE", rng=R.WEIGHT_MANT)
+    fault_memory: Registers = doc("FL / FR: leaky integrators (a few s) of the SE spikes of the left / right coxae; their flag (v > vth) "
+                                  "is the fault gate: a servo has failed")
+    w_fault: int = doc("SE -> its side's FL or FR", rng=R.WEIGHT_MANT)
+    fault_relay: Registers = doc("SL / SR: AND(FL) / AND(FR) relays of TR / TL: the steer spikes that charge the "
+                                 "lagging side's VF / VE, passed only while the fault gate is open")
+    w_fault_relay: int = doc("TR -> SL, TL -> SR", rng=R.WEIGHT_MANT)
+    w_stroke_damp: int = doc("TL -| VF / VE of the left legs, TR -| those of the right legs: steering back the other "
+                             "way discharges the extension, so the heading does not settle past the command "
+                             "(the overshoot; 0: none)", rng=R.WEIGHT_MANT)
     # danger: the obstacle loop
     danger_near_m: float = doc("danger: clearance (m, obstacle surface to torso centre) at which the danger "
                                "input runs at max_hz", lo=0.0, hi=10.0)

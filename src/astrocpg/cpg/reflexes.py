@@ -49,7 +49,7 @@ from ..anatomy import JOINTS, LEGS, MOTOR_NEURONS, OPPOSITE
 from ..errors import AstrocpgError
 from ..loihi import Emulator, Join, Network
 from .params import REGISTER_DEFAULTS, Registers, SensesParams
-from .senses import BodyReading, SensesConfig, input_names, sense_seed
+from .senses import COXA_ERR_INPUTS, BodyReading, SensesConfig, fault_gate_on, input_names, sense_seed
 
 #: The legs on the same side, front to hind.
 SIDE_ORDER: dict[str, tuple[str, ...]] = {"L": ("LF", "LM", "LH"), "R": ("RF", "RM", "RH")}
@@ -93,7 +93,7 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
         return
     names = input_names(p, config)
     for name in names:
-        net.add_input(name, rate_hz=0.0, seed=sense_seed(seed, name))
+        net.add_input(name, rate_hz=0.0, seed=sense_seed(seed, name))  # (cerr inputs: their own seeds too)
 
     def syn(pre: str, posts: list[str], w: int, exp: int = 0, delay: int = 0) -> None:
         net.add_synapse(pre, posts, w, exp=exp, delay=delay)
@@ -219,10 +219,10 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
         for t in turn_inputs:  # and no steering of its own meanwhile
             syn(t, ["TL", "TR"], -255, 7)
         if p.stroke_max_rad > 0.0:
-            add_stroke_extension(net, p)
+            add_stroke_extension(net, p, fault_gate=fault_gate_on(p, config))
 
 
-def add_stroke_extension(net: Network, p: SensesParams) -> None:
+def add_stroke_extension(net: Network, p: SensesParams, *, fault_gate: bool = False) -> None:
     """The heading hold's second arm: the lagging side's legs take longer coxa strokes.
 
     The veto alone holds a heading by shortening the other side's strokes, so a robot
@@ -234,9 +234,40 @@ def add_stroke_extension(net: Network, p: SensesParams) -> None:
     at each such step and fire when it crosses threshold: a share VF / vth of one extra
     spike per coxa spike, in the stroke's own direction, so the extra stroke is graded by
     the steering and symmetric fore and aft. The decoder integrates XF - XE into an extra
-    coxa angle within +-``stroke_max_rad``."""
+    coxa angle within +-``stroke_max_rad``.
+
+    With ``fault_gate`` (``fault_hz_per_rad`` > 0) the extension acts only once a coxa servo
+    has failed: rough ground, a bank or a slope also keep the hold steering one way, and
+    there the longer strokes made the robot fall. A coxa's error alone does not tell a
+    failed servo (a healthy one lags as far behind the stroke's fast phase), but how long
+    it lasts does: after each stroke the command holds still, a healthy servo catches up
+    within some 100 ms while a stuck one's error stays. Per coxa ``SE`` counts its cerr
+    spikes (the error above ``fault_floor_rad``) and its negative bias empties it while they
+    stop, so it fires only when the error has lasted a whole hold; ``FL`` / ``FR`` (leaky, a
+    few s) integrate the SE spikes of their side's coxae and their flag opens ``SL = AND(FL)``
+    and ``SR = AND(FR)``, the relays through which TR / TL charge that side's VF / VE. A
+    failed coxa makes its own side lag, so only that side's strokes grow: with both sides
+    open, a strong extension rocked the heading from one side to the other.
+    ``w_stroke_damp`` lets the other steer neuron discharge VF / VE (TL those of the left
+    legs): a stuck leg rocks the heading a few degrees each step, and its swings past the
+    deadband on the lagging side kept the extension charged while the heading was already
+    past the command on the other (it settled there: the overshoot)."""
     def syn(pre: str, posts: list[str], w: int, exp: int = 0) -> None:
         net.add_synapse(pre, posts, w, exp=exp)
+
+    drive = {"TR": "TR", "TL": "TL"}
+    if fault_gate:
+        for leg in LEGS:
+            net.add_compartment(f"SE_{leg}", threshold="spike", **p.sustain.as_kwargs())
+            syn(f"cerr_{leg}", [f"SE_{leg}"], p.w_sustain)
+        for steer, fm, relay in (("TR", "FL", "SL"), ("TL", "FR", "SR")):
+            net.add_compartment(fm, threshold="pass", **p.fault_memory.as_kwargs())
+            net.add_compartment(relay, threshold="spike", join=Join("and", dendrites=(fm,)), **p.fault_relay.as_kwargs())
+            syn(steer, [relay], p.w_fault_relay)
+            drive[steer] = relay
+        for leg in LEGS:  # a failed coxa opens its own side's extension only (that side lags)
+            syn(f"SE_{leg}", [f"F{leg[0]}"], p.w_fault)
+        assert all(n in net.inputs for n in COXA_ERR_INPUTS), "the fault gate reads the cerr inputs"
 
     for steer, sidechar in (("TR", "L"), ("TL", "R")):
         legs = [leg for leg in LEGS if leg[0] == sidechar]
@@ -247,7 +278,11 @@ def add_stroke_extension(net: Network, p: SensesParams) -> None:
                 net.add_compartment(v, threshold="pass", **p.boost.as_kwargs())
                 net.add_compartment(x, threshold="spike", join=Join("pass", gate=g, value=v), **p.stroke.as_kwargs())
                 syn(f"{motor}_{leg}", [g], p.w_stroke_window)
-        syn(steer, [f"V{d}_{leg}" for leg in legs for d in ("F", "E")], p.w_boost)
+        syn(drive[steer], [f"V{d}_{leg}" for leg in legs for d in ("F", "E")], p.w_boost)
+        if p.w_stroke_damp:
+            # TR charges the left legs' extension; TL, steering back the other way, discharges it
+            back = "TL" if steer == "TR" else "TR"
+            syn(back, [f"V{d}_{leg}" for leg in legs for d in ("F", "E")], p.w_stroke_damp)
 
 
 class SenseLink:

@@ -7,7 +7,9 @@ signal for the next tick's T_epoch steps. Foot load, tracking error, roll and pi
 
     rate_hz = min(max_hz, gain * max(0, signal - floor))
 
-with the gains and floors of the parameter set's ``[senses]`` section. The yaw rate is
+with the gains and floors of the parameter set's ``[senses]`` section (the coxa error
+magnitudes of the stroke extension's fault gate, ``cerr_<leg>``, likewise from
+|commanded - measured|, both directions in one input). The yaw rate is
 **event coded** (send-on-delta, as an incremental encoder does): the host integrates it,
 and each time the body has turned ``yaw_event_rad`` further one way, that way's input
 runs one tick at 1000 Hz, i.e. exactly T_epoch spikes (a Poisson input at 1000 Hz fires at
@@ -49,6 +51,10 @@ TILT_INPUTS: tuple[str, ...] = ("roll_pos", "roll_neg", "pitch_pos", "pitch_neg"
 YAW_INPUTS: tuple[str, ...] = ("yaw_left", "yaw_right")
 #: Every sense input, in a fixed order (an input's seed comes from its place here).
 SENSE_INPUTS: tuple[str, ...] = (*LOAD_INPUTS, *ERR_INPUTS, *TILT_INPUTS, *YAW_INPUTS)
+#: The coxa error magnitudes of the stroke extension's fault gate (``fault_hz_per_rad`` > 0):
+#: |commanded - measured| of each coxa, both directions in one input. Not in SENSE_INPUTS, so
+#: every other input's seed is as it was; their seeds follow the danger inputs'.
+COXA_ERR_INPUTS: tuple[str, ...] = tuple(f"cerr_{leg}" for leg in LEGS)
 #: The inputs each reflex reads.
 REFLEX_INPUTS: dict[str, tuple[str, ...]] = {
     "elevator": (*LOAD_INPUTS, *ERR_INPUTS),
@@ -63,12 +69,21 @@ def input_names(params: SensesParams, config: SensesConfig) -> tuple[str, ...]:
     names = config.inputs
     if params.pitch_hz_per_rad == 0.0:
         names = tuple(n for n in names if not n.startswith("pitch_"))
+    if fault_gate_on(params, config):
+        names = (*names, *COXA_ERR_INPUTS)
     return names
+
+
+def fault_gate_on(params: SensesParams, config: SensesConfig) -> bool:
+    """Whether the network has the stroke extension's fault gate (and so the cerr inputs)."""
+    return "heading" in config and params.stroke_max_rad > 0.0 and params.fault_hz_per_rad > 0.0
 
 
 def sense_seed(seed: int, name: str) -> int:
     """The Poisson seed of a sense input: distinct from the CPG's sensory input (``seed``)
     and the command inputs (``seed * 16 + 1000 + k``) for every seed >= 0."""
+    if name in COXA_ERR_INPUTS:  # after the danger inputs': still within the 64 numbers a seed owns
+        return (int(seed) * 64 + 5000 + len(SENSE_INPUTS) + len(DANGER_INPUTS) + COXA_ERR_INPUTS.index(name)) % 2**63
     return (int(seed) * 64 + 5000 + SENSE_INPUTS.index(name)) % 2**63
 
 
@@ -172,7 +187,7 @@ def check_senses(p: SensesParams) -> SensesParams:
     """Cross-field rules of [senses] (each field's own range is the parameter set's)."""
     if not p.danger_near_m < p.danger_far_m:
         raise AstrocpgError(param="senses.danger_far_m", value=p.danger_far_m, reason="must be more than danger_near_m")
-    for name in ("w_load_unloaded", "w_support_veto", "w_steer_veto", "w_lift_window_shut"):
+    for name in ("w_load_unloaded", "w_support_veto", "w_steer_veto", "w_lift_window_shut", "w_stroke_damp"):
         if getattr(p, name) > 0:
             raise AstrocpgError(param=f"senses.{name}", value=getattr(p, name), reason="is an inhibition: must be <= 0")
     return p
@@ -194,7 +209,10 @@ class SenseEncoder:
         self.config = config
         self.names = input_names(params, config)
         idx = {n: i for i, n in enumerate(SENSE_INPUTS)}
-        self._sel = np.array([idx[n] for n in self.names], dtype=np.intp)
+        self._sel = np.array([idx[n] for n in self.names if n in idx], dtype=np.intp)
+        # the fault gate's coxa error magnitudes, appended after the other inputs (input_names' order)
+        self._cerr = fault_gate_on(params, config)
+        self._coxa = np.array([JOINTS.index(f"{leg}_coxa") for leg in LEGS], dtype=np.intp)
         p = params
         # gains and floors per SENSE_INPUTS entry
         self._gain = np.array([p.load_hz_per_n] * len(LOAD_INPUTS) + [p.err_hz_per_rad] * len(ERR_INPUTS)
@@ -242,6 +260,10 @@ class SenseEncoder:
         elif self.yaw_turned <= -q:
             hz[ny + 1] = 1000.0
             self.yaw_turned += q
+        if self._cerr:
+            e = np.abs(np.asarray(tracking_error_rad, dtype=float)[self._coxa])
+            cerr = np.minimum(self.p.max_hz, self.p.fault_hz_per_rad * np.maximum(0.0, e - self.p.fault_floor_rad))
+            return np.concatenate([hz[self._sel], cerr])
         return hz[self._sel]
 
     def rates_for(self, m: BodyReading) -> np.ndarray:

@@ -323,8 +323,10 @@ def main(argv: list[str] | None = None) -> int:
     print(text)
     if a.out is not None:
         a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.with_suffix(".md").write_text(text + "\n")
-        a.out.with_suffix(".json").write_text(json.dumps(rows, indent=1))
+        # a name with a dot of its own (senses-1.8) keeps it: only .md / .json are a suffix here
+        base = a.out.with_suffix("") if a.out.suffix in (".md", ".json") else a.out
+        base.with_name(base.name + ".md").write_text(text + "\n")
+        base.with_name(base.name + ".json").write_text(json.dumps(rows, indent=1))
     return 0
 
 

@@ -10,12 +10,12 @@ from typing import Any
 
 import numpy as np
 
-from ..anatomy import LEGS, MOTOR_NEURONS
+from ..anatomy import JOINTS, LEGS, MOTOR_NEURONS
 from ..errors import AstrocpgError
 from .controller import CpgController
 from .gaits import GaitController, cores_needed
 from .params import CpgParams, SensesParams
-from .senses import SensesConfig, input_names, sense_seed
+from .senses import SensesConfig, fault_gate_on, input_names, sense_seed
 
 
 def _first_spike(trace: np.ndarray, after: int) -> int | None:
@@ -30,7 +30,9 @@ def reflex_latencies(params: CpgParams | None = None, seed: int = 1, rate_hz: fl
 
     The events are fed as the host feeds them (input rates set for a tick): a stumble of the
     left front foot (6 N, 80 ms into its swing), a tilt of 0.2 rad to the left, a turn of
-    the body beyond the heading deadband, an unloaded foot. ``sense_to_spike_steps``: from
+    the body beyond the heading deadband, an unloaded foot; with the stroke extension's fault
+    gate (set 1.8), a coxa (LM's) stuck 0.35 rad from its command while the hold steers
+    (its SL relay's first spike; the target: the left legs' first extra stroke). ``sense_to_spike_steps``: from
     the step of the input's first spike to the motor neuron's first spike; ``to_target_ms``:
     from the start of the tick whose inputs carry the event to the end of the tick in
     which the target changed (the host reads the counts and sets the servo target then).
@@ -146,6 +148,26 @@ def reflex_latencies(params: CpgParams | None = None, seed: int = 1, rate_hz: fl
         "sense_to_spike_steps": float(s_out - (50 * t_epoch + 1)) if s_out is not None else float("nan"),
         "to_target_ms": float("nan"),  # U vetoes its neighbours' F_T spikes
     }
+    if fault_gate_on(sp, SensesConfig.parse("heading")):
+        # the fault gate: the heading turned left and held there (TR steers all along), then LM's
+        # coxa stops following its command (0.35 rad off, a stuck servo)
+        ctl = controller("heading", ("SL.spikes",))
+        yaw = sp.yaw_event_rad / (t_epoch * p.timing.step_ms / 1000.0)
+        for k in range(100):
+            ctl.feel_signals(zeros6, zeros12, 0.0, 0.0, yaw if k < 40 else 0.0)
+            ctl.decode(ctl.step_counts(rate_hz))
+        err = zeros12.copy()
+        err[JOINTS.index("LM_coxa")] = 0.35
+        left = np.array([leg[0] == "L" for leg in LEGS])
+        changed = None
+        for k in range(100, 400):
+            ctl.feel_signals(zeros6, err, 0.0, 0.0, 0.0)
+            ctl.decode(ctl.step_counts(rate_hz))
+            d = ctl.link.decoder if ctl.link is not None else None
+            if changed is None and d is not None and (d.stroke_fwd[left] + d.stroke_back[left]).max() > 0:
+                changed = k
+        rate = min(sp.max_hz, sp.fault_hz_per_rad * (0.35 - sp.fault_floor_rad))
+        record("fault gate", ctl, 100, "cerr_LM", rate, "SL", changed)
     for v in out.values():
         steps = v["sense_to_spike_steps"]
         v["sense_to_spike_ms"] = steps * p.timing.step_ms if isinstance(steps, float) else steps

@@ -38,7 +38,9 @@ only sets the sense inputs' rates (cpg/senses.py) and decodes spike counts (eq. 
   command does. In the multi-gait network a commanded turn or backward walking blocks
   the yaw events from the integrators (BLOCK joins) and silences TL / TR meanwhile.
   With ``stroke_max_rad`` > 0, sustained steering also lengthens the lagging side's coxa strokes (`add_stroke_extension`):
-  the veto alone can only slow the leading side.
+  the veto alone can only slow the leading side. With ``fault_hz_per_rad`` > 0 (set 1.8) a
+  fault gate lets it act only once a coxa of that side has failed (an error that outlasts
+  the stroke's hold), and the other steer neuron discharges it.
 """
 
 from __future__ import annotations

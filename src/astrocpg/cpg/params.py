@@ -293,7 +293,9 @@ class SensesParams:
     w_sustain: int = doc("cerr input -> SE", rng=R.WEIGHT_MANT)
     fault_memory: Registers = doc("FL / FR: leaky integrators (a few s) of the SE spikes of the left / right coxae; their flag (v > vth) "
                                   "is the fault gate: a servo has failed")
-    w_fault: int = doc("SE -> its side's FL or FR", rng=R.WEIGHT_MANT)
+    w_fault: int = doc("SE of a front or middle coxa -> its side's FL or FR", rng=R.WEIGHT_MANT)
+    w_fault_hind: int = doc("SE of a hind coxa -> its side's FL or FR (0: a failed hind coxa leaves the gate shut; "
+                            "the veto alone holds its heading)", rng=R.WEIGHT_MANT)
     fault_relay: Registers = doc("SL / SR: AND(FL) / AND(FR) relays of TR / TL: the steer spikes that charge the "
                                  "lagging side's VF / VE, passed only while the fault gate is open")
     w_fault_relay: int = doc("TR -> SL, TL -> SR", rng=R.WEIGHT_MANT)

@@ -250,6 +250,9 @@ def add_stroke_extension(net: Network, p: SensesParams, *, fault_gate: bool = Fa
     and ``SR = AND(FR)``, the relays through which TR / TL charge that side's VF / VE. A
     failed coxa makes its own side lag, so only that side's strokes grow: with both sides
     open, a strong extension rocked the heading from one side to the other.
+    ``w_fault_hind`` (0 in set 1.8) weighs the hind coxae's SE spikes: for a stuck hind coxa
+    the veto alone keeps 0.64 of the progress, and the extension rocked the heading past
+    15 degrees there.
     ``w_stroke_damp`` lets the other steer neuron discharge VF / VE (TL those of the left
     legs): a stuck leg rocks the heading a few degrees each step, and its swings past the
     deadband on the lagging side kept the extension charged while the heading was already
@@ -268,7 +271,9 @@ def add_stroke_extension(net: Network, p: SensesParams, *, fault_gate: bool = Fa
             syn(steer, [relay], p.w_fault_relay)
             drive[steer] = relay
         for leg in LEGS:  # a failed coxa opens its own side's extension only (that side lags)
-            syn(f"SE_{leg}", [f"F{leg[0]}"], p.w_fault)
+            w = p.w_fault_hind if leg[1] == "H" else p.w_fault
+            if w:
+                syn(f"SE_{leg}", [f"F{leg[0]}"], w)
         assert all(n in net.inputs for n in COXA_ERR_INPUTS), "the fault gate reads the cerr inputs"
 
     for steer, sidechar in (("TR", "L"), ("TL", "R")):

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -14,7 +16,7 @@ from astrocpg.loop import run_walk
 SECONDS = 30.0
 
 
-def _speed(log) -> float:  # type: ignore[no-untyped-def]
+def _speed(log: Any) -> float:
     return float((log.position[-1, 0] - log.position[0, 0]) / log.duration_s)
 
 
@@ -24,8 +26,8 @@ def test_the_lift_set_is_faster_at_50_hz_on_three_loaded_feet(trial: int) -> Non
     every tick, its least loaded support foot above 0.5 N, and walks at least 1.04 times as fast as
     set 1.2-stroke-support on the same seed (the judge: 1.06 times over 10 seeds x 60 s)."""
     seed = trial_seed(1001, trial)
-    lift = run_walk(RateSchedule.constant(50.0), SECONDS, seed=seed, params="astrocpg-cpg-1.2-stroke-lift")
-    support = run_walk(RateSchedule.constant(50.0), SECONDS, seed=seed, params="astrocpg-cpg-1.2-stroke-support")
+    lift = run_walk(RateSchedule.constant(50.0), SECONDS, seed=seed, params=load_params("astrocpg-cpg-1.2-stroke-lift"))
+    support = run_walk(RateSchedule.constant(50.0), SECONDS, seed=seed, params=load_params("astrocpg-cpg-1.2-stroke-support"))
     assert not lift.fell
     assert (lift.foot_contacts.sum(axis=1) >= 3).all()
     assert np.sort(lift.foot_forces, axis=1)[:, -3].min() > 0.5

@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import platform
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -101,20 +100,24 @@ def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, ski
         out["stall"] = False
     if case.get("fault"):
         tf = float(case["fault"].split(":")[0])
-        k = int(np.searchsorted(t, tf))
+        k = min(int(np.searchsorted(t, tf)), n - 1)  # a walk that ends before its fault: its last tick
         h = np.unwrap(log.heading_rad)
         out["heading_dev_rad"] = float(np.max(np.abs(h[k:])))
         out["x_after_fault_m"] = float(p[-1, 0] - p[k, 0])
     if case.get("letgo"):
         tl = float(case["letgo"])
-        k = int(np.searchsorted(t, tl))
+        k = min(int(np.searchsorted(t, tl)), n - 1)
         spikes = np.flatnonzero(log.counts[k:].sum(axis=1))
         out["letgo_s"] = float(t[k + spikes[-1]] - tl) if spikes.size else 0.0
     if case.get("flat_x_from"):
-        k = int(np.searchsorted(t, float(case["flat_x_from"])))
+        k = min(int(np.searchsorted(t, float(case["flat_x_from"]))), n - 1)
         out["x_after_fault_m"] = float(p[-1, 0] - p[k, 0])
     out["wall_s"] = time.perf_counter() - t0
     return out
+
+
+#: When the faults group's coxa servos fail (s).
+FAULT_AT_S = 10.0
 
 
 def cases(groups: set[str], duration_s: float) -> list[dict[str, Any]]:
@@ -131,7 +134,7 @@ def cases(groups: set[str], duration_s: float) -> list[dict[str, Any]]:
     if "heading" in groups:
         c += [{"name": f"gait:{g}", "gait": g} for g in ("tripod", "tetrapod", "wave")]
     if "faults" in groups:
-        c += [{"name": f"stuck:{leg}_coxa", "fault": f"10:stuck:{leg}_coxa"} for leg in LEGS]
+        c += [{"name": f"stuck:{leg}_coxa", "fault": f"{FAULT_AT_S:g}:stuck:{leg}_coxa"} for leg in LEGS]
     if "obstacle" in groups:
         c += [{"name": "obstacle", "target": "3,0", "obstacle": "1.5,0,0.15", "duration_s": 90.0}]
     if "paper" in groups:
@@ -274,6 +277,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--senses-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a [senses] value for the senses-on runs, e.g. stroke_max_rad=0.3 (repeatable)")
     a = ap.parse_args(argv)
+    if not (math.isfinite(a.duration) and math.isfinite(a.skip) and 0 <= a.skip < a.duration):
+        ap.error(f"--duration ({a.duration:g} s) must be longer than --skip ({a.skip:g} s, the settling "
+                 "time the figures leave out)")
+    if "faults" in {g.strip() for g in a.groups.split(",")} and a.duration <= FAULT_AT_S:
+        ap.error(f"--duration ({a.duration:g} s) must be longer than {FAULT_AT_S:g} s with the faults group "
+                 f"(its servos fail at {FAULT_AT_S:g} s)")
     senses_set: dict[str, float] = {}  # int values are floats to the type checker
     for item in a.senses_set:
         key, sep, value = item.partition("=")
@@ -301,14 +310,9 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"  {k + 1}/{len(jobs)} runs, {time.perf_counter() - t0:.0f} s", file=sys.stderr)
     S = summarise(rows)
     T = targets(S, a.reflexes, rows)
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from machine import cpu_model  # benchmarks/machine.py
+
+    cpu = cpu_model()
     head = (f"senses off vs {a.reflexes}{''.join(f' ({k} = {v:g})' for k, v in senses_set.items())}; tripod {RATE:g} Hz unless said; seeds {a.first_seed}..{a.first_seed + a.seeds - 1}; "
             f"{a.duration:g} s walks; {len(jobs)} runs in {time.perf_counter() - t0:.0f} s on {a.workers} workers ({cpu})")
     lines = [head, "", "| target | senses off | senses on | met |", "|---|---|---|---|"]

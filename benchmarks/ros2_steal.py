@@ -28,29 +28,27 @@ import numpy as np
 
 from machine import cpu_model  # benchmarks/machine.py
 
-
-def steal_ticks() -> int:
-    with open("/proc/stat") as f:
-        return int(f.readline().split()[8])
+from astrocpg.ros.rtf_figure import cpu_steal_s
 
 
 class StealSampler(threading.Thread):
-    """/proc/stat's steal (clock ticks, all CPUs) every millisecond, with the monotonic time."""
+    """The hypervisor's steal (`astrocpg.ros.rtf_figure.cpu_steal_s`: s, all CPUs) every
+    millisecond, with the monotonic time."""
 
     def __init__(self) -> None:
         super().__init__(daemon=True)
         self.t: list[float] = []
-        self.steal: list[int] = []
+        self.steal: list[float] = []
         self.done = threading.Event()
 
     def run(self) -> None:
         while not self.done.is_set():
             self.t.append(time.perf_counter())
-            self.steal.append(steal_ticks())
+            self.steal.append(cpu_steal_s() or 0.0)
             time.sleep(0.001)
 
     def between(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Steal (clock ticks) counted between times a and b, from the last sample before a to
+        """Steal (s) counted between times a and b, from the last sample before a to
         the first after b (so a count that lands in the window is never missed)."""
         t, s = np.asarray(self.t), np.asarray(self.steal)
         i = np.clip(np.searchsorted(t, a, side="right") - 1, 0, len(t) - 1)

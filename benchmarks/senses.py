@@ -16,7 +16,12 @@ the Poisson inputs and places the rough terrain's bumps). Figures per run:
 
 Usage: python benchmarks/senses.py [--seeds 10] [--duration 60] [--workers 2]
        [--groups steps,rough,bank,slope,heading,faults,obstacle,paper] [--reflexes on] [--out FILE.md]
-       [--senses-set stroke_max_rad=0.3]
+       [--senses-set stroke_max_rad=0.3] [--senses-of astrocpg-cpg-1.5,astrocpg-cpg-1.7]
+
+``--senses-set`` changes the [senses] of the senses-on runs: those of SENSES_VERSION, the
+paper's set (1.2) having none, or with ``--senses-of`` those of each named set.
+``--senses-of`` makes one senses-on column per named set, each the paper's set with that
+set's [senses] (as ``--senses on`` uses SENSES_VERSION's), beside one senses-off column.
 """
 
 from __future__ import annotations
@@ -42,9 +47,12 @@ def _roll(qwxyz: np.ndarray) -> np.ndarray:
 
 
 def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, skip_s: float,
-            senses_set: dict[str, float] | None = None) -> dict[str, Any]:
+            senses_set: dict[str, float] | None = None, senses_of: str | None = None,
+            label: str | None = None) -> dict[str, Any]:
     """One walk; returns its figures (runs in a worker process). ``senses_set``: [senses]
-    values for the senses-on runs (`cpg.senses.with_senses`, keys without the section)."""
+    values for the senses-on runs (`cpg.senses.with_senses`, keys without the section);
+    ``senses_of``: a set whose [senses] the senses-on runs take (the paper's set otherwise);
+    ``label``: the run's column (its ``senses`` figure; ``senses`` itself if None)."""
     from astrocpg.cpg.commands import CommandSchedule
     from astrocpg.cpg.schedule import RateSchedule
     from astrocpg.faults import FaultSchedule
@@ -61,17 +69,22 @@ def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, ski
                      danger=on)
         s = r.summary
         t = s["targets"][0]
-        return {"case": case["name"], "senses": senses, "seed": seed, "reached": bool(t["reached"]),
+        return {"case": case["name"], "senses": label or senses, "seed": seed, "reached": bool(t["reached"]),
                 "time_to_reach_s": t["time_to_reach_s"], "clearance_m": s["closest_obstacle_clearance_m"],
                 "touched_ticks": s["obstacle_touched_ticks"], "fell": bool(s["fell"]), "x_m": 0.0, "speed": 0.0,
                 "roll": 0.0, "yaw": 0.0, "min_feet": 3, "motor": 0, "stall": False,
                 "wall_s": time.perf_counter() - t0}
     kw: dict[str, Any] = {"seed": seed, "terrain": case.get("terrain", "flat"), "senses": senses}
-    if senses_set and senses != "off":
-        from astrocpg.cpg.params import default_params
+    if (senses_set or senses_of) and senses != "off":
+        import dataclasses
+
+        from astrocpg.cpg.params import default_params, load_params
         from astrocpg.cpg.senses import with_senses
 
-        kw["params"] = with_senses(default_params(), {f"senses.{k}": v for k, v in senses_set.items()})
+        base = default_params()
+        if senses_of:
+            base = dataclasses.replace(base, senses=load_params(senses_of).senses)
+        kw["params"] = with_senses(base, {f"senses.{k}": v for k, v in (senses_set or {}).items()})
     if case.get("fault"):
         kw["faults"] = FaultSchedule([case["fault"]])
     if case.get("gait"):
@@ -84,7 +97,7 @@ def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, ski
     i0 = int(np.searchsorted(t, skip_s))
     end = max(i0 + 1, fell_at - 1)
     out: dict[str, Any] = {
-        "case": case["name"], "senses": senses, "seed": seed,
+        "case": case["name"], "senses": label or senses, "seed": seed,
         "x_m": float(p[min(fell_at, n) - 1, 0]), "fell": bool(log.fell),
         "speed": float((p[end, 0] - p[i0, 0]) / max(t[end] - t[i0], 1e-9)),
         "roll": float(np.mean(np.abs(_roll(log.orientation_wxyz[i0:end])))),
@@ -276,6 +289,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="also write the table (markdown) and rows (json) here")
     ap.add_argument("--senses-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a [senses] value for the senses-on runs, e.g. stroke_max_rad=0.3 (repeatable)")
+    ap.add_argument("--senses-of", default="", metavar="SET[,SET...]",
+                    help="one senses-on column per shipped set, the paper's set with that set's [senses]")
     a = ap.parse_args(argv)
     if not (math.isfinite(a.duration) and math.isfinite(a.skip) and 0 <= a.skip < a.duration):
         ap.error(f"--duration ({a.duration:g} s) must be longer than --skip ({a.skip:g} s, the settling "
@@ -293,13 +308,24 @@ def main(argv: list[str] | None = None) -> int:
             sep = ""
         if not sep or not key.strip():
             ap.error(f"--senses-set {item!r}: must be KEY=NUMBER, e.g. stroke_max_rad=0.3")
+    sets = [v.strip() for v in a.senses_of.split(",") if v.strip()]
+    if sets:
+        from astrocpg.cpg.params import load_params, shipped_versions
+
+        for v in sets:
+            if v not in shipped_versions() or load_params(v).senses is None:
+                ap.error(f"--senses-of {v!r}: must name a shipped set with a [senses] section")
+    # the columns: (label, senses, the set whose [senses] the runs take)
+    columns: list[tuple[str, str, str | None]] = [("off", "off", None)]
+    columns += [(f"{a.reflexes} ({v.removeprefix('astrocpg-cpg-')})", a.reflexes, v) for v in sets] \
+        or [(a.reflexes, a.reflexes, None)]
     groups = set(a.groups.split(","))
     jobs = []
     for c in cases(groups, a.duration):
         n = int(c.get("seeds", a.seeds))
         for s in (a.first_seed + k for k in range(n)):
-            for senses in ("off", a.reflexes):
-                jobs.append((c, senses, s, a.duration, a.skip, senses_set))
+            for label, senses, of in columns:
+                jobs.append((c, senses, s, a.duration, a.skip, senses_set, of, label))
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
     with ProcessPoolExecutor(a.workers) as ex:
@@ -309,14 +335,22 @@ def main(argv: list[str] | None = None) -> int:
             if k % 20 == 19:
                 print(f"  {k + 1}/{len(jobs)} runs, {time.perf_counter() - t0:.0f} s", file=sys.stderr)
     S = summarise(rows)
-    T = targets(S, a.reflexes, rows)
+    ons = [label for label, _, _ in columns[1:]]
+    per = [targets(S, on, rows) for on in ons]  # the same targets, in the same order, for each column
     from machine import cpu_model  # benchmarks/machine.py
 
     cpu = cpu_model()
-    head = (f"senses off vs {a.reflexes}{''.join(f' ({k} = {v:g})' for k, v in senses_set.items())}; tripod {RATE:g} Hz unless said; seeds {a.first_seed}..{a.first_seed + a.seeds - 1}; "
+    head = (f"senses off vs {', '.join(ons)}{''.join(f' ({k} = {v:g})' for k, v in senses_set.items())}; tripod {RATE:g} Hz unless said; seeds {a.first_seed}..{a.first_seed + a.seeds - 1}; "
             f"{a.duration:g} s walks; {len(jobs)} runs in {time.perf_counter() - t0:.0f} s on {a.workers} workers ({cpu})")
-    lines = [head, "", "| target | senses off | senses on | met |", "|---|---|---|---|"]
-    lines += [f"| {t} | {x} | {y} | {m} |" for t, x, y, m in T]
+    if len(ons) == 1:
+        lines = [head, "", "| target | senses off | senses on | met |", "|---|---|---|---|"]
+        lines += [f"| {t} | {x} | {y} | {m} |" for t, x, y, m in per[0]]
+    else:
+        lines = [head, "", f"| target | senses off | {' | '.join(ons)} | met ({' / '.join(ons)}) |",
+                 "|---|---|" + "---|" * len(ons) + "---|"]
+        for rows_k in zip(*per):
+            t, x = rows_k[0][0], rows_k[0][1]
+            lines.append(f"| {t} | {x} | {' | '.join(r[2] for r in rows_k)} | {' / '.join(r[3] for r in rows_k)} |")
     lines += ["", "| case | senses | runs | x (min-max) m | speed median cm/s | falls | stalls | mean roll rad | mean yaw rad/s |",
               "|---|---|---|---|---|---|---|---|---|"]
     for case, by in S.items():

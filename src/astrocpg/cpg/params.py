@@ -46,6 +46,19 @@ def doc(text: str, *, lo: float | None = None, hi: float | None = None, toml: st
     return field(metadata={"doc": text, "lo": lo, "hi": hi, "toml": toml})
 
 
+def later(text: str, default: Any, *, lo: float | None = None, hi: float | None = None,
+          rng: R.Range | None = None) -> Any:
+    """A field added after sets that lack it had shipped: a set that does not name it takes
+    ``default`` (which builds what those sets built), and a value equal to ``default`` is left
+    out of the set's tables, so the older sets' dumps and fingerprints stay as they were."""
+    f = doc(text, lo=lo, hi=hi, rng=rng)
+    return field(default=default, metadata={**f.metadata, "later": True})
+
+
+def _is_later(f: dataclasses.Field) -> bool:
+    return bool(f.metadata.get("later"))
+
+
 # -- registers of one compartment kind ------------------------------------------------
 
 @dataclass(frozen=True, kw_only=True)
@@ -307,6 +320,21 @@ class SensesParams:
                                "input runs at max_hz", lo=0.0, hi=10.0)
     danger_far_m: float = doc("danger: clearance (m) from which the danger input is silent", lo=0.0, hi=10.0)
     danger_cone_rad: float = doc("danger: obstacles within this bearing (rad) of the heading are seen", lo=0.0, hi=3.1416)
+    # keys added after sets 1.4-1.8 shipped (`later`): a set that leaves one out builds what it built
+    # the elevator's release at touchdown (set 1.7; w_touchdown_release = 0: not built)
+    touchdown: Registers = later("TD: BLOCK(gate=LT, value=LD) integrate-and-fire: fires while the foot is loaded and "
+                                 "its lift window is shut (LT: a copy of the lift window LW; LD: a leaky copy of the "
+                                 "foot's load spikes), at a rate set by the load",
+                                 Registers(**{**REGISTER_DEFAULTS, "decay_u": 4096, "decay_v": 0, "vth_mant": 850,
+                                              "vmin": 0}))
+    touchdown_load: Registers = later("LD: a leaky copy of the foot's load spikes, TD's value",
+                                      Registers(**{**REGISTER_DEFAULTS, "decay_u": 4096, "decay_v": 410,
+                                                   "vth_mant": 100, "vmin": 0}))
+    w_touchdown_load: int = later("load input -> LD", 60, rng=R.WEIGHT_MANT)
+    w_touchdown_release: int = later("TD -> ER: a landed foot releases its extra lift faster than ER's tonic rate "
+                                     "(0: no touchdown release, nothing of it built)", 0, rng=R.WEIGHT_MANT)
+    touchdown_delay: int = later("axonal delay (steps) of load -> LD: how long a foot must have been down before "
+                                 "its load releases the lift", 0, rng=R.DELAY)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -404,9 +432,12 @@ class CpgParams:
                 raise ParamsError(f"parameters: set {self.version!r} has no [{sec}] section to change ({key!r})")
             node, cls = d[sec], {**SECTIONS, **OPTIONAL_SECTIONS}[sec]
             for part in rest[:-1]:  # into a register table
-                cls = _field_type(cls, _attr(cls, part, key))
+                f = _fields(cls)[_attr(cls, part, key)]
+                cls = _field_type(cls, f.name)
                 if cls is not Registers:
                     raise ParamsError(f"parameters: {key!r}: {part!r} is not a table")
+                if part not in node and _is_later(f):  # a later key left out at its default
+                    node[part] = _section_value(f.default)
                 node = node[part]
             _attr(cls, rest[-1], key)  # the name exists
             node[rest[-1]] = list(value) if isinstance(value, tuple) else value
@@ -464,16 +495,24 @@ def _split_key(key: str) -> tuple[str, list[str]]:
     return sec, rest
 
 
+def _section_value(v: Any) -> Any:
+    """A value as its TOML table writes it."""
+    if isinstance(v, Registers):
+        return v.to_toml()
+    if isinstance(v, tuple):
+        return list(v)
+    return v
+
+
 def _section_to_dict(obj: Any) -> dict[str, Any]:
+    """A section's TOML table; a `later` key at its default is left out (the sets that
+    predate it dump, and hash, as they did)."""
     out: dict[str, Any] = {}
     for f in dataclasses.fields(obj):
         v = getattr(obj, f.name)
-        if isinstance(v, Registers):
-            out[_toml_key(f)] = v.to_toml()
-        elif isinstance(v, tuple):
-            out[_toml_key(f)] = list(v)
-        else:
-            out[_toml_key(f)] = v
+        if _is_later(f) and v == f.default:
+            continue
+        out[_toml_key(f)] = _section_value(v)
     return out
 
 
@@ -521,6 +560,8 @@ def _build(cls: type, where: str, table: Any) -> Any:
         missing = [k for k in REQUIRED_REGISTERS if k not in table]
         table = {**REGISTER_DEFAULTS, **table}
     else:
+        # a key added after a set shipped (`later`) takes its default when the set leaves it out
+        table = {**{_toml_key(f): _section_value(f.default) for f in fields if _is_later(f)}, **table}
         missing = sorted(known - set(table))
     if missing:
         raise ParamsError(f"parameters: missing parameter(s) {[f'{where}.{k}' for k in missing]}")

@@ -17,6 +17,8 @@ only sets the sense inputs' rates (cpg/senses.py) and decodes spike counts (eq. 
   release neuron). The decoder integrates EL - ER into an extra tibia lift, 0 to
   ``lift_max_rad``: while a leg swings on ground that has made it stumble, EL outpaces
   ER and the foot goes up further; on flat ground MEM stays low and ER holds it at 0.
+  With ``w_touchdown_release`` (set 1.7, `add_touchdown_release`) a landed foot's load also
+  drives ER, so the extra lift is gone soon after the foot is down, not only at ER's tonic rate.
 - **load** (per leg): ``U`` fires every step while the foot carries no load (its load
   spikes hold it down) and vetoes the F_T spikes of the leg's neighbours (the
   ipsilateral ones and the opposite leg: rule 1 of the walking insects): a leg does not
@@ -135,6 +137,8 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
             if behind(leg):
                 syn(st, [f"MEM_{b}" for b in behind(leg)], p.w_spread)
             syn(st, [el], p.w_stumble_lift, 2)
+            if p.w_touchdown_release:
+                add_touchdown_release(net, p, leg)
             # the stance side: the same memory (a copy, MR) makes the leg stand taller while
             # it does not swing (RD = BLOCK(gate=LS, value=MR), LS a copy of LW); RU releases
             ls, mr, rd, ru = (f"{k}_{leg}" for k in ("LS", "MR", "RD", "RU"))
@@ -222,6 +226,30 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
             syn(t, ["TL", "TR"], -255, 7)
         if p.stroke_max_rad > 0.0:
             add_stroke_extension(net, p, fault_gate=fault_gate_on(p, config))
+
+
+def add_touchdown_release(net: Network, p: SensesParams, leg: str) -> None:
+    """The elevator's release at touchdown, for one leg (set 1.7).
+
+    ER, the tonic release, takes the full extra lift (0.7 rad) back in some 160 ms, and only
+    starts on it once the lift window has shut; with the servo's lag (kp 8, a 0.15 s actuator)
+    a swing with the full extra lift left the tibia flexed well into the stance, so the torso
+    rode low and caught a riser with its front edge (steps:40), and on an incline every swing
+    meets the rising ground, so every stance began flexed (slope:20). Here the foot's own
+    landing releases it: ``LD`` is a leaky copy of its load spikes (arriving
+    ``touchdown_delay`` steps late), ``LT`` a copy of the lift window LW (a compartment is the
+    dendrite of one parent only), and ``TD = BLOCK(gate=LT, value=LD)`` integrates the load
+    while the leg does not swing and fires at a rate set by it; each TD spike drives ER
+    (``w_touchdown_release``), one release spike more. A swing foot that stumbles (the lift
+    window open) is blocked from it, so the elevator's lift on a riser is untouched."""
+    lt, ld, td, er = f"LT_{leg}", f"LD_{leg}", f"TD_{leg}", f"ER_{leg}"
+    net.add_compartment(lt, threshold="pass", **p.swing_window.as_kwargs())
+    net.add_compartment(ld, threshold="pass", **p.touchdown_load.as_kwargs())
+    net.add_compartment(td, threshold="spike", join=Join("block", gate=lt, value=ld), **p.touchdown.as_kwargs())
+    net.add_synapse(f"F_T_{leg}", [lt], p.w_lift_window)
+    net.add_synapse(f"E_T_{leg}", [lt], p.w_lift_window_shut, exp=7)
+    net.add_synapse(f"load_{leg}", [ld], p.w_touchdown_load, delay=p.touchdown_delay)
+    net.add_synapse(td, [er], p.w_touchdown_release)
 
 
 def add_stroke_extension(net: Network, p: SensesParams, *, fault_gate: bool = False) -> None:

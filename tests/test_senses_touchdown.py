@@ -153,3 +153,57 @@ def test_an_unloaded_landing_releases_nothing_more() -> None:
     # (the lowering's first ticks still carry the stumble's load: the foot was loaded then)
     drops = -np.diff(a17[3:])
     assert a17[3] > 0.2 and drops.max() <= tonic + 1e-9
+
+
+def test_set_17_is_15_with_the_touchdown_release_and_a_wider_nose_up_deadband() -> None:
+    p15, p17 = load_params("astrocpg-cpg-1.5"), load_params("astrocpg-cpg-1.7")
+    assert p15.senses is not None and p17.senses is not None
+    assert p15.senses.w_touchdown_release == 0 < p17.senses.w_touchdown_release
+    assert (p15.senses.pitch_up_deadband_rad, p17.senses.pitch_up_deadband_rad) == (0.3, 0.38)
+    back = dataclasses.replace(p17.senses, w_touchdown_release=0, pitch_up_deadband_rad=0.3)
+    assert dataclasses.replace(p17, version=p15.version, senses=back) == p15
+
+
+def _with_senses_of(version: str) -> CpgParams:
+    """The paper's set (1.2) with ``version``'s [senses], as the benchmark's columns and
+    ``--senses on`` (with SENSES_VERSION's) use them."""
+    return dataclasses.replace(default_params(), senses=load_params(version).senses)
+
+
+def _walk(terrain: str, seed: int, version: str | None, duration_s: float = 60.0):
+    from astrocpg.cpg.schedule import RateSchedule
+    from astrocpg.loop import run_walk
+
+    if version is None:
+        return run_walk(RateSchedule.constant(35), duration_s, seed=seed, terrain=terrain, senses="off")
+    return run_walk(RateSchedule.constant(35), duration_s, seed=seed, terrain=terrain, senses="on",
+                    params=_with_senses_of(version))
+
+
+def test_steps_40_seed_4_climbed_with_17s_senses() -> None:
+    """steps:40, tripod at 35 Hz, seed 4: with 1.5's senses the torso catches the third riser
+    (a fall at 0.75 m); with 1.7's the robot climbs past 1.5 m in 60 s without a fall
+    (2.92 m: docs/senses.md)."""
+    log15 = _walk("steps:40", 4, "astrocpg-cpg-1.5", 20.0)
+    assert log15.fell and log15.position[-1, 0] < 1.5
+    log = _walk("steps:40", 4, "astrocpg-cpg-1.7")
+    assert not log.fell
+    assert log.position[-1, 0] >= 1.5
+
+
+def _speed(log) -> float:
+    """World-x speed from 5 s to the end, as the benchmark's."""
+    i0 = int(np.searchsorted(log.time_s, 5.0))
+    return float((log.position[-1, 0] - log.position[i0, 0]) / (log.time_s[-1] - log.time_s[i0]))
+
+
+def test_slope_20_seed_1_no_slower_than_off_with_17s_senses() -> None:
+    """slope:20 uphill, seed 1: 1.5's senses walk 4.85 cm/s against senses off's 7.33 (the
+    elevator takes the incline for a riser and keeps lifting); 1.7's 7.41 (from 5 s on, as
+    the benchmark). Over seeds 1-10 1.7 is slower, not faster (5.31 against 1.5's 6.18 cm/s
+    mean: docs/senses.md), so this is one seed's figure, not the target met."""
+    off = _speed(_walk("slope:20", 1, None))
+    on15 = _walk("slope:20", 1, "astrocpg-cpg-1.5")
+    on17 = _walk("slope:20", 1, "astrocpg-cpg-1.7")
+    assert not on17.fell
+    assert _speed(on15) < 0.8 * off <= off <= _speed(on17)

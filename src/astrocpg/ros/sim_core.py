@@ -6,8 +6,10 @@
 in lockstep only the bundle counts, kept per tick for the step it belongs to. A
 non-finite or unknown entry is refused and the joint holds its last target; with no
 command for ``hold_s`` the simulator holds them all (said once, and once when commands
-resume). `SimLog` is the simulator's per-tick log (``--log``). Nothing here imports a ROS
-client library; a rejected message returns (key, text) warnings for the node to log once.
+resume). `SimLog` is the simulator's per-tick log (``--log``). `SimBody` is what the two
+simulator nodes share: the body in the package's closed loop, the tick, the hold rule's
+news, the summary. Nothing here imports a ROS client library; a rejected message returns
+(key, text) warnings for the node to log once.
 """
 
 from __future__ import annotations
@@ -16,11 +18,12 @@ import json
 import math
 import threading
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
 from .cpg_core import Liveness
-from .timing import TickMailbox
+from .timing import PERIOD_S, PacedClock, TickMailbox
 
 Warning_ = tuple[str, str]
 Parsed = tuple[np.ndarray, np.ndarray]  # (joint indices, targets)
@@ -151,3 +154,79 @@ class SimLog:
                  feet=np.asarray(L["feet"]).reshape(-1, 6, 3), stamp_ns=np.asarray(L["stamp_ns"], dtype=np.int64),
                  joint_names=np.asarray(self.joint_names))
         p.with_suffix(".json").write_text(json.dumps(summary, indent=2))
+
+
+class SimBody:
+    """The simulator node's body and tick, whatever middleware carries the commands.
+
+    The ROS 1 and the ROS 2 simulator nodes mix this in, so the body, the closed loop
+    that steps it, the hold rule and the summary are one piece of code; each node adds
+    its topics and says what `say` does with a line for its log."""
+
+    name: str
+    base_summary: Callable[[int], dict]  # the node base's: ticks, wall time, pacing
+
+    def init_body(self, terrain: str | None, terrain_seed: int, obstacles: tuple[str, ...]) -> None:
+        """The MuJoCo hexapod, reset, in the package's one closed loop, with the targets
+        that arrive on the topics as its controller."""
+        from ..loop import ClosedLoop, HeldTargets
+        from ..robot import JOINT_NAMES, Hexapod
+
+        self.hx = Hexapod(terrain=terrain, terrain_seed=terrain_seed, obstacles=obstacles or None)
+        self.terrain = terrain or "flat"
+        self.hx.reset()
+        self.joint_names = tuple(JOINT_NAMES)
+        self._index = {n: i for i, n in enumerate(self.joint_names)}
+        self.held = HeldTargets(len(self.joint_names))
+        self.loop = ClosedLoop(self.held, self.hx)
+        self.loop.start()
+
+    def init_ticks(self, mode: str, duration_s: float, hold_s: float, log_path: str | None,
+                   max_speed: float | None, bundle_topic: str) -> None:
+        """The run's length, the command inbox with its hold rule, the log and the clock."""
+        self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
+        self.hold_s = hold_s
+        self.log_path = log_path
+        self.max_speed = max_speed if max_speed and max_speed > 0 else None
+        self.inbox = JointTargets(self.joint_names, mode == "lockstep", hold_s, bundle_topic)
+        self.tick_index = 0
+        self.sim_log = SimLog(self.hx, self.joint_names)
+        self._fell_logged = False
+        self.clock = PacedClock()
+
+    def say(self, level: str, text: str) -> None:
+        """One line for the node's log at `level` ("info" or "warning")."""
+        raise NotImplementedError
+
+    def step(self, targets: np.ndarray) -> None:
+        """One tick: hold `targets` and step the closed loop (the body's 10 ms)."""
+        self.held.hold(targets)
+        self.loop.tick()
+        if self.log_path:
+            self.sim_log.targets(targets)
+        self.tick_index += 1
+
+    def _check_commands(self) -> None:
+        change = self.inbox.hold_change()
+        if change == "stale":
+            self.say("warning", f"{self.name}: no joint command for {self.hold_s:g} s; holding the last targets")
+        elif change == "resumed":
+            self.say("info", f"{self.name}: joint commands resumed")
+
+    def note_state(self, m, qpos: np.ndarray, qvel: np.ndarray, quat: np.ndarray, stamp_ns: int) -> None:
+        """After publishing a state: say a fall once, and log the state (``--log``)."""
+        if m.fallen and not self._fell_logged:
+            self._fell_logged = True
+            self.say("warning", f"{self.name}: the robot has fallen at t={m.time_s:.2f} s")
+        if self.log_path:
+            self.sim_log.state(m, qpos, qvel, quat, stamp_ns)
+
+    def summary(self) -> dict:
+        s = self.base_summary(self.tick_index)
+        m = self.hx.measure()
+        s.update(final_position=[float(v) for v in m.position], fallen=bool(m.fallen), terrain=self.terrain)
+        return s
+
+    def write_outputs(self) -> None:
+        if self.log_path:
+            self.sim_log.save(self.log_path, self.summary())

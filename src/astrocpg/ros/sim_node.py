@@ -23,14 +23,14 @@ import numpy as np
 from .bag2 import rotate_into
 from .node import STARTUP_GRACE_S, NodeBase, make_publisher
 from .protocol import DEFAULT_NS, Topics
-from .sim_core import JointTargets, SimLog
-from .timing import PERIOD_S, PacedClock, stamp_for_tick, tick_of_stamp
+from .sim_core import SimBody
+from .timing import PERIOD_S, stamp_for_tick, tick_of_stamp
 
 #: The TF topic: the simulator publishes ``odom -> base_link`` there.
 TF_TOPIC = "/tf"
 
 
-class SimNode(NodeBase):
+class SimNode(SimBody, NodeBase):
     def __init__(self, ns: str = DEFAULT_NS, mode: str = "paced", duration_s: float = 0.0,
                  timeout_s: float = 10.0, hold_s: float = 0.5, log_path: str | None = None,
                  name: str = "astrocpg_sim", startup_timeout_s: float = STARTUP_GRACE_S,
@@ -38,17 +38,7 @@ class SimNode(NodeBase):
                  terrain_seed: int = 1, obstacles: tuple[str, ...] = ()):
         if mode not in ("paced", "lockstep"):
             raise ValueError(f"mode must be paced or lockstep, got {mode!r}")
-        from astrocpg.robot import JOINT_NAMES, Hexapod
-
-        from astrocpg.loop import ClosedLoop, HeldTargets
-
-        self.hx = Hexapod(terrain=terrain, terrain_seed=terrain_seed, obstacles=obstacles or None)
-        self.terrain = terrain or "flat"
-        self.hx.reset()
-        # The package's one closed loop, with the targets that arrive on the topics as its controller.
-        self.held = HeldTargets(len(JOINT_NAMES))
-        self.loop = ClosedLoop(self.held, self.hx)
-        self.loop.start()
+        self.init_body(terrain, terrain_seed, obstacles)
         super().__init__(name)
         rospy = self.rospy
         from nav_msgs.msg import Odometry
@@ -60,16 +50,10 @@ class SimNode(NodeBase):
 
         self.mode = mode
         self.topics = Topics(ns)
-        self.joint_names = tuple(JOINT_NAMES)
-        self._index = {n: i for i, n in enumerate(self.joint_names)}
-        self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
-        self.timeout_s, self.hold_s = timeout_s, hold_s
+        self.timeout_s = timeout_s
         self.startup_timeout_s = startup_timeout_s
-        self.log_path = log_path
-        self.max_speed = max_speed if max_speed and max_speed > 0 else None
-
-        # The targets the command topics set, and the hold rule (shared with ROS 2).
-        self.inbox = JointTargets(self.joint_names, self.mode == "lockstep", hold_s, self.topics.joint_command)
+        # The targets the command topics set, the hold rule and the log (shared with ROS 2).
+        self.init_ticks(mode, duration_s, hold_s, log_path, max_speed, self.topics.joint_command)
 
         latch = mode == "lockstep"
         self.pub_js = make_publisher(rospy, self.topics.joint_states, JointState, latch)
@@ -128,10 +112,6 @@ class SimNode(NodeBase):
         self._JointState = JointState
         self.sub_bundle = rospy.Subscriber(self.topics.joint_command, JointState, self._on_bundle, queue_size=100)
 
-        self.tick_index = 0
-        self.sim_log = SimLog(self.hx, self.joint_names)
-        self._fell_logged = False
-        self.clock = PacedClock()
         self.wall_start: float | None = None
         self.wall_end: float | None = None
 
@@ -187,12 +167,7 @@ class SimNode(NodeBase):
         if self.pub_clock is not None:
             self._clock_msg.clock = stamp
             self.pub_clock.publish(self._clock_msg)
-
-        if m.fallen and not self._fell_logged:
-            self._fell_logged = True
-            self.rospy.logwarn(f"{self.name}: the robot has fallen at t={m.time_s:.2f} s")
-        if self.log_path:
-            self.sim_log.state(m, qpos, qvel, quat, int(stamp.to_nsec()))
+        self.note_state(m, qpos, qvel, quat, int(stamp.to_nsec()))
 
     def _publish_senses(self, stamp) -> None:
         """/imu (the IMU site's orientation and gyro, as its sensors give them) and each
@@ -209,19 +184,8 @@ class SimNode(NodeBase):
             msg.wrench.force.z = f
             pub.publish(msg)
 
-    def step(self, targets: np.ndarray) -> None:
-        self.held.hold(targets)
-        self.loop.tick()
-        if self.log_path:
-            self.sim_log.targets(targets)
-        self.tick_index += 1
-
-    def _check_commands(self) -> None:
-        change = self.inbox.hold_change()
-        if change == "stale":
-            self.rospy.logwarn(f"{self.name}: no joint command for {self.hold_s:g} s; holding the last targets")
-        elif change == "resumed":
-            self.rospy.loginfo(f"{self.name}: joint commands resumed")
+    def say(self, level: str, text: str) -> None:
+        (self.rospy.logwarn if level == "warning" else self.rospy.loginfo)(text)
 
     def run_paced(self) -> None:
         clk = self.clock
@@ -265,16 +229,6 @@ class SimNode(NodeBase):
         self.wall_end = time.monotonic()
         # Keep the latched final state up a moment for late readers (the recorder).
         time.sleep(0.2)
-
-    def summary(self) -> dict:
-        s = self.base_summary(self.tick_index)
-        m = self.hx.measure()
-        s.update(final_position=list(m.position), fallen=bool(m.fallen), terrain=self.terrain)
-        return s
-
-    def write_outputs(self) -> None:
-        if self.log_path:
-            self.sim_log.save(self.log_path, self.summary())
 
 
 def main(args) -> int:

@@ -22,8 +22,8 @@ import numpy as np
 
 from ..ros.bag2 import rotate_into
 from ..ros.protocol import DEFAULT_NS, OnceLog, Topics
-from ..ros.sim_core import JointTargets, SimLog
-from ..ros.timing import PERIOD_S, PacedClock, tick_to_nsec
+from ..ros.sim_core import SimBody
+from ..ros.timing import PERIOD_S, tick_to_nsec
 from . import qos
 from .node import STARTUP_GRACE_S, Node2Base, stamp, stamp_ns, tick_of
 
@@ -37,23 +37,15 @@ def _quat(m: np.ndarray) -> tuple[float, float, float, float]:
     return float(w), float(x), float(y), float(z)
 
 
-class Sim2Node(Node2Base):
+class Sim2Node(SimBody, Node2Base):
     def __init__(self, ns: str = DEFAULT_NS, mode: str = "paced", duration_s: float = 0.0, timeout_s: float = 10.0,
                  hold_s: float = 0.5, log_path: str | None = None, startup_timeout_s: float = STARTUP_GRACE_S,
                  max_speed: float | None = None, terrain: str | None = None, terrain_seed: int = 1,
                  name: str = "astrocpg_sim", wait_for: tuple[str, ...] = (), obstacles: tuple[str, ...] = ()):
-        from ..loop import ClosedLoop, HeldTargets
-        from ..robot import JOINT_NAMES, LEG_NAMES, Hexapod
+        from ..robot import LEG_NAMES
         from ..robot.urdf import BASE_LINK, robot_description, urdf_joints
 
-        self.hx = Hexapod(terrain=terrain, terrain_seed=terrain_seed, obstacles=obstacles or None)
-        self.terrain = terrain or "flat"
-        self.hx.reset()
-        # The package's one closed loop, with the targets that arrive on the topics as its
-        # controller (as the ROS 1 simulator node runs it).
-        self.held = HeldTargets(len(JOINT_NAMES))
-        self.loop = ClosedLoop(self.held, self.hx)
-        self.loop.start()
+        self.init_body(terrain, terrain_seed, obstacles)
         super().__init__(name, overrides=dict(mode=mode, duration=float(duration_s), hold=float(hold_s),
                                               terrain=self.terrain, max_speed=float(max_speed or 0.0)))
         node = self.node
@@ -62,15 +54,10 @@ class Sim2Node(Node2Base):
                      ("max_speed", float(max_speed or 0.0))):
             self.param(k, v)
         self.topics = Topics(ns)
-        self.joint_names = tuple(JOINT_NAMES)
-        self._index = {n: i for i, n in enumerate(self.joint_names)}
-        self.n_ticks = int(round(duration_s / PERIOD_S)) if duration_s and duration_s > 0 else None
-        self.timeout_s, self.hold_s, self.startup_timeout_s = timeout_s, hold_s, startup_timeout_s
-        self.log_path = log_path
+        self.timeout_s, self.startup_timeout_s = timeout_s, startup_timeout_s
         self.wait_for = tuple(wait_for)
-        self.max_speed = max_speed if max_speed and max_speed > 0 else None
-        # The targets the command topics set, and the hold rule (shared with ROS 1).
-        self.inbox = JointTargets(self.joint_names, self.mode == "lockstep", hold_s, self.topics.joint_command)
+        # The targets the command topics set, the hold rule and the log (shared with ROS 1).
+        self.init_ticks(self.mode, duration_s, hold_s, log_path, max_speed, self.topics.joint_command)
         self.err_once = OnceLog(self.log.error)
 
         from geometry_msgs.msg import TransformStamped
@@ -141,10 +128,6 @@ class Sim2Node(Node2Base):
                                          qos.reliable())
         self.sub_bundle = node.create_subscription(
             JointState, t.joint_command, self._on_bundle, qos.handshake() if self.mode == "lockstep" else qos.reliable())
-        self.tick_index = 0
-        self.sim_log = SimLog(self.hx, self.joint_names)
-        self._fell_logged = False
-        self.clock = PacedClock()
 
     def _tf(self, st, parent: str, child: str, m: np.ndarray):
         ts = self._TransformStamped()
@@ -218,25 +201,10 @@ class Sim2Node(Node2Base):
         if self.pub_clock is not None:
             self._clock_msg.clock = st
             self.pub_clock.publish(self._clock_msg)  # last: in lockstep it releases the CPG's tick
-        if m.fallen and not self._fell_logged:
-            self._fell_logged = True
-            self.log.warning(f"{self.name}: the robot has fallen at t={m.time_s:.2f} s")
-        if self.log_path:
-            self.sim_log.state(m, qpos, qvel, quat, stamp_ns(st))
+        self.note_state(m, qpos, qvel, quat, stamp_ns(st))
 
-    def step(self, targets: np.ndarray) -> None:
-        self.held.hold(targets)
-        self.loop.tick()
-        if self.log_path:
-            self.sim_log.targets(targets)
-        self.tick_index += 1
-
-    def _check_commands(self) -> None:
-        change = self.inbox.hold_change()
-        if change == "stale":
-            self.log.warning(f"{self.name}: no joint command for {self.hold_s:g} s; holding the last targets")
-        elif change == "resumed":
-            self.log.info(f"{self.name}: joint commands resumed")
+    def say(self, level: str, text: str) -> None:
+        (self.log.warning if level == "warning" else self.log.info)(text)
 
     def run_paced(self) -> None:
         clk = self.clock
@@ -281,16 +249,6 @@ class Sim2Node(Node2Base):
             self.clock.stats.record(time.monotonic() - self.wall_start, dt, 0.0, dt > PERIOD_S)
         self.wall_end = time.monotonic()
         time.sleep(0.2)  # the latched final state stays up a moment for late readers
-
-    def summary(self) -> dict:
-        s = self.base_summary(self.tick_index)
-        m = self.hx.measure()
-        s.update(final_position=[float(v) for v in m.position], fallen=bool(m.fallen), terrain=self.terrain)
-        return s
-
-    def write_outputs(self) -> None:
-        if self.log_path:
-            self.sim_log.save(self.log_path, self.summary())
 
 
 def main(args) -> int:

@@ -18,7 +18,7 @@ import json
 import math
 import threading
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -164,6 +164,11 @@ class SimBody:
     its topics and says what `say` does with a line for its log."""
 
     name: str
+    _js: Any
+    _odom: Any
+    _tf_base: Any
+    _imu: Any
+    _wrenches: list
     base_summary: Callable[[int], dict]  # the node base's: ticks, wall time, pacing
 
     def init_body(self, terrain: str | None, terrain_seed: int, obstacles: tuple[str, ...]) -> None:
@@ -197,6 +202,52 @@ class SimBody:
     def say(self, level: str, text: str) -> None:
         """One line for the node's log at `level` ("info" or "warning")."""
         raise NotImplementedError
+
+    def fill_state(self, stamp) -> tuple:
+        """The body's state at `stamp` written into the node's messages, which carry the
+        same fields in either middleware: ``_js`` (sensor_msgs/JointState: position,
+        velocity, actuator effort), ``_odom`` (nav_msgs/Odometry, twist in the body frame),
+        ``_tf_base`` (odom -> base_link), ``_imu`` (the IMU site's orientation and gyro, as
+        its sensors give them) and ``_wrenches`` (each foot's normal force as z). Returns
+        (measurement, qpos, qvel, quat) for the log."""
+        from .bag2 import rotate_into
+
+        hx, d = self.hx, self.hx.data
+        qpos, qvel = hx.joint_positions(), hx.joint_velocities()
+        js = self._js
+        js.header.stamp = stamp
+        js.position = qpos.tolist()
+        js.velocity = qvel.tolist()
+        js.effort = np.asarray(d.actuator_force[: len(self.joint_names)], dtype=float).tolist()
+        m = self.loop.measurement or hx.measure()
+        root = hx.model.joint("root")
+        qa, va = int(root.qposadr[0]), int(root.dofadr[0])
+        quat = np.array(d.qpos[qa + 3: qa + 7])
+        o = self._odom
+        o.header.stamp = stamp
+        p = o.pose.pose
+        p.position.x, p.position.y, p.position.z = (float(v) for v in m.position)
+        p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z = (float(v) for v in quat)
+        lin = rotate_into(quat, np.array(d.qvel[va: va + 3]))
+        ang = np.array(d.qvel[va + 3: va + 6])  # MuJoCo: the free joint's angular velocity is in the body frame
+        tw = o.twist.twist
+        tw.linear.x, tw.linear.y, tw.linear.z = (float(v) for v in lin)
+        tw.angular.x, tw.angular.y, tw.angular.z = (float(v) for v in ang)
+        tb = self._tf_base
+        tb.header.stamp = stamp
+        tr, rot = tb.transform.translation, tb.transform.rotation
+        tr.x, tr.y, tr.z = p.position.x, p.position.y, p.position.z
+        rot.w, rot.x, rot.y, rot.z = p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z
+        imu = self._imu
+        imu.header.stamp = stamp
+        quat_s, g = hx.imu_raw()
+        io, w = imu.orientation, imu.angular_velocity
+        io.w, io.x, io.y, io.z = (float(v) for v in quat_s)
+        w.x, w.y, w.z = (float(v) for v in g)
+        for msg, f in zip(self._wrenches, hx.foot_forces().tolist()):
+            msg.header.stamp = stamp
+            msg.wrench.force.z = float(f)
+        return m, qpos, qvel, quat
 
     def step(self, targets: np.ndarray) -> None:
         """One tick: hold `targets` and step the closed loop (the body's 10 ms)."""

@@ -18,9 +18,7 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 
-from .bag2 import rotate_into
 from .node import STARTUP_GRACE_S, NodeBase, make_publisher
 from .protocol import DEFAULT_NS, Topics
 from .sim_core import SimBody
@@ -133,56 +131,17 @@ class SimNode(SimBody, NodeBase):
 
     # -- state ----------------------------------------------------------------------------
     def publish_state(self, stamp) -> None:
-        hx = self.hx
-        d = hx.data
-        qpos, qvel = hx.joint_positions(), hx.joint_velocities()
-        js = self._js
-        js.header.stamp = stamp
-        js.position = qpos.tolist()
-        js.velocity = qvel.tolist()
-        js.effort = np.asarray(d.actuator_force[: len(self.joint_names)]).tolist()
-        self.pub_js.publish(js)
-
-        m = self.loop.measurement or hx.measure()
-        root = hx.model.joint("root")
-        qa, va = int(root.qposadr[0]), int(root.dofadr[0])
-        quat = np.array(d.qpos[qa + 3: qa + 7])
-        o = self._odom
-        o.header.stamp = stamp
-        p = o.pose.pose
-        p.position.x, p.position.y, p.position.z = m.position
-        p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z = quat.tolist()
-        lin = rotate_into(quat, np.array(d.qvel[va: va + 3]))
-        ang = np.array(d.qvel[va + 3: va + 6])  # MuJoCo: free-joint angular velocity is in the body frame
-        o.twist.twist.linear.x, o.twist.twist.linear.y, o.twist.twist.linear.z = lin.tolist()
-        o.twist.twist.angular.x, o.twist.twist.angular.y, o.twist.twist.angular.z = ang.tolist()
-        self.pub_odom.publish(o)
-        tb = self._tf_base
-        tb.header.stamp = stamp
-        tr, rot = tb.transform.translation, tb.transform.rotation
-        tr.x, tr.y, tr.z = p.position.x, p.position.y, p.position.z
-        rot.w, rot.x, rot.y, rot.z = p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z
+        m, qpos, qvel, quat = self.fill_state(stamp)
+        self.pub_js.publish(self._js)
+        self.pub_odom.publish(self._odom)
         self.pub_tf.publish(self._tf_msg)
-        self._publish_senses(stamp)
+        self.pub_imu.publish(self._imu)
+        for pub, msg in zip(self.pub_feet, self._wrenches):
+            pub.publish(msg)
         if self.pub_clock is not None:
             self._clock_msg.clock = stamp
             self.pub_clock.publish(self._clock_msg)
         self.note_state(m, qpos, qvel, quat, int(stamp.to_nsec()))
-
-    def _publish_senses(self, stamp) -> None:
-        """/imu (the IMU site's orientation and gyro, as its sensors give them) and each
-        foot's contact force on ``<ns>/<LEG>_foot/wrench``."""
-        quat, gyro = self.hx.imu_raw()
-        imu = self._imu
-        imu.header.stamp = stamp
-        o, w = imu.orientation, imu.angular_velocity
-        o.w, o.x, o.y, o.z = quat.tolist()
-        w.x, w.y, w.z = gyro.tolist()
-        self.pub_imu.publish(imu)
-        for pub, msg, f in zip(self.pub_feet, self._wrenches, self.hx.foot_forces().tolist()):
-            msg.header.stamp = stamp
-            msg.wrench.force.z = f
-            pub.publish(msg)
 
     def say(self, level: str, text: str) -> None:
         (self.rospy.logwarn if level == "warning" else self.rospy.loginfo)(text)

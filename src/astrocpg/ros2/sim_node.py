@@ -20,7 +20,6 @@ import time
 
 import numpy as np
 
-from ..ros.bag2 import rotate_into
 from ..ros.protocol import DEFAULT_NS, OnceLog, Topics
 from ..ros.sim_core import SimBody
 from ..ros.timing import PERIOD_S, tick_to_nsec
@@ -118,7 +117,8 @@ class Sim2Node(SimBody, Node2Base):
         self._BASE = BASE_LINK
         self._TFMessage = TFMessage
         # One TFMessage, its transforms updated in place each tick: odom -> base_link, then each leg joint.
-        self._tfs = [self._tf(s0, ODOM_FRAME, BASE_LINK, np.eye(4))]
+        self._tf_base = self._tf(s0, ODOM_FRAME, BASE_LINK, np.eye(4))
+        self._tfs = [self._tf_base]
         self._tfs += [self._tf(s0, j.parent, j.child, j.origin) for j, _i in self._moving]
         self._tf_msg = TFMessage(transforms=self._tfs)
         self._clock_msg = Clock()
@@ -150,46 +150,12 @@ class Sim2Node(SimBody, Node2Base):
 
     # -- state ------------------------------------------------------------------------------
     def publish_state(self, st) -> None:
-        hx, d = self.hx, self.hx.data
-        qpos, qvel = hx.joint_positions(), hx.joint_velocities()
-        js = self._js
-        js.header.stamp = st
-        js.position = qpos.tolist()
-        js.velocity = qvel.tolist()
-        js.effort = np.asarray(d.actuator_force[: len(self.joint_names)], dtype=float).tolist()
-        self.pub_js.publish(js)
-        m = self.loop.measurement or hx.measure()
-        root = hx.model.joint("root")
-        qa, va = int(root.qposadr[0]), int(root.dofadr[0])
-        quat = np.array(d.qpos[qa + 3: qa + 7])
-        o = self._odom
-        o.header.stamp = st
-        p = o.pose.pose
-        p.position.x, p.position.y, p.position.z = (float(v) for v in m.position)
-        p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z = (float(v) for v in quat)
-        lin = rotate_into(quat, np.array(d.qvel[va: va + 3]))
-        ang = np.array(d.qvel[va + 3: va + 6])  # MuJoCo: the free joint's angular velocity is in the body frame
-        tw = o.twist.twist
-        tw.linear.x, tw.linear.y, tw.linear.z = (float(v) for v in lin)
-        tw.angular.x, tw.angular.y, tw.angular.z = (float(v) for v in ang)
-        self.pub_odom.publish(o)
-        imu = self._imu
-        imu.header.stamp = st
-        # the IMU site's orientation and gyro (its own, the torso's, frame) as its sensors give them
-        quat_s, g = hx.imu_raw()
-        io = imu.orientation
-        io.w, io.x, io.y, io.z = (float(v) for v in quat_s)
-        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = float(g[0]), float(g[1]), float(g[2])
-        self.pub_imu.publish(imu)
-        for pub, w, f in zip(self.pub_feet, self._wrenches, hx.foot_forces().tolist()):
-            w.header.stamp = st
-            w.wrench.force.z = float(f)
+        m, qpos, qvel, quat = self.fill_state(st)
+        self.pub_js.publish(self._js)
+        self.pub_odom.publish(self._odom)
+        self.pub_imu.publish(self._imu)
+        for pub, w in zip(self.pub_feet, self._wrenches):
             pub.publish(w)
-        base = self._tfs[0]
-        base.header.stamp = st
-        tr, rot = base.transform.translation, base.transform.rotation
-        tr.x, tr.y, tr.z = p.position.x, p.position.y, p.position.z
-        rot.w, rot.x, rot.y, rot.z = p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z
         for ts, (j, i) in zip(self._tfs[1:], self._moving):
             m4 = j.transform(float(qpos[i]))
             ts.header.stamp = st

@@ -196,6 +196,22 @@ class CpgOutputs:
         self.done_s: list[float] = []
         self.late = 0
 
+    @classmethod
+    def with_messages(cls, cmd: list, bundle, counts, applied, joint_names, motor_names, paced: bool) -> "CpgOutputs":
+        """The outputs with their messages made here, from the middleware's message
+        classes: std_msgs Float64, Int32MultiArray and MultiArrayDimension, sensor_msgs
+        JointState (both client libraries import them under these names)."""
+        from std_msgs.msg import Float64, Int32MultiArray, MultiArrayDimension
+        from sensor_msgs.msg import JointState
+
+        counts_msg = Int32MultiArray()
+        counts_msg.layout.dim = [MultiArrayDimension(label="motor_neuron", size=len(motor_names),
+                                                     stride=len(motor_names))]
+        bundle_msg = JointState()
+        bundle_msg.name = list(joint_names)
+        return cls(cmd, bundle, counts, applied, [Float64() for _ in joint_names], bundle_msg, counts_msg,
+                   Float64(), paced=paced)
+
     def publish(self, out: TickOut, stamp) -> None:
         if not self.paced:
             self.secondary(out)

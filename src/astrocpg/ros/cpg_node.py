@@ -82,7 +82,7 @@ class CpgNode(NodeBase):
         rospy = self.rospy
         from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64, Int32MultiArray, MultiArrayDimension
+        from std_msgs.msg import Float64, Int32MultiArray
 
         self.mode = mode
         self.topics = Topics(ns)
@@ -105,14 +105,8 @@ class CpgNode(NodeBase):
         rospy.set_param(f"{self.topics.ns}/motor_names", list(self.motor_names))
         rospy.set_param(f"{self.topics.ns}/joint_names", list(self.joint_names))
 
-        counts_msg = Int32MultiArray()
-        counts_msg.layout.dim = [MultiArrayDimension(label="motor_neuron", size=len(self.motor_names),
-                                                           stride=len(self.motor_names))]
-        bundle = JointState()
-        bundle.name = list(self.joint_names)
-        self.outputs = CpgOutputs(self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied,
-                                  [Float64() for _ in self.joint_names], bundle, counts_msg, Float64(),
-                                  paced=self.mode == "paced")
+        self.outputs = CpgOutputs.with_messages(self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied,
+                                                self.joint_names, self.motor_names, paced=self.mode == "paced")
 
         self.clock_box = TickMailbox()
         rospy.Subscriber(self.topics.input_rate, Float64, self._on_rate, queue_size=10)

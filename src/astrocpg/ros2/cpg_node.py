@@ -74,7 +74,7 @@ class Cpg2Node(Node2Base):
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64, Int32MultiArray, MultiArrayDimension, String
+        from std_msgs.msg import Float64, Int32MultiArray, String
 
         t = self.topics
         cmd_q = qos.handshake() if self.mode == "lockstep" else qos.reliable()
@@ -110,14 +110,8 @@ class Cpg2Node(Node2Base):
         self.sub_clock = node.create_subscription(Clock, t.clock, lambda m: self.clock_box.put(tick_of(m.clock), m),
                                                   qos.handshake())
 
-        counts_msg = Int32MultiArray()
-        counts_msg.layout.dim = [MultiArrayDimension(label="motor_neuron", size=len(self.motor_names),
-                                                           stride=len(self.motor_names))]
-        bundle = JointState()
-        bundle.name = list(self.joint_names)
-        self.outputs = CpgOutputs(self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied,
-                                  [Float64() for _ in self.joint_names], bundle, counts_msg, Float64(),
-                                  paced=self.mode == "paced")
+        self.outputs = CpgOutputs.with_messages(self.pub_cmd, self.pub_bundle, self.pub_counts, self.pub_applied,
+                                                self.joint_names, self.motor_names, paced=self.mode == "paced")
         self.clock = PacedClock()
         self.python_threads: int | None = None
 

@@ -38,12 +38,20 @@ class ParamsError(AstrocpgError):
     """A parameter set that is malformed, incomplete or out of range; names the key."""
 
 
+_REQUIRED = object()
+
+
 def doc(text: str, *, lo: float | None = None, hi: float | None = None, toml: str | None = None,
-        rng: R.Range | None = None) -> Any:
-    """A dataclass field carrying its one-line doc, its allowed range and its TOML name."""
+        rng: R.Range | None = None, default: Any = _REQUIRED) -> Any:
+    """A dataclass field carrying its one-line doc, its allowed range and its TOML name.
+    ``default``: the value a set that does not name the key takes (a key added after sets
+    were shipped, whose default leaves those sets' networks as they were)."""
     if rng is not None:
         lo, hi = rng.lo, rng.hi
-    return field(metadata={"doc": text, "lo": lo, "hi": hi, "toml": toml})
+    meta = {"doc": text, "lo": lo, "hi": hi, "toml": toml}
+    if default is _REQUIRED:
+        return field(metadata=meta)
+    return field(default=default, metadata=meta)
 
 
 # -- registers of one compartment kind ------------------------------------------------
@@ -302,6 +310,10 @@ class SensesParams:
     w_stroke_damp: int = doc("TL -| VF / VE of the left legs, TR -| those of the right legs: steering back the other "
                              "way discharges the extension, so the heading does not settle past the command "
                              "(the overshoot; 0: none)", rng=R.WEIGHT_MANT)
+    w_stumble_reset: int = doc("ST -| SE of the same leg (exponent 7; set 1.9): a stumble (the elevator's ST: a swing "
+                               "foot loaded, or held back) empties the leg's error counter, so a leg held by the "
+                               "ground is not taken for a failed coxa (0: no reset, SE counts every error as 1.8's)",
+                               rng=R.WEIGHT_MANT, default=0)
     # danger: the obstacle loop
     danger_near_m: float = doc("danger: clearance (m, obstacle surface to torso centre) at which the danger "
                                "input runs at max_hz", lo=0.0, hi=10.0)
@@ -468,6 +480,8 @@ def _section_to_dict(obj: Any) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for f in dataclasses.fields(obj):
         v = getattr(obj, f.name)
+        if f.default is not dataclasses.MISSING and v == f.default:
+            continue  # a key added later, at its default: the older sets' files and fingerprints stay as they were
         if isinstance(v, Registers):
             out[_toml_key(f)] = v.to_toml()
         elif isinstance(v, tuple):
@@ -521,6 +535,9 @@ def _build(cls: type, where: str, table: Any) -> Any:
         missing = [k for k in REQUIRED_REGISTERS if k not in table]
         table = {**REGISTER_DEFAULTS, **table}
     else:
+        optional = {_toml_key(f): f.default.to_toml() if isinstance(f.default, Registers) else f.default
+                    for f in fields if f.default is not dataclasses.MISSING}
+        table = {**optional, **table}
         missing = sorted(known - set(table))
     if missing:
         raise ParamsError(f"parameters: missing parameter(s) {[f'{where}.{k}' for k in missing]}")

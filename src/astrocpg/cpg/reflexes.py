@@ -275,6 +275,8 @@ def add_stroke_extension(net: Network, p: SensesParams, *, fault_gate: bool = Fa
             if w:
                 syn(f"SE_{leg}", [f"F{leg[0]}"], w)
         assert all(n in net.inputs for n in COXA_ERR_INPUTS), "the fault gate reads the cerr inputs"
+        if p.w_stumble_reset:
+            add_fault_stumble_reset(net, p)
 
     for steer, sidechar in (("TR", "L"), ("TL", "R")):
         legs = [leg for leg in LEGS if leg[0] == sidechar]
@@ -290,6 +292,28 @@ def add_stroke_extension(net: Network, p: SensesParams, *, fault_gate: bool = Fa
             # TR charges the left legs' extension; TL, steering back the other way, discharges it
             back = "TL" if steer == "TR" else "TR"
             syn(back, [f"V{d}_{leg}" for leg in legs for d in ("F", "E")], p.w_stroke_damp)
+
+
+def add_fault_stumble_reset(net: Network, p: SensesParams) -> None:
+    """The fault gate's test of the ground (set 1.9): a stumble empties the leg's error counter.
+
+    SE alone cannot tell a failed coxa from a leg that the ground holds: a swing foot
+    pressed against a riser keeps its coxa behind the command as long as a stuck servo
+    does, so on steps 1.8's gate opened and the longer strokes made the robot fall. The
+    difference is the stumble. A leg held by a riser is a swing leg whose foot meets
+    something, which is what the elevator's ``ST_<leg>`` detects (load or a held-back joint
+    inside the stumble window), and it stumbles while its error builds; a stuck servo's
+    leg swings free and its error has no stumble beside it. Each ST spike resets SE of
+    its own leg (``w_stumble_reset``, exponent 7: v to its floor of 0), so SE fires only for
+    an error that has lasted its 160 steps with no stumble of that leg in them. Host
+    replays of SE over recorded walks (docs/senses.md): an SE spike with an ST spike of
+    its leg in the 100 ms before it came on steps:40 and almost never after a stuck coxa.
+
+    Needs the elevator (ST); a network without it keeps 1.8's gate."""
+    if not all(f"ST_{leg}" in net.compartments for leg in LEGS):
+        return
+    for leg in LEGS:
+        net.add_synapse(f"ST_{leg}", [f"SE_{leg}"], p.w_stumble_reset, exp=7)
 
 
 class SenseLink:

@@ -187,7 +187,8 @@ def check_senses(p: SensesParams) -> SensesParams:
     """Cross-field rules of [senses] (each field's own range is the parameter set's)."""
     if not p.danger_near_m < p.danger_far_m:
         raise AstrocpgError(param="senses.danger_far_m", value=p.danger_far_m, reason="must be more than danger_near_m")
-    for name in ("w_load_unloaded", "w_support_veto", "w_steer_veto", "w_lift_window_shut", "w_stroke_damp"):
+    for name in ("w_load_unloaded", "w_support_veto", "w_steer_veto", "w_lift_window_shut", "w_stroke_damp",
+                 "w_stumble_reset"):
         if getattr(p, name) > 0:
             raise AstrocpgError(param=f"senses.{name}", value=getattr(p, name), reason="is an inhibition: must be <= 0")
     return p

@@ -90,31 +90,39 @@ def test_older_sets_build_the_networks_they_did(version: str) -> None:
 def _held_or_stuck(params, seed: int, case: str, ticks: int = 700) -> tuple[float, int, int]:
     """Drive the elevator and the heading circuit (the heading turned left: TR steers all
     along) with the CPG walking at 35 Hz and a made-up body, and return LM's largest extra
-    stroke forward, the SE spikes of the left front and middle coxae and the left
-    legs' ST spikes. ``stuck``: LF and LM's coxae 0.35 rad off their command at every tick (sign
-    turning every 330 ms), the feet loaded in stance only (a servo that has failed: the leg
-    swings free). ``held``: the same error, but the feet also loaded while they swing (pressed
-    against a riser): the elevator's stumble."""
+    stroke forward, the SE spikes of the left front and middle coxae and their ST spikes.
+    The swing is timed by the legs' own F_T spikes (the first after stance starts it).
+    ``stuck``: LF and LM's coxae 0.35 rad off their command at every tick (its sign turning
+    every 330 ms), their feet unloaded in swing and loaded (5 N) in stance: a failed servo,
+    the leg swings free. ``held``, as steps:40 gives it (docs/senses.md): 120 ms into each
+    swing the coxa falls 0.42 rad behind its command for 240 ms, into the stance, while the
+    foot, unloaded for the first 50 ms of the swing, carries 6 N (pressed against a riser)."""
     p = params.senses
     ctl = CpgController(params, seed=seed, senses="elevator,heading")
-    coxa = [JOINTS.index(f"{leg}_coxa") for leg in ("LF", "LM")]
+    legs = ("LF", "LM")
+    coxa = [JOINTS.index(f"{leg}_coxa") for leg in legs]
     ix = ctl.emulator.index
-    ft = [ix(f"F_T_{leg}") for leg in LEGS]
-    et = [ix(f"E_T_{leg}") for leg in LEGS]
-    se = [ix(f"SE_{leg}") for leg in ("LF", "LM")]
-    st = [ix(f"ST_{leg}") for leg in ("LF", "LM", "LH")]
-    swing = np.zeros(6, bool)
-    lm = LEGS.index("LM")
+    ft, et = [ix(f"F_T_{leg}") for leg in legs], [ix(f"E_T_{leg}") for leg in legs]
+    se, st = [ix(f"SE_{leg}") for leg in legs], [ix(f"ST_{leg}") for leg in legs]
+    feet = [LEGS.index(leg) for leg in legs]
+    age = np.full(2, 10_000)  # ticks since the leg's swing began
+    lifting = np.zeros(2, bool)  # F_T has fired since the last E_T
     fwd, n_se, n_st = 0.0, 0, 0
     for k in range(ticks):
-        e12 = np.zeros(12)
-        e12[coxa] = 0.35 if (k // 33) % 2 else -0.35
-        loads = np.where(swing, 6.0 if case == "held" else 0.0, 5.0)
+        e12, loads = np.zeros(12), np.full(6, 5.0)
+        if case == "stuck":
+            e12[coxa] = 0.35 if (k // 33) % 2 else -0.35
+            loads[feet] = np.where(lifting, 0.0, 5.0)
+        else:
+            e12[coxa] = np.where((age >= 12) & (age < 36), 0.42, 0.0)
+            loads[feet] = np.where(age < 5, 0.0, 6.0)
         ctl.feel_signals(loads, e12, 0.0, 0.0, p.yaw_event_rad / 0.01 if k < 40 else 0.0)
         ctl.decode(ctl.step_counts(35.0))
         c = ctl.link.counts
-        swing = np.where(c[et] > 0, False, np.where(c[ft] > 0, True, swing))
-        fwd = max(fwd, float(ctl.link.decoder.stroke_fwd[lm]))
+        start = (c[ft] > 0) & ~lifting
+        lifting = np.where(c[et] > 0, False, lifting | (c[ft] > 0))
+        age = np.where(start, 0, age + 1)
+        fwd = max(fwd, float(ctl.link.decoder.stroke_fwd[LEGS.index("LM")]))
         n_se += int(c[se].sum())
         n_st += int(c[st].sum())
     return fwd, n_se, n_st

@@ -40,7 +40,9 @@ only sets the sense inputs' rates (cpg/senses.py) and decodes spike counts (eq. 
   With ``stroke_max_rad`` > 0, sustained steering also lengthens the lagging side's coxa strokes (`add_stroke_extension`):
   the veto alone can only slow the leading side. With ``fault_hz_per_rad`` > 0 (set 1.8) a
   fault gate lets it act only once a coxa of that side has failed (an error that outlasts
-  the stroke's hold), and the other steer neuron discharges it.
+  the stroke's hold), and the other steer neuron discharges it. With ``w_stumble_reset``
+  (set 1.9) a stumble of a leg (its ST) empties that leg's error counter, so a leg held by
+  the ground, which stumbles, is not taken for a failed coxa (`add_fault_stumble_reset`).
 """
 
 from __future__ import annotations

@@ -38,20 +38,25 @@ class ParamsError(AstrocpgError):
     """A parameter set that is malformed, incomplete or out of range; names the key."""
 
 
-_REQUIRED = object()
-
-
 def doc(text: str, *, lo: float | None = None, hi: float | None = None, toml: str | None = None,
-        rng: R.Range | None = None, default: Any = _REQUIRED) -> Any:
-    """A dataclass field carrying its one-line doc, its allowed range and its TOML name.
-    ``default``: the value a set that does not name the key takes (a key added after sets
-    were shipped, whose default leaves those sets' networks as they were)."""
+        rng: R.Range | None = None) -> Any:
+    """A dataclass field carrying its one-line doc, its allowed range and its TOML name."""
     if rng is not None:
         lo, hi = rng.lo, rng.hi
-    meta = {"doc": text, "lo": lo, "hi": hi, "toml": toml}
-    if default is _REQUIRED:
-        return field(metadata=meta)
-    return field(default=default, metadata=meta)
+    return field(metadata={"doc": text, "lo": lo, "hi": hi, "toml": toml})
+
+
+def later(text: str, default: Any, *, lo: float | None = None, hi: float | None = None,
+          rng: R.Range | None = None) -> Any:
+    """A field added after sets that lack it had shipped: a set that does not name it takes
+    ``default`` (which builds what those sets built), and a value equal to ``default`` is left
+    out of the set's tables, so the older sets' dumps and fingerprints stay as they were."""
+    f = doc(text, lo=lo, hi=hi, rng=rng)
+    return field(default=default, metadata={**f.metadata, "later": True})
+
+
+def _is_later(f: dataclasses.Field) -> bool:
+    return bool(f.metadata.get("later"))
 
 
 # -- registers of one compartment kind ------------------------------------------------
@@ -310,10 +315,10 @@ class SensesParams:
     w_stroke_damp: int = doc("TL -| VF / VE of the left legs, TR -| those of the right legs: steering back the other "
                              "way discharges the extension, so the heading does not settle past the command "
                              "(the overshoot; 0: none)", rng=R.WEIGHT_MANT)
-    w_stumble_reset: int = doc("ST -| SE of the same leg (exponent 7; set 1.9): a stumble (the elevator's ST: a swing "
-                               "foot loaded, or held back) empties the leg's error counter, so a leg held by the "
-                               "ground is not taken for a failed coxa (0: no reset, SE counts every error as 1.8's)",
-                               rng=R.WEIGHT_MANT, default=0)
+    w_stumble_reset: int = later("ST -| SE of the same leg (exponent 7; set 1.9): a stumble (the elevator's ST: a "
+                                 "swing foot loaded, or held back) empties the leg's error counter, so a leg held by "
+                                 "the ground is not taken for a failed coxa (0: no reset, SE counts every error as "
+                                 "1.8's)", 0, rng=R.WEIGHT_MANT)
     # danger: the obstacle loop
     danger_near_m: float = doc("danger: clearance (m, obstacle surface to torso centre) at which the danger "
                                "input runs at max_hz", lo=0.0, hi=10.0)
@@ -416,9 +421,12 @@ class CpgParams:
                 raise ParamsError(f"parameters: set {self.version!r} has no [{sec}] section to change ({key!r})")
             node, cls = d[sec], {**SECTIONS, **OPTIONAL_SECTIONS}[sec]
             for part in rest[:-1]:  # into a register table
-                cls = _field_type(cls, _attr(cls, part, key))
+                f = _fields(cls)[_attr(cls, part, key)]
+                cls = _field_type(cls, f.name)
                 if cls is not Registers:
                     raise ParamsError(f"parameters: {key!r}: {part!r} is not a table")
+                if part not in node and _is_later(f):  # a later key left out at its default
+                    node[part] = _section_value(f.default)
                 node = node[part]
             _attr(cls, rest[-1], key)  # the name exists
             node[rest[-1]] = list(value) if isinstance(value, tuple) else value
@@ -476,18 +484,24 @@ def _split_key(key: str) -> tuple[str, list[str]]:
     return sec, rest
 
 
+def _section_value(v: Any) -> Any:
+    """A value as its TOML table writes it."""
+    if isinstance(v, Registers):
+        return v.to_toml()
+    if isinstance(v, tuple):
+        return list(v)
+    return v
+
+
 def _section_to_dict(obj: Any) -> dict[str, Any]:
+    """A section's TOML table; a `later` key at its default is left out (the sets that
+    predate it dump, and hash, as they did)."""
     out: dict[str, Any] = {}
     for f in dataclasses.fields(obj):
         v = getattr(obj, f.name)
-        if f.default is not dataclasses.MISSING and v == f.default:
-            continue  # a key added later, at its default: the older sets' files and fingerprints stay as they were
-        if isinstance(v, Registers):
-            out[_toml_key(f)] = v.to_toml()
-        elif isinstance(v, tuple):
-            out[_toml_key(f)] = list(v)
-        else:
-            out[_toml_key(f)] = v
+        if _is_later(f) and v == f.default:
+            continue
+        out[_toml_key(f)] = _section_value(v)
     return out
 
 
@@ -535,9 +549,8 @@ def _build(cls: type, where: str, table: Any) -> Any:
         missing = [k for k in REQUIRED_REGISTERS if k not in table]
         table = {**REGISTER_DEFAULTS, **table}
     else:
-        optional = {_toml_key(f): f.default.to_toml() if isinstance(f.default, Registers) else f.default
-                    for f in fields if f.default is not dataclasses.MISSING}
-        table = {**optional, **table}
+        # a key added after a set shipped (`later`) takes its default when the set leaves it out
+        table = {**{_toml_key(f): _section_value(f.default) for f in fields if _is_later(f)}, **table}
         missing = sorted(known - set(table))
     if missing:
         raise ParamsError(f"parameters: missing parameter(s) {[f'{where}.{k}' for k in missing]}")

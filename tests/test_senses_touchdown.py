@@ -25,16 +25,17 @@ FINGERPRINTS = {
     "astrocpg-cpg-1.5": "f6a8e716eb2e7ba5d2d03a82a68a5ccacb1a79b1205b28809983f7c7b9399d65",
     "astrocpg-cpg-1.6": "e705c602b2988af7f83e4568f18fb63957cdfa284561d96a84f9f02a9e321c7a",
     "astrocpg-cpg-1.8": "79f19a35d5750bdc3484a9498e67b0630c0fd58acee628a2b5d1c25f37ab0b0c",
+    "astrocpg-cpg-1.9": "d4d8e8f52f30aa6b134ceef770d5a56e8b5e21902120bab55a5e7cfc078c7bbf",
 }
-#: `_network_digest` of each set's controller (seed 3, every reflex and the danger loop), as
-#: the code before the touchdown keys built it.
+#: `_network_digest` of each set with a [senses] section of its own (seed 3, every reflex and
+#: the danger loop), as the code before the touchdown keys built it (1.2 and 1.3 take
+#: SENSES_VERSION's senses: their fingerprints are checked, not their networks).
 NETWORKS = {
-    "astrocpg-cpg-1.2": "ea404cdce0e5a04c455c3895e0c697f355d589d3c404a146eb320da3639554e1",
-    "astrocpg-cpg-1.3": "d19f4b7eff7098b5da42ead01bc4b4ee665985aba4f3008c542a5f409d3998de",
     "astrocpg-cpg-1.4": "2df6317357ac121a31178f6e1dcba14f6d4f9f9bc04c55443f68134b66b4df7f",
     "astrocpg-cpg-1.5": "d19f4b7eff7098b5da42ead01bc4b4ee665985aba4f3008c542a5f409d3998de",
     "astrocpg-cpg-1.6": "5412f1037be217a5e58751906769012e3a5efd7ee0605998171aef1cbf1179ea",
     "astrocpg-cpg-1.8": "75a668979b81c08dbd9b3945c61f3d25d22e8446e0fba42887b63fc005d4d985",
+    "astrocpg-cpg-1.9": "83de148ca6f1fa73f6049de5e92fd313e5f27ba2ff20b523b61cee66a1b89ad8",
 }
 TOUCHDOWN_KEYS = ("touchdown", "touchdown_load", "w_touchdown_load", "w_touchdown_release", "touchdown_delay")
 

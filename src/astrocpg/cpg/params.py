@@ -315,12 +315,16 @@ class SensesParams:
     w_stroke_damp: int = doc("TL -| VF / VE of the left legs, TR -| those of the right legs: steering back the other "
                              "way discharges the extension, so the heading does not settle past the command "
                              "(the overshoot; 0: none)", rng=R.WEIGHT_MANT)
+    w_stumble_reset: int = later("ST -| SE of the same leg (exponent 7; set 1.9): a stumble (the elevator's ST: a "
+                                 "swing foot loaded, or held back) empties the leg's error counter, so a leg held by "
+                                 "the ground is not taken for a failed coxa (0: no reset, SE counts every error as "
+                                 "1.8's)", 0, rng=R.WEIGHT_MANT)
     # danger: the obstacle loop
     danger_near_m: float = doc("danger: clearance (m, obstacle surface to torso centre) at which the danger "
                                "input runs at max_hz", lo=0.0, hi=10.0)
     danger_far_m: float = doc("danger: clearance (m) from which the danger input is silent", lo=0.0, hi=10.0)
     danger_cone_rad: float = doc("danger: obstacles within this bearing (rad) of the heading are seen", lo=0.0, hi=3.1416)
-    # keys added after sets 1.4-1.8 shipped (`later`): a set that leaves one out builds what it built
+    # keys added after sets 1.4-1.9 shipped (`later`): a set that leaves one out builds what it built
     # the elevator's release at touchdown (set 1.7; w_touchdown_release = 0: not built)
     touchdown: Registers = later("TD: BLOCK(gate=LT, value=LD) integrate-and-fire: fires while the foot is loaded and "
                                  "its lift window is shut (LT: a copy of the lift window LW; LD: a leaky copy of the "

@@ -19,6 +19,7 @@ from .hexapod import SENSORY, build_cpg
 from .params import CpgParams, as_params, default_params
 from .reflexes import SenseLink, add_danger, add_reflexes
 from .senses import BodyReading, SensesConfig, senses_params
+from .handover import add_handover
 from .stroke import SG, StrokeDecoder, add_stroke
 
 
@@ -111,6 +112,8 @@ class CpgController(ChipInputs):
         add_reflexes(net, sp, self.senses, self.seed, coxa_delay=self.params.motor.coxa_delay)
         if self.params.stroke is not None:  # a stroke that grows with the drive (cpg/stroke.py)
             add_stroke(net, self.params.stroke, SENSORY)
+        if self.params.handover is not None:  # the swing feet lowered before the phase ends (cpg/handover.py)
+            add_handover(net, self.params.handover, self.params)
         if danger:  # the obstacle loop's inputs (docs/senses.md)
             add_danger(net, sp, self.seed, coxa_delay=self.params.motor.coxa_delay)
         self.emulator = Emulator(net, probes=probes)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from ..loihi import Network
 from .bursting import add_bursting_neuron
+from .handover import lift_delay
 from ..checks import check_rate, check_seed
 from .params import CpgParams, MotorParams, as_params, default_params
 
@@ -87,14 +88,16 @@ def build_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, seed: in
     add_motor_neurons(net, mo)
 
     e = mo.exp
+    ld = lift_delay(p)  # 0, or the [handover] section's lift held back (cpg/handover.py)
     for leg in LEGS:
         trip = TRIPLET_OF[leg]
         t, opp = bnt[leg], OPPOSITE[leg]
         net.add_synapse(bns[trip].S, [t.Inp], ti.w_drive_inp, exp=ti.exp_drive)
         net.add_synapse(bns[trip].S, [t.AM], ti.w_drive_am, exp=ti.exp_drive)
         conns.append(Connection(trip, t.name, "+", "triplet pacing", 2))
-        connect(t.S, [f"F_T_{leg}"], mo.w_bnt_fmn, e, "tibia flexion (lift)", t.name, f"F_T_{leg}")
-        connect(t.S, [f"E_T_{leg}"], mo.w_bnt_emn, mo.exp_inh, "tibia extensor off during lift", t.name, f"E_T_{leg}")
+        connect(t.S, [f"F_T_{leg}"], mo.w_bnt_fmn, e, "tibia flexion (lift)", t.name, f"F_T_{leg}", ld)
+        connect(t.S, [f"E_T_{leg}"], mo.w_bnt_emn, mo.exp_inh, "tibia extensor off during lift", t.name, f"E_T_{leg}",
+                ld)
         # The coxa strokes arrive coxa_delay steps (an axonal delay) after the lift has
         # begun, when the swing feet are unloaded: a stroke with all six feet still down
         # would fight the floor's friction.

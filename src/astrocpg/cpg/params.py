@@ -324,6 +324,20 @@ class StrokeParams:
     tibia_gain: float = doc("tibia range (the lift) scaled by 1 + tibia_gain * SG's spikes per step", lo=0.0, hi=100.0)
 
 
+@dataclass(frozen=True, kw_only=True)
+class HandoverParams:
+    """The handover (cpg/handover.py, docs/tune.md): PL, one per triplet, counts the triplet BN's
+    spikes and lowers the swing triplet's feet on spike ``lower_at``, before the phase ends, so that
+    they land as the other triplet lifts; ``lift_delay`` holds the lifting feet down longer."""
+
+    lower_at: int = doc("the triplet BN's S spike of its burst on which PL lowers the swing feet (IN lowers "
+                        "them on the last, burst_spikes; 0: no PL)", lo=0, hi=R.VTH_MANT.hi)
+    w_lower: int = doc("PL -> the triplet's E_T (tibia extensors): the early lowering", rng=R.WEIGHT_MANT)
+    exp_lower: int = doc("exponent of w_lower", rng=R.WEIGHT_EXP)
+    lift_delay: int = doc("axonal delay (steps) of BN_T -> F_T and BN_T -| E_T (the lift; 0: as without "
+                          "the section)", rng=R.DELAY)
+
+
 #: Section name in the TOML file -> its dataclass, in file order.
 SECTIONS: dict[str, type] = {
     "timing": TimingParams,
@@ -340,6 +354,7 @@ OPTIONAL_SECTIONS: dict[str, type] = {
     "sensing": SensingParams,
     "senses": SensesParams,
     "stroke": StrokeParams,
+    "handover": HandoverParams,
 }
 
 
@@ -359,6 +374,7 @@ class CpgParams:
     sensing: SensingParams | None = None
     senses: SensesParams | None = None
     stroke: StrokeParams | None = None
+    handover: HandoverParams | None = None
     #: Where the set was read from: a shipped version's name, a file's path, or None (built
     #: in code, e.g. by ``replace``). Not part of the values: equal sets compare equal.
     source: str | None = field(default=None, compare=False)

@@ -19,7 +19,8 @@ BASE = "astrocpg-cpg-1.2-stroke-lift"
 def with_handover(base: str = BASE, **values: int):
     """``base`` with a [handover] section: the keys given, the rest off (no PL, no lift delay)."""
     d = load_params(base).to_dict()
-    d["handover"] = {"lower_at": 0, "w_lower": 100, "exp_lower": 6, "lift_delay": 0, **values}
+    d["handover"] = {"lower_at": 0, "w_lower": 100, "exp_lower": 6, "lift_delay": 0, "stance_every": 0,
+                     "stance_delay": 0, **values}
     return params_from_dict(d)
 
 
@@ -107,3 +108,31 @@ def test_a_lowering_outside_the_burst_is_refused(lower_at: int) -> None:
         CpgController(with_handover(lower_at=lower_at))
     with pytest.raises(ParamsError, match="handover.lower_at"):
         with_handover(lower_at=-1)
+
+
+@pytest.mark.parametrize("every", [5, 6])
+def test_the_stance_pacer_spreads_the_push_over_the_phase(every: int) -> None:
+    """On the chip at 50 Hz: SP_L fires on every ``every``-th S spike of each of BN_L's bursts (one step
+    after it, burst_spikes // every times, the count restarting with each burst), and every stance
+    stroke spike (E_C) of the other triplet's legs follows one of SP's spikes by the pacer's delay
+    (the swing legs' BN_T bursts no longer drive the stance strokes)."""
+    delay = 25
+    p = with_handover(stance_every=every, stance_delay=delay)
+    other = [leg for leg in LEGS if leg not in TRIPLETS["BN_L"]]
+    tr = spikes(p, 50.0, 3, ["BN_L.S", "BN_L.IN", "SP_L", "SP_R", *(f"E_C_{leg}" for leg in other)])
+    s, inn, sp = (np.flatnonzero(tr[k]) for k in ("BN_L.S", "BN_L.IN", "SP_L"))
+    n = load_params(BASE).triplet_bn.burst_spikes
+    assert len(inn) >= 3
+    for a, b in zip(np.concatenate([[0], inn[:-1]]), inn):
+        burst = s[(s > a) & (s <= b)]
+        mine = sp[(sp > a) & (sp <= b + 1)]
+        assert np.array_equal(mine, burst[every - 1::every] + 1), (mine, burst[every - 1::every] + 1)
+        assert len(mine) == n // every
+    sp_r = np.flatnonzero(tr["SP_R"])
+    for leg in other:
+        ec = np.flatnonzero(tr[f"E_C_{leg}"])
+        ec = ec[ec > inn[0] + delay + 5]  # from the first whole burst of BN_L on
+        assert len(ec) > 10
+        lag = ec[:, None] - sp[None, :] - delay
+        assert ((lag >= 1) & (lag <= 3)).any(axis=1).all(), leg  # each follows an SP_L spike
+        assert not np.isin(ec[:, None] - delay - np.arange(1, 4), sp_r).any()  # never SP_R's

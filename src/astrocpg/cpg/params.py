@@ -328,7 +328,8 @@ class StrokeParams:
 class HandoverParams:
     """The handover (cpg/handover.py, docs/tune.md): PL, one per triplet, counts the triplet BN's
     spikes and lowers the swing triplet's feet on spike ``lower_at``, before the phase ends, so that
-    they land as the other triplet lifts; ``lift_delay`` holds the lifting feet down longer."""
+    they land as the other triplet lifts; ``lift_delay`` holds the lifting feet down longer; SP spreads
+    the stance push over the phase (``stance_every``)."""
 
     lower_at: int = doc("the triplet BN's S spike of its burst on which PL lowers the swing feet (IN lowers "
                         "them on the last, burst_spikes; 0: no PL)", lo=0, hi=R.VTH_MANT.hi)
@@ -336,6 +337,10 @@ class HandoverParams:
     exp_lower: int = doc("exponent of w_lower", rng=R.WEIGHT_EXP)
     lift_delay: int = doc("axonal delay (steps) of BN_T -> F_T and BN_T -| E_T (the lift; 0: as without "
                           "the section)", rng=R.DELAY)
+    stance_every: int = doc("SP, the stance pacer: one stance stroke spike (E_C of the other triplet's legs) per "
+                            "stance_every spikes of the swing triplet's BN, spread over the phase, in place of "
+                            "BN_T's two bursts (0: the bursts, as without the section)", lo=0, hi=R.VTH_MANT.hi)
+    stance_delay: int = doc("axonal delay (steps) of SP -> E_C", rng=R.DELAY)
 
 
 #: Section name in the TOML file -> its dataclass, in file order.

@@ -76,14 +76,10 @@ def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, ski
                 "wall_s": time.perf_counter() - t0}
     kw: dict[str, Any] = {"seed": seed, "terrain": case.get("terrain", "flat"), "senses": senses}
     if (senses_set or senses_of) and senses != "off":
-        import dataclasses
+        from astrocpg.cpg.params import default_params
+        from astrocpg.cpg.senses import senses_of as with_senses_of, with_senses
 
-        from astrocpg.cpg.params import default_params, load_params
-        from astrocpg.cpg.senses import with_senses
-
-        base = default_params()
-        if senses_of:
-            base = dataclasses.replace(base, senses=load_params(senses_of).senses)
+        base = with_senses_of(senses_of) if senses_of else default_params()
         kw["params"] = with_senses(base, {f"senses.{k}": v for k, v in (senses_set or {}).items()})
     if case.get("fault"):
         kw["faults"] = FaultSchedule([case["fault"]])

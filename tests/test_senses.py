@@ -16,12 +16,14 @@ from astrocpg.cpg.hexapod import build_cpg
 from astrocpg.cpg.params import default_params, load_params
 from astrocpg.cpg.reflex_figures import reflex_latencies
 from astrocpg.cpg.reflexes import supporters
-from astrocpg.cpg.senses import (DEFAULT_SENSES, ON, REFLEXES, SENSE_INPUTS, SenseEncoder, SensesConfig, check_senses,
-                                 sense_seed, senses_params, with_senses)
+from astrocpg.cpg.senses import (DEFAULT_SENSES, ON, REFLEXES, SENSE_INPUTS, SENSES_VERSION, SenseEncoder, SensesConfig,
+                                 check_senses, sense_seed, senses_of, senses_params, with_senses)
 from astrocpg.errors import AstrocpgError
 from astrocpg.loihi import Emulator
 
 Z6, Z12 = np.zeros(6), np.zeros(12)
+#: The paper's set with 1.5's senses (the default senses before the fault gate).
+P15 = senses_of("astrocpg-cpg-1.5")
 
 
 def _counts(ctl, ticks: int, rate: float = 35.0) -> np.ndarray:
@@ -124,14 +126,21 @@ def test_sense_inputs_are_seeded_apart() -> None:
 
 def test_network_size_beside_the_papers_64() -> None:
     # posture: PF, PX and the return's PI, PN, QF, QX per leg
+    # 1.5's senses: the heading hold without the stroke extension
     for senses, extra in (("elevator", 6 * 10), ("load", 6), ("posture", 6 * 6), ("heading", 4), ("all", 106)):
-        ctl = CpgController(senses=senses)
+        ctl = CpgController(P15, senses=senses)
         assert ctl.emulator.net.n == 64 + extra, senses
     assert CpgController(load_params("astrocpg-cpg-1.4"), senses="posture").emulator.net.n == 64 + 12  # no return
+    assert CpgController(P15, senses="on").emulator.net.n == 164
+    # the default senses (1.9's): the heading adds the stroke extension (six per leg) and
+    # its fault gate (SE per leg; FL, FR, SL, SR)
+    gate = 6 * 6 + 6 + 4
+    for senses, extra in (("heading", 4 + gate), ("all", 106 + gate)):
+        assert CpgController(senses=senses).emulator.net.n == 64 + extra, senses
     on = CpgController(senses="on").emulator.net
-    assert on.n == 164 and cores_needed(on.n) == 1
+    assert on.n == 210 and cores_needed(on.n) == 1
     # the heading's stroke extension (off in 1.4): per leg GF, GE, VF, VE, XF, XE
-    stroke = with_senses(default_params(), {"senses.stroke_max_rad": 0.3})
+    stroke = with_senses(P15, {"senses.stroke_max_rad": 0.3})
     assert CpgController(stroke, senses="heading").emulator.net.n == 64 + 4 + 6 * 6
     g = GaitController(senses="on").emulator.net
     assert cores_needed(g.n) == 1
@@ -240,7 +249,7 @@ def test_heading_error_lengthens_the_lagging_sides_strokes(seed: int) -> None:
     once its steering is past the boost's threshold, the left legs' strokes reach further
     (both ways, graded, within stroke_max_rad); the right legs' do not. A heading held
     (no yaw event) extends nothing."""
-    params = with_senses(default_params(), {"senses.stroke_max_rad": 0.3})
+    params = with_senses(default_params(), {"senses.stroke_max_rad": 0.3, "senses.fault_hz_per_rad": 0.0})  # ungated
     p = params.senses
     assert p is not None
     left = np.array([leg[0] == "L" for leg in LEGS])
@@ -330,11 +339,12 @@ def test_parameter_sets() -> None:
     assert load_params("astrocpg-cpg-1.2").senses is None
     assert senses_params(load_params("astrocpg-cpg-1.2")) == DEFAULT_SENSES
     p14, p15 = load_params("astrocpg-cpg-1.4"), load_params("astrocpg-cpg-1.5")
-    assert p15.senses == DEFAULT_SENSES  # the newest set's senses are the default ones
+    assert load_params(SENSES_VERSION).senses == DEFAULT_SENSES == load_params("astrocpg-cpg-1.9").senses
+    assert p15.senses is not None and DEFAULT_SENSES.w_posture_return == p15.senses.w_posture_return
     assert p14.gaits == load_params("astrocpg-cpg-1.3").gaits  # 1.3 plus [senses]
     # 1.5 is 1.4 with the posture return on, nothing else
-    assert p14.senses is not None and p14.senses.w_posture_return == 0 and DEFAULT_SENSES.w_posture_return > 0
-    assert dataclasses.replace(p14.senses, w_posture_return=DEFAULT_SENSES.w_posture_return) == p15.senses
+    assert p14.senses is not None and p14.senses.w_posture_return == 0 and p15.senses.w_posture_return > 0
+    assert dataclasses.replace(p14.senses, w_posture_return=p15.senses.w_posture_return) == p15.senses
     assert dataclasses.replace(p14, version=p15.version, senses=p15.senses) == p15
     # 1.6 is 1.5 with the elevator's unload gate on, nothing else
     p16 = load_params("astrocpg-cpg-1.6")

@@ -15,14 +15,16 @@ from astrocpg.anatomy import JOINTS, LEGS
 from astrocpg.cpg.controller import CpgController
 from astrocpg.cpg.params import default_params, load_params
 from astrocpg.cpg.schedule import RateSchedule
-from astrocpg.cpg.senses import COXA_ERR_INPUTS, SENSE_INPUTS, SensesConfig, input_names, sense_seed, with_senses
+from astrocpg.cpg.senses import (COXA_ERR_INPUTS, SENSE_INPUTS, SensesConfig, input_names, sense_seed, senses_of,
+                                 with_senses)
 from astrocpg.faults import FaultSchedule
 from astrocpg.loop import run_walk
 
 #: What the benchmark's --senses-set gives 1.5's senses to make 1.8's.
 CHANGES = {"stroke_max_rad": 0.3, "w_boost": 16, "fault_hz_per_rad": 100000.0, "w_stroke_damp": -32}
-#: The paper's set with 1.8's senses (as --senses on would use them were 1.8 the senses default).
-P18 = with_senses(default_params(), {f"senses.{k}": v for k, v in CHANGES.items()})
+#: The paper's set with 1.5's senses (the veto alone), and with 1.8's.
+P15 = senses_of("astrocpg-cpg-1.5")
+P18 = with_senses(P15, {f"senses.{k}": v for k, v in CHANGES.items()})
 Z6 = np.zeros(6)
 
 
@@ -102,7 +104,7 @@ def test_stuck_middle_coxa_keeps_its_progress(leg: str, seed: int) -> None:
     free = _walk(P18, seed, 40.0)  # no fault: the gate never opens, 1.5's walk
     ref = float(free.position[-1, 0] - free.position[1000, 0])
     prog, dev = {}, {}
-    for name, params in (("1.5", default_params()), ("1.8", P18)):
+    for name, params in (("1.5", P15), ("1.8", P18)):
         w = _walk(params, seed, 40.0, fault=f"10:stuck:{leg}_coxa")
         prog[name] = float(w.position[-1, 0] - w.position[1000, 0]) / ref
         dev[name] = math.degrees(float(np.abs(np.unwrap(w.heading_rad)[1000:]).max()))
@@ -115,7 +117,7 @@ def test_stuck_middle_coxa_keeps_its_progress(leg: str, seed: int) -> None:
 def test_no_failed_servo_no_change(terrain: str, seed: int) -> None:
     """Where no coxa fails the gate stays shut, and the walk is 1.5's spike for spike: the
     ground on which the ungated extension made the robot fall (rough:50, slope:-20)."""
-    a, b = _walk(default_params(), seed, 20.0, terrain), _walk(P18, seed, 20.0, terrain)
+    a, b = _walk(P15, seed, 20.0, terrain), _walk(P18, seed, 20.0, terrain)
     assert np.array_equal(a.counts, b.counts) and np.array_equal(a.position, b.position)
 
 
@@ -123,9 +125,12 @@ def test_no_failed_servo_no_change(terrain: str, seed: int) -> None:
 def test_fault_gate_latency(seed: int) -> None:
     """docs/senses.md's latency row: from a coxa's error staying 0.35 rad off its command to
     SL's first spike, 484 steps (three SE spikes of 160 steps each open FL); the first extra
-    stroke 0.5-0.8 s after the error began. The default senses (1.5) have no fault gate."""
+    stroke 0.5-0.8 s after the error began. The default senses (1.9's) have the same gate,
+    whose stumble reset waits for a stumble that a made-up error without load never gives;
+    1.5's senses have no fault gate."""
     from astrocpg.cpg.reflex_figures import reflex_latencies
 
     r = reflex_latencies(P18, seed=seed)["fault gate"]
     assert r["sense_to_spike_steps"] == 484.0 and 500.0 <= r["to_target_ms"] <= 800.0
-    assert "fault gate" not in reflex_latencies(seed=seed)
+    assert reflex_latencies(seed=seed)["fault gate"] == r
+    assert "fault gate" not in reflex_latencies(P15, seed=seed)

@@ -15,15 +15,16 @@ from astrocpg.anatomy import JOINTS, LEGS
 from astrocpg.cpg.controller import CpgController
 from astrocpg.cpg.params import SETS_DIR, default_params, load_params
 from astrocpg.cpg.schedule import RateSchedule
-from astrocpg.cpg.senses import SENSES_VERSION, with_senses
+from astrocpg.cpg.senses import SENSES_VERSION, senses_of, with_senses
 from astrocpg.faults import FaultSchedule
 from astrocpg.loop import run_walk
 
 #: What the benchmark's --senses-set gives 1.5's senses to make 1.8's, and 1.9's.
 CHANGES_18 = {"stroke_max_rad": 0.3, "w_boost": 16, "fault_hz_per_rad": 100000.0, "w_stroke_damp": -32}
 CHANGES_19 = {**CHANGES_18, "w_stumble_reset": -255}
-P18 = with_senses(default_params(), {f"senses.{k}": v for k, v in CHANGES_18.items()})
-P19 = with_senses(default_params(), {f"senses.{k}": v for k, v in CHANGES_19.items()})
+P15 = senses_of("astrocpg-cpg-1.5")
+P18 = with_senses(P15, {f"senses.{k}": v for k, v in CHANGES_18.items()})
+P19 = with_senses(P15, {f"senses.{k}": v for k, v in CHANGES_19.items()})
 
 #: Per set before 1.9: its values' fingerprint and the sha256 (first 16 hex digits) of the
 #: network it builds (tripod controller, seed 3, senses on and all; multi-gait controller, on),
@@ -162,7 +163,7 @@ def test_19_keeps_a_stuck_middle_coxas_progress(leg: str, seed: int) -> None:
 def test_19_climbs_where_18_fell(seed: int) -> None:
     """steps:40, seeds on which 1.8's gate opened and the robot fell: with 1.9 the gate stays
     shut and the walk is 1.5's spike for spike, past 1.5 m without a fall."""
-    a, b = _walk(default_params(), seed, 60.0, "steps:40"), _walk(P19, seed, 60.0, "steps:40")
+    a, b = _walk(P15, seed, 60.0, "steps:40"), _walk(P19, seed, 60.0, "steps:40")
     assert np.array_equal(a.counts, b.counts) and np.array_equal(a.position, b.position)
     assert not b.fell and b.position[-1, 0] >= 1.5
     assert _walk(P18, seed, 60.0, "steps:40").fell

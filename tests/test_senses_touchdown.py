@@ -12,7 +12,8 @@ import pytest
 
 from astrocpg.anatomy import LEGS, MOTOR_NEURONS
 from astrocpg.cpg.controller import CpgController
-from astrocpg.cpg.params import CpgParams, default_params, load_params
+from astrocpg.cpg.params import CpgParams, load_params
+from astrocpg.cpg.senses import senses_of
 
 Z12 = np.zeros(12)
 
@@ -165,10 +166,6 @@ def test_set_17_is_15_with_the_touchdown_release_and_a_wider_nose_up_deadband() 
     assert dataclasses.replace(p17, version=p15.version, senses=back) == p15
 
 
-def _with_senses_of(version: str) -> CpgParams:
-    """The paper's set (1.2) with ``version``'s [senses], as the benchmark's columns and
-    ``--senses on`` (with SENSES_VERSION's) use them."""
-    return dataclasses.replace(default_params(), senses=load_params(version).senses)
 
 
 def _walk(terrain: str, seed: int, version: str | None, duration_s: float = 60.0):
@@ -178,7 +175,7 @@ def _walk(terrain: str, seed: int, version: str | None, duration_s: float = 60.0
     if version is None:
         return run_walk(RateSchedule.constant(35), duration_s, seed=seed, terrain=terrain, senses="off")
     return run_walk(RateSchedule.constant(35), duration_s, seed=seed, terrain=terrain, senses="on",
-                    params=_with_senses_of(version))
+                    params=senses_of(version))
 
 
 def test_steps_40_seed_4_climbed_with_17s_senses() -> None:

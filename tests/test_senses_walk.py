@@ -9,15 +9,18 @@ import numpy as np
 import pytest
 
 from astrocpg.cpg.commands import CommandSchedule
-from astrocpg.cpg.params import default_params
 from astrocpg.cpg.schedule import RateSchedule
-from astrocpg.cpg.senses import with_senses
+from astrocpg.cpg.senses import senses_of, with_senses
 from astrocpg.experiments.approach import approach
 from astrocpg.faults import FaultSchedule
 from astrocpg.loop import run_walk
 from astrocpg.measures import yaw_rate
 
 RATE = RateSchedule.constant(35.0)
+
+
+#: The paper's set with 1.5's senses: the heading hold as a veto alone (no stroke extension).
+P15 = senses_of("astrocpg-cpg-1.5")
 
 
 def _walk(terrain: str, senses: str, seed: int, duration: float, **kw):
@@ -40,7 +43,7 @@ def test_steps_30_climbed_with_senses_and_not_without(seed: int) -> None:
 
 #: The senses as set 1.4 had them: the posture offset a pure integral (no return circuit).
 def _senses_1_4():
-    return with_senses(default_params(), {"senses.w_posture_return": 0})
+    return with_senses(P15, {"senses.w_posture_return": 0})
 
 
 @pytest.mark.parametrize("seed, fall_s", [(9, 32.4), (10, 48.1)])
@@ -84,12 +87,13 @@ def test_bank_10_levelled(seed: int) -> None:
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_stuck_coxa_heading_held(seed: int) -> None:
-    """A stuck middle coxa: the heading held within 15 degrees; the veto alone (1.4's default)
-    keeps under 0.5 of the fault-free progress, with the stroke extension more than 0.55."""
+    """A stuck middle coxa: the heading held within 15 degrees; the veto alone (1.4's and
+    1.5's senses) keeps under 0.5 of the fault-free progress, with the stroke extension
+    (ungated) more than 0.55."""
     fs = FaultSchedule(["5:stuck:RM_coxa"])
     off = _walk("flat", "off", seed, 25.0, faults=fs)
-    veto = _walk("flat", "on", seed, 25.0, faults=FaultSchedule(["5:stuck:RM_coxa"]))
-    stroke = with_senses(default_params(), {"senses.stroke_max_rad": 0.3})
+    veto = _walk("flat", "on", seed, 25.0, faults=FaultSchedule(["5:stuck:RM_coxa"]), params=P15)
+    stroke = with_senses(P15, {"senses.stroke_max_rad": 0.3})
     on = _walk("flat", "on", seed, 25.0, faults=FaultSchedule(["5:stuck:RM_coxa"]), params=stroke)
     dev = {k: math.degrees(np.abs(np.unwrap(w.heading_rad)[500:]).max()) for k, w in (("off", off), ("veto", veto),
                                                                                     ("on", on))}

@@ -166,9 +166,11 @@ class BodyReading(Protocol):
     def tracking_error_rad(self) -> Sequence[float]: ...
 
 
-#: The newest shipped set with a [senses] section: its values are the senses of every set
-#: that has none (1.2, 1.3), so `--senses on` with the paper's set uses them.
-SENSES_VERSION = "astrocpg-cpg-1.5"
+#: The shipped set whose [senses] values are the senses of every set that has none (1.2,
+#: 1.3), so `--senses on` with the paper's set uses them: 1.9's, the fault-gated stroke
+#: extension with its stumble reset (docs/senses.md; 1.5's before it, whose walks 1.9's
+#: equal wherever no coxa fails).
+SENSES_VERSION = "astrocpg-cpg-1.9"
 
 
 def _newest_senses() -> SensesParams:
@@ -289,6 +291,18 @@ def with_senses(params: CpgParams, updates: dict[str, object] | None = None) -> 
         d["senses"] = _section_to_dict(DEFAULT_SENSES)
     out = params_from_dict(d)
     return out.replace(dict(updates)) if updates else out
+
+
+def senses_of(version: str, params: CpgParams | None = None) -> CpgParams:
+    """``params`` (the paper's set by default) with the [senses] section of shipped set
+    ``version``: one set's senses measured on another's CPG, as ``--senses on`` puts
+    SENSES_VERSION's on the paper's set."""
+    from .params import default_params
+
+    sp = load_params(version).senses
+    if sp is None:
+        raise AstrocpgError(param="params", value=version, reason="has no [senses] section")
+    return dataclasses.replace(default_params() if params is None else params, senses=sp)
 
 
 #: The danger loop's inputs: an obstacle on the left / on the right of the heading.

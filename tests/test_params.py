@@ -137,3 +137,13 @@ def test_a_users_bad_file_is_named_as_the_params_option(tmp_path, capsys, text, 
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and f"--params = {str(f)!r} is not a usable parameter set: " in lines[0], lines
     assert why in lines[0] and not out.exists()
+
+
+def test_docs_list_every_shipped_set():
+    """docs/parameters.md's table of shipped sets names each set that ships, once, and no other."""
+    from astrocpg.cpg.params import shipped_versions
+
+    text = DOCS.read_text()
+    table = text[text.index("## Shipped sets"):text.index("## `version`")]
+    listed = re.findall(r"^\| `(astrocpg-cpg-[^`]+)` \|", table, flags=re.M)
+    assert sorted(listed) == shipped_versions() and len(set(listed)) == len(listed)

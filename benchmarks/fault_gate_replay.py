@@ -23,9 +23,8 @@ from typing import Any
 import numpy as np
 
 LEGS = ("LF", "LM", "LH", "RF", "RM", "RH")
-#: 1.8's [senses] changes to 1.5's, with the gate's flag inputs cut off (SE observed only).
-OBSERVE = {"stroke_max_rad": 0.3, "w_boost": 16, "fault_hz_per_rad": 100000.0, "w_stroke_damp": -32,
-           "w_fault": 0, "w_fault_hind": 0}
+#: 1.8's [senses] with the gate's flag inputs cut off (SE observed only).
+OBSERVE = {"w_fault": 0, "w_fault_hind": 0}
 FAULT_TICK = 1000  # the coxa sticks at 10 s
 DECAY_TICK = (4095 / 4096) ** 10  # FL / FR's decay over one tick's ten steps
 SPIKE, OPEN = 4096, 10240  # w_fault << 6; fault_memory's vth_mant << 6
@@ -34,15 +33,14 @@ SPIKE, OPEN = 4096, 10240  # w_fault << 6; fault_memory's vth_mant << 6
 def record(job: tuple[str, str, str | None, int, float]) -> dict[str, Any]:
     """One walk's SE and ST spikes per tick and leg (runs in a worker process)."""
     from astrocpg.cpg.controller import CpgController
-    from astrocpg.cpg.params import default_params
     from astrocpg.cpg.schedule import RateSchedule
-    from astrocpg.cpg.senses import SensesConfig, with_senses
+    from astrocpg.cpg.senses import SensesConfig, senses_of, with_senses
     from astrocpg.faults import FaultSchedule
     from astrocpg.loop import ClosedLoop, FaultInput, RateInput, SenseInput, WalkRecorder
     from astrocpg.robot import Hexapod
 
     name, terrain, fault, seed, duration = job
-    params = with_senses(default_params(), {f"senses.{k}": v for k, v in OBSERVE.items()})
+    params = with_senses(senses_of("astrocpg-cpg-1.8"), {f"senses.{k}": v for k, v in OBSERVE.items()})
     ticks: list[np.ndarray] = []
 
     class Counting(CpgController):

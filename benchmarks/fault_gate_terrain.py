@@ -21,21 +21,20 @@ from typing import Any
 
 import numpy as np
 
-CH_18 = {"stroke_max_rad": 0.3, "w_boost": 16, "fault_hz_per_rad": 100000.0, "w_stroke_damp": -32}
-SETS: dict[str, dict[str, Any]] = {"1.5": {}, "1.8": CH_18, "1.9": {**CH_18, "w_stumble_reset": -255}}
+#: The columns: each the paper's set with that shipped set's [senses].
+SETS = ("1.5", "1.8", "1.9")
 FAULT_AT_TICK = 1000  # 10 s
 
 
 def one(job: tuple[str, str, str | None, int, float]) -> tuple[str, str | None, int, float, bool, float]:
     """(set, leg, seed, x progress after the fault (m), fell, heading's largest deviation (deg))."""
-    from astrocpg.cpg.params import default_params
     from astrocpg.cpg.schedule import RateSchedule
-    from astrocpg.cpg.senses import with_senses
+    from astrocpg.cpg.senses import senses_of
     from astrocpg.faults import FaultSchedule
     from astrocpg.loop import run_walk
 
     which, terrain, leg, seed, duration = job
-    p = with_senses(default_params(), {f"senses.{k}": v for k, v in SETS[which].items()})
+    p = senses_of(f"astrocpg-cpg-{which}")
     kw = {"faults": FaultSchedule([f"10:stuck:{leg}_coxa"])} if leg else {}
     w = run_walk(RateSchedule.constant(35.0), duration, seed=seed, terrain=terrain, senses="on", params=p, **kw)
     h = np.unwrap(w.heading_rad)

@@ -74,10 +74,11 @@ def test_the_touchdown_keys_load_dump_and_replace(tmp_path) -> None:
     assert {f"TD_{leg}" for leg in LEGS} <= set(names)
 
 
-def _stumble_then_land(ctl: CpgController, ticks: int = 300) -> tuple[float, list[float]]:
-    """LF meets 7 N in its swing (a stumble) and carries 5 N from its lowering (first E_T
-    spike) on; the other feet 3 N throughout. Returns LF's largest extra lift during the swing
-    and its extra lift at each tick from the lowering on."""
+def _stumble_then_land(ctl: CpgController, ticks: int = 300, landed_n: float = 5.0,
+                       keep: int = 30) -> tuple[float, list[float]]:
+    """LF meets 7 N in its swing (a stumble) and carries ``landed_n`` from its lowering (first
+    E_T spike) on; the other feet 3 N throughout. Returns LF's largest extra lift during the
+    swing and its extra lift at each of ``keep`` ticks from the lowering on."""
     li = LEGS.index("LF")
     ft, et = MOTOR_NEURONS.index("F_T_LF"), MOTOR_NEURONS.index("E_T_LF")
     phase, since, peak = "stance", 0, 0.0
@@ -87,7 +88,7 @@ def _stumble_then_land(ctl: CpgController, ticks: int = 300) -> tuple[float, lis
         if phase == "lift":
             f[li] = 0.0 if since < 6 else 7.0
         elif phase == "lower":
-            f[li] = 5.0
+            f[li] = landed_n
         ctl.feel_signals(f, Z12, 0.0, 0.0, 0.0)
         c = ctl.step_counts(35.0)
         ctl.decode(c)
@@ -97,7 +98,7 @@ def _stumble_then_land(ctl: CpgController, ticks: int = 300) -> tuple[float, lis
             peak = max(peak, lift)
         elif phase == "lower":
             after.append(lift)
-            if len(after) >= 30:
+            if len(after) >= keep:
                 break
         since += 1
         if c[ft] > 0 and phase == "stance":
@@ -128,28 +129,8 @@ def test_an_unloaded_landing_releases_nothing_more() -> None:
     """Without load after the lowering (a foot still in the air) 1.7 releases at ER's tonic
     rate only, as 1.5 does: the release is the foot's load, not the lowering."""
     def unloaded(version: str) -> list[float]:
-        ctl = CpgController(load_params(version), seed=2, senses="elevator")
-        li, ft, et = LEGS.index("LF"), MOTOR_NEURONS.index("F_T_LF"), MOTOR_NEURONS.index("E_T_LF")
-        phase, since, after = "stance", 0, []
-        for _ in range(300):
-            f = np.full(6, 3.0)
-            if phase == "lift":
-                f[li] = 0.0 if since < 6 else 7.0
-            elif phase == "lower":
-                f[li] = 0.0
-            ctl.feel_signals(f, Z12, 0.0, 0.0, 0.0)
-            c = ctl.step_counts(35.0)
-            ctl.decode(c)
-            if phase == "lower":
-                after.append(float(ctl.link.decoder.lift[li]))  # type: ignore[union-attr]
-                if len(after) >= 20:
-                    break
-            since += 1
-            if c[ft] > 0 and phase == "stance":
-                phase, since = "lift", 0
-            elif c[et] > 0 and phase == "lift":
-                phase, since = "lower", 0
-        return after
+        return _stumble_then_land(CpgController(load_params(version), seed=2, senses="elevator"),
+                                  landed_n=0.0, keep=20)[1]
     a15, a17 = unloaded("astrocpg-cpg-1.5"), unloaded("astrocpg-cpg-1.7")
     tonic = max(-np.diff(a15))  # 1.5: ER's tonic rate, one release spike a tick
     # (the lowering's first ticks still carry the stumble's load: the foot was loaded then)

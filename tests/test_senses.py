@@ -374,3 +374,15 @@ def test_bad_senses_flags_fail_with_one_line(tmp_path, argv: list[str], flag: st
     assert r.returncode == 2 and not out.exists()
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and flag in lines[0], r.stderr
+
+
+def test_senses_of_puts_a_sets_senses_on_the_paper_set() -> None:
+    """senses_of gives the paper's CPG with a named set's [senses], and refuses a set without them."""
+    p = senses_of("astrocpg-cpg-1.8")
+    assert p.senses == load_params("astrocpg-cpg-1.8").senses
+    assert dataclasses.replace(p, senses=None) == default_params()
+    assert senses_of(SENSES_VERSION).senses == DEFAULT_SENSES
+    with pytest.raises(AstrocpgError, match="astrocpg-cpg-1.2"):
+        senses_of("astrocpg-cpg-1.2")
+    with pytest.raises(AstrocpgError):
+        senses_of("astrocpg-cpg-0.0")

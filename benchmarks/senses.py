@@ -15,7 +15,7 @@ the Poisson inputs and places the rough terrain's bumps). Figures per run:
   ``letgo_s``: the last motor spike after 40 Hz falls to 5 Hz.
 
 Usage: python benchmarks/senses.py [--seeds 10] [--duration 60] [--workers 2]
-       [--groups steps,rough,bank,slope,heading,faults,obstacle,paper] [--reflexes on] [--out FILE.md]
+       [--groups steps,rough,bank,slope,heading,faults,paper] [--reflexes on] [--out OUT]
        [--senses-set stroke_max_rad=0.3] [--senses-of astrocpg-cpg-1.5,astrocpg-cpg-1.7]
 
 ``--senses-set`` changes the [senses] of the senses-on runs: those of SENSES_VERSION, the
@@ -127,6 +127,10 @@ def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, ski
 
 #: When the faults group's coxa servos fail (s).
 FAULT_AT_S = 10.0
+
+
+#: The case groups, in the order their rows are made.
+GROUPS = ("steps", "rough", "bank", "slope", "heading", "faults", "obstacle", "paper")
 
 
 def cases(groups: set[str], duration_s: float) -> list[dict[str, Any]]:
@@ -274,26 +278,46 @@ def targets(S: dict[str, dict[str, dict[str, Any]]], on: str, rows: list[dict[st
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--seeds", type=int, default=10)
-    ap.add_argument("--first-seed", type=int, default=1)
-    ap.add_argument("--duration", type=float, default=60.0)
-    ap.add_argument("--skip", type=float, default=5.0)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--groups", default="steps,rough,bank,slope,heading,faults,paper")
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    ap.add_argument("--seeds", type=int, default=10,
+                    help="seeds per case (the paper group's 5 Hz row always walks its own 128 seeds x 10 s)")
+    ap.add_argument("--first-seed", type=int, default=1, help="the first seed; seeds run from it on")
+    ap.add_argument("--duration", type=float, default=60.0, help="seconds walked per run (obstacle: 90, paper: its own)")
+    ap.add_argument("--skip", type=float, default=5.0, help="settling seconds the speed, roll and yaw figures leave out")
+    ap.add_argument("--workers", type=int, default=2, help="worker processes")
+    ap.add_argument("--groups", default="steps,rough,bank,slope,heading,faults,paper",
+                    help=f"comma-separated, of: {', '.join(GROUPS)}")
     ap.add_argument("--reflexes", default="on", help="the senses of the 'on' column: on, all or a list")
-    ap.add_argument("--out", type=Path, default=None, help="also write the table (markdown) and rows (json) here")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="also write the table to OUT.md and every run's figures to OUT.json")
     ap.add_argument("--senses-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a [senses] value for the senses-on runs, e.g. stroke_max_rad=0.3 (repeatable)")
     ap.add_argument("--senses-of", default="", metavar="SET[,SET...]",
                     help="one senses-on column per shipped set, the paper's set with that set's [senses]")
     a = ap.parse_args(argv)
-    if not (math.isfinite(a.duration) and math.isfinite(a.skip) and 0 <= a.skip < a.duration):
+    for flag, value, low in (("--seeds", a.seeds, 1), ("--first-seed", a.first_seed, 0), ("--workers", a.workers, 1)):
+        if value < low:
+            ap.error(f"{flag} = {value}: must be at least {low}")
+    if not (math.isfinite(a.skip) and a.skip >= 0):
+        ap.error(f"--skip = {a.skip:g}: must be a number of seconds, 0 or more")
+    if not (math.isfinite(a.duration) and a.skip < a.duration):
         ap.error(f"--duration ({a.duration:g} s) must be longer than --skip ({a.skip:g} s, the settling "
                  "time the figures leave out)")
-    if "faults" in {g.strip() for g in a.groups.split(",")} and a.duration <= FAULT_AT_S:
+    groups = {g.strip() for g in a.groups.split(",") if g.strip()}
+    if not groups or groups - set(GROUPS):
+        ap.error(f"--groups = {a.groups!r}: {', '.join(sorted(groups - set(GROUPS))) or 'empty'} "
+                 f"is not a group; use {', '.join(GROUPS)}")
+    if "faults" in groups and a.duration <= FAULT_AT_S:
         ap.error(f"--duration ({a.duration:g} s) must be longer than {FAULT_AT_S:g} s with the faults group "
                  f"(its servos fail at {FAULT_AT_S:g} s)")
+    from astrocpg.cpg.senses import SensesConfig
+    from astrocpg.errors import AstrocpgError
+
+    try:
+        SensesConfig.parse(a.reflexes)
+    except AstrocpgError as e:
+        ap.error(f"--reflexes: {e}")
     senses_set: dict[str, float] = {}  # int values are floats to the type checker
     for item in a.senses_set:
         key, sep, value = item.partition("=")
@@ -304,6 +328,16 @@ def main(argv: list[str] | None = None) -> int:
             sep = ""
         if not sep or not key.strip():
             ap.error(f"--senses-set {item!r}: must be KEY=NUMBER, e.g. stroke_max_rad=0.3")
+    if senses_set:  # every key and value checked once here, before any run
+        from astrocpg.cpg.params import default_params
+        from astrocpg.cpg.senses import check_senses, with_senses
+
+        try:
+            checked = with_senses(default_params(), {f"senses.{k}": v for k, v in senses_set.items()})
+            assert checked.senses is not None
+            check_senses(checked.senses)
+        except AstrocpgError as e:
+            ap.error(f"--senses-set: {e}")
     sets = [v.strip() for v in a.senses_of.split(",") if v.strip()]
     if sets:
         from astrocpg.cpg.params import load_params, shipped_versions
@@ -315,7 +349,6 @@ def main(argv: list[str] | None = None) -> int:
     columns: list[tuple[str, str, str | None]] = [("off", "off", None)]
     columns += [(f"{a.reflexes} ({v.removeprefix('astrocpg-cpg-')})", a.reflexes, v) for v in sets] \
         or [(a.reflexes, a.reflexes, None)]
-    groups = set(a.groups.split(","))
     jobs = []
     for c in cases(groups, a.duration):
         n = int(c.get("seeds", a.seeds))
@@ -337,7 +370,7 @@ def main(argv: list[str] | None = None) -> int:
 
     cpu = cpu_model()
     head = (f"senses off vs {', '.join(ons)}{''.join(f' ({k} = {v:g})' for k, v in senses_set.items())}; tripod {RATE:g} Hz unless said; seeds {a.first_seed}..{a.first_seed + a.seeds - 1}; "
-            f"{a.duration:g} s walks; {len(jobs)} runs in {time.perf_counter() - t0:.0f} s on {a.workers} workers ({cpu})")
+            f"{a.duration:g} s walks; {len(jobs)} runs in {time.perf_counter() - t0:.0f} s on {a.workers} worker{'s' if a.workers > 1 else ''} ({cpu})")
     if len(ons) == 1:
         lines = [head, "", "| target | senses off | senses on | met |", "|---|---|---|---|"]
         lines += [f"| {t} | {x} | {y} | {m} |" for t, x, y, m in per[0]]

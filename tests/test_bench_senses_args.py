@@ -1,0 +1,35 @@
+"""benchmarks/senses.py refuses bad input in one line with exit status 2, before any run or
+output file (its walks are not run here)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("args, names", [
+    (["--workers", "0"], "--workers = 0"),
+    (["--seeds", "0"], "--seeds = 0"),
+    (["--first-seed", "-3"], "--first-seed = -3"),
+    (["--skip", "-1", "--duration", "6"], "--skip = -1"),
+    (["--duration", "nan"], "--duration (nan s)"),
+    (["--groups", "steps,bogus"], "bogus is not a group"),
+    (["--reflexes", "bogus"], "'bogus'"),
+    (["--senses-set", "bogus=1"], "senses.bogus"),
+    (["--senses-set", "w_support_veto=5"], "senses.w_support_veto = 5"),
+    (["--senses-of", "astrocpg-cpg-1.2"], "--senses-of 'astrocpg-cpg-1.2'"),
+    (["--groups", "faults", "--duration", "6"], "with the faults group"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names: str) -> None:
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "senses.py"), *args, "--out", str(out)],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == ""
+    assert not list(tmp_path.iterdir())  # nothing written

@@ -74,6 +74,9 @@ def test_config_parsing() -> None:
     with pytest.raises(AstrocpgError, match="names no reflex 'wings'") as e:
         SensesConfig.parse("elevator,wings")
     assert e.value.param == "senses"
+    for text, word in (("on,wings", "on"), ("elevator,all", "all")):  # the list is what is wrong
+        with pytest.raises(AstrocpgError, match=f"puts '{word}' in a list"):
+            SensesConfig.parse(text)
     with pytest.raises(AstrocpgError):
         SensesConfig.parse(3)  # type: ignore[arg-type]
 

@@ -95,6 +95,11 @@ class SensesConfig:
 
     def __post_init__(self) -> None:
         bad = [r for r in self.reflexes if r not in REFLEXES]
+        words = [r for r in bad if r in ("on", "all", "off")]
+        if words and len(self.reflexes) > 1:  # "on,bogus": the list is what is wrong
+            raise AstrocpgError(param="senses", value=",".join(self.reflexes),
+                                reason=f"puts {words[0]!r} in a list: on, all and off stand alone; a list names "
+                                       f"reflexes of {', '.join(REFLEXES)}")
         if bad:
             hint = f" (names are case-sensitive: {bad[0].lower()!r})" if bad[0].lower() in REFLEXES else ""
             raise AstrocpgError(param="senses", value=",".join(self.reflexes),

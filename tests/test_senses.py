@@ -17,7 +17,8 @@ from astrocpg.cpg.params import default_params, load_params
 from astrocpg.cpg.reflex_figures import reflex_latencies
 from astrocpg.cpg.reflexes import supporters
 from astrocpg.cpg.senses import (DEFAULT_SENSES, ON, REFLEXES, SENSE_INPUTS, SENSES_VERSION, SenseEncoder, SensesConfig,
-                                 check_senses, sense_seed, senses_of, senses_params, with_senses)
+                                 check_senses, sense_seed, senses_of, senses_params, senses_source,
+                                 with_senses)
 from astrocpg.errors import AstrocpgError
 from astrocpg.loihi import Emulator
 
@@ -389,3 +390,12 @@ def test_senses_of_puts_a_sets_senses_on_the_paper_set() -> None:
         senses_of("astrocpg-cpg-1.2")
     with pytest.raises(AstrocpgError):
         senses_of("astrocpg-cpg-0.0")
+
+
+def test_a_walk_says_whose_senses_it_used() -> None:
+    """senses_source (summary.json's senses.values_of) names the shipped set whose [senses]
+    values a set walks with, or "own" for values no shipped set has."""
+    assert senses_source(default_params()) == SENSES_VERSION
+    assert senses_source(senses_of("astrocpg-cpg-1.5")) == "astrocpg-cpg-1.5"
+    assert senses_source(load_params("astrocpg-cpg-1.8")) == "astrocpg-cpg-1.8"
+    assert senses_source(with_senses(default_params(), {"senses.lift_max_rad": 0.5})) == "own"

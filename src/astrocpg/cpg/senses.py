@@ -298,6 +298,21 @@ def with_senses(params: CpgParams, updates: dict[str, object] | None = None) -> 
     return out.replace(dict(updates)) if updates else out
 
 
+def senses_source(params: CpgParams) -> str:
+    """Which shipped set's [senses] values ``params`` walks with (SENSES_VERSION's for a set
+    without a section; a set's own otherwise, named by the shipped set that has the same
+    values, as `senses_of` gives them), or ``"own"`` when no shipped set has them."""
+    from .params import shipped_versions
+
+    sp = senses_params(params)
+    if sp == DEFAULT_SENSES:
+        return SENSES_VERSION
+    for v in reversed(shipped_versions()):
+        if load_params(v).senses == sp:
+            return v
+    return "own"
+
+
 def senses_of(version: str, params: CpgParams | None = None) -> CpgParams:
     """``params`` (the paper's set by default) with the [senses] section of shipped set
     ``version``: one set's senses measured on another's CPG, as ``--senses on`` puts

@@ -212,6 +212,9 @@ def senses_summary(log: WalkLog, params: CpgParams, gaits: bool) -> dict[str, An
     out: dict[str, Any] = {"reflexes": log.senses}
     if log.senses == "off":
         return out
+    from ..cpg.senses import senses_source
+
+    out["values_of"] = senses_source(params)  # whose [senses] values: a shipped set's name, or "own"
     out["network"] = network_size(params, log.senses, gaits)
     if log.reflex_lift_rad.size:
         out["largest_extra_lift_rad"] = float(log.reflex_lift_rad.max())

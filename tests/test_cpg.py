@@ -555,3 +555,14 @@ def test_cli_unwritable_out(tmp_path, capsys):
     f.write_text("x")
     assert main(["gait", "--rate", "30", "--out", str(f / "sub")]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+def test_network_summary_counts_what_a_set_builds() -> None:
+    """`astrocpg network` says what a set changes: the stance pacer's set leaves out the six
+    BN_T -> opposite E_C connections and runs SG, SP_L and SP_R beside the CPG."""
+    from astrocpg.experiments.network_summary import summary_text
+
+    text = summary_text(load_params("astrocpg-cpg-1.2-stroke-fast"))
+    assert "connections: 64 (paper: 68; with the 2 BN_L/BN_R burst handovers 70; this set leaves out 6" in text
+    assert "compartments: 64 (the controller runs 67: this set adds 3 beside the CPG" in text
+    assert "the 2 extra" not in text

@@ -14,12 +14,21 @@ PAPER_CONNECTIONS = 68
 
 
 def summary_text(params: CpgParams) -> str:
+    from ..cpg.controller import CpgController
+
     net, conns = build_cpg(params)
+    n = len(conns)
+    note = ("the 2 extra are the BN_L/BN_R burst handovers, see docs/cpg.md" if n == PAPER_CONNECTIONS + 2 else
+            f"with the 2 BN_L/BN_R burst handovers {PAPER_CONNECTIONS + 2}; this set "
+            f"{'leaves out' if n < PAPER_CONNECTIONS + 2 else 'adds'} {abs(n - PAPER_CONNECTIONS - 2)}: "
+            "see its file's opening comment")
+    whole = CpgController(params).emulator.net.n  # with what the controller adds beside it (SG, SP), senses off
     lines = [
         f"parameter set: {params.version}",
-        f"compartments: {len(net.compartments)}",
-        f"connections: {len(conns)} (paper: {PAPER_CONNECTIONS}; the 2 extra are the BN_L/BN_R "
-        "burst handovers, see docs/cpg.md)",
+        f"compartments: {len(net.compartments)}"
+        + (f" (the controller runs {whole}: this set adds {whole - len(net.compartments)} beside the CPG; "
+           "--senses adds the reflexes' circuits, docs/senses.md)" if whole != len(net.compartments) else ""),
+        f"connections: {n} (paper: {PAPER_CONNECTIONS}; {note})",
         f"compartment-level synapses: {sum(c.synapses for c in conns)}",
         "",
         f"{'#':>3}  {'pre':<14} {'post':<14} sign  role",

@@ -384,7 +384,7 @@ def main(argv: list[str] | None = None) -> int:
               "|---|---|---|---|---|---|---|---|---|"]
     for case, by in S.items():
         for s, d in by.items():
-            lines.append(f"| {case} | {s} | {d['n']} | {d['x_m'][0]:.2f}-{d['x_m'][2]:.2f} | {100 * d['speed'][1]:.2f} | "
+            lines.append(f"| {case} | {s} | {d['n']} | {round(d['x_m'][0], 2) + 0.0:.2f}-{round(d['x_m'][2], 2) + 0.0:.2f} | {100 * d['speed'][1]:.2f} | "
                          f"{d['falls']} | {d['stalls']} | {d['mean_roll']:.3f} | {np.mean([r['yaw'] for r in d['runs']]):+.4f} |")
     text = "\n".join(lines)
     print(text)

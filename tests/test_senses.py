@@ -78,6 +78,10 @@ def test_config_parsing() -> None:
     for text, word in (("on,wings", "on"), ("elevator,all", "all")):  # the list is what is wrong
         with pytest.raises(AstrocpgError, match=f"puts '{word}' in a list"):
             SensesConfig.parse(text)
+    for empty in ("", " , "):  # an unset shell variable is not a way to say off
+        with pytest.raises(AstrocpgError, match="is empty: use on, all, off") as e:
+            SensesConfig.parse(empty)
+        assert e.value.param == "senses"
     with pytest.raises(AstrocpgError):
         SensesConfig.parse(3)  # type: ignore[arg-type]
 

@@ -127,9 +127,13 @@ class SensesConfig:
             return cls(ON)
         if t == "all":
             return cls(REFLEXES)
-        if t in ("off", ""):
+        if t == "off":
             return cls()
-        return cls(tuple(p.strip() for p in t.split(",") if p.strip()))
+        names = tuple(p.strip() for p in t.split(",") if p.strip())
+        if not names:  # "" or ",": an unset variable, most likely; off must be said
+            raise AstrocpgError(param="senses", value=text, reason=f"is empty: use on, all, off or a list of "
+                                f"{', '.join(REFLEXES)}")
+        return cls(names)
 
     @property
     def on(self) -> bool:

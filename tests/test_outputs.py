@@ -107,12 +107,13 @@ def test_targets_never_reached_are_reported(tmp_path):
 
 def test_a_reused_folder_keeps_no_file_of_the_earlier_run(tmp_path):
     out = tmp_path / "w"
-    assert cli("walk", "--commands", "0:rate=30", "--duration", "0.2", "--no-progress", "--out", "w",
-               cwd=tmp_path).returncode == 0
+    first = cli("walk", "--commands", "0:rate=30", "--duration", "0.2", "--no-progress", "--out", "w", cwd=tmp_path)
+    assert first.returncode == 0 and "earlier run" not in first.stderr
     assert (out / "gait.png").exists()
     (out / "notes.txt").write_text("mine")
-    assert cli("walk", "--schedule", "0:30", "--duration", "0.2", "--no-progress", "--out", "w",
-               cwd=tmp_path).returncode == 0
+    again = cli("walk", "--schedule", "0:30", "--duration", "0.2", "--no-progress", "--out", "w", cwd=tmp_path)
+    assert again.returncode == 0
+    assert "note: 'w' held an earlier run's results: this run's files replaced them" in again.stderr  # not silent
     assert not (out / "gait.png").exists() and not (out / "path.png").exists()
     assert (out / "notes.txt").read_text() == "mine"  # not the command's: left alone
     assert strict_json(out / "summary.json")["schedule"] == "0:30"

@@ -72,12 +72,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         except SystemExit:  # --help, --version, argparse's errors: the text reaches the reader now
             sys.stdout.flush()
             raise
+        earlier = None
         if getattr(args, "out", None) is not None:
             from .experiments.outdir import check_outdir
 
-            check_outdir(args.out)
+            earlier = check_outdir(args.out) / "summary.json"
+            earlier = earlier if earlier.is_file() and name.split()[1:2] not in (["sweep"], ["tune"], ["reproduce"]) else None
         rc = int(args.func(args) or 0)
         sys.stdout.flush()
+        if earlier is not None and rc == 0:  # (sweep, tune and reproduce resume from a folder instead)
+            print(f"note: {str(earlier.parent)!r} held an earlier run's results: this run's files replaced them",
+                  file=sys.stderr)
         return rc
     except AstrocpgError as e:
         print(f"{name}: error: {e.for_flags(flag_names(parser, argv))}", file=sys.stderr)

@@ -86,6 +86,19 @@ def test_config_parsing() -> None:
         SensesConfig.parse(3)  # type: ignore[arg-type]
 
 
+def test_astrocpg_network_lists_each_reflexs_compartments(capsys) -> None:
+    from astrocpg.cli import main
+
+    assert main(["network", "--senses", "on"]) == 0
+    out = capsys.readouterr().out
+    assert "with --senses on (elevator, posture, heading): 210 compartments (146 beside the controller's 64), " \
+           "282 compartment-level synapses, 30 sense inputs, 1 Loihi 1 core" in out
+    rows = {line.split()[0]: line for line in out.splitlines() if line.startswith("  ") and ":" in line}
+    assert [int(rows[r].split()[1].rstrip(":")) for r in ON] == [60, 36, 50]  # they add up to the 146
+    assert "ST x6" in rows["elevator"] and "SE x6" in rows["heading"] and "ST" not in rows["posture"]
+    assert main(["network"]) == 0 and "with --senses" not in capsys.readouterr().out  # off: the paper's table only
+
+
 def test_rate_coding() -> None:
     p = DEFAULT_SENSES
     enc = SenseEncoder(p, SensesConfig.parse("all"))

@@ -60,6 +60,9 @@ def network(sub: Subparsers) -> None:
     p.add_argument("--params", metavar="FILE", action=PARAMS, help=PARAMS_HELP)
     p.add_argument("--gaits", action="store_true",
                    help="the multi-gait network instead (docs/gaits.md): compartments, synapses, Loihi 1 cores, rings")
+    p.add_argument("--senses", default="off", action=SENSES_ONE,
+                   help="also the network with these senses (on, all or a list of reflexes): its size and each "
+                        "reflex's compartments (docs/senses.md)")
     p.set_defaults(func=lazy("astrocpg.experiments.network_summary:run_network"))
 
 

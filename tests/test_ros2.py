@@ -241,6 +241,21 @@ def _children_of(pid: int) -> list[int]:
     return out
 
 
+def _orphans(segments: set[Path]) -> set[Path]:
+    """The Fast DDS segments (and their lock files) among ``segments`` that no live process
+    has open or mapped: left behind. A segment of another program's live participant on
+    this machine (its nodes share /dev/shm with the test's) is not the launch's to remove."""
+    held: set[str] = set()
+    for proc in Path("/proc").glob("[0-9]*"):
+        try:
+            held.update(line.split(None, 5)[5].strip() for line in (proc / "maps").read_text().splitlines()
+                        if "/dev/shm/" in line)
+            held.update(os.readlink(fd) for fd in (proc / "fd").iterdir())
+        except (OSError, IndexError):  # gone meanwhile, or not ours to read
+            continue
+    return {s for s in segments if s.exists() and str(s) not in held}
+
+
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
 def test_a_stop_signal_stops_every_child_closes_the_bag_and_keeps_logs_in_the_run(tmp_path, sig):
     out = tmp_path / "run"
@@ -262,8 +277,9 @@ def test_a_stop_signal_stops_every_child_closes_the_bag_and_keeps_logs_in_the_ru
     assert f"stopped by {signal.Signals(sig).name}" in err and "bag closed" in err and "Traceback" not in err
     assert len(kids) >= 3
     assert not [k for k in kids if Path(f"/proc/{k}").exists()], "a child outlived the launch"
-    if Path("/dev/shm").is_dir():  # nor a DDS shared-memory segment (the transport is UDP only)
-        assert set(Path("/dev/shm").glob("fastrtps_*")) <= shm
+    if Path("/dev/shm").is_dir():  # nor a DDS shared-memory segment that no live process holds
+        left = _orphans(set(Path("/dev/shm").glob("fastrtps_*")) - shm)
+        assert not left, (sorted(p.name for p in left), err)
     assert (tmp_path / "walk" / "metadata.yaml").exists()
     logs = list((out / "ros_log").rglob("*"))
     assert any(f.is_file() for f in logs), "no ROS 2 log under the run's folder"

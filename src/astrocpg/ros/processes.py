@@ -196,6 +196,8 @@ def stop_children(procs: Procs, res: LaunchResult, reported: Iterable[str], reco
     for name, rc in stop_all(procs, [n for n in procs if n != "record"], 5.0).items():
         if name in reported:
             res.exit_codes[name] = rc
+        if rc is None or rc == -signal.SIGKILL:  # no clean exit: a ROS 2 node leaves its /dev/shm segments
+            res.problems.append(f"the {name} process did not stop on SIGINT or SIGTERM and was killed")
     if "record" in procs:
         rc = stop_all(procs, ["record"], 10.0)["record"]
         clean = rc in CLEAN_STOP

@@ -165,3 +165,34 @@ def test_a_missing_extra_is_one_line_with_the_pip_command(tmp_path):
     assert p.returncode == 2, p.stderr
     assert p.stderr.count("\n") == 1 and "pip install 'astrocpg[ros]'" in p.stderr and "--bag" in p.stderr
     assert not (tmp_path / "w").exists() and p.stdout == ""
+
+
+def test_a_save_that_fails_keeps_the_earlier_runs_files(tmp_path):
+    from astrocpg.experiments.outdir import OutputError
+    from astrocpg.experiments.results import ExperimentResult
+
+    class Half(ExperimentResult):
+        files = ("a.csv", "b.png")
+
+        def write_files(self, outdir):
+            (outdir / "a.csv").write_text("new")
+            raise OSError(28, "No space left on device", str(outdir / "b.png"))
+
+    out = tmp_path / "r"
+    out.mkdir()
+    for name, text in (("summary.json", "{}"), ("a.csv", "old a"), ("b.png", "old b")):
+        (out / name).write_text(text)
+    with pytest.raises(OutputError, match="could not be written .*b.png.*No space left on device; the earlier run's"):
+        Half(summary={"x": 1}).save(out)
+    assert {f.name: f.read_text() for f in out.iterdir()} == {"summary.json": "{}", "a.csv": "old a", "b.png": "old b"}
+
+
+def test_a_folder_where_a_file_goes_is_one_line_and_nothing_is_lost(tmp_path):
+    out = tmp_path / "w"
+    (out / "ticks.csv").mkdir(parents=True)
+    (out / "summary.json").write_text("earlier")
+    p = cli("walk", "--schedule", "0:30", "--duration", "0.2", "--no-progress", "--out", "w", cwd=tmp_path)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert p.stderr.strip().splitlines()[-1] == ("astrocpg walk: error: --out = 'w' holds a folder 'ticks.csv' "
+                                                 "where this command writes a file")
+    assert (out / "summary.json").read_text() == "earlier" and (out / "ticks.csv").is_dir()

@@ -8,12 +8,13 @@ studies without touching the disk.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
 from ..cpg.params import CpgParams, as_params
-from .outdir import prepare_outdir, write_json
+from .outdir import OutputError, prepare_outdir, write_json
 
 
 @dataclass(kw_only=True)
@@ -31,16 +32,40 @@ class ExperimentResult:
         """Write summary.json and the experiment's other files into ``out``; returns the folder.
 
         A folder used before is reused: every file this command owns (summary.json, ``files``,
-        ``optional_files``) is removed first, so no plot or video of an earlier run is left
-        beside the new summary; any other file in the folder is left alone.
+        ``optional_files``) is set aside first, so no plot or video of an earlier run is left
+        beside the new summary; any other file in the folder is left alone. The earlier files
+        are removed only once the new ones are written: a save that fails (a name taken by a
+        folder, a file that cannot be moved, a full disk) puts them back and raises
+        OutputError naming the folder.
         """
         outdir = prepare_outdir(out)
-        for name in ("summary.json", *self.files, *self.optional_files):
-            f = outdir / name
-            if f.is_file() or f.is_symlink():
-                f.unlink()
-        self.write_files(outdir)
-        write_json(outdir / "summary.json", self.summary)
+        owned = [outdir / name for name in dict.fromkeys(("summary.json", *self.files, *self.optional_files))]
+        taken = [f for f in owned if f.is_dir() and not f.is_symlink()]
+        if taken:
+            raise OutputError(param="out", value=str(outdir),
+                              reason=f"holds a folder {taken[0].name!r} where this command writes a file")
+        aside: list[tuple[Path, Path]] = []
+        writing = False
+        try:
+            for f in owned:
+                if f.is_file() or f.is_symlink():
+                    old = f.with_name(f".{f.name}.earlier")
+                    os.replace(f, old)
+                    aside.append((f, old))
+            writing = True  # from here on, an owned file in the folder is this save's
+            self.write_files(outdir)
+            write_json(outdir / "summary.json", self.summary)
+        except OSError as e:
+            for f in owned if writing else ():  # what this save wrote, then the earlier run's files back
+                if f.is_file() or f.is_symlink():
+                    f.unlink(missing_ok=True)
+            for f, old in aside:
+                os.replace(old, f)
+            where = f" ({e.filename})" if getattr(e, "filename", None) else ""
+            raise OutputError(param="out", value=str(outdir), reason=f"could not be written{where}: "
+                              f"{e.strerror or e}; the earlier run's files in it are kept") from None
+        for _, old in aside:
+            old.unlink(missing_ok=True)
         return outdir
 
     def write_files(self, outdir: Path) -> None:

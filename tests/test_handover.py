@@ -136,3 +136,50 @@ def test_the_stance_pacer_spreads_the_push_over_the_phase(every: int) -> None:
         lag = ec[:, None] - sp[None, :] - delay
         assert ((lag >= 1) & (lag <= 3)).any(axis=1).all(), leg  # each follows an SP_L spike
         assert not np.isin(ec[:, None] - delay - np.arange(1, 4), sp_r).any()  # never SP_R's
+
+
+@pytest.mark.parametrize("every", [4, 5])
+def test_the_swing_pacer_spreads_the_swing_stroke_over_the_phase(every: int) -> None:
+    """On the chip at 50 Hz: SW_L fires on every ``every``-th S spike of each of BN_L's bursts (one step
+    after it, burst_spikes // every times, the count restarting with each burst), and every swing
+    stroke spike (F_C) of its own triplet's legs follows one of SW_L's spikes by the pacer's delay
+    (the legs' BN_T bursts no longer drive the swing strokes)."""
+    delay = 40
+    p = with_handover(stance_every=6, stance_delay=25, swing_every=every, swing_delay=delay)
+    own = list(TRIPLETS["BN_L"])
+    tr = spikes(p, 50.0, 3, ["BN_L.S", "BN_L.IN", "SW_L", "SW_R", *(f"F_C_{leg}" for leg in own)])
+    s, inn, sw = (np.flatnonzero(tr[k]) for k in ("BN_L.S", "BN_L.IN", "SW_L"))
+    n = load_params(BASE).triplet_bn.burst_spikes
+    assert len(inn) >= 3
+    for a, b in zip(np.concatenate([[0], inn[:-1]]), inn):
+        burst = s[(s > a) & (s <= b)]
+        mine = sw[(sw > a) & (sw <= b + 1)]
+        assert np.array_equal(mine, burst[every - 1::every] + 1), (mine, burst[every - 1::every] + 1)
+        assert len(mine) == n // every
+    sw_r = np.flatnonzero(tr["SW_R"])
+    for leg in own:
+        fc = np.flatnonzero(tr[f"F_C_{leg}"])
+        fc = fc[fc > inn[0] + delay + 5]
+        assert len(fc) > 10
+        lag = fc[:, None] - sw[None, :] - delay
+        assert ((lag >= 1) & (lag <= 3)).any(axis=1).all(), leg  # each follows an SW_L spike
+        assert not np.isin(fc[:, None] - delay - np.arange(1, 4), sw_r).any()  # never SW_R's
+
+
+@pytest.mark.parametrize("hold", [30, 45])
+def test_the_landing_hold_counts_its_steps_from_the_other_triplets_lowering(hold: int) -> None:
+    """On the chip at 50 Hz: after each spike of BN_R's IN (the right triplet's lowering command) LH_L
+    fires on exactly the ``hold`` steps that follow it, no other; its timer TM_L fires once, on the
+    last of them; and no tibia BN of the left triplet starts a burst (its lift) during the hold."""
+    p = with_handover(hold_steps=hold, w_hold=-50, exp_hold=0)
+    own = list(TRIPLETS["BN_L"])
+    tr = spikes(p, 50.0, 3, ["BN_R.IN", "LH_L", "TM_L", *(f"BN_T_{leg}.S" for leg in own)])
+    inr, lh, tm = (np.flatnonzero(tr[k]) for k in ("BN_R.IN", "LH_L", "TM_L"))
+    assert len(inr) >= 3
+    expect = np.concatenate([np.arange(i + 1, i + 1 + hold) for i in inr if i + hold < len(tr["LH_L"])])
+    assert np.array_equal(lh[lh <= expect[-1]], expect)
+    assert np.array_equal(tm[tm <= expect[-1]], np.array([i + hold for i in inr if i + hold < len(tr["LH_L"])]))
+    for leg in own:
+        bt = tr[f"BN_T_{leg}.S"]
+        for i in inr:
+            assert not bt[i + 1:i + 1 + hold].any(), (leg, i)

@@ -19,6 +19,10 @@ front foot lets go. SP, the stance pacer (``stance_every`` > 0), one per triplet
 swing triplet BN's S spikes as PL does and fires on every ``stance_every``-th, driving the
 stance legs' coxa extensors E_C in place of the BN_T bursts: the same stroke, pushed evenly
 over the phase (set 1.2-stroke-fast).
+LH, the landing hold (``hold_steps`` > 0, set 1.2-stroke-pace), one per triplet, ties the lift
+to the other triplet's lowering: its IN (the lowering command) opens LH, which holds the
+triplet's tibia BNs from bursting until a timer TM has counted ``hold_steps`` steps, so that a
+foot lowered through the servos' command filter has landed before the other triplet lets go.
 Without the section the network is the one it was, spike for spike.
 """
 
@@ -39,6 +43,12 @@ def lift_delay(params: CpgParams) -> int:
     return 0 if params.handover is None else params.handover.lift_delay
 
 
+def smooth_swing(params: CpgParams) -> bool:
+    """Whether the swing strokes come from SW (a [handover] section with ``swing_every`` > 0)
+    rather than from the swing legs' BN_T bursts."""
+    return params.handover is not None and params.handover.swing_every > 0
+
+
 def smooth_stance(params: CpgParams) -> bool:
     """Whether the stance strokes come from SP (a [handover] section with ``stance_every`` > 0)
     rather than from the swing legs' BN_T bursts."""
@@ -52,6 +62,10 @@ def add_handover(net: Network, p: HandoverParams, params: CpgParams) -> None:
     tb = params.triplet_bn
     if p.stance_every > 0:
         add_stance_pacer(net, p, params)
+    if p.swing_every > 0:
+        add_swing_pacer(net, p, params)
+    if p.hold_steps > 0:
+        add_landing_hold(net, p, params)
     if p.lower_at == 0:  # no early lowering: IN lowers the feet as without the section
         return
     if not 1 < p.lower_at < tb.burst_spikes:
@@ -83,3 +97,57 @@ def add_stance_pacer(net: Network, p: HandoverParams, params: CpgParams) -> None
         net.add_synapse(bn.IN, [sp], tb.w_in_ci, exp=tb.exp_in_ci)
         net.add_synapse(sp, [f"E_C_{leg}" for leg in LEGS if TRIPLET_OF[leg] != trip], mo.w_bnt_coxa, exp=mo.exp,
                         delay=p.stance_delay)
+
+
+def lh_name(triplet: str) -> str:
+    """LH's compartment name for the triplet BN ``triplet`` (``BN_L`` -> ``LH_L``)."""
+    return "LH_" + triplet.split("_", 1)[1]
+
+
+def tm_name(triplet: str) -> str:
+    """The hold's timer's compartment name for the triplet BN ``triplet`` (``BN_L`` -> ``TM_L``)."""
+    return "TM_" + triplet.split("_", 1)[1]
+
+
+def add_landing_hold(net: Network, p: HandoverParams, params: CpgParams) -> None:
+    """LH_L, LH_R and their timers TM_L, TM_R: the other triplet's IN (its lowering command) sets
+    LH's current (decay_u 0: it stays), so LH fires on every step and inhibits the CI of each of its
+    triplet's tibia BNs (``w_hold``): no burst, so no lift, while the landing feet come down. TM
+    counts LH's spikes (as IN counts S's) and on the ``hold_steps``-th takes LH's current away; the
+    tibia BN's input kept charging meanwhile, so the held burst starts as soon as CI's current has
+    decayed (some 10 steps). The lift is then never sooner than ``hold_steps`` after the landing
+    triplet's lowering, and as it was when the rhythm's own onset comes later."""
+    tb = params.triplet_bn
+    for trip, other in (("BN_L", "BN_R"), ("BN_R", "BN_L")):
+        lh, tm = lh_name(trip), tm_name(trip)
+        net.add_compartment(lh, threshold="spike", decay_u=0, decay_v=4096, vth_mant=0, vmin=0)
+        # refractory 2: LH's last spike, which reaches TM the step after it fired, is not counted
+        net.add_compartment(tm, threshold="spike", decay_u=4096, decay_v=0, vmin=0, refractory=2,
+                            vth_mant=in_threshold_mant(p.hold_steps - 1, 1))
+        net.add_synapse(BurstingNeuron(other).IN, [lh], 1)
+        net.add_synapse(lh, [tm], 1)
+        net.add_synapse(tm, [lh], -1)
+        net.add_synapse(lh, [BurstingNeuron(f"BN_T_{leg}").CI for leg in LEGS if TRIPLET_OF[leg] == trip],
+                        p.w_hold, exp=p.exp_hold)
+
+
+def sw_name(triplet: str) -> str:
+    """SW's compartment name for the triplet BN ``triplet`` (``BN_L`` -> ``SW_L``)."""
+    return "SW_" + triplet.split("_", 1)[1]
+
+
+def add_swing_pacer(net: Network, p: HandoverParams, params: CpgParams) -> None:
+    """SW_L and SW_R: each fires on every ``swing_every``-th spike of its triplet BN's S and drives
+    the swing strokes (F_C) of its own triplet's legs, ``swing_delay`` steps later; the triplet's IN
+    resets it. The swing legs' coxae then come forward evenly over the phase instead of in BN_T's
+    two bursts of some 30 steps each, whose second one, at the fastest strokes, jerks the body
+    while the stance tripod stands alone and unloads its front foot."""
+    tb, mo = params.triplet_bn, params.motor
+    for trip in ("BN_L", "BN_R"):
+        bn, sw = BurstingNeuron(trip), sw_name(trip)
+        net.add_compartment(sw, threshold="spike", decay_u=4096, decay_v=0, vmin=0,
+                            vth_mant=in_threshold_mant(p.swing_every, tb.w_s_in))
+        net.add_synapse(bn.S, [sw], tb.w_s_in)
+        net.add_synapse(bn.IN, [sw], tb.w_in_ci, exp=tb.exp_in_ci)
+        net.add_synapse(sw, [f"F_C_{leg}" for leg in LEGS if TRIPLET_OF[leg] == trip], mo.w_bnt_coxa, exp=mo.exp,
+                        delay=p.swing_delay)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 from ..loihi import Network
 from .bursting import add_bursting_neuron
-from .handover import lift_delay, smooth_stance
+from .handover import lift_delay, smooth_stance, smooth_swing
 from ..checks import check_rate, check_seed
 from .params import CpgParams, MotorParams, as_params, default_params
 
@@ -102,7 +102,8 @@ def build_cpg(params: CpgParams | None = None, *, rate_hz: float = 0.0, seed: in
         # begun, when the swing feet are unloaded: a stroke with all six feet still down
         # would fight the floor's friction.
         cd = mo.coxa_delay
-        connect(t.S, [f"F_C_{leg}"], mo.w_bnt_coxa, e, "coxa forward (swing)", t.name, f"F_C_{leg}", cd)
+        if not smooth_swing(p):  # (with cpg/handover.py's swing pacer the swing stroke comes from there)
+            connect(t.S, [f"F_C_{leg}"], mo.w_bnt_coxa, e, "coxa forward (swing)", t.name, f"F_C_{leg}", cd)
         if not smooth_stance(p):  # (with cpg/handover.py's stance pacer the push comes from there)
             connect(t.S, [f"E_C_{opp}"], mo.w_bnt_coxa, e, "opposite coxa back (stance)", t.name, f"E_C_{opp}", cd)
         connect(f"F_T_{leg}", [f"E_T_{opp}"], mo.w_contra_emn, mo.exp_inh, "contralateral tibia inhibition", f"F_T_{leg}", f"E_T_{opp}")

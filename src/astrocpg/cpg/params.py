@@ -373,6 +373,17 @@ class HandoverParams:
                             "stance_every spikes of the swing triplet's BN, spread over the phase, in place of "
                             "BN_T's two bursts (0: the bursts, as without the section)", lo=0, hi=R.VTH_MANT.hi)
     stance_delay: int = doc("axonal delay (steps) of SP -> E_C", rng=R.DELAY)
+    swing_every: int = later("SW, the swing pacer (set 1.2-stroke-pace): one swing stroke spike (F_C of its own "
+                             "triplet's legs) per swing_every spikes of the triplet's BN, spread over the phase, in "
+                             "place of BN_T's two bursts (0: the bursts, as without the key)", 0, lo=0,
+                             hi=R.VTH_MANT.hi)
+    swing_delay: int = later("axonal delay (steps) of SW -> F_C", 0, rng=R.DELAY)
+    hold_steps: int = later("LH, the landing hold (set 1.2-stroke-pace): a triplet's tibia BNs may not start a "
+                            "burst (its lift) until hold_steps steps after the other triplet's IN fired (that "
+                            "triplet's lowering command); a timer TM counts the steps exactly. 0: no LH",
+                            0, lo=0, hi=R.VTH_MANT.hi)
+    w_hold: int = later("LH -| each tibia BN's CI of its triplet, every step of the hold", -255, rng=R.WEIGHT_MANT)
+    exp_hold: int = later("exponent of w_hold", 2, rng=R.WEIGHT_EXP)
 
 
 #: Section name in the TOML file -> its dataclass, in file order.

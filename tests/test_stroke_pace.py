@@ -14,7 +14,7 @@ from astrocpg.experiments.study.spec import trial_seed
 from astrocpg.loop import run_walk
 
 SECONDS = 30.0
-PACE, FAST = "astrocpg-cpg-1.2-stroke-pace", "astrocpg-cpg-1.2-stroke-fast"
+PACE, FAST, LIFT = "astrocpg-cpg-1.2-stroke-pace", "astrocpg-cpg-1.2-stroke-fast", "astrocpg-cpg-1.2-stroke-lift"
 
 
 def _speed(log: Any) -> float:
@@ -22,15 +22,18 @@ def _speed(log: Any) -> float:
 
 
 @pytest.mark.parametrize("trial", [0, 1, 2])
-def test_the_pace_set_walks_at_50_hz_on_three_loaded_feet(trial: int) -> None:
-    """Seeds that neither a tune nor the judge walks (SeedSequence(5005), where the set was chosen):
-    at 50 Hz set 1.2-stroke-pace stands on three loaded feet at every tick, its least loaded support
-    foot above 0.3 N, and walks at least 12.0 cm/s (docs/tune.md: 12.38 cm/s over 20 seeds x 60 s)."""
-    log = run_walk(RateSchedule.constant(50.0), SECONDS, seed=trial_seed(5005, trial), params=load_params(PACE))
-    assert not log.fell
-    assert (log.foot_contacts.sum(axis=1) >= 3).all()
-    assert np.sort(log.foot_forces, axis=1)[:, -3].min() > 0.3
-    assert _speed(log) >= 0.120
+def test_the_pace_set_is_faster_at_50_hz_on_three_loaded_feet(trial: int) -> None:
+    """Seeds that neither a tune nor the judge walks (SeedSequence(5005), where the set was chosen), 30 s
+    at 50 Hz: set 1.2-stroke-pace stands on three loaded feet at every tick, its least loaded support
+    foot above 0.5 N (measured 0.69-0.78 N on these three), and walks at least 1.01 times as fast as set
+    1.2-stroke-lift on the same seed (measured 1.016-1.025; the judge: 1.017-1.027 on its 10 x 60 s)."""
+    seed = trial_seed(5005, trial)
+    pace = run_walk(RateSchedule.constant(50.0), SECONDS, seed=seed, params=load_params(PACE))
+    lift = run_walk(RateSchedule.constant(50.0), SECONDS, seed=seed, params=load_params(LIFT))
+    assert not pace.fell
+    assert (pace.foot_contacts.sum(axis=1) >= 3).all()
+    assert np.sort(pace.foot_forces, axis=1)[:, -3].min() > 0.5
+    assert _speed(pace) >= 1.01 * _speed(lift)
 
 
 def test_the_pace_set_adds_the_swing_pacer_and_changes_only_the_stroke_and_lift() -> None:
@@ -58,3 +61,18 @@ def test_the_network_summary_names_what_the_pace_set_leaves_out() -> None:
     text = summary_text(load_params(PACE))
     assert "connections: 58 (paper: 68; with the 2 BN_L/BN_R burst handovers 70; this set leaves out 12" in text
     assert "compartments: 64 (the controller runs 69: this set adds 5 beside the CPG" in text
+
+
+def test_the_new_keys_leave_the_stance_pacers_set_as_it_was() -> None:
+    """The swing pacer's and the landing hold's keys, at their defaults (off), are not in set
+    1.2-stroke-fast's file or dump, and its values and the network it builds are those of the code
+    before they were added (sha256 of the values and of the tripod controller's network, seed 3)."""
+    import hashlib
+
+    from astrocpg.cpg.controller import CpgController
+
+    p = load_params(FAST)
+    for k in ("swing_every", "swing_delay", "hold_steps", "w_hold", "exp_hold"):
+        assert k not in p.to_dict()["handover"]
+    assert p.fingerprint()[:16] == "4b404884efa9e551"
+    assert hashlib.sha256(repr(CpgController(p, seed=3).emulator.net).encode()).hexdigest()[:16] == "37ad7980e94a5f89"

@@ -185,7 +185,9 @@ def test_runs_on_terrain() -> None:
      (["--target", "1,0", "--terrain", "ice"], "--terrain = 'ice' is not a terrain"),
      (["--target", "0,4.8", "--terrain", "rough:10"], "off the rough:10 terrain"),
      (["--target", "1,0", "--gait", "gallop"], "--gait = 'gallop' is not one of tripod, tetrapod, wave, auto"),
-     (["--target", "1,0", "--seed", "-3"], "--seed = -3")],
+     (["--target", "1,0", "--seed", "-3"], "--seed = -3"),
+     (["--target", "1,0", "--senses", "elevator,heading"], "names the heading hold, which approach leaves out"),
+     (["--target", "0.5,0.1", "--obstacle", "0.5,0,0.15"], "--target = '0.5,0.1' is inside the obstacle at 0.5,0")],
 )
 def test_bad_input_is_one_line_and_writes_nothing(args: list[str], message: str, tmp_path: Path,
                                                   capsys: pytest.CaptureFixture[str]) -> None:

@@ -33,7 +33,7 @@ from ..cpg.params import TICK_S, CpgParams
 from ..cpg.sensing import TargetSensor, sensing_params
 from ..defaults import APPROACH_DURATION_S, APPROACH_RADIUS_M
 from ..errors import AstrocpgError
-from ..cpg.senses import DangerSensor, SensesConfig, senses_params
+from ..cpg.senses import ON, REFLEXES, DangerSensor, SensesConfig, senses_params
 from ..loop import ClosedLoop, TargetInput, WalkLog, WalkRecorder, walk_log
 from ..loop.senses import DangerInput, SenseInput
 from ..robot.physics import Obstacle, parse_obstacles
@@ -122,10 +122,20 @@ def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFA
     (``danger=False``: the obstacles stand there unseen, for a comparison).
     """
     sense_cfg = SensesConfig.parse(senses)
+    if "heading" in sense_cfg and sense_cfg.reflexes not in (ON, REFLEXES):  # named, not implied by on / all
+        raise AstrocpgError(param="senses", value=senses,
+                            reason="names the heading hold, which approach leaves out: it steers by the target's "
+                                   "bearing, the heading to hold (on and all run without it)")
     obs = parse_obstacles(obstacles)
     if isinstance(targets, str) or not isinstance(targets, (list, tuple)) or len(targets) == 0:
         raise AstrocpgError(param="target", value=targets, reason="needs at least one X,Y target")
     tg = [parse_target(t) for t in targets]
+    for t, (x, y) in zip(targets, tg):
+        for o in obs:
+            if math.hypot(x - o.x, y - o.y) <= o.r:
+                raise AstrocpgError(param="target", value=t if isinstance(t, str) else f"{x:g},{y:g}",
+                                    reason=f"is inside the obstacle at {o.x:g},{o.y:g} (radius {o.r:g} m): "
+                                           "the robot cannot reach it")
     ground = Terrain.parse(terrain)
     duration_s = check_duration(duration_s, min_s=TICK_S, who="approach")
     seed = check_seed(seed)

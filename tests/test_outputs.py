@@ -142,9 +142,23 @@ def test_a_relative_bag_lands_under_the_output_folder(tmp_path):
     bag = tmp_path / "w" / "run"
     assert (bag / "metadata.yaml").exists() and not (tmp_path / "run").exists()
     assert f"ROS 2 bag: {Path('w') / 'run'}" in p.stdout
-    again = cli("walk", "--schedule", "0:30", "--duration", "0.3", "--no-progress", "--bag", "run.mcap",
+    first = (bag / "metadata.yaml").read_text()
+    # a reused output folder: the bag is the command's own file there, replaced like its other files
+    again = cli("walk", "--schedule", "0:30", "--duration", "0.6", "--no-progress", "--bag", "run.mcap",
                 "--out", "w", cwd=tmp_path)
-    assert again.returncode == 2 and "--bag" in again.stderr and "Traceback" not in again.stderr
+    assert again.returncode == 0, again.stderr
+    assert (bag / "metadata.yaml").read_text() != first and not list(bag.glob("*.earlier*"))
+    # a bag named by an absolute path is the user's file elsewhere: never replaced
+    elsewhere = cli("walk", "--schedule", "0:30", "--duration", "0.3", "--no-progress", "--bag",
+                    str(tmp_path / "w" / "run.mcap"), "--out", "v", cwd=tmp_path)
+    assert elsewhere.returncode == 2 and "--bag" in elsewhere.stderr and "Traceback" not in elsewhere.stderr
+    assert not (tmp_path / "v").exists()
+
+
+def test_a_ros1_bag_name_is_refused_by_walk(tmp_path):
+    p = cli("walk", "--duration", "0.3", "--bag", "run.bag", "--out", "w", cwd=tmp_path)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--bag" in p.stderr and "run.bag" in p.stderr
+    assert "MCAP" in p.stderr and not (tmp_path / "w").exists() and p.stdout == ""
 
 
 BLOCK = """

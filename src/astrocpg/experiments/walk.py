@@ -71,11 +71,12 @@ class WalkResult(ExperimentResult):
             self.bag_written = self.save_bag(bag_path(self.bag, outdir))
 
     def save_bag(self, path: str | Path) -> Path:
-        """Write the run as a ROS 2 bag (MCAP) with the URDF on /robot_description."""
+        """Write the run as a ROS 2 bag (MCAP) with the URDF on /robot_description; a bag
+        named relative to the output folder replaces an earlier run's there."""
         from ..robot.urdf import URDF_PATH
         from ..ros.bag2 import write_bag2
 
-        return write_bag2(self.log, path, urdf=URDF_PATH.read_text())
+        return write_bag2(self.log, path, urdf=URDF_PATH.read_text(), overwrite=not Path(self.bag or path).is_absolute())
 
 
 def bag_path(bag: str | Path, outdir: str | Path) -> Path:
@@ -165,6 +166,10 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
 
         if not isinstance(bag, (str, Path)) or str(bag).strip() == "":
             raise AstrocpgError(param="bag", value=bag, who="walk", reason="must be a file name such as run.mcap")
+        if Path(bag).suffix == ".bag":  # in ros launch, FILE.bag is a ROS 1 bag: no second meaning here
+            raise AstrocpgError(param="bag", value=str(bag), who="walk",
+                                reason="names a ROS 1 bag, and walk writes ROS 2 bags (MCAP): name it NAME.mcap "
+                                       "(a ROS 1 bag: astrocpg ros launch --record FILE.bag)")
         require_extra("rosbags", "ros", "writing a ROS 2 bag", param="bag")
     duration_s = check_duration(duration_s, min_s=TICK_S, who="walk")
     seed = check_seed(seed)
@@ -322,7 +327,8 @@ def _main(a: argparse.Namespace) -> int:
         from ..ros.bag2 import check_bag2_path
 
         require_extra("rosbags", "ros", "writing a ROS 2 bag", param="bag")
-        check_bag2_path(bag_path(a.bag, a.out))
+        # a bag under --out is the command's own file: an earlier run's is replaced, as its other files are
+        check_bag2_path(bag_path(a.bag, a.out), overwrite=not Path(a.bag).is_absolute())
     live = None
     if a.live:  # the run over the Foxglove WebSocket protocol, paced to real time (docs/ros2.md)
         from ..ros2.live import start_walk_view

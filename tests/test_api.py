@@ -84,3 +84,20 @@ def test_the_cli_names_the_flag_and_creates_nothing(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err == "astrocpg gait: error: --duration = -1.0 must be a positive, finite number of seconds"
     assert not out.exists()
+
+
+def test_the_api_reference_builds_every_module_once_without_warnings():
+    """`make docs` (pdoc over every module): no warning (a module named twice, an annotation
+    that does not resolve, a lazily imported name pdoc cannot see), and a page per module."""
+    import pkgutil
+
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "PY": sys.executable, "MUJOCO_GL": "egl"}
+    p = subprocess.run(["bash", str(root / "scripts" / "build_docs.sh")], cwd=root, env=env, capture_output=True,
+                       text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "Warn" not in p.stdout + p.stderr, (p.stdout + p.stderr)[:2000]
+    modules = ["astrocpg"] + [m.name for m in pkgutil.walk_packages(astrocpg.__path__, "astrocpg.")
+                              if not m.name.endswith("__main__")]
+    missing = [m for m in modules if not (root / "build" / "api" / (m.replace(".", "/") + ".html")).exists()]
+    assert not missing, missing

@@ -6,7 +6,7 @@ import argparse
 import csv
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence  # Any: the API reference reads the inherited summary field here
 
 import numpy as np
 

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Literal
 
 from ..errors import AstrocpgError
-from ..ros.config import LaunchConfig
+from ..ros.config import Drive, LaunchConfig, Mode  # noqa: F401  (the inherited fields' types, for the API reference)
 
 #: ROS_AUTOMATIC_DISCOVERY_RANGE: ``localhost`` (loopback only), ``subnet`` or ``off``
 #: (`astrocpg.ros2.env.DISCOVERY_RANGES`).

@@ -21,7 +21,9 @@ from typing import TYPE_CHECKING, Any
 _HOME = {"CONSTRAINTS": "objectives", "OBJECTIVES": "objectives", "SAMPLERS": "spec", "TuneResult": "runner",
          "TuneSpec": "spec", "make_spec": "runner", "tune": "runner"}
 
-__all__ = sorted(_HOME)
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOME))
 
 if TYPE_CHECKING:
     from .objectives import CONSTRAINTS, OBJECTIVES

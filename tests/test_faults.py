@@ -213,3 +213,47 @@ def test_fault_table_markdown_shows_a_group_whose_runs_all_crashed() -> None:
     rows = [{"label": "stuck LF_coxa", "group": "stuck coxa", "seed": s, "crash": "RuntimeError: x"} for s in (1, 2)]
     line = table_markdown(aggregate(rows)).splitlines()[-1]
     assert line.startswith("| stuck coxa | 2 | 0 | 2/0 | - (-) | - % |"), line
+
+
+def _no_nan(table: str) -> bool:
+    """No NaN in a markdown table's rows (its header names a "crash/NaN" column)."""
+    return "nan" not in "\n".join(table.splitlines()[2:]).lower()
+
+
+def _strict(text: str) -> dict:
+    def refuse(name: str) -> None:
+        raise ValueError(f"not strict JSON: {name}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_fault_table_of_one_target_runs_the_baseline_and_writes_strict_json(tmp_path, capsys) -> None:
+    """--only picks the faults; the fault-free walks are always run, so every share is defined."""
+    out = tmp_path / "f"
+    rc = main(["faults", "--only", "LM_coxa", "--seeds", "1", "--workers", "1", "--duration", "8", "--out", str(out)])
+    text = capsys.readouterr().out
+    assert rc == 0 and _no_nan(text), text
+    data = _strict((out / "faults.json").read_text())
+    groups = {g["group"]: g for g in data["groups"]}
+    assert set(groups) == {"baseline", "stuck coxa", "limp coxa"}, groups
+    assert {r["label"] for r in data["runs"]} == {"none", "stuck LM_coxa", "limp LM_coxa"}
+    for g in ("stuck coxa", "limp coxa"):
+        assert 0.0 < groups[g]["speed_share_min"] < 1.5, groups[g]
+    assert _no_nan((out / "faults_per_target.md").read_text())
+
+
+def test_fault_table_without_a_fault_free_speed_shows_no_share_and_no_nan() -> None:
+    """Baseline runs that all crashed leave no speed to compare with: the shares are null / "-"."""
+    from astrocpg.experiments.faults import aggregate, per_target_markdown, table_markdown
+    from astrocpg.experiments.outdir import dumps
+
+    seg = {"speed_m_s": 0.07, "heading_drift_deg_s": 1.0, "min_support_force_N": 1.0,
+           "share_fewer_than_3_feet_down": 0.0, "fell": False, "finite": True}
+    rows = [{"label": "none", "group": "baseline", "seed": 1, "crash": "RuntimeError: x"},
+            {"label": "stuck LF_coxa", "group": "stuck coxa", "seed": 1, "crash": None,
+             "before": seg, "after": seg, "steady": seg}]
+    agg = aggregate(rows)
+    stuck = next(a for a in agg if a["group"] == "stuck coxa")
+    assert stuck["speed_share_min"] is None and stuck["speed_share_mean"] is None
+    assert _no_nan(table_markdown(agg)) and _no_nan(per_target_markdown(rows))
+    _strict(dumps({"groups": agg}))

@@ -17,7 +17,6 @@ import argparse
 import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
@@ -28,6 +27,7 @@ from ..defaults import FAULT_TABLE_DURATION_S, FAULT_TABLE_RATE_HZ, FAULT_TABLE_
 from ..faults import Fault, FaultSchedule
 from ..loop import WalkLog
 from ..measures import FAULT_SETTLE_S as SETTLE_S, body_frame_speed, feet_down, support_force_N, window_x_speed
+from .outdir import OutputError, json_safe, prepare_outdir
 
 #: A robot "stops" when its speed over the last second falls below this share of its
 #: speed before the fault, and "walks again" when it is back above RESUME_SHARE.
@@ -195,10 +195,17 @@ def run_condition(args: tuple[Condition, int, float, float]) -> dict[str, Any]:
     return row
 
 
+def chosen_conditions(only: str | None = None) -> list[Condition]:
+    """The conditions whose label contains ``only`` (all when None), and always the fault-free
+    baseline first: every share of the table is a share of its speed."""
+    return [c for c in conditions() if c.group == "baseline" or only is None or only in c.label]
+
+
 def run_table(seeds: Sequence[int], rate: float = FAULT_TABLE_RATE_HZ, duration: float = FAULT_TABLE_DURATION_S,
               workers: int = FAULT_TABLE_WORKERS,
               only: str | None = None) -> list[dict[str, Any]]:
-    jobs = [(c, s, rate, duration) for c in conditions() if only is None or only in c.label for s in seeds]
+    """Every chosen condition (`chosen_conditions`: the baseline included) on every seed."""
+    jobs = [(c, s, rate, duration) for c in chosen_conditions(only) for s in seeds]
     if workers <= 1:
         return [run_condition(j) for j in jobs]
     from concurrent.futures import ProcessPoolExecutor
@@ -207,10 +214,17 @@ def run_table(seeds: Sequence[int], rate: float = FAULT_TABLE_RATE_HZ, duration:
         return list(ex.map(run_condition, jobs, chunksize=4))
 
 
+def baseline_speed(rows: list[dict[str, Any]]) -> float | None:
+    """The fault-free runs' mean steady speed; None when there is none to compare with
+    (no baseline run, all of them crashed, or it did not walk forward)."""
+    base = [r["steady"]["speed_m_s"] for r in rows if r["group"] == "baseline" and not r["crash"]]
+    v0 = float(np.mean(base)) if base else math.nan
+    return v0 if math.isfinite(v0) and v0 > 0 else None
+
+
 def aggregate(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """One line per group (kind x leg or joint class): over all its runs (legs x seeds)."""
-    base = [r for r in rows if r["group"] == "baseline" and not r["crash"]]
-    v0 = float(np.mean([r["steady"]["speed_m_s"] for r in base])) if base else math.nan
+    v0 = baseline_speed(rows)
     groups: dict[str, list[dict[str, Any]]] = {}
     for r in rows:
         groups.setdefault(r["group"], []).append(r)
@@ -229,8 +243,8 @@ def aggregate(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
             "non_finite": int(sum(not r["after"]["finite"] for r in ok)),
             "speed_cm_s_mean": 100 * float(sp.mean()) if len(sp) else None,
             "speed_cm_s_min": 100 * float(sp.min()) if len(sp) else None,
-            "speed_share_min": float(sp.min() / v0) if len(sp) else None,
-            "speed_share_mean": float(sp.mean() / v0) if len(sp) else None,
+            "speed_share_min": float(sp.min() / v0) if len(sp) and v0 is not None else None,
+            "speed_share_mean": float(sp.mean() / v0) if len(sp) and v0 is not None else None,
             "heading_drift_deg_s_mean": float(drift.mean()) if len(drift) else None,
             "heading_drift_deg_s_max": float(drift.max()) if len(drift) else None,
             "min_support_force_N": float(margin.min()) if len(margin) else None,
@@ -276,8 +290,7 @@ def table_markdown(agg: list[dict[str, Any]]) -> str:
 
 def per_target_markdown(rows: list[dict[str, Any]]) -> str:
     """One line per fault target (each leg or joint): its seeds aggregated."""
-    base = [r["steady"]["speed_m_s"] for r in rows if r["group"] == "baseline" and not r["crash"]]
-    v0 = float(np.mean(base)) if base else math.nan
+    v0 = baseline_speed(rows)
     labels: dict[str, list[dict[str, Any]]] = {}
     for r in rows:
         labels.setdefault(r["label"], []).append(r)
@@ -291,8 +304,9 @@ def per_target_markdown(rows: list[dict[str, Any]]) -> str:
         sp = np.array([r["steady"]["speed_m_s"] for r in ok])
         dr = max(abs(r["steady"]["heading_drift_deg_s"]) for r in ok)
         sh = float(np.mean([r["after"]["share_fewer_than_3_feet_down"] for r in ok]))
+        share = "-" if v0 is None else f"{100 * sp.mean() / v0:.0f} %"
         lines.append(f"| {lab} | {len(rs)} | {sum(r['after']['fell'] for r in ok)} | {100 * sp.mean():.2f} "
-                     f"({100 * sp.min():.2f}) | {100 * sp.mean() / v0:.0f} % | {dr:.2f} | {100 * sh:.1f} % |")
+                     f"({100 * sp.min():.2f}) | {share} | {dr:.2f} | {100 * sh:.1f} % |")
     return "\n".join(lines) + "\n"
 
 
@@ -307,7 +321,7 @@ def _cmd(a: argparse.Namespace) -> int:
 
         raise AstrocpgError(param="only", value=a.only, who="faults",
                             reason="matches no condition's label (e.g. stuck, LM, dropout)")
-    chosen = [c for c in conditions() if a.only is None or a.only in c.label]
+    chosen = chosen_conditions(a.only)
     # every walk must outlast its fault (a dropout: its end) by the settling time it is measured after
     last = max((f.time_s if math.isinf(f.end_s) else f.end_s
                 for c in chosen for f in FaultSchedule(list(c.specs)).faults), default=0.0)
@@ -319,11 +333,14 @@ def _cmd(a: argparse.Namespace) -> int:
                                    f"{SETTLE_S:g} s after, so it needs more than {last + SETTLE_S:g} s")
     rows = run_table(range(1, seeds + 1), rate, duration, workers, a.only)
     agg = aggregate(rows)
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "faults.json").write_text(json.dumps({"rate_hz": a.rate, "duration_s": a.duration, "seeds": a.seeds,
-                                                 "groups": agg, "runs": rows}, indent=1))
-    (out / "faults.md").write_text(table_markdown(agg))
-    (out / "faults_per_target.md").write_text(per_target_markdown(rows))
+    out = prepare_outdir(a.out)
+    data = {"rate_hz": rate, "duration_s": duration, "seeds": seeds, "only": a.only, "groups": agg, "runs": rows}
+    try:  # strict JSON: a measure that does not exist is null, never NaN
+        (out / "faults.json").write_text(json.dumps(json_safe(data), indent=1, allow_nan=False) + "\n")
+        (out / "faults.md").write_text(table_markdown(agg))
+        (out / "faults_per_target.md").write_text(per_target_markdown(rows))
+    except OSError as e:
+        where = f" ({e.filename})" if getattr(e, "filename", None) else ""
+        raise OutputError(param="out", value=str(out), reason=f"could not be written{where}: {e.strerror or e}") from None
     print(table_markdown(agg))
     return 0

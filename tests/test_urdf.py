@@ -6,6 +6,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -116,3 +117,30 @@ def test_ros_urdf_to_an_impossible_file_is_one_line(tmp_path, capsys, where, why
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and f"--out = {target!r}" in lines[0] and why in lines[0], lines
     assert sorted(tmp_path.rglob("*")) == before
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full (a device every write to fails)")
+def test_ros_urdf_that_cannot_be_written_is_one_line(capsys):
+    """A write that fails after the checks (a full device) is one line naming --out, exit 2, no traceback."""
+    from astrocpg.cli import main
+
+    assert main(["ros", "urdf", "--out", "/dev/full"]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and "--out = '/dev/full' could not be written" in lines[0], lines
+    assert "[urdf] wrote" not in captured.out
+
+
+def test_ros_urdf_says_when_it_replaced_a_file(tmp_path, capsys, urdf):
+    """Into a new file: no note; into the same file again: the note every command gives for a replaced result."""
+    from astrocpg.cli import main
+
+    f = tmp_path / "sub" / "hexapod.urdf"
+    assert main(["ros", "urdf", "--out", str(f)]) == 0
+    assert "note:" not in capsys.readouterr().err
+    f.write_text("an older robot")
+    assert main(["ros", "urdf", "--out", str(f)]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"note: {str(f)!r} held an earlier file: this run's URDF replaced it"], err
+    assert f.read_text() == urdf
+    assert sorted(p.name for p in f.parent.iterdir()) == ["hexapod.urdf"]  # no temporary file left

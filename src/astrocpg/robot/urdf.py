@@ -254,11 +254,52 @@ def generate_urdf(mjcf_path: str | Path = MJCF_PATH) -> str:
 
 
 def write_urdf(out: str | Path, mjcf_path: str | Path = MJCF_PATH) -> Path:
-    """Write the generated URDF to ``out``; returns the path."""
+    """Write the generated URDF to ``out`` (creating its folders); returns the path.
+
+    A regular file (new, or one already there: a link is followed) is written beside its
+    place and moved in whole, so a failed write (a full disk) raises OSError with any
+    earlier file untouched and nothing new left behind; a device or pipe is written directly.
+    """
+    import os
+    import tempfile
+
+    text = generate_urdf(mjcf_path)
     p = Path(out)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(generate_urdf(mjcf_path))
+    target = Path(os.path.realpath(p))
+    if target.exists() and not target.is_file():  # /dev/stdout, a named pipe
+        with open(target, "w", encoding="utf-8") as f:
+            f.write(text)
+        return p
+    made = [d for d in (target.parent, *target.parent.parents) if not d.exists()]
+    tmp = None
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        if target.exists():
+            os.chmod(tmp, target.stat().st_mode & 0o7777)
+        else:
+            os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, target)
+    except OSError:
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
+        for d in made:  # the folders this write created, innermost first
+            try:
+                d.rmdir()
+            except OSError:
+                break
+        raise
     return p
+
+
+def _umask() -> int:
+    import os
+
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def robot_description() -> str:

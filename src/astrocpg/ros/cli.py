@@ -114,13 +114,28 @@ def _check_urdf_out(out: str) -> None:
 
 
 def _urdf(args):
+    """Standard output, or --out FILE: a write that fails is one line naming --out (exit 2),
+    any earlier file kept; a file replaced is said, as every command's note says it."""
+    from pathlib import Path
+
     from astrocpg.robot.urdf import generate_urdf, write_urdf
 
     if args.urdf_out in (None, "-"):
         sys.stdout.write(generate_urdf())
-    else:
-        _check_urdf_out(args.urdf_out)
-        print(f"[urdf] wrote {write_urdf(args.urdf_out)}")
+        return 0
+    out = args.urdf_out
+    _check_urdf_out(out)
+    earlier = Path(out).is_file()
+    try:
+        wrote = write_urdf(out)
+    except OSError as e:
+        kept = "; the earlier file is kept" if earlier else ""
+        raise AstrocpgError(param="urdf_out", value=out,
+                            reason=f"could not be written: {e.strerror or e}{kept}") from None
+    print(f"[urdf] wrote {wrote}")
+    if earlier:
+        sys.stdout.flush()
+        print(f"note: {out!r} held an earlier file: this run's URDF replaced it", file=sys.stderr)
     return 0
 
 

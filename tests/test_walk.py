@@ -262,3 +262,28 @@ def test_sweep_rejects_bad_input(tmp_path, capsys, args, needle) -> None:
     err = capsys.readouterr().err
     assert needle in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "x").exists()
+
+
+def _times(node, keys=("t0_s", "t1_s", "measured_from_s", "duration_s")):
+    """Every (key, value) of ``node`` (nested dicts and lists) whose key names a time of the walk."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            if k in keys and isinstance(v, float):
+                yield k, v
+            yield from _times(v, keys)
+    elif isinstance(node, list):
+        for v in node:
+            yield from _times(v, keys)
+
+
+@pytest.mark.parametrize("plan", [["--schedule", "0:5,0.3:40"], ["--commands", "0:rate=35,gait=tripod;0.3:turn=0.5"]])
+def test_summary_times_are_whole_ticks_without_float_noise(tmp_path, plan) -> None:
+    """The segments' times in summary.json are written to the tick (6 decimals), not 0.7000000000000001."""
+    out = tmp_path / "w"
+    assert _walk_cli(out, *plan, "--duration", "0.7") == 0
+    s = json.loads((out / "summary.json").read_text())
+    times = list(_times(s))
+    assert {k for k, _ in times} >= {"t0_s", "t1_s", "duration_s"}, times
+    for k, v in times:
+        assert v == round(v, 6) and abs(v / TICK_S - round(v / TICK_S)) < 1e-6, (k, v)
+    assert s["duration_s"] == 0.7 and s["segments"][-1]["t1_s"] == 0.7, s["segments"]

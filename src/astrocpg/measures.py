@@ -28,7 +28,7 @@ from .cpg.analysis import median_interval
 from .cpg.params import TICK_S
 
 __all__ = [
-    "TICK_S", "GAIT_SETTLE_S", "FAULT_SETTLE_S", "PATH_SAMPLE_TICKS", "COT_MIN_DISTANCE_M",
+    "TICK_S", "TIME_DECIMALS", "tick_time", "GAIT_SETTLE_S", "FAULT_SETTLE_S", "PATH_SAMPLE_TICKS", "COT_MIN_DISTANCE_M",
     "body_frame_speed", "progress_along", "x_speed", "segment_x_speeds", "window_x_speed", "yaw_rate",
     "path_length", "legs_in_swing", "duty_factors", "swing_shares", "detect_gait", "stability_margin",
     "stability_margins", "segment_summaries", "swing_onsets", "cycle_period_s", "feet_down",
@@ -47,6 +47,15 @@ FAULT_SETTLE_S = 2.0
 PATH_SAMPLE_TICKS = 10
 #: Below this path length (m) a walk has no cost of transport (it stood).
 COT_MIN_DISTANCE_M = 0.01
+
+#: Times written to a summary are rounded to this many decimals: the tick is 10 ms, so
+#: nothing is lost, and no float noise (25.000000001) reaches summary.json.
+TIME_DECIMALS = 6
+
+
+def tick_time(t_s: float) -> float:
+    """A time (s) as written to a summary: rounded to `TIME_DECIMALS` (``0.0`` for ``-0.0``)."""
+    return round(float(t_s), TIME_DECIMALS) + 0.0
 
 
 # -- speeds and heading ----------------------------------------------------------------------
@@ -104,7 +113,8 @@ def segment_x_speeds(time_s: np.ndarray, position: np.ndarray, schedule: Any) ->
         x0 = x[i0 - 1] if i0 > 0 else position[0, 0]
         span = t[i1] - (t[i0 - 1] if i0 > 0 else 0.0)
         speed = float((x[i1] - x0) / span) if span > 0 else 0.0
-        out.append({"t0_s": t0, "t1_s": t1, "rate_hz": r, "mean_speed_m_s": speed})
+        out.append({"t0_s": tick_time(t0), "t1_s": tick_time(min(t1, duration)), "rate_hz": r,
+                    "mean_speed_m_s": speed})
     return out
 
 
@@ -236,7 +246,7 @@ def segment_summaries(time_s: np.ndarray, position: np.ndarray, heading_rad: np.
     out: list[dict[str, Any]] = []
     duration = float(t[-1]) if len(t) else 0.0
     for t0, t1, cmd in schedule.segments(duration + 1e-9):
-        t1 = round(min(t1, duration), 6)
+        t1 = tick_time(min(t1, duration))
         allow = settle_s if t1 - t0 >= 2 * settle_s else 0.0
         seg = (t > t0 + 1e-9) & (t <= t1 + 1e-9)
         m = (t > t0 + allow + 1e-9) & (t <= t1 + 1e-9)
@@ -248,7 +258,7 @@ def segment_summaries(time_s: np.ndarray, position: np.ndarray, heading_rad: np.
         margins = stability_margins(np.asarray(com_xy)[m], np.asarray(feet_xy)[m], c) if c.size else np.zeros(0)
         shares = swing_shares(c) if c.size else {k: 0.0 for k in range(7)}
         out.append({
-            "t0_s": float(t0), "t1_s": float(t1), "measured_from_s": float(t0 + allow),
+            "t0_s": tick_time(t0), "t1_s": t1, "measured_from_s": tick_time(t0 + allow),
             **cmd.as_dict(), "gait_run": cmd.resolved_gait,
             "mean_speed_m_s": body_frame_speed(t[idx], np.asarray(position)[idx], np.asarray(heading_rad)[idx]),
             "yaw_rate_rad_s": yaw_rate(t[idx], np.asarray(heading_rad)[idx]),

@@ -28,7 +28,7 @@ from ..extras import require_extra
 from ..faults import Fault, FaultSchedule, as_fault_schedule
 from ..loihi.energy import walk_energy
 from ..loop import TICK_S, WalkLog, run_walk
-from ..measures import cost_of_transport, feet_down, segment_summaries, segment_x_speeds
+from ..measures import cost_of_transport, feet_down, segment_summaries, segment_x_speeds, tick_time
 from ..robot.terrain import Terrain
 from .faults import fault_summary
 from ..robot.render import replay_video
@@ -235,7 +235,7 @@ def summarize(log: WalkLog, schedule: RateSchedule, seed: int, params_version: s
         "terrain": log.terrain,
         "seed": seed,
         "params_version": params_version,
-        "duration_s": log.duration_s,
+        "duration_s": tick_time(log.duration_s),
         "segments": segs,
         "segments_note": note,
         "fell": log.fell,

@@ -91,7 +91,7 @@ def claims_document(report: dict[str, Any]) -> dict[str, Any]:
 
 
 def counts_sentence(report: dict[str, Any]) -> str:
-    """"The paper's claims: 14 of 14 hold (and 1 estimate, not a claim); beyond the paper: 4 of 4 hold"."""
+    """"The paper's claims: 14 of 14 hold (and 1 estimate, not a claim); beyond the paper: 5 of 5 hold"."""
     bits = []
     for table, title, _ in TABLES:
         n = report.get("counts", {}).get(table)

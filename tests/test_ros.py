@@ -344,6 +344,9 @@ def test_launch_starts_and_stops_its_own_roscore(tmp_path):
                         "--duration", "1"], env=env, capture_output=True, text=True, timeout=180)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "ROS master started" in r.stdout
+    # its logs live in a folder removed at the end: not named, only how to keep them
+    assert "ROS logs are kept with --out DIR" in r.stdout and "logs in" not in r.stdout, r.stdout
+    assert str(tmp_path) not in r.stdout + r.stderr
     assert not master_up(env["ROS_MASTER_URI"])
     time.sleep(0.3)
     assert our_processes(str(tmp_path)) == [] and our_processes("-p 11533 ") == []

@@ -199,3 +199,31 @@ def test_the_rtf_summary_is_one_function_for_both_versions(tmp_path, monkeypatch
         assert s["cpu_steal_s"] is None or s["cpu_steal_s"] >= 0.0  # the machine's, over the paced launch
         assert json.loads((d / "summary.json").read_text()) == s
         assert (d / "rtf.png").stat().st_size > 0 and len((d / "iterations.csv").read_text().splitlines()) == 101
+
+
+def test_a_launch_names_its_logs_only_where_they_are_kept(tmp_path, capsys):
+    """Without --out the run's temporary folder is removed after a run that went well (and is not
+    named), kept and named after one that failed (its error names a log in it); --out is always named."""
+    import tempfile
+
+    from astrocpg.ros.processes import LaunchResult, close_run_folder, print_result, ros_log_note
+
+    def run(ok: bool, out_given: bool, failed: bool = False) -> tuple[LaunchResult, Path]:
+        folder = tmp_path / "given" if out_given else Path(tempfile.mkdtemp(dir=tmp_path))
+        folder.mkdir(exist_ok=True)
+        (folder / "record.log").write_text("rosbag said why")
+        res = LaunchResult("lockstep", 1.0, folder, exit_codes={"cpg": 0 if ok else 1})
+        close_run_folder(res, None if out_given else str(folder), failed)
+        print_result(res)
+        return res, folder
+
+    res, folder = run(ok=True, out_given=False)
+    assert res.logs_dir is None and not folder.exists() and "logs in" not in capsys.readouterr().out
+    for kw in ({"ok": False}, {"ok": True, "failed": True}):  # a child failed; an error left the launch
+        res, folder = run(out_given=False, **kw)
+        assert res.logs_dir == folder and (folder / "record.log").is_file()
+        assert f"[launch] logs in {folder}" in capsys.readouterr().out
+    res, folder = run(ok=True, out_given=True)
+    assert res.logs_dir == folder and f"[launch] logs in {folder}" in capsys.readouterr().out
+    assert ros_log_note(folder, None) == f"ROS logs in {folder / 'ros_log'}"
+    assert "kept with --out" in ros_log_note(folder, str(folder))

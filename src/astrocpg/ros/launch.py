@@ -15,11 +15,12 @@ Isolation: the launcher starts its own roscore, on the port of ``ROS_MASTER_URI`
 nothing answers there, else on a free loopback port; a master it did not start is used
 only when named with ``master=`` (``--master URI``). Every node binds to 127.0.0.1
 unless ``ros_ip`` (``--ros-ip``) says otherwise. ROS logs (``ROS_LOG_DIR``) go to the
-run's output folder, ``<out>/ros_log``.
+run's output folder, ``<out>/ros_log``; without one, to a temporary folder that is removed
+after the run unless it failed (`astrocpg.ros.processes.close_run_folder`).
 
 Shutdown (`astrocpg.ros.processes`): SIGTERM, SIGINT or SIGHUP to the launcher stop every
 child (SIGINT to each child's process group, then SIGTERM, then SIGKILL), the recorder
-last so the bag is closed and indexed, then the roscore it started; the temporary folder
+last so the bag is closed and indexed, then the roscore it started; a temporary folder
 is removed, and the launcher exits with 128 + the signal's number after one line saying why.
 """
 
@@ -44,8 +45,9 @@ else:  # loaded on first use: checking a launch's arguments needs none
 
 from .config import Ros1Launch
 from .master import Roscore, free_port, loopback_env, master_proxy, master_up, master_uri, require_rospy
-from .processes import (LaunchInterrupted, LaunchResult, Procs, StopFlag, ended, node_logs, read_summaries, report,
-                        run_folder, run_to_end, spawn, stop_children, stop_signals, wait_proc)
+from .processes import (LaunchInterrupted, LaunchResult, Procs, StopFlag, close_run_folder, ended, node_logs,
+                        read_summaries, report, ros_log_note, run_folder, run_to_end, spawn, stop_children,
+                        stop_signals, wait_proc)
 from .protocol import Topics
 
 __all__ = ["LaunchInterrupted", "LaunchResult", "Ros1Launch", "StopFlag", "main", "run_launch", "run_ticks"]
@@ -187,6 +189,7 @@ def run_launch(config: Ros1Launch | None = None, stop: StopFlag | None = None) -
     set_sim_time = False
     core: Roscore | None = None
     interrupted: LaunchInterrupted | None = None
+    failed = False
     quiet = config.quiet
     node_log = node_logs(out, quiet)
     with stop_signals(stop) as sig:
@@ -205,7 +208,7 @@ def run_launch(config: Ros1Launch | None = None, stop: StopFlag | None = None) -
             ip_args = ["--ros-ip", config.bind_ip]
             if not quiet:
                 print(f"[launch] ROS master {'started' if core.owned else 'given'} at {uri}; "
-                      f"ROS logs in {ros_log}", flush=True)
+                      f"{ros_log_note(out, tmp)}", flush=True)
             # Our nodes never read rospy's clock in lockstep (they stamp by tick index), and
             # the recorder stamps receipt by wall time; /use_sim_time must be off for both.
             saved_sim_time = _get_param(uri, "/use_sim_time")
@@ -270,6 +273,9 @@ def run_launch(config: Ros1Launch | None = None, stop: StopFlag | None = None) -
                 wait_proc(procs["rviz"], None if linger is None else max(linger, 0.0), sig)
         except LaunchInterrupted as e:
             interrupted = e
+        except Exception:
+            failed = True  # its message may name a log in the run's folder: kept
+            raise
         finally:
             stop_children(procs, res, ("cpg", "sim", "drive"), "rosbag record", out / "record.log")
             if set_sim_time and core is not None:
@@ -293,8 +299,7 @@ def run_launch(config: Ros1Launch | None = None, stop: StopFlag | None = None) -
             finally:
                 if stopper is not None:
                     stopper.join()
-                if tmp is not None:
-                    shutil.rmtree(tmp, ignore_errors=True)
+                close_run_folder(res, tmp, failed)
                 res.wall_s = time.monotonic() - t_start
     return ended(res, interrupted)
 
@@ -338,4 +343,4 @@ def _joint_names() -> tuple[str, ...]:
 
 def main(config: Ros1Launch) -> int:
     """`astrocpg ros launch`: run `config` (built by `astrocpg.ros.cli`), say how it went."""
-    return report(lambda: run_launch(config), "astrocpg ros launch", config.out_dir is not None)
+    return report(lambda: run_launch(config), "astrocpg ros launch")

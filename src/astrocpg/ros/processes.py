@@ -61,6 +61,9 @@ class LaunchResult:
     master_owned: bool = False
     problems: list[str] = field(default_factory=list)
     signal: int | None = None
+    #: Where the run's logs are once it is over: ``out_dir`` when it was given, or the
+    #: temporary folder kept because the run failed; None when that folder was removed.
+    logs_dir: Path | None = None
 
     @property
     def ok(self) -> bool:
@@ -223,13 +226,32 @@ def run_folder(out_dir: str | None, prefix: str) -> tuple[Path, str | None]:
     return out, None
 
 
+def close_run_folder(res: LaunchResult, tmp: str | None, failed: bool) -> None:
+    """The run is over: a temporary folder (`run_folder`) is removed, unless the run failed
+    (an error, or `res` not ok without a stop signal): then its logs, which the error
+    messages point to, are kept. ``res.logs_dir`` says where the logs are, if anywhere."""
+    if tmp is None or failed or (not res.ok and res.signal is None):
+        res.logs_dir = res.out_dir
+        return
+    import shutil
+
+    shutil.rmtree(tmp, ignore_errors=True)
+    res.logs_dir = None
+
+
+def ros_log_note(out: Path, tmp: str | None) -> str:
+    """Where the launch line says ROS logs go: the folder if it is kept, else how to keep them."""
+    return f"ROS logs in {out / 'ros_log'}" if tmp is None else "ROS logs are kept with --out DIR"
+
+
 def node_logs(out: Path, quiet: bool) -> Callable[[str], Path | None]:
     """Where a node's output goes: ``out/<name>.log`` when quiet, else the launcher's own."""
     return (lambda name: out / f"{name}.log") if quiet else (lambda name: None)
 
 
-def print_result(res: LaunchResult, out_given: bool) -> None:
-    """The run's few lines: the CPG node's timing, where the robot got to, the bag, the logs."""
+def print_result(res: LaunchResult) -> None:
+    """The run's few lines: the CPG node's timing, where the robot got to, the bag, the logs
+    (where they are kept: --out, or a failed run's temporary folder)."""
     cpg, sim = res.cpg, res.sim
     if cpg:
         print(f"[launch] CPG node: {cpg.get('ticks')} ticks, iteration p50 {cpg.get('p50_ms', float('nan')):.3f} ms, "
@@ -241,22 +263,26 @@ def print_result(res: LaunchResult, out_given: bool) -> None:
               f"{' (fallen)' if sim.get('fallen') else ''}")
     if res.bag:
         print(f"[launch] bag ({'ROS 2, MCAP' if res.bag_format == 'ros2' else 'ROS 1'}): {res.bag}")
-    if out_given:
-        print(f"[launch] logs in {res.out_dir}")
+    if res.logs_dir is not None:
+        print(f"[launch] logs in {res.logs_dir}")
 
 
-def report(run: Callable[[], LaunchResult], who: str, out_given: bool) -> int:
+def report(run: Callable[[], LaunchResult], who: str) -> int:
     """Run a launch for the command line `who`: its summary and exit status 0, one line and
-    1 if it failed, one line and 128 + the signal's number if a signal stopped it."""
+    1 if it failed (a process that did not start: the line names its log, which is kept),
+    one line and 128 + the signal's number if a signal stopped it."""
     try:
         res = run()
+    except RuntimeError as e:  # a node or tool that did not start (its message names its log)
+        print(f"{who}: {e}", file=sys.stderr)
+        return 1
     except LaunchInterrupted as e:
         r = e.result
         left = "" if r is None or not r.problems else f"; {'; '.join(r.problems)}"
         print(f"{who}: {e}: stopped every process it started"
               f"{' (bag closed: ' + r.bag + ')' if r is not None and r.bag else ''}{left}", file=sys.stderr)
         return 128 + e.signum
-    print_result(res, out_given)
+    print_result(res)
     if not res.ok:
         why = "; ".join(res.problems) if res.problems else f"exit codes {res.exit_codes}"
         print(f"{who}: the run failed: {why}", file=sys.stderr)

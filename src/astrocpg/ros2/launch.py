@@ -15,13 +15,13 @@ Its options are one `astrocpg.ros2.config.Ros2Launch`; the process handling is
 
 from __future__ import annotations
 
-import shutil
 import sys
 import time
 from pathlib import Path
 
-from ..ros.processes import (LaunchInterrupted, LaunchResult, Procs, StopFlag, ended, node_logs, read_summaries,
-                             report, run_folder, run_to_end, spawn, stop_children, stop_signals, wait_ready)
+from ..ros.processes import (LaunchInterrupted, LaunchResult, Procs, StopFlag, close_run_folder, ended, node_logs,
+                             read_summaries, report, ros_log_note, run_folder, run_to_end, spawn, stop_children,
+                             stop_signals, wait_ready)
 from .config import Ros2Launch
 from .env import require_installed, ros2_env
 
@@ -49,13 +49,14 @@ def run_launch2(config: Ros2Launch | None = None, stop: StopFlag | None = None) 
     t_start = time.monotonic()
     procs: Procs = {}
     interrupted: LaunchInterrupted | None = None
+    failed = False
     log = node_logs(out, quiet)
     with stop_signals(stop) as sig:
         try:
             sig.check()
             if not quiet:
                 print(f"[ros2 launch] domain {env['ROS_DOMAIN_ID']}, discovery {config.discovery}; "
-                      f"ROS logs in {ros_log}", flush=True)
+                      f"{ros_log_note(out, tmp)}", flush=True)
             if bag_path is not None:
                 ready = out / "record.ready"
                 rec = spawn(procs, "record", _cmd("astrocpg.ros2.record", "--out", str(bag_path), "--ns", ns,
@@ -84,14 +85,16 @@ def run_launch2(config: Ros2Launch | None = None, stop: StopFlag | None = None) 
             run_to_end(procs, res, ["cpg"], sig, "ros2 launch")
         except LaunchInterrupted as e:
             interrupted = e
+        except Exception:
+            failed = True  # its message may name a log in the run's folder: kept
+            raise
         finally:
             stop_children(procs, res, ("cpg", "sim"), "the recorder", out / "record.log")
             interrupted = sig.interruption(interrupted)
             try:
                 _finish2(res, out)
             finally:
-                if tmp is not None:
-                    shutil.rmtree(tmp, ignore_errors=True)
+                close_run_folder(res, tmp, failed)
                 res.wall_s = time.monotonic() - t_start
     return ended(res, interrupted)
 
@@ -104,4 +107,4 @@ def _finish2(res: LaunchResult, out: Path) -> None:
 
 def main(config: Ros2Launch) -> int:
     """`astrocpg ros2 launch`: run `config` (built by `astrocpg.ros2.cli`), say how it went."""
-    return report(lambda: run_launch2(config), "astrocpg ros2 launch", config.out_dir is not None)
+    return report(lambda: run_launch2(config), "astrocpg ros2 launch")

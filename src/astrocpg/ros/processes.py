@@ -269,13 +269,11 @@ def print_result(res: LaunchResult) -> None:
 
 def report(run: Callable[[], LaunchResult], who: str) -> int:
     """Run a launch for the command line `who`: its summary and exit status 0, one line and
-    1 if it failed (a process that did not start: the line names its log, which is kept),
-    one line and 128 + the signal's number if a signal stopped it."""
+    1 if it failed, one line and 128 + the signal's number if a signal stopped it. (A
+    RuntimeError, a process that did not start, is the command's one-line error: its
+    message names the log, which `close_run_folder` kept.)"""
     try:
         res = run()
-    except RuntimeError as e:  # a node or tool that did not start (its message names its log)
-        print(f"{who}: {e}", file=sys.stderr)
-        return 1
     except LaunchInterrupted as e:
         r = e.result
         left = "" if r is None or not r.problems else f"; {'; '.join(r.problems)}"

@@ -414,6 +414,7 @@ def test_ros_rtf_without_rospy_writes_nothing(tmp_path):
                        timeout=120)
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1 and "setup_ros.sh" in lines[0], r.stderr
+    assert "apt-get install -y ros-core" in lines[0] and "in the source repository" in lines[0], lines[0]
     assert list(tmp_path.iterdir()) == []
 
 
@@ -425,7 +426,7 @@ def test_ros2_rtf_without_ros2_writes_nothing(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(ros2env, "installed", lambda: False)
     assert main(["ros2", "rtf", "--duration", "1", "--out", str(tmp_path / "out")]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1 and "setup_ros2.sh" in lines[0], lines
+    assert len(lines) == 1 and "setup_ros2.sh" in lines[0] and "in the source repository" in lines[0], lines
     assert list(tmp_path.iterdir()) == []
 
 

@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
 
+from ..docpages import doc
 from .network_summary import PAPER_CONNECTIONS
 
 #: Tables of the report.
@@ -199,7 +200,7 @@ def _energy_text(m: Measurement) -> str:
             f"{CITED_COMPARTMENTS // 1000}K-compartment network the paper cites, {per_c:.2f} uW per compartment, "
             f"{scaled:.0f} uW scaled to {m['compartments']} compartments (a scaling by size only; what that "
             f"figure includes the paper does not say); the estimate is "
-            f"{e['davies2018']['uJ_per_s'] / scaled:.2f} of it (docs/energy.md)")
+            f"{e['davies2018']['uJ_per_s'] / scaled:.2f} of it ({doc('energy')})")
 
 
 # -- Fig. 6 ----------------------------------------------------------------------------------------
@@ -278,7 +279,7 @@ CLAIMS: tuple[Claim, ...] = (
           "Our SNN CPG controller utilized less than 10% of resources of a single Loihi core (64 compartments and "
           "68 connections).",
           f"exactly the paper's {PAPER_COMPARTMENTS} compartments; exactly its {PAPER_CONNECTIONS} connections besides "
-          f"the {HANDOVERS} burst handovers this network adds (docs/cpg.md); under {CORE_SHARE_MAX_PCT:g} % of one "
+          f"the {HANDOVERS} burst handovers this network adds ({doc('cpg')}); under {CORE_SHARE_MAX_PCT:g} % of one "
           f"core's {CORE_COMPARTMENTS} compartments",
           ("compartments", "connections", "handovers", "core_share_pct", "synapses"), _net_ok, _net_text,
           source="the paper, Sec. 2.4"),
@@ -406,7 +407,7 @@ CLAIMS: tuple[Claim, ...] = (
           lambda m: m["segments_checked"] > 0 and not m["wrong_gaits"] and m["falls"] == 0,
           lambda m: (f"{m['walks']} walk(s) at 35 Hz: {m['segments_checked'] - len(m['wrong_gaits'])} of "
                      f"{m['segments_checked']} segments recognised as commanded ({m['speeds']}); {m['falls']} falls"),
-          table=BEYOND, source="astrocpg, docs/gaits.md"),
+          table=BEYOND, source=f"astrocpg, {doc('gaits')}"),
     Claim("steering", "Steering", "gaits",
           "turn -1..1 turns the robot, positive counter-clockwise seen from above",
           f"turn = 0.6: yaw rate > {TURN_MIN_RAD_S:g} rad/s in every walk; straight: |yaw rate| < "
@@ -416,13 +417,13 @@ CLAIMS: tuple[Claim, ...] = (
           and max(m["yaw_straight"]) < STRAIGHT_MAX_RAD_S,
           lambda m: (f"turn = 0.6: yaw rate {_rng(m['yaw_turn'], '.3f')} rad/s; straight: |yaw rate| <= "
                      f"{max(m['yaw_straight']):.3f} rad/s"),
-          table=BEYOND, source="astrocpg, docs/gaits.md"),
+          table=BEYOND, source=f"astrocpg, {doc('gaits')}"),
     Claim("backward", "Backward", "gaits",
           "direction = backward walks the robot backward",
           f"mean speed below {100 * BACKWARD_MAX_M_S:g} cm/s (negative = backward) in every walk",
           ("backward_m_s",), lambda m: bool(m["backward_m_s"]) and max(m["backward_m_s"]) < BACKWARD_MAX_M_S,
           lambda m: f"direction = backward: mean speed {', '.join(_cm(v) for v in m['backward_m_s'])} cm/s",
-          table=BEYOND, source="astrocpg, docs/gaits.md"),
+          table=BEYOND, source=f"astrocpg, {doc('gaits')}"),
     Claim("approach", "Approach", "approach",
           "A large distance would be encoded as high input frequency and cause the robot to move fast towards its "
           "target; As the robot approaches the target, the speed decreases.",
@@ -439,7 +440,7 @@ CLAIMS: tuple[Claim, ...] = (
           f"faster than off on every seed, without falling, at >= {ROUGH_SHARE_MIN:g} of its flat speed (means)",
           ("steps_off_x_m", "steps_on_x_m", "steps_on_falls", "rough_off_m_s", "rough_on_m_s", "rough_on_falls",
            "flat_on_m_s", "senses", "rate_hz", "duration_s"), _senses_ok, _senses_text,
-          table=BEYOND, source="the paper's Introduction (the weakness it names), built here: docs/senses.md"),
+          table=BEYOND, source=f"the paper's Introduction (the weakness it names), built here: {doc('senses')}"),
 )
 
 #: Part -> its claims, in report order.

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..checks import check_count, check_flag, check_names, check_path
 from ..loihi import Emulator, Network, load_network
+from ..docpages import doc
 from ..errors import AstrocpgError
 from ..loihi.emulator import PROBE_KINDS
 from ..loihi.network import check_steps
@@ -67,7 +68,7 @@ def emulate(network: Network | str | Path, steps: int, *, probe: Sequence[str] |
     net = network if isinstance(network, Network) else load_network(network)
     if not net.compartments and not isinstance(network, Network):  # an empty file: say which
         raise AstrocpgError(param="network", value=str(network), who="emulate",
-                            reason="has no compartments (no [compartment.NAME] table; docs/network-format.md)")
+                            reason=f"has no compartments (no [compartment.NAME] table; {doc('network-format')})")
     title = "network" if isinstance(network, Network) else Path(network).name
     probes = tuple(probe) if probe else tuple(default_probes(net))
     for p in probe or ():  # the user's probes, named by the option before the chip sees them

@@ -9,6 +9,7 @@ from typing import TextIO
 
 from ..cpg.hexapod import Connection, build_cpg
 from ..cpg.params import CpgParams
+from ..docpages import doc
 from .results import resolve_params
 
 #: The connection count the paper reports for its Fig. 2C network.
@@ -20,7 +21,7 @@ def summary_text(params: CpgParams) -> str:
 
     net, conns = build_cpg(params)
     n = len(conns)
-    note = ("the 2 extra are the BN_L/BN_R burst handovers, see docs/cpg.md" if n == PAPER_CONNECTIONS + 2 else
+    note = (f"the 2 extra are the BN_L/BN_R burst handovers, see {doc('cpg')}" if n == PAPER_CONNECTIONS + 2 else
             f"with the 2 BN_L/BN_R burst handovers {PAPER_CONNECTIONS + 2}; this set "
             f"{'leaves out' if n < PAPER_CONNECTIONS + 2 else 'adds'} {abs(n - PAPER_CONNECTIONS - 2)}: "
             "see its file's opening comment")

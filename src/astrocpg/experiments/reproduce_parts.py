@@ -282,7 +282,10 @@ def _spearman(x: list[float], y: list[float]) -> float:
 
 def _fig7_unavailable() -> str | None:
     if shutil.which("roscore") is None or importlib.util.find_spec("rospy") is None:
-        return "ROS 1 is not installed here (no roscore, or rospy not importable); `make ros` installs it"
+        from ..ros.master import ROS1_INSTALL
+
+        return (f"ROS 1 is not installed here (no roscore, or rospy not importable): {ROS1_INSTALL} "
+                "(in the source repository, `make ros` does it)")
     return None
 
 

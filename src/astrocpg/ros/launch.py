@@ -44,7 +44,7 @@ else:  # loaded on first use: checking a launch's arguments needs none
     np = lazy_module("numpy")
 
 from .config import Ros1Launch
-from .master import Roscore, free_port, loopback_env, master_proxy, master_up, master_uri, require_rospy
+from .master import ROS1_INSTALL, Roscore, free_port, loopback_env, master_proxy, master_up, master_uri, require_rospy
 from .processes import (LaunchInterrupted, LaunchResult, Procs, StopFlag, close_run_folder, ended, node_logs,
                         read_summaries, report, ros_log_note, run_folder, run_to_end, spawn, stop_children,
                         stop_signals, wait_proc)
@@ -230,7 +230,7 @@ def run_launch(config: Ros1Launch | None = None, stop: StopFlag | None = None) -
             if bag_path is not None and bag_format == "ros1":
                 exe = shutil.which("rosbag")
                 if exe is None:
-                    raise RuntimeError("rosbag not found; run `bash scripts/setup_ros.sh .venv`")
+                    raise RuntimeError(f"rosbag not found: {ROS1_INSTALL}")
                 bag_path.parent.mkdir(parents=True, exist_ok=True)
                 rec_topics = [topics.input_rate, topics.applied_rate, topics.motor_counts, topics.joint_command,
                               topics.joint_states, topics.odom, topics.clock, "/tf", "/tf_static",

@@ -20,12 +20,21 @@ from urllib.parse import urlparse
 
 DEFAULT_MASTER_URI = "http://127.0.0.1:11311"
 LOOPBACK_IP = "127.0.0.1"
+#: Debian's ROS 1 packages the nodes need, and the desktop tools (RViz, TF, check_urdf):
+#: the lists of the source repository's scripts/setup_ros.sh (a test keeps them equal).
+ROS1_PACKAGES = ("ros-core", "python3-rospy", "python3-std-msgs", "python3-sensor-msgs", "python3-geometry-msgs",
+                 "python3-nav-msgs", "python3-rosgraph", "python3-rosbag", "python3-rosgraph-msgs",
+                 "python3-visualization-msgs")
+ROS1_TOOL_PACKAGES = ("rviz", "xvfb", "ros-robot-state-publisher", "python3-tf2-ros", "liburdfdom-tools")
+#: The setup of a source checkout (it installs the packages as root and links them into .venv).
 SETUP_COMMAND = "bash scripts/setup_ros.sh .venv"
+#: How to install ROS 1 wherever astrocpg came from (a wheel has no scripts/).
+ROS1_INSTALL = f"install Debian's ROS 1, as root: `apt-get install -y {' '.join(ROS1_PACKAGES)}`"
 SETUP_HINT = (
-    "rospy (ROS 1, Debian's packages) is not importable from this Python. Run "
-    f"`{SETUP_COMMAND}` (or `make ros`) from the repository root: as root it installs "
-    "Debian's ROS 1 packages with apt-get and links them into the virtual environment; "
-    "otherwise it prints the apt-get command to run."
+    f"rospy (ROS 1, Debian's packages) is not importable from this Python: {ROS1_INSTALL}, and run "
+    "astrocpg from a virtual environment that sees Debian's packages (`python3 -m venv "
+    "--system-site-packages VENV`, then `VENV/bin/pip install astrocpg`); in the source repository, "
+    f"`make ros` (`{SETUP_COMMAND}`) does both."
 )
 
 

@@ -137,8 +137,8 @@ class NodeBase:
         self.exit_code = 0
         if not master_up(self.master_uri, timeout=2.0):
             raise RuntimeError(
-                f"no ROS master answers at {self.master_uri}; start one with "
-                "`bash scripts/with_roscore.sh CMD` or `astrocpg ros launch`"
+                f"no ROS master answers at {self.master_uri}: start one (`roscore`, Debian's ros-core), "
+                "or run `astrocpg ros launch`, which starts its own"
             )
         guard_tcpros_handshakes()
         # A dead node of the same name still known to the master would be sent `shutdown`

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
 from ..checks import check_seed
 from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
+from ..docpages import doc
 from ..errors import AstrocpgError
 
 if TYPE_CHECKING:
@@ -28,7 +29,7 @@ C = TypeVar("C", bound="LaunchConfig")
 #: Flags whose names are not their fields' (besides a unit suffix).
 FIELD_OF_DEST = {"out": "out_dir", "format": "record_format"}
 SENSES_HELP = ("the CPG's senses and reflexes, fed from /imu, <ns>/<LEG>_foot/wrench, /joint_states and "
-               "<ns>/obstacles only: off (default), on, all or a list such as elevator,heading (docs/senses.md)")
+               "<ns>/obstacles only: off (default), on, all or a list such as elevator,heading; see " + doc("senses"))
 OBSTACLE_HELP = ("a cylinder standing in the simulated world at (X, Y) with radius R, in m (repeatable), "
                  "published on <ns>/obstacles")
 
@@ -116,7 +117,7 @@ def add_sim_node_log(s: argparse.ArgumentParser) -> None:
 
 def add_terrain(p: argparse.ArgumentParser) -> None:
     p.add_argument("--terrain", default=None, metavar="SPEC",
-                   help="the ground: flat (default), rough:H_MM, slope:DEG or steps:H_MM (docs/terrain.md)")
+                   help=f"the ground: flat (default), rough:H_MM, slope:DEG or steps:H_MM ({doc('terrain')})")
     p.add_argument("--terrain-seed", type=terrain_seed, default=1, help="seed of a rough terrain (default 1)")
 
 

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .master import ROS1_TOOL_PACKAGES
+
 #: The RViz configuration shipped with the package: the robot model (measured), a ghost
 #: of the commanded pose (joint targets), the TF frames of the torso and feet, the
 #: odometry trail, fixed frame ``odom``.
@@ -28,7 +30,8 @@ STATE_PUBLISHER_HZ = 1000.0
 
 _RSP_CANDIDATES = ("/usr/lib/robot_state_publisher/robot_state_publisher",
                    "/opt/ros/noetic/lib/robot_state_publisher/robot_state_publisher")
-SETUP = "run `bash scripts/setup_ros.sh .venv` (Debian's rviz, xvfb, ros-robot-state-publisher)"
+SETUP = (f"install Debian's ROS tools, as root: `apt-get install -y {' '.join(ROS1_TOOL_PACKAGES)}` "
+         "(in the source repository, `make ros` does it)")
 
 
 def find_state_publisher() -> str:

@@ -12,6 +12,7 @@ import sys
 from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
+from ..docpages import doc
 from ..ros.options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options,
                            add_sim_node_log, add_terrain, guard, launch_command, rtf_command)
 
@@ -174,7 +175,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     la.add_argument("--max-speed", type=float, default=None, metavar="X",
                     help="lockstep: at most X times real time")
     la.add_argument("--live", action="store_true",
-                    help="serve the run over the Foxglove WebSocket protocol (docs/ros2.md)")
+                    help=f"serve the run over the Foxglove WebSocket protocol ({doc('ros2')})")
     la.add_argument("--live-host", default="127.0.0.1", metavar="IP", help="the live view's address (default loopback)")
     la.add_argument("--live-port", type=int, default=8765, help="the live view's port (default %(default)s)")
     _isolation(la)

@@ -48,8 +48,9 @@ def installed() -> bool:
 
 def require_installed() -> None:
     if not installed():
-        raise RuntimeError(f"ROS 2 Jazzy is not installed at {prefix()}; run `bash scripts/setup_ros2.sh .venv` "
-                           "(or `make ros2`) from the repository root")
+        raise RuntimeError(f"ROS 2 Jazzy (rclpy and tf2_msgs) is not installed at {prefix()}: in the source "
+                           "repository, `make ros2` (`bash scripts/setup_ros2.sh .venv`) installs the ros2 extra's "
+                           f"wheels there and builds tf2_msgs, which no wheel ships; {PREFIX_VAR} names another prefix")
 
 
 def check_domain_id(value: object, param: str = "domain_id") -> int:

@@ -376,7 +376,7 @@ class WalkView:
         self.body: Any = None
         self.tee = _Tee(None)
         print(f"[live] Foxglove WebSocket on ws://{host}:{self.view.port} (Foxglove: Open connection > "
-              "Foxglove WebSocket; layout docs/foxglove_layout.json)", flush=True)
+              "Foxglove WebSocket; a layout: docs/foxglove_layout.json in the source repository)", flush=True)
 
     def start(self, loop: Any, n_ticks: int | None) -> None:
         self.body = loop.body

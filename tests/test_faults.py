@@ -231,8 +231,10 @@ def test_fault_table_of_one_target_runs_the_baseline_and_writes_strict_json(tmp_
     """--only picks the faults; the fault-free walks are always run, so every share is defined."""
     out = tmp_path / "f"
     rc = main(["faults", "--only", "LM_coxa", "--seeds", "1", "--workers", "1", "--duration", "8", "--out", str(out)])
-    text = capsys.readouterr().out
+    first = capsys.readouterr()
+    text = first.out
     assert rc == 0 and _no_nan(text), text
+    assert "earlier run" not in first.err, first.err
     data = _strict((out / "faults.json").read_text())
     groups = {g["group"]: g for g in data["groups"]}
     assert set(groups) == {"baseline", "stuck coxa", "limp coxa"}, groups
@@ -240,6 +242,11 @@ def test_fault_table_of_one_target_runs_the_baseline_and_writes_strict_json(tmp_
     for g in ("stuck coxa", "limp coxa"):
         assert 0.0 < groups[g]["speed_share_min"] < 1.5, groups[g]
     assert _no_nan((out / "faults_per_target.md").read_text())
+    assert main(["faults", "--only", "stuck LM_coxa", "--seeds", "1", "--workers", "1", "--duration", "8",
+                 "--out", str(out)]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"note: {str(out)!r} held an earlier run's results: this run's files replaced them"], err
+    assert {r["label"] for r in _strict((out / "faults.json").read_text())["runs"]} == {"none", "stuck LM_coxa"}
 
 
 def test_fault_table_without_a_fault_free_speed_shows_no_share_and_no_nan() -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from dataclasses import dataclass
 from typing import Any, Sequence
 
@@ -334,6 +335,7 @@ def _cmd(a: argparse.Namespace) -> int:
     rows = run_table(range(1, seeds + 1), rate, duration, workers, a.only)
     agg = aggregate(rows)
     out = prepare_outdir(a.out)
+    earlier = (out / "faults.json").is_file()
     data = {"rate_hz": rate, "duration_s": duration, "seeds": seeds, "only": a.only, "groups": agg, "runs": rows}
     try:  # strict JSON: a measure that does not exist is null, never NaN
         (out / "faults.json").write_text(json.dumps(json_safe(data), indent=1, allow_nan=False) + "\n")
@@ -343,4 +345,7 @@ def _cmd(a: argparse.Namespace) -> int:
         where = f" ({e.filename})" if getattr(e, "filename", None) else ""
         raise OutputError(param="out", value=str(out), reason=f"could not be written{where}: {e.strerror or e}") from None
     print(table_markdown(agg))
+    if earlier:  # as every command says it (astrocpg.cli: summary.json)
+        sys.stdout.flush()
+        print(f"note: {str(out)!r} held an earlier run's results: this run's files replaced them", file=sys.stderr)
     return 0

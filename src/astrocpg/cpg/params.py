@@ -213,6 +213,10 @@ class SensingParams:
     turn_max: float = doc("the strongest turn command (0..1)", lo=0.0, hi=1.0)
 
 
+#: A per-joint stumble error weight that takes w_err_stumble's (below any weight mantissa).
+AS_W_ERR_STUMBLE = R.WEIGHT_MANT.lo - 1
+
+
 @dataclass(frozen=True, kw_only=True)
 class SensesParams:
     """The body's senses as spike inputs and the reflex circuits they drive (cpg/senses.py,
@@ -339,6 +343,29 @@ class SensesParams:
                                      "(0: no touchdown release, nothing of it built)", 0, rng=R.WEIGHT_MANT)
     touchdown_delay: int = later("axonal delay (steps) of load -> LD: how long a foot must have been down before "
                                  "its load releases the lift", 0, rng=R.DELAY)
+    # the stumble's error input per joint (set 1.10; -256, below any weight: as w_err_stumble)
+    w_err_stumble_coxa: int = later("coxa tracking error input -> ST (-256: w_err_stumble's weight)", AS_W_ERR_STUMBLE,
+                                    lo=AS_W_ERR_STUMBLE, hi=R.WEIGHT_MANT.hi)
+    w_err_stumble_tibia: int = later("tibia tracking error input -> ST (-256: w_err_stumble's weight)", AS_W_ERR_STUMBLE,
+                                     lo=AS_W_ERR_STUMBLE, hi=R.WEIGHT_MANT.hi)
+
+    # the stumble's load onset (set 1.10; w_onset_stumble = 0: not built, the load input drives ST itself)
+    onset: Registers = later("OD: the load onset, ADD(LN) spiking: u a fast trace of the foot's load spikes, J the "
+                             "negative of a slow one (LN), v their difference each step (decay_v 4096): fires while "
+                             "the load rises, never while it holds or falls",
+                             Registers(**{**REGISTER_DEFAULTS, "decay_u": 256, "decay_v": 4096, "vth_mant": 64}))
+    onset_slow: Registers = later("LN: the negative slow trace of the foot's load spikes, OD's dendrite",
+                                  Registers(**{**REGISTER_DEFAULTS, "decay_u": 4096, "decay_v": 64, "vth_mant": 0}))
+    w_onset_fast: int = later("load input -> OD (its fast trace, in u)", 16, rng=R.WEIGHT_MANT)
+    w_onset_slow: int = later("load input -> LN (the slow trace, negative; w_onset_fast / onset.decay_u = "
+                              "-w_onset_slow / onset_slow.decay_v: a steady load gives OD 0)", -4, rng=R.WEIGHT_MANT)
+    w_onset_stumble: int = later("OD -> ST: a rising load is a stumble (0: no onset circuit, the load input drives "
+                                 "ST with w_load_stumble)", 0, rng=R.WEIGHT_MANT)
+
+    def err_stumble_weights(self) -> tuple[int, int]:
+        """The (coxa, tibia) error inputs' weights onto ST: each its own key, or w_err_stumble's."""
+        return tuple(self.w_err_stumble if w == AS_W_ERR_STUMBLE else w  # type: ignore[return-value]
+                     for w in (self.w_err_stumble_coxa, self.w_err_stumble_tibia))
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -133,8 +133,11 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
             syn(f"E_T_{leg}", [lw], p.w_lift_window_shut, 7)
             syn(f"F_T_{leg}", [sw], p.w_stumble_window, 0, p.stumble_delay)
             syn(f"load_{leg}", [st], p.w_load_stumble)
-            syn(f"err_{leg}_coxa", [st], p.w_err_stumble)
-            syn(f"err_{leg}_tibia", [st], p.w_err_stumble)
+            if p.w_onset_stumble:
+                syn(add_load_onset(net, p, leg), [st], p.w_onset_stumble)
+            w_coxa, w_tibia = p.err_stumble_weights()
+            syn(f"err_{leg}_coxa", [st], w_coxa)
+            syn(f"err_{leg}_tibia", [st], w_tibia)
             syn(st, [mem], p.w_memory)
             if behind(leg):
                 syn(st, [f"MEM_{b}" for b in behind(leg)], p.w_spread)
@@ -252,6 +255,29 @@ def add_touchdown_release(net: Network, p: SensesParams, leg: str) -> None:
     net.add_synapse(f"E_T_{leg}", [lt], p.w_lift_window_shut, exp=7)
     net.add_synapse(f"load_{leg}", [ld], p.w_touchdown_load, delay=p.touchdown_delay)
     net.add_synapse(td, [er], p.w_touchdown_release)
+
+
+def add_load_onset(net: Network, p: SensesParams, leg: str) -> str:
+    """The elevator's load onset for one leg (set 1.10): a stumble is load that rises.
+
+    The stumble window opens ``stumble_delay`` steps into the lift, but the servo's lag
+    leaves a lifting foot loaded for 70-140 ms (on an uphill slope, 5-9 N on the middle and
+    hind feet past the window's opening), so the load input alone read every lift-off there
+    as a stumble, the memory filled and every swing took the extra lift (slope:20 slower
+    than with senses off); on flat ground the same lag made seed 6's one false stumble. A
+    lift-off's load falls; a foot that meets a riser or a bump loads from nothing. ``OD``
+    holds in u a fast trace of the foot's load spikes (``onset.decay_u``, ~16 steps) and
+    gets through its ADD join the v of ``LN``, the negative of a slow trace (``onset_slow``,
+    ~64 steps); with decay_v 4096 its v is their difference each step, 0 on average under a
+    steady load (weights in the ratio of the decays), below 0 while it falls, and above
+    ``onset.vth_mant`` only while it rises: OD's spikes drive ST (``w_onset_stumble``) in the
+    load input's place. Returns OD's name."""
+    od, ln = f"OD_{leg}", f"LN_{leg}"
+    net.add_compartment(ln, threshold="pass", **p.onset_slow.as_kwargs())
+    net.add_compartment(od, threshold="spike", join=Join("add", dendrites=(ln,)), **p.onset.as_kwargs())
+    net.add_synapse(f"load_{leg}", [od], p.w_onset_fast)
+    net.add_synapse(f"load_{leg}", [ln], p.w_onset_slow)
+    return od
 
 
 def add_stroke_extension(net: Network, p: SensesParams, *, fault_gate: bool = False) -> None:

@@ -247,7 +247,8 @@ class SensesParams:
     stumble_delay: int = doc("axonal delay (steps) of F_T -> SW: lift-off's own load is not a stumble", rng=R.DELAY)
     stumble: Registers = doc("ST: AND(SW) relay of the foot's load and coxa error spikes: a swing foot that hits something")
     w_load_stumble: int = doc("load input -> ST", rng=R.WEIGHT_MANT)
-    w_err_stumble: int = doc("coxa tracking error input -> ST", rng=R.WEIGHT_MANT)
+    w_err_stumble: int = doc("coxa and tibia tracking error inputs -> ST (unless w_err_stumble_coxa / _tibia give a "
+                             "joint its own weight)", rng=R.WEIGHT_MANT)
     unload: Registers = doc("UL: fires every step once the foot's load spikes have been silent for a few steps "
                             "(the foot has let go)")
     w_load_unload: int = doc("load input -| UL", rng=R.WEIGHT_MANT)

@@ -19,6 +19,12 @@ only sets the sense inputs' rates (cpg/senses.py) and decodes spike counts (eq. 
   ER and the foot goes up further; on flat ground MEM stays low and ER holds it at 0.
   With ``w_touchdown_release`` (set 1.7, `add_touchdown_release`) a landed foot's load also
   drives ER, so the extra lift is gone soon after the foot is down, not only at ER's tonic rate.
+  The coxa and tibia error inputs reach ST with ``w_err_stumble`` unless
+  ``w_err_stumble_coxa`` / ``w_err_stumble_tibia`` (set 1.10) give a joint its own weight: a
+  tibia error above the floor is, on the ground measured, the servo's lag behind the
+  elevator's own lift, so at full weight the lift held itself on through an incline. With
+  ``w_onset_stumble`` (`add_load_onset`, not in a shipped set) ST reads the load's rise, not
+  its level, so a lift-off still loaded inside the stumble window is no stumble.
 - **load** (per leg): ``U`` fires every step while the foot carries no load (its load
   spikes hold it down) and vetoes the F_T spikes of the leg's neighbours (the
   ipsilateral ones and the opposite leg: rule 1 of the walking insects): a leg does not

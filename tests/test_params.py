@@ -146,4 +146,13 @@ def test_docs_list_every_shipped_set():
     text = DOCS.read_text()
     table = text[text.index("## Shipped sets"):text.index("## `version`")]
     listed = re.findall(r"^\| `(astrocpg-cpg-[^`]+)` \|", table, flags=re.M)
-    assert sorted(listed) == shipped_versions() and len(set(listed)) == len(listed)
+    assert sorted(listed) == sorted(shipped_versions()) and len(set(listed)) == len(listed)
+
+
+def test_shipped_sets_are_listed_in_version_order():
+    """1.9 before 1.10 (not the strings' order), a variant right after its base."""
+    from astrocpg.cpg.params import shipped_versions
+
+    v = shipped_versions()
+    assert v.index("astrocpg-cpg-1.9") < v.index("astrocpg-cpg-1.10")
+    assert v.index("astrocpg-cpg-1.2") < v.index("astrocpg-cpg-1.2-tuned") < v.index("astrocpg-cpg-1.3")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import math
+import re
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -669,8 +670,11 @@ def params_from_dict(d: dict[str, Any]) -> CpgParams:
 
 
 def shipped_versions() -> list[str]:
-    """The versions of the sets that ship with the package."""
-    return sorted(p.stem for p in SETS_DIR.glob("*.toml"))
+    """The versions of the sets that ship with the package, in version order (1.9 before 1.10)."""
+    def order(name: str) -> tuple[tuple[int, str], ...]:
+        return tuple((int(part), "") if part.isdigit() else (-1, part) for part in re.split(r"(\d+)", name))
+
+    return sorted((p.stem for p in SETS_DIR.glob("*.toml")), key=order)
 
 
 def load_params(source: str | Path | None = None) -> CpgParams:

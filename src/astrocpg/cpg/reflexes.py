@@ -264,7 +264,8 @@ def add_touchdown_release(net: Network, p: SensesParams, leg: str) -> None:
 
 
 def add_load_onset(net: Network, p: SensesParams, leg: str) -> str:
-    """The elevator's load onset for one leg (set 1.10): a stumble is load that rises.
+    """The elevator's load onset for one leg (tried beside set 1.10, off in every shipped set):
+    a stumble is load that rises.
 
     The stumble window opens ``stumble_delay`` steps into the lift, but the servo's lag
     leaves a lifting foot loaded for 70-140 ms (on an uphill slope, 5-9 N on the middle and

@@ -17,5 +17,8 @@ def reached(n):
 print(" ".join(n for n in names if not reached(n)))
 PY
 )
+# the defaults pdoc would hide as possible secrets are the package's own loopback addresses (127.0.0.1,
+# equal to ROS_IP where a roscore runs)
+export PDOC_DISPLAY_ENV_VARS=1
 MUJOCO_GL=${MUJOCO_GL:-egl} "$PY" -m pdoc --docformat restructuredtext -o build/api $mods
 echo "API reference: build/api/index.html"

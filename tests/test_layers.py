@@ -2,7 +2,7 @@
 
 From the bottom (docs/architecture.md draws it):
 
-    leaves: errors, checks, anatomy, defaults, commandline, lazy, extras (and the package's
+    leaves: errors, checks, anatomy, defaults, commandline, lazy, extras, docpages (and the package's
             ``__version__``): they import no layer, every layer may import them
     loihi        the chip
     cpg          the controller (the chip)          robot   the body (nothing above the leaves)
@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "astrocpg"
-LEAVES = {"errors", "checks", "anatomy", "defaults", "commandline", "extras", "lazy", "__version__"}
+LEAVES = {"errors", "checks", "anatomy", "defaults", "commandline", "extras", "lazy", "docpages", "__version__"}
 _CHIP = {"loihi"}
 _BELOW_LOOP = {"loihi", "cpg", "robot", "faults", "measures"}
 #: part -> the parts of the package it may import (besides itself and the leaves).
@@ -38,6 +38,7 @@ ALLOWED = {
     "commandline": {"checks", "errors"},
     "extras": {"errors"},
     "lazy": set(),
+    "docpages": set(),
     "loihi": set(),
     "cpg": _CHIP,
     "robot": set(),

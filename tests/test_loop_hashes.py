@@ -26,13 +26,18 @@ are the old loops' behaviour, with the same keys left out.
 Two things besides the code change the bytes. MuJoCo's version: 4.2 walks differently on
 height fields, so the project stays on 4.1.0 (pyproject.toml), with which the old loops'
 rough walks are reproduced byte for byte on both machines below. And the machine: those
-hashes were made on an Intel Xeon with AVX-512; on an AMD EPYC without it (2026-12-24,
-same code, same MuJoCo, numpy 2.3.5, 2.4.5 and 2.4.6 alike) two command walks' summaries
-differ while their ``ticks.csv`` is the same, so the difference is in the summary's
-arithmetic (numpy, for one, picks its vector code by the CPU), not in the loop. A CPU class
-with a record of its own in ``tests/data/loop_hashes_by_cpu.json`` (`cpu_class`) is checked
-against it for those cases; the AMD record was made with ``--record-cpu`` from the code
-whose hashes had matched the old loops' on the Intel machine (the merged loop, 391c17b).
+hashes were made on an Intel Xeon with AVX-512; on AMD EPYC machines (2026-12-24 without
+AVX-512, 2026-12-25 with it; same code, same MuJoCo) two command walks' summaries differ
+while their ``ticks.csv`` is the same, so the difference is in the summary's arithmetic,
+not in the loop. A CPU vendor with a record of its own in
+``tests/data/loop_hashes_by_cpu.json`` (`cpu_class`) is checked against it for those cases.
+
+The times a summary writes were later rounded to 6 decimals (`ROUNDED`, a change of the
+report): the summary hashes were made again with the canonical form rounding them, from
+the code just before the rounding, on the AMD EPYC machine with AVX-512 (2026-12-25), whose
+unrounded summaries had matched the record (the Intel record for all but the two command
+walks, the AMD record for those). The Intel summaries of those two walks could not be
+made there: their entries are null and the check skips them on a CPU without a record.
 """
 
 from __future__ import annotations
@@ -58,13 +63,18 @@ ADDED = frozenset({"cost_of_transport"})
 #: a fault segment's ``speed_m_s`` is the body-frame speed (each tick's displacement on the
 #: mean of its two headings; it used the tick's end heading).
 CHANGED = {"fault_segments": frozenset({"speed_m_s"})}
+#: Times that summary.json writes rounded to 6 decimals (`astrocpg.measures.tick_time`: no
+#: float noise such as 25.000000001); the canonical form rounds them the same way, so a run
+#: of the code from before the rounding and one from after it hash alike.
+ROUNDED = frozenset({"t0_s", "t1_s", "duration_s", "measured_from_s"})
 #: results.csv columns that say how long a trial took and where it ran.
 TIMING = ("wall_s", "worker")
 
 
 def _strip(x: Any, drop: frozenset[str] = frozenset()) -> Any:
     if isinstance(x, dict):
-        return {k: _strip(v, CHANGED.get(k, frozenset())) for k, v in x.items()
+        return {k: round(v, 6) + 0.0 if k in ROUNDED and isinstance(v, float) else
+                _strip(v, CHANGED.get(k, frozenset())) for k, v in x.items()
                 if k not in VOLATILE and k not in ADDED and k not in drop}
     if isinstance(x, list):
         return [_strip(v, drop) for v in x]
@@ -145,23 +155,19 @@ def case_hashes(case: str, seed: int, tmp: Path) -> dict[str, str]:
 
 
 def cpu_class() -> str:
-    """The CPU's vendor and whether numpy uses AVX-512 on it: what the recorded bytes
-    were seen to depend on (see the module's docstring)."""
-    from numpy._core._multiarray_umath import __cpu_features__ as features
-
-    vendor = "unknown"
+    """The CPU's vendor (``/proc/cpuinfo``'s vendor_id): what the recorded bytes were seen to
+    depend on (see the module's docstring)."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("vendor_id"):
-                vendor = line.split(":", 1)[1].strip()
-                break
+                return line.split(":", 1)[1].strip()
     except OSError:
         pass
-    return f"{vendor}-{'avx512' if features.get('AVX512F') else 'no-avx512'}"
+    return "unknown"
 
 
-def recorded_hashes(case: str, seed: int) -> dict[str, str]:
-    """This CPU class's record where it has one, else the old loops' (made on AVX-512)."""
+def recorded_hashes(case: str, seed: int) -> dict[str, str | None]:
+    """This CPU class's record where it has one, else the main record (made on an Intel Xeon)."""
     own = json.loads(BY_CPU.read_text()).get(cpu_class(), {}) if BY_CPU.exists() else {}
     return own.get(case, {}).get(str(seed)) or json.loads(HASHES.read_text())[case][str(seed)]
 
@@ -169,7 +175,12 @@ def recorded_hashes(case: str, seed: int) -> dict[str, str]:
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("case", list(CASES))
 def test_the_loop_reproduces_the_recorded_runs(case: str, seed: int, tmp_path: Path) -> None:
-    assert case_hashes(case, seed, tmp_path) == recorded_hashes(case, seed), f"CPU class {cpu_class()}"
+    recorded = recorded_hashes(case, seed)
+    got = case_hashes(case, seed, tmp_path)
+    known = {name for name, h in recorded.items() if h is not None}
+    assert {n: got[n] for n in known} == {n: recorded[n] for n in known}, f"CPU class {cpu_class()}"
+    if known != set(got):
+        pytest.skip(f"{', '.join(sorted(set(got) - known))}: not recorded for CPU class {cpu_class()}")
 
 
 def test_the_hashes_see_a_changed_tick(tmp_path: Path) -> None:

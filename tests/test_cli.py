@@ -164,6 +164,11 @@ STUDY_ERRORS = [
     (["tune"], "--param is needed"),
     (["reproduce", "--parts", "nope"], "--parts = ['nope'] are not parts"),
     (["ros", "rtf", "--master", "bad"], "--master = 'bad' is not a ROS master URI"),
+    # the caps on a study's size: processes and workers, a grid axis's values, the walks planned
+    (["sweep", "--processes", "65"], "--processes = 65 must be an integer 1..64"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--workers", "65"], "--workers = 65 must be an integer 1..64"),
+    (["faults", "--workers", "65"], "--workers = 65 must be an integer 1..64"),
+    (["reproduce", "--workers", "65"], "--workers = 65 must be an integer 1..64"),
 ]
 
 

@@ -19,6 +19,14 @@ MAX_RATE_HZ = 1000.0
 MAX_DURATION_S = 24 * 3600.0
 #: Seeds are unsigned 63-bit integers (they key the counter-based Poisson generator).
 MAX_SEED = 2**63 - 1
+#: The most walks one study plans: a sweep's grid cells times its trials, a tune's trials
+#: times each trial's walks, the fault table's seeds (about a day on a 64-core machine at
+#: a minute a walk); more is a typing slip, not a study.
+MAX_TRIALS = 100_000
+#: The most rates one ``--rates`` grid lists: every 5 Hz over 0..1000 Hz.
+MAX_RATES = 201
+#: The most local processes or Dask workers a command starts on one machine.
+MAX_WORKERS = 64
 
 
 def check_rate(rate_hz: object, param: str = "rate_hz", who: str | None = None) -> float:

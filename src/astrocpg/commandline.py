@@ -112,9 +112,9 @@ seconds = checked(float, check_duration)
 seed = checked(int, check_seed)
 
 
-def count(param: str) -> Callable[[str], int]:
-    """A whole number >= 1 for the library parameter ``param`` (trials, seeds, workers)."""
-    return checked(int, check_count, param=param)
+def count(param: str, hi: int | None = None) -> Callable[[str], int]:
+    """A whole number in 1..``hi`` for the library parameter ``param`` (trials, seeds, workers)."""
+    return checked(int, check_count, param=param, hi=hi)
 
 
 def _resolve(target: str) -> Callable[..., Any]:

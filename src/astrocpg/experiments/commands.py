@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..checks import MAX_WORKERS
 from ..commandline import count, lazy, rate, seconds, seed, validated
 from ..defaults import (
     APPROACH_DURATION_S, APPROACH_RADIUS_M, FIG3_DURATION_S, FIG5_DURATION_S, FIG5_SCHEDULE, GAIT_CHOICES, GAIT_DURATION_S,
@@ -128,8 +129,10 @@ def sweep(sub: Subparsers) -> None:
     p.add_argument("--params", metavar="FILE", action=PARAMS,
                    help="the base parameter set: a TOML file or a shipped version (default: the package's)")
     # at most one of the three (checked by the library: one line, not argparse's usage)
-    p.add_argument("--processes", type=count("processes"), help="local processes (default: one per core)")
-    p.add_argument("--workers", type=count("workers"), help="run on a local Dask cluster of N workers")
+    p.add_argument("--processes", type=count("processes", MAX_WORKERS),
+                   help=f"local processes, at most {MAX_WORKERS} (default: one per core)")
+    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
+                   help=f"run on a local Dask cluster of N workers (at most {MAX_WORKERS})")
     p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--terrain", action=TERRAINS,
@@ -174,8 +177,10 @@ def tune(sub: Subparsers) -> None:
                                      "(default: sqlite:///OUT/tune.db)")
     p.add_argument("--study-name", default="astrocpg-tune", help="the study's name in the storage")
     # at most one of the three (checked by the library: one line, not argparse's usage)
-    p.add_argument("--processes", type=count("processes"), help="local processes (default: one per core)")
-    p.add_argument("--workers", type=count("workers"), help="run on a local Dask cluster of N workers")
+    p.add_argument("--processes", type=count("processes", MAX_WORKERS),
+                   help=f"local processes, at most {MAX_WORKERS} (default: one per core)")
+    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
+                   help=f"run on a local Dask cluster of N workers (at most {MAX_WORKERS})")
     p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", default="results/tune", help="output folder")
@@ -209,7 +214,8 @@ def faults(sub: Subparsers) -> None:
     p.add_argument("--seeds", type=count("seeds"), default=FAULT_TABLE_SEEDS, help="seeds 1..N per condition")
     p.add_argument("--rate", type=rate, default=FAULT_TABLE_RATE_HZ, help="sensory Poisson rate, Hz")
     p.add_argument("--duration", type=seconds, default=FAULT_TABLE_DURATION_S, help="seconds per walk")
-    p.add_argument("--workers", type=count("workers"), default=FAULT_TABLE_WORKERS, help="worker processes")
+    p.add_argument("--workers", type=count("workers", MAX_WORKERS), default=FAULT_TABLE_WORKERS,
+                   help=f"worker processes (at most {MAX_WORKERS})")
     p.add_argument("--only", help="only the conditions whose label contains this")
     p.add_argument("--out", default="results/faults", help="output folder")
     p.set_defaults(func=lazy("astrocpg.experiments.faults:_cmd"))
@@ -220,7 +226,8 @@ def reproduce(sub: Subparsers) -> None:
                                          "(exit status 1 when a claim fails)")
     p.add_argument("--out", required=True, help="output folder (reused parts are kept in OUT/parts)")
     p.add_argument("--quick", action="store_true", help="fewer seeds and trials (about 1-2 min on 2 cores)")
-    p.add_argument("--workers", type=count("workers"), help="run Fig. 6's trials on a local Dask cluster of N workers")
+    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
+                   help=f"run Fig. 6's trials on a local Dask cluster of N workers (at most {MAX_WORKERS})")
     p.add_argument("--scheduler", help="run Fig. 6's trials on an existing Dask cluster, tcp://HOST:PORT")
     p.add_argument("--params", metavar="FILE", action=PARAMS, help=PARAMS_HELP)
     p.add_argument("--parts", help="only these parts, comma-separated (network, fig3, fig4, fig5, fig6, fig7, gaits, "

@@ -23,7 +23,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..anatomy import LEG_JOINTS, LEGS, MOTOR_KINDS
-from ..checks import check_count, check_duration, check_rate
+from ..checks import MAX_WORKERS, check_count, check_duration, check_rate
 from ..defaults import FAULT_TABLE_DURATION_S, FAULT_TABLE_RATE_HZ, FAULT_TABLE_WORKERS
 from ..faults import Fault, FaultSchedule
 from ..loop import WalkLog
@@ -299,7 +299,7 @@ def per_target_markdown(rows: list[dict[str, Any]]) -> str:
 def _cmd(a: argparse.Namespace) -> int:
     """`astrocpg faults`: the table, every argument checked before a walk starts."""
     seeds = check_count(a.seeds, "seeds", who="faults")
-    workers = check_count(a.workers, "workers", who="faults")
+    workers = check_count(a.workers, "workers", 1, MAX_WORKERS, who="faults")
     rate = check_rate(a.rate, who="faults")
     duration = check_duration(a.duration, who="faults")
     if a.only is not None and not any(a.only in c.label for c in conditions()):

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Sequence
 
-from ..checks import check_rate
+from ..checks import MAX_WORKERS, check_rate
 from ..errors import AstrocpgError
 
 #: The inputs of a study that are not dotted keys of the parameter set.
@@ -168,8 +168,8 @@ def check_placement(processes: int | None = None, workers: int | None = None, sc
         raise AstrocpgError(param=given[-1], value=chosen[given[-1]],
                             reason=f"cannot be combined with {given[0]}: choose one of processes, workers, scheduler")
     for name, v in (("processes", processes), ("workers", workers)):
-        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
-            raise AstrocpgError(param=name, value=v, reason="must be an integer >= 1")
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_WORKERS):
+            raise AstrocpgError(param=name, value=v, reason=f"must be an integer 1..{MAX_WORKERS}")
     if scheduler is not None and not (isinstance(scheduler, str) and scheduler.startswith(SCHEDULER_PROTOCOLS)
                                       and len(scheduler) > 6):
         raise AstrocpgError(param="scheduler", value=scheduler, reason="must be an address like tcp://HOST:PORT")

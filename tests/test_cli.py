@@ -169,6 +169,11 @@ STUDY_ERRORS = [
     (["tune", "--param", "motor.coxa_delay=2:6", "--workers", "65"], "--workers = 65 must be an integer 1..64"),
     (["faults", "--workers", "65"], "--workers = 65 must be an integer 1..64"),
     (["reproduce", "--workers", "65"], "--workers = 65 must be an integer 1..64"),
+    (["sweep", "--rates", "0:1000:1"], "--rates = '0:1000:1' lists 1,001 rates: a grid holds at most 201"),
+    (["sweep", "--rates", "0:1e300:1e-300"], "--rates = '0:1e300:1e-300' lists more than 10^12 rates"),
+    (["sweep", "--param", "motor.coxa_delay=1:100000000:1"],
+     "--param = 'motor.coxa_delay=1:100000000:1' lists 100,000,000 values"),
+    (["tune", "--rates", "0:1000:1"], "--rates = '0:1000:1' lists 1,001 rates"),
 ]
 
 

@@ -74,6 +74,29 @@ def test_parse_values() -> None:
         parse_param("novalue")
 
 
+@pytest.mark.parametrize("text, what, words", [
+    ("1:200000:1", "x", "lists 200,000 values: a grid axis holds at most 100,000"),
+    ("0:" + str(10**30) + ":1", "x", "lists more than 10^12 values"),   # not listed first (nor len(range))
+    ("0:1e300:1e-300", "x", "lists more than 10^12 values"),            # HI-LO over STEP is inf
+    ("-1e308:1e308:1", "x", "lists more than 10^12 values"),
+    ("0:1000:1", "rates", "lists 1,001 rates: a grid holds at most 201"),
+])
+def test_a_range_of_too_many_values_is_refused_before_it_is_listed(text, what, words) -> None:
+    with pytest.raises(AstrocpgError, match=re.escape(words)):
+        parse_values(text, what)
+    if what != "rates":  # a swept key says the same, naming the whole --param
+        with pytest.raises(AstrocpgError, match=re.escape(f"param = 'motor.coxa_delay={text}' {words}")):
+            parse_param(f"motor.coxa_delay={text}")
+
+
+def test_the_largest_grids_are_accepted() -> None:
+    from astrocpg.checks import MAX_RATES, MAX_TRIALS
+    from astrocpg.experiments.grid import parse_rates
+
+    assert len(parse_rates("0:1000:5")) == MAX_RATES
+    assert len(parse_values(f"1:{MAX_TRIALS}:1", "x")) == MAX_TRIALS
+
+
 @pytest.mark.parametrize("argv, words", [
     (["--param", "motor.nosuch=1:2:1"], "motor.nosuch"),
     (["--param", "nosuch=1:2:1"], "is not a parameter of the set"),

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Sequence
 
-from ..checks import MAX_WORKERS, check_rate
+from ..checks import MAX_RATES, MAX_TRIALS, MAX_WORKERS, check_rate
 from ..errors import AstrocpgError
 
 #: The inputs of a study that are not dotted keys of the parameter set.
@@ -28,8 +28,15 @@ class Axis:
     values: tuple[Any, ...]
 
 
+class TooManyValues(AstrocpgError):
+    """A grid axis that lists more values than a study could run (`MAX_TRIALS`)."""
+
+
 def parse_values(text: str, what: str) -> tuple[Any, ...]:
-    """``LO:HI:STEP`` (HI included; integers stay integers), or ``a,b,c`` (numbers or names)."""
+    """``LO:HI:STEP`` (HI included; integers stay integers), or ``a,b,c`` (numbers or names).
+
+    A range of more than `MAX_TRIALS` values is refused before it is listed (``0:1e9:1e-9``
+    would not fit in memory), as no study could run one walk per value."""
     text = text.strip()
     try:
         if ":" in text:
@@ -40,19 +47,37 @@ def parse_values(text: str, what: str) -> tuple[Any, ...]:
                 lo, hi, st = (int(p) for p in parts)
                 if st <= 0 or hi < lo:
                     raise ValueError
+                _check_grid_length((hi - lo) // st + 1, what, text)  # (len(range) overflows past 2**63)
                 return tuple(range(lo, hi + 1, st))
             a, b, s = (float(p) for p in parts)
             if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(s)) or s <= 0 or b < a:
                 raise ValueError
-            n = int(math.floor((b - a) / s + 1e-9)) + 1
+            span = (b - a) / s  # inf when HI - LO overflows a float: more values than any grid
+            n = int(math.floor(span + 1e-9)) + 1 if math.isfinite(span) else None
+            _check_grid_length(n, what, text)
+            assert n is not None
             return tuple(float(round(a + k * s, 9)) for k in range(n))
         items = [x.strip() for x in text.split(",")]
         if not items or any(not x for x in items):
             raise ValueError
         return tuple(_number_or_name(x) for x in items)
+    except TooManyValues:
+        raise
     except ValueError:
         raise AstrocpgError(param=what, value=text,
                             reason="expected LO:HI:STEP (HI >= LO, STEP > 0) or a list a,b,...") from None
+
+
+def _check_grid_length(n: int | None, what: str, text: Any) -> None:
+    """At most `MAX_RATES` rates, or `MAX_TRIALS` values of any other axis (``n`` None: too
+    many to count)."""
+    many = "more than 10^12" if n is None or n > 10**12 else f"{n:,}"
+    if what == "rates" and (n is None or n > MAX_RATES):
+        raise TooManyValues(param=what, value=text, reason=f"lists {many} rates: a grid holds at most {MAX_RATES} "
+                                                           "(every 5 Hz over 0..1000 Hz)")
+    if n is None or n > MAX_TRIALS:
+        raise TooManyValues(param=what, value=text,
+                            reason=f"lists {many} values: a grid axis holds at most {MAX_TRIALS:,}")
 
 
 def _is_int(s: str) -> bool:
@@ -83,6 +108,8 @@ def parse_param(text: str) -> Axis:
         raise AstrocpgError(param="param", value=text, reason="expected KEY=LO:HI:STEP, e.g. motor.coxa_delay=2:10:2")
     try:
         return Axis(key, parse_values(values, "param"))
+    except TooManyValues as e:
+        raise TooManyValues(param="param", value=text, reason=e.reason) from None
     except AstrocpgError:
         raise AstrocpgError(param="param", value=text,
                             reason="expected KEY=LO:HI:STEP (HI >= LO, STEP > 0) or KEY=a,b,...") from None
@@ -107,6 +134,7 @@ def parse_rates(text: str | list[float] | tuple[float, ...]) -> list[float]:
     values: Sequence[Any] = list(text) if isinstance(text, (list, tuple)) else parse_values(str(text), "rates")
     if not values:
         raise AstrocpgError(param="rates", value=text, reason="names no rate")
+    _check_grid_length(len(values), "rates", text)
     for v in values:
         if isinstance(v, str):
             raise AstrocpgError(param="rates", value=text, reason="must be numbers of Hz")

@@ -174,6 +174,14 @@ STUDY_ERRORS = [
     (["sweep", "--param", "motor.coxa_delay=1:100000000:1"],
      "--param = 'motor.coxa_delay=1:100000000:1' lists 100,000,000 values"),
     (["tune", "--rates", "0:1000:1"], "--rates = '0:1000:1' lists 1,001 rates"),
+    (["sweep", "--trials", "100001"], "--trials = 100001 must be an integer 1..100000"),
+    (["sweep", "--trials", "100000"], "--trials = 100000 gives 700,000 walks (7 grid cells x 100,000 trials)"),
+    (["sweep", "--rates", "20", "--gait", "tripod,wave", "--trials", "50001"],
+     "--trials = 50001 gives 100,002 walks (2 grid cells x 50,001 trials)"),
+    (["sweep", "--rates", "20:50:5", "--param", "motor.coxa_delay=0:62:1", "--trials", "227"],
+     "--trials = 227 gives 100,107 walks (441 grid cells x 227 trials)"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--trials", "100000"],
+     "--trials = 100000 gives 200,000 walks (2 walks per trial x 100,000 trials)"),
 ]
 
 
@@ -200,6 +208,10 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
         (["sweep", "--trials", "0", "--out", str(tmp_path / "s")], "--trials = 0"),
         (["faults", "--seeds", "0", "--out", str(tmp_path / "f")], "--seeds = 0"),
         (["faults", "--only", "no-such-condition", "--out", str(tmp_path / "f")], "--only = 'no-such-condition'"),
+        # the seeds of every condition are walks: 63 conditions x 2000 seeds is over the 100,000 a study runs
+        (["faults", "--seeds", "2000", "--out", str(tmp_path / "f")], "--seeds = 2000 gives 126,000 walks"),
+        (["faults", "--seeds", "10000", "--only", "stuck", "--out", str(tmp_path / "f")],
+         "--seeds = 10000 gives 120,000 walks (12 conditions x 10,000 seeds)"),
         (["approach", "--out", str(tmp_path / "a")], "--target"),
         (["walk", "--durration", "3"], "astrocpg walk: error: unrecognized arguments: --durration 3"),
         (["ros", "cpg", "--duration", "-1"], "--duration = -1.0"),  # ros goes through the same mapping
@@ -246,7 +258,7 @@ def test_help_shows_the_defaults():
                   "0:5,20:20,40:30,60:45,80:20"):
         assert shown in " ".join(walk.split()), shown
     sweep = " ".join(run("sweep", "--help").stdout.split())
-    for shown in ("(default: 20:50:5)", "trials per grid cell (default: 10)", "seconds per trial (default: 60)",
+    for shown in ("(default: 20:50:5)", "trials per grid cell, at most 100,000 walks in all (default: 10)", "seconds per trial (default: 60)",
                   "(default: results/sweep)"):
         assert shown in sweep, shown
     launch = " ".join(run("ros", "launch", "--help").stdout.split())

@@ -89,6 +89,14 @@ def test_a_range_of_too_many_values_is_refused_before_it_is_listed(text, what, w
             parse_param(f"motor.coxa_delay={text}")
 
 
+def test_sweep_refuses_a_study_of_too_many_walks_before_it_starts(tmp_path) -> None:
+    from astrocpg.experiments.sweep import sweep
+
+    with pytest.raises(AstrocpgError, match=re.escape("trials = 50001 gives 100,002 walks (2 grid cells")):
+        sweep(rates=[20, 30], trials=50_001, duration_s=1.0, out=tmp_path / "s")
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_the_largest_grids_are_accepted() -> None:
     from astrocpg.checks import MAX_RATES, MAX_TRIALS
     from astrocpg.experiments.grid import parse_rates

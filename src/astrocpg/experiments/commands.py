@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..checks import MAX_WORKERS
+from ..checks import MAX_TRIALS, MAX_WORKERS
 from ..commandline import count, lazy, rate, seconds, seed, validated
 from ..defaults import (
     APPROACH_DURATION_S, APPROACH_RADIUS_M, FIG3_DURATION_S, FIG5_DURATION_S, FIG5_SCHEDULE, GAIT_CHOICES, GAIT_DURATION_S,
@@ -43,6 +43,8 @@ SWEPT_PARAM = validated("astrocpg.experiments.grid:parse_swept_param", append=Tr
 #: At most one place for the trials (checked before the command's module is imported).
 PLACEMENT = ("astrocpg.experiments.grid:check_placement", ("processes", "workers", "scheduler"))
 SWEPT_VALUES = ("astrocpg.experiments.grid:check_sweep_params", ("param", "params"))
+#: At most `MAX_TRIALS` walks in a sweep: its grid's cells times its trials.
+SWEEP_SIZE = ("astrocpg.experiments.grid:check_sweep_size", ("rates", "trials", "param", "terrain", "gait", "senses"))
 
 
 def emulate(sub: Subparsers) -> None:
@@ -123,7 +125,8 @@ def sweep(sub: Subparsers) -> None:
                    help="sweep a parameter of the set (dotted key, e.g. motor.coxa_delay=2:10:2, or KEY=a,b,c); "
                         "repeatable, crossed as a grid")
     p.add_argument("--rates", default=SWEEP_RATES, action=RATES, help="input rates, Hz: LO:HI:STEP or r1,r2,...")
-    p.add_argument("--trials", type=count("trials"), default=10, help="trials per grid cell")
+    p.add_argument("--trials", type=count("trials", MAX_TRIALS), default=10,
+                   help=f"trials per grid cell, at most {MAX_TRIALS:,} walks in all")
     p.add_argument("--duration", type=seconds, default=60.0, help="seconds per trial")
     p.add_argument("--seed", type=seed, default=1, help="the study's seed; trial i: SeedSequence(seed).spawn(n)[i]")
     p.add_argument("--params", metavar="FILE", action=PARAMS,
@@ -143,7 +146,7 @@ def sweep(sub: Subparsers) -> None:
                    help="senses to cross with the grid, e.g. off,on (a reflex list joined by +: elevator+heading; "
                         "default: off; docs/senses.md)")
     p.add_argument("--out", default="results/sweep", help="output folder")
-    p.set_defaults(func=lazy("astrocpg.experiments.sweep:_main", checks=[PLACEMENT, SWEPT_VALUES]))
+    p.set_defaults(func=lazy("astrocpg.experiments.sweep:_main", checks=[PLACEMENT, SWEPT_VALUES, SWEEP_SIZE]))
 
 
 def tune(sub: Subparsers) -> None:
@@ -157,7 +160,8 @@ def tune(sub: Subparsers) -> None:
                         "(e.g. cot@35); several give a Pareto front")
     p.add_argument("--constraint", default="no_fall,three_feet,silence_5hz,let_go",
                    help="constraints every trial must meet (of no_fall, three_feet, silence_5hz, let_go), or none")
-    p.add_argument("--trials", type=count("trials"), default=40, help="trials in the study, in all")
+    p.add_argument("--trials", type=count("trials", MAX_TRIALS), default=40,
+                   help=f"trials in the study, in all (their walks: at most {MAX_TRIALS:,})")
     p.add_argument("--rates", default="50", action=RATES, help="input rates of each trial's walks, Hz")
     p.add_argument("--terrain", action=TERRAINS,
                    help="terrain(s) of each trial's walks, e.g. flat,rough:15 (default: flat)")
@@ -211,7 +215,8 @@ def approach(sub: Subparsers) -> None:
 def faults(sub: Subparsers) -> None:
     p = sub.add_parser("faults", help="the fault table of docs/reliability.md: every fault kind on every leg or "
                                       "joint class, over seeds (faults.json, faults.md)")
-    p.add_argument("--seeds", type=count("seeds"), default=FAULT_TABLE_SEEDS, help="seeds 1..N per condition")
+    p.add_argument("--seeds", type=count("seeds", MAX_TRIALS), default=FAULT_TABLE_SEEDS,
+                   help=f"seeds 1..N per condition, at most {MAX_TRIALS:,} walks in all")
     p.add_argument("--rate", type=rate, default=FAULT_TABLE_RATE_HZ, help="sensory Poisson rate, Hz")
     p.add_argument("--duration", type=seconds, default=FAULT_TABLE_DURATION_S, help="seconds per walk")
     p.add_argument("--workers", type=count("workers", MAX_WORKERS), default=FAULT_TABLE_WORKERS,

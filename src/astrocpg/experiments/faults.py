@@ -26,6 +26,7 @@ from ..anatomy import LEG_JOINTS, LEGS, MOTOR_KINDS
 from ..checks import MAX_WORKERS, check_count, check_duration, check_rate
 from ..defaults import FAULT_TABLE_DURATION_S, FAULT_TABLE_RATE_HZ, FAULT_TABLE_WORKERS
 from ..faults import Fault, FaultSchedule
+from .grid import check_planned
 from ..loop import WalkLog
 from ..measures import FAULT_SETTLE_S as SETTLE_S, body_frame_speed, feet_down, support_force_N, window_x_speed
 
@@ -308,6 +309,7 @@ def _cmd(a: argparse.Namespace) -> int:
         raise AstrocpgError(param="only", value=a.only, who="faults",
                             reason="matches no condition's label (e.g. stuck, LM, dropout)")
     chosen = [c for c in conditions() if a.only is None or a.only in c.label]
+    check_planned(len(chosen), seeds, "conditions", param="seeds")
     # every walk must outlast its fault (a dropout: its end) by the settling time it is measured after
     last = max((f.time_s if math.isinf(f.end_s) else f.end_s
                 for c in chosen for f in FaultSchedule(list(c.specs)).faults), default=0.0)

@@ -203,6 +203,33 @@ def check_placement(processes: int | None = None, workers: int | None = None, sc
         raise AstrocpgError(param="scheduler", value=scheduler, reason="must be an address like tcp://HOST:PORT")
 
 
+def check_planned(walks_per_trial: int, trials: int, what: str = "grid cells", param: str = "trials") -> None:
+    """A study of ``trials`` trials (or seeds) of ``walks_per_trial`` walks each plans at most
+    `MAX_TRIALS` walks (the rule of ``--trials`` applied to the whole study); refused naming
+    ``param``."""
+    total = walks_per_trial * trials
+    if total > MAX_TRIALS:
+        raise AstrocpgError(param=param, value=trials,
+                            reason=f"gives {total:,} walks ({walks_per_trial:,} {what} x {trials:,} {param}): a study "
+                                   f"runs at most {MAX_TRIALS:,}")
+
+
+def _count_items(text: str | Sequence[Any] | None) -> int:
+    if text is None:
+        return 1
+    return len(text.split(",")) if isinstance(text, str) else len(text)
+
+
+def check_sweep_size(rates: Any, trials: int, param: Sequence[str] = (), terrain: Any = None, gait: Any = None,
+                     senses: Any = None) -> None:
+    """The command line's sweep plans at most `MAX_TRIALS` walks (checked before the studies
+    are imported; `sweep` checks its grid again with `check_planned`)."""
+    cells = len(parse_rates(rates)) * _count_items(terrain) * _count_items(gait) * _count_items(senses)
+    for t in param or ():
+        cells *= len(parse_param(t).values)
+    check_planned(cells, trials)
+
+
 def check_swept_values(axes: Sequence[Axis], base: Any) -> None:
     """Every value of every dotted-key axis is one the base set (a `CpgParams`) accepts, by
     the set's own checks; the error shows the axis as swept and the value that failed."""

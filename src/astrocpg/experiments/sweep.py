@@ -15,6 +15,7 @@ resumes there; without it they go to a temporary folder and `save(dir)` writes t
 from __future__ import annotations
 
 import argparse
+import math
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,10 +23,11 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..checks import check_count, check_duration, check_seed
+from ..checks import MAX_TRIALS, check_count, check_duration, check_seed
 from ..defaults import SWEEP_RATES
 from ..loop import TICK_S
-from .grid import parse_gaits, parse_rates, parse_senses, parse_terrains  # the sweep's parsers (light: the CLI's too)
+# the sweep's parsers and its size check (light: the CLI's too)
+from .grid import check_planned, parse_gaits, parse_rates, parse_senses, parse_terrains
 from .outdir import pyplot, save_figure
 from .results import ExperimentResult
 from .study import Axis, StudyResult, StudySpec, check_spec, make_executor, parse_param, plot_study, run_study
@@ -98,7 +100,7 @@ def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duratio
     from .results import resolve_params
 
     rate_list = parse_rates(rates)
-    trials = check_count(trials, "trials", 1, 100_000)
+    trials = check_count(trials, "trials", 1, MAX_TRIALS)
     duration_s = check_duration(duration_s, min_s=TICK_S, who="sweep()")
     seed = check_seed(seed)
     axes = [p if isinstance(p, Axis) else parse_param(p) for p in param]
@@ -112,6 +114,7 @@ def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duratio
     if senses_axis is not None:
         axes.append(Axis("senses", senses_axis))
     axes.append(Axis("rate_hz", tuple(float(r) for r in rate_list)))
+    check_planned(math.prod(len(a.values) for a in axes), trials)
     base = None if params is None else resolve_params(params).to_dict()
     spec = StudySpec(axes=tuple(axes), trials=trials, duration_s=duration_s, seed=seed, base_params=base)
     executor = make_executor(processes, workers, scheduler, who="sweep()")

@@ -275,14 +275,15 @@ def tune(*, param: Sequence[str], trials: int = 40, out: str | Path = "results/t
     """
     import logging
 
-    from ...checks import check_count
-    from ..grid import check_placement
+    from ...checks import MAX_TRIALS, check_count
+    from ..grid import check_placement, check_planned
 
     require("optuna", "Optuna")
     # every check of the user's words first, while nothing heavy is imported (the command
     # line's argument errors are answered at once)
     spec = spec or make_spec(param=param, **spec_words)
-    trials = check_count(trials, "trials", 1, 1_000_000)
+    trials = check_count(trials, "trials", 1, MAX_TRIALS)
+    check_planned(spec.walks_per_trial(), trials, "walks per trial")
     if not isinstance(study_name, str) or not study_name.strip():
         raise AstrocpgError(param="study_name", value=study_name, reason="must be a non-empty name")
     check_placement(processes, workers, scheduler)

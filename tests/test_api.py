@@ -67,6 +67,8 @@ def test_summary_is_the_cli_summary_and_save_writes_the_cli_files(tmp_path, argv
     (lambda: astrocpg.gait(4000), "rate_hz", 4000),
     (lambda: astrocpg.burst(seed=-1), "seed", -1),
     (lambda: astrocpg.walk("0:30", duration_s=0.004), "duration_s", 0.004),
+    (lambda: astrocpg.gait(40, duration_s=0.004), "duration_s", 0.004),   # less than a tick
+    (lambda: astrocpg.burst(duration_s=0.004), "duration_s", 0.004),
     (lambda: astrocpg.sweep(trials=0), "trials", 0),
     (lambda: astrocpg.sweep(rates="50:20:5"), "rates", "50:20:5"),
     (lambda: astrocpg.emulate(EXAMPLE_NET, -5), "steps", -5),
@@ -82,5 +84,5 @@ def test_the_cli_names_the_flag_and_creates_nothing(tmp_path, capsys):
     out = tmp_path / "never"
     assert main(["gait", "--rate", "40", "--duration", "-1", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
-    assert err == "astrocpg gait: error: --duration = -1.0 must be a positive, finite number of seconds"
+    assert err == "astrocpg gait: error: --duration = -1.0 must be a positive, finite number of seconds (0.01..3600 s)"
     assert not out.exists()

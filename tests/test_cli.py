@@ -13,6 +13,7 @@ import importlib
 import inspect
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -221,6 +222,47 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
         assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], (argv, r.stderr)
         assert "Traceback" not in r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+#: What a command needs besides --duration to reach its duration check; its longest run.
+DURATION_NEEDS = {("gait",): ["--rate", "30", "--out", "OUT"], ("burst",): ["--out", "OUT"],
+                  ("approach",): ["--target", "1,0", "--out", "OUT"]}
+DURATION_CAPS = {("gait",): "3600", ("burst",): "600"}
+
+
+def _with_duration(p: argparse.ArgumentParser, path: tuple[str, ...]) -> bool:
+    for w in path:
+        p = subparsers(p)[w]
+    return any("--duration" in a.option_strings for a in p._actions)
+
+
+DURATION_PATHS = [p for p in PATHS if _with_duration(build_parser(), p)]
+
+
+@pytest.mark.parametrize("path", DURATION_PATHS, ids=" ".join)
+@pytest.mark.parametrize("value, limit", [("0.005", "0.01"), ("0.0001", "0.01"), ("1e6", None), ("-2", "0.01")])
+def test_every_duration_is_a_tick_to_the_commands_own_cap(tmp_path, capsys, path, value, limit):
+    """Under one 10 ms tick is refused by every command, in one line naming --duration, the
+    value and the limit; over the longest run too, naming the limit the command applies
+    (gait 3600 s, burst 600 s: not a day's 86400 s that its own check would not take)."""
+    assert len(DURATION_PATHS) >= 14, DURATION_PATHS
+    limit = limit or DURATION_CAPS.get(path, "86400")
+    extra = [a.replace("OUT", str(tmp_path / "out")) for a in DURATION_NEEDS.get(path, [])]
+    assert main([*path, "--duration", value, *extra]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and f"--duration = {float(value)!r}" in lines[0], lines
+    assert re.search(rf"(?<!\d)(?<!\d\.){re.escape(limit)}(?!\d)[^=]* s\b", lines[0]), (limit, lines)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_duration_caps_of_gait_and_burst_are_their_librarys():
+    from astrocpg.errors import AstrocpgError
+
+    for call, cap in ((lambda d: astrocpg.gait(30, duration_s=d), 3600), (lambda d: astrocpg.burst(duration_s=d), 600)):
+        with pytest.raises(AstrocpgError, match=f"more than the {cap} s allowed"):
+            call(cap + 1)
+        with pytest.raises(AstrocpgError, match="shorter than the 0.01 s"):
+            call(0.005)
 
 
 def test_negative_coordinates_as_the_readme_writes_them(tmp_path):

@@ -17,6 +17,8 @@ from .errors import AstrocpgError
 MAX_RATE_HZ = 1000.0
 #: The longest run any command accepts (a day of simulated time).
 MAX_DURATION_S = 24 * 3600.0
+#: The shortest: one 10 ms control tick (`astrocpg.cpg.params.TICK_S`).
+MIN_DURATION_S = 0.01
 #: Seeds are unsigned 63-bit integers (they key the counter-based Poisson generator).
 MAX_SEED = 2**63 - 1
 #: The most walks one study plans: a sweep's grid cells times its trials, a tune's trials
@@ -49,8 +51,9 @@ def check_duration(duration_s: object, max_s: float = MAX_DURATION_S, param: str
     except (TypeError, ValueError):
         raise AstrocpgError(param=param, value=duration_s, reason="is not a number of seconds", who=who) from None
     if isinstance(duration_s, bool) or not math.isfinite(d) or d <= 0:
-        raise AstrocpgError(param=param, value=duration_s, reason="must be a positive, finite number of seconds",
-                            who=who)
+        limits = f"{min_s:g}..{max_s:g} s" if min_s > 0 else f"at most {max_s:g} s"
+        raise AstrocpgError(param=param, value=duration_s,
+                            reason=f"must be a positive, finite number of seconds ({limits})", who=who)
     if d < min_s:
         raise AstrocpgError(param=param, value=duration_s, reason=f"is shorter than the {min_s:g} s this needs",
                             who=who)

@@ -7,7 +7,7 @@ no numpy, numba, MuJoCo or matplotlib:
 
 - `Parser`: defaults shown in ``--help``; a negative number or coordinate pair
   (``--target -0.3,0.8``) is a value, not an unknown flag; an error is one line.
-- `rate`, `seconds`, `seed`, `count`: argument types that apply the library's own checks
+- `rate`, `seconds` (`duration`), `seed`, `count`: argument types that apply the library's own checks
   (`astrocpg.checks`) while parsing, so a bad value is refused before any heavy import
   (the library checks again: the same function, one rule); `validated` does the same for
   specs (terrain, schedule, commands, faults) with the library's own parser.
@@ -24,7 +24,7 @@ import re
 import sys
 from typing import Any, Callable, NoReturn, Sequence
 
-from .checks import check_count, check_duration, check_rate, check_seed
+from .checks import MAX_DURATION_S, MIN_DURATION_S, check_count, check_duration, check_rate, check_seed
 from .errors import AstrocpgError
 
 #: Library parameter names carry their unit; the flags do not (``duration_s`` -> ``--duration``).
@@ -106,9 +106,15 @@ def checked(convert: Callable[[str], Any], check: Callable[..., Any], **kw: Any)
     return parse
 
 
-#: A Poisson rate in Hz; a run's length in seconds; a seed (`astrocpg.checks`).
+def duration(max_s: float = MAX_DURATION_S) -> Callable[[str], float]:
+    """A run's length in seconds, one tick (`MIN_DURATION_S`) to ``max_s``: the limits of the
+    command's own check, so that the one line names the limit the command applies."""
+    return checked(float, check_duration, min_s=MIN_DURATION_S, max_s=max_s)
+
+
+#: A Poisson rate in Hz; a run's length in seconds (a tick to a day); a seed (`astrocpg.checks`).
 rate = checked(float, check_rate)
-seconds = checked(float, check_duration)
+seconds = duration()
 seed = checked(int, check_seed)
 
 

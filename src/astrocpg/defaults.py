@@ -15,8 +15,12 @@ FIG5_DURATION_S = 100.0
 FIG3_DURATION_S = 4.0
 #: Gaits a command may select; ``auto`` picks one from the drive rate.
 GAIT_CHOICES: tuple[str, ...] = ("tripod", "tetrapod", "wave", "auto")
-#: `astrocpg gait`: two gait cycles at 20 Hz plus the start-up.
+#: `astrocpg gait`: two gait cycles at 20 Hz plus the start-up; the longest run (its probes
+#: of 32 spike trains take about 1 GB per hour of 1 ms steps).
 GAIT_DURATION_S = 3.0
+GAIT_MAX_DURATION_S = 3600.0
+#: `astrocpg burst`: the longest run (the Fig. 3 protocol, its last rate held for the rest).
+BURST_MAX_DURATION_S = 600.0
 #: `astrocpg approach`: a target counts as reached within this distance (m); the run's length.
 APPROACH_RADIUS_M = 0.15
 APPROACH_DURATION_S = 120.0

@@ -15,12 +15,12 @@ from typing import Any
 
 import numpy as np
 
-from ..checks import check_duration, check_seed
+from ..checks import MIN_DURATION_S, check_duration, check_seed
 from ..cpg.analysis import find_bursts
 from ..cpg.bursting import BurstingNeuron, add_bursting_neuron
 from ..cpg.params import CpgParams
 from ..cpg.schedule import RateSchedule
-from ..defaults import FIG3_DURATION_S
+from ..defaults import BURST_MAX_DURATION_S, FIG3_DURATION_S
 from ..loihi import Emulator, Network
 from ..loihi.registers import threshold
 from .outdir import pyplot, save_figure
@@ -28,7 +28,7 @@ from .results import ExperimentResult, resolve_params
 
 FIG3_SCHEDULE = "0:5,0.5:40,3.5:5"
 #: The longest protocol run: the schedule's last rate (5 Hz) held for the rest of the run.
-MAX_BURST_DURATION_S = 600.0
+MAX_BURST_DURATION_S = BURST_MAX_DURATION_S
 INPUT = "sensory"
 BN_NAME = "BN"
 #: Probes of the Fig. 3 plot, top to bottom (AM.flag gives the crossing time).
@@ -82,7 +82,7 @@ def burst(*, seed: int = 0, params: CpgParams | str | Path | None = None,
 
     ``duration_s`` longer than the figure's 4 s holds the final 5 Hz, to see bursting end."""
     seed = check_seed(seed)
-    duration_s = check_duration(duration_s, MAX_BURST_DURATION_S, who="burst")
+    duration_s = check_duration(duration_s, MAX_BURST_DURATION_S, min_s=MIN_DURATION_S, who="burst")
     p = resolve_params(params)
     schedule = RateSchedule.parse(FIG3_SCHEDULE)
     step_ms = p.timing.step_ms

@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import argparse
 
-from ..checks import MAX_TRIALS, MAX_WORKERS
-from ..commandline import count, lazy, rate, seconds, seed, validated
+from ..checks import MAX_TRIALS, MAX_WORKERS, MIN_DURATION_S
+from ..commandline import count, duration, lazy, rate, seconds, seed, validated
 from ..defaults import (
-    APPROACH_DURATION_S, APPROACH_RADIUS_M, FIG3_DURATION_S, FIG5_DURATION_S, FIG5_SCHEDULE, GAIT_CHOICES, GAIT_DURATION_S,
-    SWEEP_RATES, FAULT_TABLE_DURATION_S, FAULT_TABLE_RATE_HZ, FAULT_TABLE_SEEDS, FAULT_TABLE_WORKERS,
+    APPROACH_DURATION_S, APPROACH_RADIUS_M, BURST_MAX_DURATION_S, FIG3_DURATION_S, FIG5_DURATION_S, FIG5_SCHEDULE,
+    GAIT_CHOICES, GAIT_DURATION_S, GAIT_MAX_DURATION_S, SWEEP_RATES, FAULT_TABLE_DURATION_S, FAULT_TABLE_RATE_HZ,
+    FAULT_TABLE_SEEDS, FAULT_TABLE_WORKERS,
 )
 
 Subparsers = argparse._SubParsersAction
@@ -72,8 +73,9 @@ def network(sub: Subparsers) -> None:
 def burst(sub: Subparsers) -> None:
     p = sub.add_parser("burst", help="the paper's Fig. 3 protocol on one bursting neuron (plot and summary.json)")
     p.add_argument("--seed", type=seed, default=0, help="Poisson input seed")
-    p.add_argument("--duration", type=seconds, default=FIG3_DURATION_S,
-                   help="seconds (the figure's protocol; longer holds the final 5 Hz, up to 600 s)")
+    p.add_argument("--duration", type=duration(BURST_MAX_DURATION_S), default=FIG3_DURATION_S,
+                   help="seconds (the figure's protocol; longer holds the final 5 Hz), "
+                        f"{MIN_DURATION_S:g}..{BURST_MAX_DURATION_S:g}")
     p.add_argument("--params", metavar="FILE", action=PARAMS, help=PARAMS_HELP)
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=lazy("astrocpg.experiments.burst:_cmd"))
@@ -82,8 +84,9 @@ def burst(sub: Subparsers) -> None:
 def gait(sub: Subparsers) -> None:
     p = sub.add_parser("gait", help="the whole CPG under a constant input rate (raster and summary.json)")
     p.add_argument("--rate", type=rate, required=True, help="sensory Poisson rate, Hz (0..1000)")
-    p.add_argument("--duration", type=seconds, default=GAIT_DURATION_S,
-                   help="seconds (default: %(default)s, two gait cycles at 20 Hz plus start-up)")
+    p.add_argument("--duration", type=duration(GAIT_MAX_DURATION_S), default=GAIT_DURATION_S,
+                   help=f"seconds, {MIN_DURATION_S:g}..{GAIT_MAX_DURATION_S:g} "
+                        "(default: %(default)s, two gait cycles at 20 Hz plus start-up)")
     p.add_argument("--seed", type=seed, default=0, help="Poisson input seed")
     p.add_argument("--params", metavar="FILE", action=PARAMS, help=PARAMS_HELP)
     p.add_argument("--out", required=True, help="output folder")

@@ -15,18 +15,18 @@ from typing import Any
 import numpy as np
 
 from ..anatomy import LEGS, MOTOR_NEURONS, TRIPLET_OF, TRIPLETS
-from ..checks import check_duration, check_rate, check_seed
+from ..checks import MIN_DURATION_S, check_duration, check_rate, check_seed
 from ..cpg.analysis import Burst, cycle_period_ms, find_bursts
 from ..cpg.hexapod import build_cpg
 from ..cpg.params import CpgParams
-from ..defaults import GAIT_DURATION_S
+from ..defaults import GAIT_DURATION_S, GAIT_MAX_DURATION_S
 from ..loihi import Emulator
 from .outdir import pyplot, save_figure
 from .results import ExperimentResult, resolve_params
 
 #: Default run: two gait cycles at the slowest rhythmic rate (~1 s at 20 Hz) plus start-up.
 DEFAULT_DURATION_S = GAIT_DURATION_S
-MAX_DURATION_S = 3600.0  # probes of 32 trains: ~1 GB per hour of 1 ms steps
+MAX_DURATION_S = GAIT_MAX_DURATION_S  # probes of 32 trains: ~1 GB per hour of 1 ms steps
 BN_PROBES = ("BN_L.S.spikes", "BN_R.S.spikes") + tuple(f"BN_T_{leg}.S.spikes" for leg in LEGS)
 MOTOR_PROBES = tuple(f"{m}.spikes" for m in MOTOR_NEURONS)
 
@@ -48,7 +48,7 @@ def gait(rate_hz: float, *, duration_s: float = DEFAULT_DURATION_S, seed: int = 
          params: CpgParams | str | Path | None = None) -> GaitResult:
     """Run the 64-compartment CPG at a constant sensory rate; writes nothing."""
     rate_hz = check_rate(rate_hz, "rate_hz", "gait")
-    duration_s = check_duration(duration_s, MAX_DURATION_S, who="gait")
+    duration_s = check_duration(duration_s, MAX_DURATION_S, min_s=MIN_DURATION_S, who="gait")
     seed = check_seed(seed)
     p = resolve_params(params)
     step_ms = p.timing.step_ms

@@ -10,7 +10,7 @@ import math
 import sys
 from typing import Any, Callable
 
-from ..checks import check_duration, check_rate
+from ..checks import MAX_DURATION_S, MIN_DURATION_S, check_duration, check_rate
 from ..commandline import checked, seconds, seed, validated
 from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
@@ -26,15 +26,19 @@ def _guard(fn: Callable[[argparse.Namespace], Any]) -> Callable[[argparse.Namesp
     return guard(fn, _check_common)
 
 
+#: The run's lengths a node's --duration takes besides 0 (those of `astrocpg.commandline.seconds`).
+UNTIL_STOPPED_LIMITS = f"{MIN_DURATION_S:g}..{MAX_DURATION_S:g} s"
+
+
 def _until_stopped(value: float) -> float:
     """A node's --duration: 0 (until stopped) or a run's length (`astrocpg.checks.check_duration`)."""
     if value == 0:
         return 0.0
     try:
-        return check_duration(value)
+        return check_duration(value, min_s=MIN_DURATION_S)
     except AstrocpgError as e:
-        raise AstrocpgError(param="duration_s", value=value,
-                            reason="must be 0 (until stopped) or a positive, finite number of seconds") from e
+        raise AstrocpgError(param="duration_s", value=value, reason="must be 0 (until stopped) or a positive, finite "
+                                                                    f"number of seconds ({UNTIL_STOPPED_LIMITS})") from e
 
 
 def _positive(value: float, param: str) -> float:

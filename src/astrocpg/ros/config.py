@@ -108,10 +108,10 @@ class LaunchConfig:
 
     def _check(self) -> None:
         """Every field's own check, in the order the command line lists them; subclasses add theirs."""
-        from ..checks import check_duration, check_seed
+        from ..checks import MIN_DURATION_S, check_duration, check_seed
 
         self._set("mode", check_choice(self.mode, MODES, "mode"))
-        self._set("duration_s", check_duration(self.duration_s))
+        self._set("duration_s", check_duration(self.duration_s, min_s=MIN_DURATION_S))
         self._set("seed", check_seed(self.seed))
         self.rate_schedule()  # the schedule's own parser names it
         self._set("drive", check_choice(self.drive, DRIVES, "drive"))

@@ -34,7 +34,7 @@ def _positive(value: float, param: str) -> None:
 
 def check_args(args: argparse.Namespace) -> None:
     """Every argument, before anything starts (one line naming the flag, exit status 2)."""
-    from ..checks import check_duration, check_rate, check_seed
+    from ..checks import MIN_DURATION_S, check_duration, check_rate, check_seed
     from ..cpg.commands import check_gait
     from ..errors import AstrocpgError
     from ..ros.protocol import RateSchedule
@@ -42,13 +42,16 @@ def check_args(args: argparse.Namespace) -> None:
 
     node = args.ros2_command in NODE_COMMANDS
     if node and args.duration != 0:
+        from ..ros.cli import UNTIL_STOPPED_LIMITS
+
         try:
-            check_duration(args.duration)
+            check_duration(args.duration, min_s=MIN_DURATION_S)
         except AstrocpgError as e:
             raise AstrocpgError(param="duration_s", value=args.duration,
-                                reason="must be 0 (until stopped) or a positive, finite number of seconds") from e
+                                reason="must be 0 (until stopped) or a positive, finite number of seconds "
+                                       f"({UNTIL_STOPPED_LIMITS})") from e
     elif not node and hasattr(args, "duration"):
-        check_duration(args.duration)
+        check_duration(args.duration, min_s=MIN_DURATION_S)
     if getattr(args, "domain_id", None) is not None:
         check_domain_id(args.domain_id)
     if getattr(args, "discovery", None) is not None:

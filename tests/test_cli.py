@@ -278,6 +278,35 @@ def test_negative_coordinates_as_the_readme_writes_them(tmp_path):
     assert [(t["x_m"], t["y_m"]) for t in s["targets"]] == [(1.0, 0.5), (-0.3, 0.8)]
 
 
+@pytest.mark.parametrize("argv, dest, value", [
+    (["tune", "--param", "motor.coxa_delay=2:6", "--heading", "-0.5"], "heading", -0.5),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--heading", "-90"], "heading", -90.0),
+    (["walk", "--obstacle", "-0.3,0.2,0.1"], "obstacle", ["-0.3,0.2,0.1"]),
+    (["walk", "--obstacle", "-.3,-2e-1,1E-1"], "obstacle", ["-.3,-2e-1,1E-1"]),
+    (["approach", "--target", "1,0", "--obstacle", "-0.3,0.2,0.1", "--out", "x"], "obstacle", ["-0.3,0.2,0.1"]),
+    (["ros", "sim", "--obstacle", "-0.3,0.2,0.1"], "obstacle", ["-0.3,0.2,0.1"]),
+    (["ros", "launch", "--obstacle", "-0.3,0.2,0.1"], "obstacles", ["-0.3,0.2,0.1"]),
+    (["ros2", "sim", "--obstacle", "-0.3,-0.2,0.1"], "obstacle", ["-0.3,-0.2,0.1"]),
+])
+def test_a_word_that_starts_with_a_minus_and_a_digit_is_a_value(argv, dest, value):
+    a = build_parser().parse_args(argv)
+    assert getattr(a, dest) == value, (argv, getattr(a, dest, None))
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["sweep", "--rates", "-5:10:5"], "--rates = -5 must be a finite rate"),
+    (["walk", "--fault", "-1:stuck:LM_coxa"], "--fault = '-1:stuck:LM_coxa' has time '-1'"),
+    (["walk", "--commands", "-1:rate=30"], "--commands = '-1:rate=30'"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--heading", "-inf"], "--heading = -inf must be a finite angle"),
+])
+def test_a_negative_value_is_judged_by_its_options_check(tmp_path, capsys, argv, needle):
+    """Not argparse's "expected one argument": the option's own one line, naming the value."""
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "expected one argument" not in lines[0], lines
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.parametrize("argv", [
     ["network"], ["network", "--gaits"], ["ros", "urdf"], ["--help"], ["walk", "--help"], ["--version"],
     ["gait", "--rate", "40", "--duration", "0.3", "--out", "OUT"],

@@ -5,8 +5,9 @@
 `astrocpg.errors`) holds the conventions they share, so that building the parser imports
 no numpy, numba, MuJoCo or matplotlib:
 
-- `Parser`: defaults shown in ``--help``; a negative number or coordinate pair
-  (``--target -0.3,0.8``) is a value, not an unknown flag; an error is one line.
+- `Parser`: defaults shown in ``--help``; a word that starts with a minus and a digit
+  (``--heading -0.5``, ``--target -0.3,0.8``, ``--obstacle -0.3,0.2,0.1``) is a value, not
+  an unknown flag; an error is one line.
 - `rate`, `seconds` (`duration`), `seed`, `count`: argument types that apply the library's own checks
   (`astrocpg.checks`) while parsing, so a bad value is refused before any heavy import
   (the library checks again: the same function, one rule); `validated` does the same for
@@ -29,10 +30,10 @@ from .errors import AstrocpgError
 
 #: Library parameter names carry their unit; the flags do not (``duration_s`` -> ``--duration``).
 UNIT_SUFFIXES = ("_s", "_hz", "_m", "_ms")
-#: A number or a comma-separated tuple of numbers that starts with a minus: a value
-#: (``-5``, ``-0.3,0.8``, ``-1e-3``), never a flag.
-_NUMBER = r"\d+(?:\.\d*)?(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?"
-NEGATIVE_VALUE = re.compile(rf"^-(?:{_NUMBER})(?:,\s*-?(?:{_NUMBER}))*$")
+#: A word that starts with a minus and a digit (``-5``, ``-0.3,0.8``, ``-.5``, ``-1e-3``,
+#: ``-5:10:5``, ``-1:stuck:LM_coxa``), or a negative infinity or NaN: a value, never a flag
+#: (no flag starts so), which the option's own check then judges.
+NEGATIVE_VALUE = re.compile(r"^-(?:\.?\d|(?:inf|infinity|nan)$)", re.IGNORECASE)
 
 Command = Callable[[argparse.Namespace], "int | None"]
 

@@ -163,7 +163,21 @@ STUDY_ERRORS = [
     (["tune", "--rates", "5:1:1"], "--rates = '5:1:1' expected LO:HI:STEP"),
     (["tune", "--gait", "trot"], "--gait = 'trot' is not one of"),
     (["tune"], "--param is needed"),
-    (["reproduce", "--parts", "nope"], "--parts = ['nope'] are not parts"),
+    (["reproduce", "--parts", "nope"], "--parts = 'nope' names no part 'nope' (the parts: network, fig3,"),
+    # each value once, and a list shown as typed (the item refused named in the reason)
+    (["reproduce", "--parts", "fig3,nope"], "--parts = 'fig3,nope' names no part 'nope'"),
+    (["reproduce", "--parts", "fig3,fig3"], "--parts = 'fig3,fig3' names fig3 twice"),
+    (["sweep", "--rates", "30,30"], "--rates = '30,30' names 30 Hz twice"),
+    (["sweep", "--rates", "20,20.0"], "--rates = '20,20.0' names 20 Hz twice"),
+    (["sweep", "--rates", "20,2000"], "--rates = '20,2000' names 2000, which must be a finite rate in 0..1000 Hz"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--rates", "50,50"], "--rates = '50,50' names 50 Hz twice"),
+    (["sweep", "--gait", "tripod,WAVE"], "--gait = 'tripod,WAVE' names 'WAVE', which is not one of"),
+    (["sweep", "--gait", "tripod,tripod"], "--gait = 'tripod,tripod' names tripod twice"),
+    (["sweep", "--terrain", "flat,bogus"], "--terrain = 'flat,bogus' names 'bogus', which is not a terrain"),
+    (["sweep", "--terrain", "rough:15,rough:15"], "--terrain = 'rough:15,rough:15' names rough:15 twice"),
+    (["sweep", "--param", "motor.coxa_delay=2,2"], "--param = 'motor.coxa_delay=2,2' names 2 twice"),
+    (["sweep", "--param", "motor.coxa_delay=1:1000:1"],
+     "--param = 'motor.coxa_delay=1:1000:1' is refused (at the value 1000)"),
     (["ros", "rtf", "--master", "bad"], "--master = 'bad' is not a ROS master URI"),
     # the caps on a study's size: processes and workers, a grid axis's values, the walks planned
     (["sweep", "--processes", "65"], "--processes = 65 must be an integer 1..64"),
@@ -209,6 +223,10 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
         (["sweep", "--trials", "0", "--out", str(tmp_path / "s")], "--trials = 0"),
         (["faults", "--seeds", "0", "--out", str(tmp_path / "f")], "--seeds = 0"),
         (["faults", "--only", "no-such-condition", "--out", str(tmp_path / "f")], "--only = 'no-such-condition'"),
+        (["sweep", "--senses", "off,bogus", "--out", str(tmp_path / "s")],
+         "--senses = 'off,bogus' names no reflex 'bogus'"),
+        (["sweep", "--senses", "on,elevator+posture+heading", "--out", str(tmp_path / "s")],
+         "--senses = 'on,elevator+posture+heading' names on twice (elevator+posture+heading is on)"),
         # the seeds of every condition are walks: 63 conditions x 2000 seeds is over the 100,000 a study runs
         (["faults", "--seeds", "2000", "--out", str(tmp_path / "f")], "--seeds = 2000 gives 126,000 walks"),
         (["faults", "--seeds", "10000", "--only", "stuck", "--out", str(tmp_path / "f")],
@@ -294,7 +312,7 @@ def test_a_word_that_starts_with_a_minus_and_a_digit_is_a_value(argv, dest, valu
 
 
 @pytest.mark.parametrize("argv, needle", [
-    (["sweep", "--rates", "-5:10:5"], "--rates = -5 must be a finite rate"),
+    (["sweep", "--rates", "-5:10:5"], "--rates = '-5:10:5' names -5, which must be a finite rate"),
     (["walk", "--fault", "-1:stuck:LM_coxa"], "--fault = '-1:stuck:LM_coxa' has time '-1'"),
     (["walk", "--commands", "-1:rate=30"], "--commands = '-1:rate=30'"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--heading", "-inf"], "--heading = -inf must be a finite angle"),

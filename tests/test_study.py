@@ -475,5 +475,9 @@ def test_a_refused_param_is_shown_as_swept_not_as_its_first_value(tmp_path):
     with pytest.raises(AstrocpgError) as e:
         sweep(rates=[30.0], trials=1, duration_s=1.0, param=["motor.nothing=1:2:1"], processes=1, progress=False,
               out=tmp_path / "s")
-    assert e.value.param == "param" and "motor.nothing=1,2" in str(e.value) and "unknown parameter" in str(e.value)
+    assert e.value.param == "param" and "'motor.nothing=1:2:1'" in str(e.value) and "unknown parameter" in str(e.value)
     assert not (tmp_path / "s").exists()
+    with pytest.raises(AstrocpgError) as e:  # an Axis built in Python has no text: its values are shown
+        sweep(rates=[30.0], trials=1, duration_s=1.0, param=[Axis("motor.nothing", (1, 2))], processes=1,
+              progress=False, out=tmp_path / "s")
+    assert "'motor.nothing=1,2'" in str(e.value)

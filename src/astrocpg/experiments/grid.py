@@ -10,7 +10,7 @@ sweep and the tune use these same functions: one rule each.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 from ..checks import MAX_RATES, MAX_TRIALS, MAX_WORKERS, check_rate
@@ -26,10 +26,30 @@ class Axis:
 
     name: str
     values: tuple[Any, ...]
+    #: The spec as the user wrote it (``motor.coxa_delay=2:10:2``), for error messages.
+    text: str | None = field(default=None, compare=False, repr=False)
 
 
 class TooManyValues(AstrocpgError):
     """A grid axis that lists more values than a study could run (`MAX_TRIALS`)."""
+
+
+class RepeatedValue(AstrocpgError):
+    """A grid axis that lists a value twice (its cells would run the same walks twice)."""
+
+
+def _check_distinct(values: Sequence[Any], param: str, text: Any, unit: str = "",
+                    written: Sequence[str] | None = None) -> None:
+    """No value twice (``30,30``; ``20,20.0``), refused naming the first repeated one (and,
+    when ``written`` differs from the value, how it was written: ``elevator+posture+heading is on``)."""
+    seen: dict[Any, int] = {}
+    for i, v in enumerate(values):
+        if v in seen:
+            shown = f"{v:g}" if isinstance(v, float) else str(v)
+            also = [w for w in (written[seen[v]], written[i]) if w != shown] if written is not None else []
+            note = f" ({' and '.join(also)} {'is' if len(also) == 1 else 'are'} {shown})" if also else ""
+            raise RepeatedValue(param=param, value=text, reason=f"names {shown}{unit} twice{note}: each value once")
+        seen[v] = i
 
 
 def parse_values(text: str, what: str) -> tuple[Any, ...]:
@@ -60,8 +80,10 @@ def parse_values(text: str, what: str) -> tuple[Any, ...]:
         items = [x.strip() for x in text.split(",")]
         if not items or any(not x for x in items):
             raise ValueError
-        return tuple(_number_or_name(x) for x in items)
-    except TooManyValues:
+        out = tuple(_number_or_name(x) for x in items)
+        _check_distinct(out, what, text, " Hz" if what == "rates" else "")
+        return out
+    except (TooManyValues, RepeatedValue):
         raise
     except ValueError:
         raise AstrocpgError(param=what, value=text,
@@ -107,9 +129,9 @@ def parse_param(text: str) -> Axis:
     if not sep or not key:
         raise AstrocpgError(param="param", value=text, reason="expected KEY=LO:HI:STEP, e.g. motor.coxa_delay=2:10:2")
     try:
-        return Axis(key, parse_values(values, "param"))
-    except TooManyValues as e:
-        raise TooManyValues(param="param", value=text, reason=e.reason) from None
+        return Axis(key, parse_values(values, "param"), text=text)
+    except (TooManyValues, RepeatedValue) as e:
+        raise type(e)(param="param", value=text, reason=e.reason) from None
     except AstrocpgError:
         raise AstrocpgError(param="param", value=text,
                             reason="expected KEY=LO:HI:STEP (HI >= LO, STEP > 0) or KEY=a,b,...") from None
@@ -138,7 +160,15 @@ def parse_rates(text: str | list[float] | tuple[float, ...]) -> list[float]:
     for v in values:
         if isinstance(v, str):
             raise AstrocpgError(param="rates", value=text, reason="must be numbers of Hz")
-    return [check_rate(r, "rates") for r in values]
+    rates = []
+    for r in values:
+        try:
+            rates.append(check_rate(r, "rates"))
+        except AstrocpgError as e:  # the list as written, naming the rate that is refused
+            shown = f"{r:g}" if isinstance(r, float) else str(r)
+            raise AstrocpgError(param="rates", value=text, reason=f"names {shown}, which {e.reason}") from None
+    _check_distinct(rates, "rates", text, " Hz")
+    return rates
 
 
 def _list_items(text: str | Sequence[str], param: str, what: str) -> list[str]:
@@ -149,14 +179,30 @@ def _list_items(text: str | Sequence[str], param: str, what: str) -> list[str]:
     return items
 
 
+def _each(items: list[str], parse: Any, param: str, text: Any) -> tuple[str, ...]:
+    """Each item through its own parser; a refusal shows the list as written (``tripod,WAVE``)
+    and names the item, and an item given twice (as written or canonically) is refused."""
+    out = []
+    for t in items:
+        try:
+            out.append(parse(t))
+        except AstrocpgError as e:
+            if len(items) == 1 or e.reason is None:
+                raise
+            said = repr(t) in e.reason  # ("names no reflex 'bogus'"): the reason names the item already
+            raise AstrocpgError(param=param, value=text,
+                                reason=e.reason if said else f"names {t!r}, which {e.reason}") from None
+    _check_distinct(out, param, text, written=items)
+    return tuple(out)
+
+
 def parse_gaits(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
     """``"tripod,wave"`` (or a list) -> checked gait names; None = the paper's network, no gait column."""
     if text is None:
         return None
     from ..cpg.commands import check_gait
 
-    items = _list_items(text, "gait", "gait")
-    return tuple(check_gait(t) for t in items)
+    return _each(_list_items(text, "gait", "gait"), check_gait, "gait", text)
 
 
 def parse_terrains(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
@@ -165,8 +211,7 @@ def parse_terrains(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
         return None
     from ..robot.terrain import Terrain
 
-    items = _list_items(text, "terrain", "terrain")
-    return tuple(str(Terrain.parse(t)) for t in items)
+    return _each(_list_items(text, "terrain", "terrain"), lambda t: str(Terrain.parse(t)), "terrain", text)
 
 
 def parse_senses(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
@@ -178,9 +223,7 @@ def parse_senses(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
     from ..cpg.senses import SensesConfig
 
     items = _list_items(text, "senses", "senses (off, on, all or e.g. elevator+heading)")
-    out = tuple(str(SensesConfig.parse(t.replace("+", ","))).replace(",", "+") for t in items)
-    if len(set(out)) != len(out):
-        raise AstrocpgError(param="senses", value=text, reason="names the same senses twice")
+    out = _each(items, lambda t: str(SensesConfig.parse(t.replace("+", ","))).replace(",", "+"), "senses", text)
     return out
 
 
@@ -240,10 +283,10 @@ def check_swept_values(axes: Sequence[Axis], base: Any) -> None:
             try:
                 base.replace({a.name: v})
             except AstrocpgError as e:
-                shown = ",".join(f"{x:g}" if isinstance(x, float) else str(x) for x in a.values)
+                shown = a.text or f"{a.name}=" + ",".join(f"{x:g}" if isinstance(x, float) else str(x)
+                                                          for x in a.values)
                 where = "" if len(a.values) == 1 else f" (at the value {v!r})"
-                raise AstrocpgError(param="param", value=f"{a.name}={shown}",
-                                    reason=f"is refused{where}: {e}") from None
+                raise AstrocpgError(param="param", value=shown, reason=f"is refused{where}: {e}") from None
 
 
 def check_sweep_params(param: Sequence[str] | None = None, params: str | None = None) -> None:

@@ -207,6 +207,23 @@ def part_names() -> tuple[str, ...]:
     return tuple(p.name for p in PARTS)
 
 
+def check_parts(parts: Any, shown: Any = None) -> None:
+    """``parts``: a list of distinct part names; an error shows ``shown`` (the command line's
+    text as typed, ``nope,fig3``) or else the list as given."""
+    value = parts if shown is None else shown
+    if isinstance(parts, str) or not isinstance(parts, (list, tuple)) or not all(isinstance(x, str) for x in parts):
+        raise AstrocpgError(param="parts", value=value, who="reproduce",
+                            reason=f"must be a list of part names ({', '.join(part_names())})")
+    unknown = [x for x in parts if x not in part_names()]
+    if unknown or not parts:
+        raise AstrocpgError(param="parts", value=value, who="reproduce",
+                            reason=(f"names no part {unknown[0]!r}" if unknown else "names no part")
+                            + f" (the parts: {', '.join(part_names())})")
+    twice = [x for i, x in enumerate(parts) if x in parts[:i]]
+    if twice:
+        raise AstrocpgError(param="parts", value=value, who="reproduce", reason=f"names {twice[0]} twice")
+
+
 def reproduce(out: str | Path, *, quick: bool = False, params: Any = None, parts: Sequence[str] | None = None,
               processes: int | None = None, workers: int | None = None, scheduler: str | None = None,
               log: Callable[[str], None] | None = None, command: str = "", senses: str = "on") -> ReproduceResult:
@@ -229,13 +246,7 @@ def reproduce(out: str | Path, *, quick: bool = False, params: Any = None, parts
     if not isinstance(command, str):
         raise AstrocpgError(param="command", value=command, reason="must be a string", who="reproduce")
     if parts is not None:
-        if isinstance(parts, str) or not all(isinstance(x, str) for x in parts):
-            raise AstrocpgError(param="parts", value=parts, who="reproduce",
-                                reason=f"must be a list of part names ({', '.join(part_names())})")
-        unknown = sorted(set(parts) - set(part_names()))
-        if unknown or not parts:
-            raise AstrocpgError(param="parts", value=unknown or list(parts), who="reproduce",
-                                reason=f"are not parts ({', '.join(part_names())})")
+        check_parts(parts)
     from ..cpg.senses import SensesConfig
 
     sense_cfg = str(SensesConfig.parse(senses))
@@ -277,6 +288,8 @@ def _cmd(a: argparse.Namespace) -> int:
     """`astrocpg reproduce` (its parser is in experiments/commands.py): run, save the report, print the
     counts; the exit status is 1 when a claim fails."""
     parts = [x.strip() for x in a.parts.split(",")] if a.parts is not None else None  # "" names no part: refused
+    if parts is not None:
+        check_parts(parts, shown=a.parts)
     command = " ".join(["astrocpg reproduce", "--out", str(a.out)] + (["--quick"] if a.quick else [])
                        + ([f"--workers {a.workers}"] if a.workers is not None else [])
                        + ([f"--scheduler {a.scheduler}"] if a.scheduler else [])

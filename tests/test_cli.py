@@ -152,6 +152,19 @@ STUDY_ERRORS = [
     (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "bogus"], "--objective = 'bogus' must name"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "speed@35"], "--objective = 'speed@35' must name"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--constraint", "nope"], "--constraint = 'nope' must name"),
+    # names as the docs write them, case included (the one case rule), the valid ones listed
+    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "SPEED"],
+     "--objective = 'SPEED' must name distinct ones of speed, progress, cot, support"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "Speed,cot"], "(names are case-sensitive: 'speed')"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "speed,speed"], "--objective = 'speed,speed' names "
+                                                                                "speed twice"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "speed@35"], "of the trial's rates (50 Hz)"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--constraint", "No_fall"],
+     "--constraint = 'No_fall' must name distinct ones of no_fall, three_feet, silence_5hz, let_go, or none "
+     "(names are case-sensitive: 'no_fall')"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--constraint", "None"], "(names are case-sensitive: 'none')"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--param", "motor.coxa_delay=2:8"],
+     "--param = 'motor.coxa_delay=2:8' names motor.coxa_delay again: each key once"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--storage", "nourl"], "--storage = 'nourl' must be a database"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--heading", "nan"], "--heading = nan must be a finite angle"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--sampler", "cmaes", "--objective", "speed,cot"],

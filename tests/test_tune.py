@@ -102,9 +102,38 @@ def test_the_store_keeps_name_fingerprint_and_space(uninterrupted: Path) -> None
 
 
 def test_another_tune_under_the_same_name_is_refused(uninterrupted: Path) -> None:
-    with pytest.raises(AstrocpgError, match="different tune"):
+    with pytest.raises(AstrocpgError, match="differs from study 'short'") as e:
         tune(param=["decoder.coxa_range[1]=0.2:0.40"], trials=1, duration_s=3.0, seeds=1, batch=2, seed=5,
              out=uninterrupted, study_name="short", processes=1, progress=False)
+    assert e.value.param == "param" and "which has decoder.coxa_range[1]=0.2:0.45,motor.coxa_delay=10:30" in str(e.value)
+
+
+#: A tune of one trial of one 0.5 s walk and no constraint: a store to resume in seconds.
+TINY = ["--param", "motor.coxa_delay=2:6", "--trials", "1", "--duration", "0.5", "--seeds", "1", "--constraint", "none",
+        "--processes", "1", "--no-progress"]
+
+
+@pytest.mark.parametrize("changed, line", [
+    (["--objective", "cot"], "--objective = 'cot' differs from study 'astrocpg-tune' in sqlite:///"),
+    (["--seeds", "2", "--duration", "1"], "--seeds = 2 differs from study 'astrocpg-tune'"),
+    (["--rates", "40"], "--rates = '40' differs"),
+    (["--params", "astrocpg-cpg-1.2"], "--params differs from study 'astrocpg-tune'"),
+])
+def test_a_store_of_another_tune_names_what_differs_not_the_study_name(tmp_path: Path, changed, line) -> None:
+    """The store holds a study of this name that tunes something else: the line names the
+    option that differs (its value now and in the store), not --study-name, which is right."""
+    out = tmp_path / "t"
+    first = subprocess.run([*CLI, *TINY, "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr
+    r = subprocess.run([*CLI, *TINY, *changed, "--out", str(out)], capture_output=True, text=True, timeout=600)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and line in lines[0], r.stderr
+    assert "--study-name" not in lines[0] and "study_name" not in lines[0]
+    if "--seeds" in changed:
+        assert "which has 1; duration differs too" in lines[0]
+    again = subprocess.run([*CLI, *TINY, "--trials", "2", "--out", str(out)], capture_output=True, text=True,
+                           timeout=600)  # its own values resume it
+    assert again.returncode == 0 and "1 trials run, 1 reused" in again.stdout, again.stdout + again.stderr
 
 
 def test_the_best_set_loads_and_walks_as_its_trial(uninterrupted: Path, tmp_path: Path) -> None:

@@ -47,13 +47,19 @@ def require(module: str, what: str) -> None:
 
 
 def _names(text: str | Sequence[str], known: Sequence[str], param: str) -> tuple[str, ...]:
-    items = [t.strip().lower() for t in text.split(",")] if isinstance(text, str) else [str(t).strip().lower()
-                                                                                          for t in text]
-    if isinstance(text, str) and text.strip().lower() == "none" and param == "constraint":
+    """Distinct names of ``known``, written as the docs write them (the one case rule:
+    `astrocpg.checks.case_hint`); ``none`` for no constraint."""
+    from ...checks import case_hint
+
+    items = [t.strip() for t in text.split(",")] if isinstance(text, str) else [str(t).strip() for t in text]
+    if isinstance(text, str) and text.strip() == "none" and param == "constraint":
         return ()
     bad = [t for t in items if t not in known]
     if not items or bad or len(set(items)) != len(items):
-        raise AstrocpgError(param=param, value=text, reason=f"must name distinct ones of {', '.join(known)}")
+        extra = ", or none" if param == "constraint" else ""
+        hint = case_hint(bad[0], [*known, "none"] if extra else known) if bad else ""
+        raise AstrocpgError(param=param, value=text, reason=f"must name distinct ones of {', '.join(known)}{extra}"
+                                                            f"{hint}")
     return tuple(items)
 
 
@@ -63,7 +69,7 @@ def make_spec(*, param: Sequence[str], objective: str | Sequence[str] = "speed",
               duration_s: float = 20.0, heading_deg: float = 0.0, sampler: str | None = None, batch: int = 2,
               population: int = NSGA2_POPULATION, seed: int = 1, params: Any = None) -> TuneSpec:
     """A checked TuneSpec from the user's words (every check before anything runs)."""
-    from ...checks import check_count, check_duration, check_seed
+    from ...checks import case_hint, check_count, check_duration, check_seed
     from ...cpg.params import TICK_S
     from ..results import resolve_params
     from ..grid import parse_gaits, parse_rates, parse_terrains
@@ -74,8 +80,8 @@ def make_spec(*, param: Sequence[str], objective: str | Sequence[str] = "speed",
     base = resolve_params(params)
     dims = [parse_dim(t, base) for t in param]
     check_space(dims)
-    tokens = [t.strip().lower() for t in objective.split(",")] if isinstance(objective, str) else \
-        [str(t).strip().lower() for t in objective]
+    tokens = [t.strip() for t in objective.split(",")] if isinstance(objective, str) else \
+        [str(t).strip() for t in objective]
     rate_list = tuple(float(r) for r in parse_rates(rates))
     for t in tokens:
         try:
@@ -83,16 +89,21 @@ def make_spec(*, param: Sequence[str], objective: str | Sequence[str] = "speed",
         except ValueError:
             name, at = "", None
         if name not in OBJECTIVES or (at is not None and at not in rate_list):
+            # names as the docs write them (the one case rule): SPEED is refused, naming speed
             raise AstrocpgError(param="objective", value=objective,
                                 reason=f"must name distinct ones of {', '.join(OBJECTIVES)}, each optionally "
-                                       f"@RATE with RATE one of the trial's rates {[f'{r:g}' for r in rate_list]}")
+                                       f"@RATE with RATE one of the trial's rates "
+                                       f"({', '.join(f'{r:g}' for r in rate_list)} Hz){case_hint(name, OBJECTIVES)}")
     if not tokens or len(set(tokens)) != len(tokens):
-        raise AstrocpgError(param="objective", value=objective, reason="must name distinct objectives")
+        twice = [t for i, t in enumerate(tokens) if t in tokens[:i]]
+        raise AstrocpgError(param="objective", value=objective,
+                            reason=f"names {twice[0]} twice" if twice else "must name distinct objectives")
     objectives = tuple(f"{split_objective(t)[0]}@{split_objective(t)[1]:g}" if "@" in t else t for t in tokens)
     constraints = _names(constraint, list(CONSTRAINTS), "constraint")
     kind = sampler if sampler is not None else ("nsga2" if len(objectives) > 1 else "tpe")
     if kind not in SAMPLERS:
-        raise AstrocpgError(param="sampler", value=sampler, reason=f"must be one of {', '.join(SAMPLERS)}")
+        raise AstrocpgError(param="sampler", value=sampler,
+                            reason=f"must be one of {', '.join(SAMPLERS)}{case_hint(kind, SAMPLERS)}")
     if kind == "cmaes":
         require("cmaes", "the cmaes package (Optuna's CMA-ES)")
     if kind == "cmaes" and len(objectives) > 1:
@@ -113,6 +124,49 @@ def make_spec(*, param: Sequence[str], objective: str | Sequence[str] = "speed",
 
 
 # -- the sampler, the store -------------------------------------------------------------------
+
+#: A tune's fields (`TuneSpec.to_dict`) -> the parameter of `tune` that sets each.
+SPEC_PARAMS = {"space": "param", "objectives": "objective", "constraints": "constraint", "rates_hz": "rates",
+               "terrains": "terrain", "gaits": "gait", "seeds": "seeds", "duration_s": "duration_s",
+               "heading_deg": "heading", "sampler": "sampler", "batch": "batch", "population": "population",
+               "seed": "seed", "base_params": "params"}
+
+
+def _shown(key: str, value: Any) -> str:
+    """A tune's field as the options write it (``motor.coxa_delay=2:6``, ``flat,rough:15``)."""
+    if key == "space":
+        from .space import Dim
+
+        return ",".join(str(Dim.from_dict(d)) if isinstance(d, dict) else str(d) for d in value or [])
+    if key == "base_params":
+        return "the package's parameter set" if value is None else "another parameter set"
+    if value is None:
+        return "none"
+    if isinstance(value, (list, tuple)):
+        return ",".join(f"{v:g}" if isinstance(v, float) else str(v) for v in value) or "none"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def different_tune(stored: Any, spec: TuneSpec, study_name: str, url: str) -> AstrocpgError:
+    """The error for a store whose study of this name tunes something else: it names the first
+    option that differs, its value now and in the store, and the others that differ (the
+    study's name is named only when nothing the options set differs)."""
+    mine = spec.to_dict()
+    differ = [k for k in SPEC_PARAMS if isinstance(stored, dict) and k in stored and stored[k] != mine[k]]
+    if not differ:
+        return AstrocpgError(param="study_name", value=study_name,
+                             reason=f"is a different tune in {url} (made by another version of the tune); "
+                                    "use a new study name or output folder")
+    first, now = differ[0], mine[differ[0]]
+    named = [SPEC_PARAMS[k].removesuffix("_s") for k in differ[1:]]  # as the options are named
+    also = f"; {', '.join(named)} {'differs' if len(named) == 1 else 'differ'} too" if named else ""
+    then = _shown(first, stored[first])
+    tail = f"{also}: resume it with its own values, or give a new study name or output folder"
+    if first == "base_params":  # (the set's values, not its name, are in the store)
+        return AstrocpgError(param="params", reason=f"differs from study {study_name!r} in {url}, which tunes "
+                                                    f"{then}{tail}")
+    return AstrocpgError(param=SPEC_PARAMS[first], value=now if isinstance(now, (int, float)) else _shown(first, now),
+                         reason=f"differs from study {study_name!r} in {url}, which has {then}{tail}")
 
 def _constraints_of(trial: Any) -> list[float]:
     """The trial's constraints, each <= 0 when met (recorded on the trial, in the tune's order, before it is told)."""
@@ -323,9 +377,7 @@ def tune(*, param: Sequence[str], trials: int = 40, out: str | Path = "results/t
     attrs = study.user_attrs
     if "digest" in attrs:
         if attrs["digest"] != spec.digest():
-            raise AstrocpgError(param="study_name", value=study_name,
-                                reason=f"is a different tune in {url} (another space, objective or trial); "
-                                       "use a new study name or a new storage")
+            raise different_tune(attrs.get("tune"), spec, study_name, url)
         codes = list(attrs.get("codes", []))
         if codes and codes[-1] != code:
             say(f"tune: warning: resuming study {study_name!r} made by code {codes[-1]}, now {code}; "

@@ -131,7 +131,8 @@ def check_space(dims: list[Dim]) -> None:
     if not dims:
         raise AstrocpgError(param="param", reason="is needed: at least one KEY=LO:HI to search")
     if len(set(keys)) != len(keys):
-        raise AstrocpgError(param="param", value=keys, reason="names a key twice")
+        again = next(d for i, d in enumerate(dims) if d.key in keys[:i])
+        raise AstrocpgError(param="param", value=str(again), reason=f"names {again.key} again: each key once")
 
 
 def params_from_dict(d: dict[str, Any]) -> Any:

@@ -531,6 +531,27 @@ def test_a_dask_cluster_without_the_extra_is_one_line(tmp_path, argv, flag):
     assert list(tmp_path.iterdir()) == [] and r.stdout == ""
 
 
+@pytest.mark.parametrize("storage, driver, needle", [
+    # postgresql:// is psycopg (SQLAlchemy 2.1's default), installed by the test extra: blocked here
+    ("postgresql://astrocpg@127.0.0.1:1/tune", "psycopg", "needs the database driver 'psycopg', which is not "
+                                                          "installed: pip install 'psycopg[binary]'"),
+    ("postgresql+psycopg2://astrocpg@127.0.0.1:1/tune", "psycopg2", "pip install psycopg2-binary"),
+    ("mysql+pymysql://astrocpg@127.0.0.1:1/tune", "pymysql", "needs the database driver 'pymysql'"),
+])
+def test_a_database_without_its_driver_is_one_line_with_the_pip_command(tmp_path, storage, driver, needle):
+    """Not SQLAlchemy's "Failed to import DB access module", nor a connection attempt."""
+    pytest.importorskip("optuna")
+    argv = ["tune", "--param", "motor.coxa_delay=2:6", "--trials", "1", "--storage", storage,
+            "--out", str(tmp_path / "out")]
+    code = BLOCKED.format(mod=driver, argv=argv)  # (as if not installed, whether it is or not)
+    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, env=ENV,
+                       timeout=120)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1, r.stderr
+    assert f"--storage = {storage!r}" in lines[0] and needle in lines[0], lines[0]
+    assert list(tmp_path.iterdir()) == [] and r.stdout == ""
+
+
 def test_ros_rtf_without_rospy_writes_nothing(tmp_path):
     """No ROS 1: the setup hint in one line, exit 2, and no output folder."""
     code = BLOCKED.format(mod="rospy", argv=["ros", "rtf", "--duration", "1", "--out", str(tmp_path / "out")])

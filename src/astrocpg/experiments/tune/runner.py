@@ -197,11 +197,50 @@ def check_storage_url(url: Any) -> None:
                                                                "or postgresql://user@host/db")
 
 
+#: Database drivers (SQLAlchemy's names) -> the module each imports and the pip command that installs it.
+DRIVERS: dict[str, tuple[str, str]] = {
+    "psycopg": ("psycopg", "pip install 'psycopg[binary]'"),
+    "psycopg2": ("psycopg2", "pip install psycopg2-binary"),
+    "pg8000": ("pg8000", "pip install pg8000"),
+    "asyncpg": ("asyncpg", "pip install asyncpg"),
+    "mysqldb": ("MySQLdb", "pip install mysqlclient"),
+    "pymysql": ("pymysql", "pip install PyMySQL"),
+    "mysqlconnector": ("mysql.connector", "pip install mysql-connector-python"),
+    "oracledb": ("oracledb", "pip install oracledb"),
+    "pyodbc": ("pyodbc", "pip install pyodbc"),
+}
+
+
+def check_driver(url: str) -> None:
+    """The database driver ``url`` names (or its dialect's default: ``postgresql://`` is
+    psycopg) is installed, or one line naming it and the pip command that installs it."""
+    import importlib.util
+
+    from sqlalchemy.engine import make_url
+
+    try:
+        driver = make_url(url).get_dialect().driver
+    except Exception:  # an unknown dialect or a malformed URL: opening it says so
+        return
+    if driver not in DRIVERS:  # sqlite's is Python's own; another: opening it says what it lacks
+        return
+    module, command = DRIVERS[driver]
+    try:
+        found = importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):
+        found = False
+    if not found:
+        raise AstrocpgError(param="storage", value=url,
+                            reason=f"needs the database driver {module!r}, which is not installed: {command}")
+
+
 def open_storage(url: str) -> Any:
-    """An Optuna RDB storage; AstrocpgError naming ``storage`` if it cannot be opened."""
+    """An Optuna RDB storage; AstrocpgError naming ``storage`` if it cannot be opened (a
+    missing database driver: the pip command that installs it)."""
     import optuna
 
     check_storage_url(url)
+    check_driver(url)
     try:
         return optuna.storages.RDBStorage(url, heartbeat_interval=None)
     except Exception as e:

@@ -367,6 +367,74 @@ def test_help_shows_the_defaults():
     assert "(default: /hexapod)" in launch and "(default: 60)" in launch
 
 
+def _parsers(p: argparse.ArgumentParser, path: tuple[str, ...] = ()) -> list[tuple[tuple[str, ...], argparse.ArgumentParser]]:
+    out = [(path, p)]
+    for name, sp in subparsers(p).items():
+        out += _parsers(sp, path + (name,))
+    return out
+
+
+def _options(p: argparse.ArgumentParser) -> list[argparse.Action]:
+    return [a for a in p._actions if a.option_strings and not isinstance(a, argparse._HelpAction)]
+
+
+def test_the_ros_commands_help_names_their_subcommands_as_typed():
+    top = build_parser()
+    helps = {a.dest: a.help for a in next(a for a in top._actions
+                                          if isinstance(a, argparse._SubParsersAction))._choices_actions}
+    for group in ("ros", "ros2"):
+        names = subparsers(subparsers(top)[group])
+        words = set(re.findall(r"[a-z0-9]+", helps[group]))
+        assert set(names) <= words, (group, helps[group], sorted(set(names) - words))
+    for group in ("ros", "ros2"):  # a launch starts the nodes named as their commands are
+        launch = next(a for a in next(a for a in subparsers(top)[group]._actions
+                                      if isinstance(a, argparse._SubParsersAction))._choices_actions
+                      if a.dest == "launch")
+        assert "cpg and sim nodes" in launch.help, launch.help
+
+
+def test_every_terrain_help_names_every_kind():
+    from astrocpg.robot.terrain import KINDS
+
+    seen = 0
+    for path, p in _parsers(build_parser()):
+        for a in _options(p):
+            if "--terrain" in a.option_strings:
+                seen += 1
+                missing = [k for k in KINDS if not re.search(rf"\b{k}(:|\b)", a.help or "")]
+                assert not missing, (" ".join(path), a.help, missing)
+                assert "bank:DEG" in a.help, (" ".join(path), a.help)
+    assert seen >= 8  # walk, sweep, tune, approach, ros sim and launch, ros2 sim and launch
+
+
+def test_every_option_has_help_and_no_flag_is_abbreviated(tmp_path, capsys):
+    """--params of ros2 included; --dur is not --duration (allow_abbrev=False in every parser,
+    the ROS 2 nodes' own too)."""
+    from astrocpg.ros2.cli import node_parser
+
+    for root in (build_parser(), node_parser()):
+        for path, p in _parsers(root):
+            assert p.allow_abbrev is False, path
+            for a in _options(p):
+                assert a.help and a.help.strip(), (" ".join(path), a.option_strings)
+    for argv, extra in ((["walk", "--dur", "3"], "--dur 3"), (["sweep", "--trial", "5"], "--trial 5"),
+                        (["ros", "launch", "--term", "flat"], "--term flat"), (["ros2", "sim", "--obst", "1,1,1"],
+                                                                             "--obst 1,1,1")):
+        with pytest.raises(SystemExit) as e:  # argparse's own error, in one line
+            main([*argv, "--out", str(tmp_path / "o")])
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert e.value.code == 2 and len(lines) == 1 and f"unrecognized arguments: {extra}" in lines[0], lines
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_ros2_nodes_take_what_their_launch_takes():
+    """`ros2 launch --obstacle -0.3,0.2,0.1` runs `python -m astrocpg.ros2 sim --obstacle -0.3,0.2,0.1`."""
+    from astrocpg.ros2.cli import node_parser
+
+    a = node_parser().parse_args(["ros2", "sim", "--obstacle", "-0.3,0.2,0.1", "--obstacle", "-1,-2,0.1"])
+    assert a.obstacle == ["-0.3,0.2,0.1", "-1,-2,0.1"]
+
+
 #: command -> (the library function, {flag dest: keyword}) whose defaults --help shows.
 LIBRARY = {
     "gait": ("astrocpg.experiments.gait:gait", {"duration": "duration_s", "seed": "seed"}),

@@ -7,7 +7,7 @@ no numpy, numba, MuJoCo or matplotlib:
 
 - `Parser`: defaults shown in ``--help``; a word that starts with a minus and a digit
   (``--heading -0.5``, ``--target -0.3,0.8``, ``--obstacle -0.3,0.2,0.1``) is a value, not
-  an unknown flag; an error is one line.
+  an unknown flag; an abbreviated flag is an unknown one; an error is one line.
 - `rate`, `seconds` (`duration`), `seed`, `count`: argument types that apply the library's own checks
   (`astrocpg.checks`) while parsing, so a bad value is refused before any heavy import
   (the library checks again: the same function, one rule); `validated` does the same for
@@ -58,6 +58,9 @@ class Parser(argparse.ArgumentParser):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         kwargs.setdefault("formatter_class", HelpFormatter)
+        # an abbreviated flag (--dur for --duration) is an unknown one, not silently expanded:
+        # a new flag would change what an old abbreviation means
+        kwargs.setdefault("allow_abbrev", False)
         super().__init__(*args, **kwargs)
         # argparse takes "-0.3,0.8" for a flag; the README writes `--target -0.3,0.8`.
         self._negative_number_matcher = NEGATIVE_VALUE

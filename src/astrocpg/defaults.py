@@ -13,6 +13,8 @@ FIG5_SCHEDULE = "0:5,20:20,40:30,60:45,80:20"
 FIG5_DURATION_S = 100.0
 #: The paper's Fig. 3 protocol on one bursting neuron: 5, 40 and 5 Hz over this many seconds.
 FIG3_DURATION_S = 4.0
+#: The terrains every --terrain takes (`astrocpg.robot.terrain.Terrain.parse`; docs/terrain.md).
+TERRAIN_FORMS = "flat, rough:H_MM, slope:DEG, bank:DEG or steps:H_MM"
 #: Gaits a command may select; ``auto`` picks one from the drive rate.
 GAIT_CHOICES: tuple[str, ...] = ("tripod", "tetrapod", "wave", "auto")
 #: `astrocpg gait`: two gait cycles at 20 Hz plus the start-up; the longest run (its probes

@@ -17,13 +17,13 @@ from ..commandline import count, duration, lazy, rate, seconds, seed, validated
 from ..defaults import (
     APPROACH_DURATION_S, APPROACH_RADIUS_M, BURST_MAX_DURATION_S, FIG3_DURATION_S, FIG5_DURATION_S, FIG5_SCHEDULE,
     GAIT_CHOICES, GAIT_DURATION_S, GAIT_MAX_DURATION_S, SWEEP_RATES, FAULT_TABLE_DURATION_S, FAULT_TABLE_RATE_HZ,
-    FAULT_TABLE_SEEDS, FAULT_TABLE_WORKERS,
+    FAULT_TABLE_SEEDS, FAULT_TABLE_WORKERS, TERRAIN_FORMS,
 )
 
 Subparsers = argparse._SubParsersAction
 
 PARAMS_HELP = "a parameter set: a TOML file or a shipped version (default: the package's)"
-TERRAIN_HELP = "the ground: flat, rough:H_MM, slope:DEG, bank:DEG or steps:H_MM (docs/terrain.md)"
+TERRAIN_HELP = f"the ground: {TERRAIN_FORMS} (docs/terrain.md)"
 SENSES_HELP = ("the body's senses and reflexes on the chip: off (default: the paper's network), on (elevator, "
                "posture, heading), all, or a list such as elevator,heading (docs/senses.md)")
 #: Specs checked while parsing by the library's own parsers (which import numpy, not the simulators).
@@ -142,7 +142,8 @@ def sweep(sub: Subparsers) -> None:
     p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--terrain", action=TERRAINS,
-                   help="terrain(s) to cross with the grid, e.g. flat,rough:15 (default: flat)")
+                   help=f"terrain(s) to cross with the grid, e.g. flat,rough:15, each {TERRAIN_FORMS} "
+                        "(default: flat)")
     p.add_argument("--gait", action=GAITS, help="gait(s) to cross with the grid, e.g. tripod,tetrapod,wave (the multi-gait CPG; "
                                   "default: the paper's network)")
     p.add_argument("--senses", action=SENSES_AXIS,
@@ -167,7 +168,8 @@ def tune(sub: Subparsers) -> None:
                    help=f"trials in the study, in all (their walks: at most {MAX_TRIALS:,})")
     p.add_argument("--rates", default="50", action=RATES, help="input rates of each trial's walks, Hz")
     p.add_argument("--terrain", action=TERRAINS,
-                   help="terrain(s) of each trial's walks, e.g. flat,rough:15 (default: flat)")
+                   help=f"terrain(s) of each trial's walks, e.g. flat,rough:15, each {TERRAIN_FORMS} "
+                        "(default: flat)")
     p.add_argument("--gait", action=GAITS, help="gait(s) of each trial's walks (the multi-gait CPG; default: the paper's network)")
     p.add_argument("--seeds", type=count("seeds"), default=2, help="walks per rate, terrain and gait in a trial")
     p.add_argument("--duration", type=seconds, default=20.0, help="seconds per walk")

@@ -37,8 +37,9 @@ def _until_stopped(value: float) -> float:
     try:
         return check_duration(value, min_s=MIN_DURATION_S)
     except AstrocpgError as e:
-        raise AstrocpgError(param="duration_s", value=value, reason="must be 0 (until stopped) or a positive, finite "
-                                                                    f"number of seconds ({UNTIL_STOPPED_LIMITS})") from e
+        raise AstrocpgError(param="duration_s", value=value, reason="must be 0 (until stopped) or a positive, "
+                                                                    f"finite number of seconds ({UNTIL_STOPPED_LIMITS})"
+                            ) from e
 
 
 def _positive(value: float, param: str) -> float:
@@ -167,7 +168,7 @@ def _add_drive(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Register `ros` and its subcommands on the `astrocpg` parser's subparsers."""
-    ros = subparsers.add_parser("ros", help="ROS 1 nodes: the CPG, the simulator, launch, real-time factor")
+    ros = subparsers.add_parser("ros", help="ROS 1: cpg and sim (the nodes), drive, launch, urdf, rtf (docs/ros.md)")
     sub = ros.add_subparsers(dest="ros_command", required=True)
 
     c = sub.add_parser("cpg", help="the CPG as a ROS node (input rate in, joint commands out)")
@@ -202,7 +203,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     _add_drive(sub).set_defaults(func=_guard(_drive))
 
-    la = sub.add_parser("launch", help="roscore (unless one runs), both nodes and the walk protocol")
+    la = sub.add_parser("launch", help="roscore (unless one runs), the cpg and sim nodes and the walk protocol")
     _common(la, 60.0)
     add_launch_options(la, "schedule (default): a drive node publishes --schedule; none: no built-in input, "
                            "the robot stands until an outside node publishes <ns>/cmd_vel (geometry_msgs/Twist), "

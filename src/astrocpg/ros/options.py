@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
 from ..checks import check_seed
 from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
+from ..defaults import TERRAIN_FORMS
 from ..errors import AstrocpgError
 
 if TYPE_CHECKING:
@@ -116,7 +117,7 @@ def add_sim_node_log(s: argparse.ArgumentParser) -> None:
 
 def add_terrain(p: argparse.ArgumentParser) -> None:
     p.add_argument("--terrain", default=None, metavar="SPEC",
-                   help="the ground: flat (default), rough:H_MM, slope:DEG or steps:H_MM (docs/terrain.md)")
+                   help=f"the ground: {TERRAIN_FORMS} (default: flat; docs/terrain.md)")
     p.add_argument("--terrain-seed", type=terrain_seed, default=1, help="seed of a rough terrain (default 1)")
 
 

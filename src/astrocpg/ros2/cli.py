@@ -125,7 +125,9 @@ def _wait_for(p: argparse.ArgumentParser) -> None:
 def _cpg_options(p: argparse.ArgumentParser, seed: bool = True) -> None:
     if seed:
         p.add_argument("--seed", type=int, default=1, help="seed of the controller's Poisson inputs (parameter seed)")
-    p.add_argument("--params", default=None, help="parameter set file (parameter params; default: the built-in set)")
+    p.add_argument("--params", default=None, metavar="FILE",
+                   help="a parameter set: a TOML file or a shipped version (the node's parameter params; default: "
+                        "the package's)")
     p.add_argument("--gait", default="tripod", help="tripod, tetrapod, wave or auto (parameter gait; also at run time)")
 
 
@@ -140,8 +142,8 @@ def _isolation(p: argparse.ArgumentParser) -> None:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Register `ros2` and its subcommands on an argparse subparsers object."""
-    ros2 = subparsers.add_parser("ros2", help="ROS 2 (Jazzy) nodes: the CPG, the simulator, launch, real-time "
-                                              "factor, live view in Foxglove")
+    ros2 = subparsers.add_parser("ros2", help="ROS 2 (Jazzy): cpg and sim (the nodes), launch (--live: a live view "
+                                              "in Foxglove), rtf (docs/ros2.md)")
     sub = ros2.add_subparsers(dest="ros2_command", required=True)
 
     c = sub.add_parser("cpg", help="the CPG as a ROS 2 node (rate, cmd_vel, gait, goal in; joint commands out)")
@@ -166,7 +168,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     s.add_argument("--obstacle", action="append", metavar="X,Y,R", help=OBSTACLE_HELP)
     s.set_defaults(func=_guard(_node("sim")))
 
-    la = sub.add_parser("launch", help="both ROS 2 nodes and the walk protocol, discovery on loopback, "
+    la = sub.add_parser("launch", help="the cpg and sim nodes and the walk protocol, discovery on loopback, "
                                        "in the domain --domain-id")
     _common(la, 60.0)
     add_launch_options(la, "schedule (default): the CPG node follows --schedule; none: the robot stands until an "
@@ -190,13 +192,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     r.set_defaults(func=guard(rtf_command("astrocpg.ros2.config:Ros2Launch", "astrocpg.ros2.rtf:main")))
 
 
+def node_parser() -> argparse.ArgumentParser:
+    """The parser of `python -m astrocpg.ros2` (a launch's nodes): the command line's own
+    conventions (`astrocpg.commandline.Parser`), so that what ``astrocpg ros2 launch`` takes
+    (``--obstacle -0.3,0.2,0.1``) its nodes take too."""
+    from ..commandline import Parser
+
+    p = Parser(prog="astrocpg")
+    register(p.add_subparsers(dest="command", required=True))
+    return p
+
+
 def main(argv=None) -> int:
     """`python -m astrocpg.ros2 ...`, how a launch starts its nodes. A SIGINT that arrives
     before a node has installed its own handler (its launcher stopping it while it still
     loads rclpy) ends it quietly with 130, not with a KeyboardInterrupt traceback."""
-    p = argparse.ArgumentParser(prog="astrocpg")
-    register(p.add_subparsers(dest="command", required=True))
-    args = p.parse_args(argv)
+    args = node_parser().parse_args(argv)
     try:
         return args.func(args)
     except KeyboardInterrupt:

@@ -435,6 +435,45 @@ def test_the_ros2_nodes_take_what_their_launch_takes():
     assert a.obstacle == ["-0.3,0.2,0.1", "-1,-2,0.1"]
 
 
+def _senses_help(path: tuple[str, ...]) -> str:
+    p = build_parser()
+    for w in path:
+        p = subparsers(p)[w]
+    return " ".join(next(a for a in p._actions if "--senses" in a.option_strings).help.split())
+
+
+@pytest.mark.parametrize("path, runs", [(("walk",), lambda c: c), (("approach",), "steered")], ids=["walk", "approach"])
+def test_the_senses_help_names_what_the_command_runs(path, runs):
+    """``on (...)`` and ``all (...)`` in --help are the reflexes the command builds: approach's
+    leave the heading hold out (it steers by the target's bearing), walk's do not."""
+    from astrocpg.cpg.senses import SensesConfig, steered
+
+    runs = steered if runs == "steered" else runs
+    text = _senses_help(path)
+    for word in ("on", "all"):
+        m = re.search(rf"\b{word} \(([a-z, ]+)\)", text)
+        if m is None:
+            assert word == "all" and path == ("walk",), text  # walk's help says "all" alone: every reflex
+            continue
+        assert tuple(m.group(1).split(", ")) == runs(SensesConfig.parse(word)).reflexes, (word, text)
+
+
+def test_approach_with_senses_on_runs_elevator_and_posture(tmp_path):
+    from astrocpg.experiments.approach import approach
+
+    r = approach(["1,0"], duration_s=0.05, senses="on")  # five ticks: what it builds, not how it walks
+    assert r.summary["senses"] == "elevator,posture"
+
+
+@pytest.mark.parametrize("senses", ["heading", "elevator,heading", "posture, heading"])
+def test_approach_refuses_a_list_that_names_heading(tmp_path, capsys, senses):
+    assert main(["approach", "--target", "1,0", "--senses", senses, "--out", str(tmp_path / "a")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and f"--senses = {senses!r} names heading, which approach leaves out" in lines[0], lines
+    assert "on runs elevator,posture, all elevator,load,posture" in lines[0]
+    assert list(tmp_path.iterdir()) == []
+
+
 #: command -> (the library function, {flag dest: keyword}) whose defaults --help shows.
 LIBRARY = {
     "gait": ("astrocpg.experiments.gait:gait", {"duration": "duration_s", "seed": "seed"}),

@@ -156,6 +156,31 @@ class SensesConfig:
         return tuple(n for n in SENSE_INPUTS if n in used)
 
 
+#: The reflexes a walk steered by a target's bearing (`astrocpg approach`) leaves out: the
+#: heading hold would hold the old heading against the bearing it steers by (docs/senses.md:
+#: 2 of 10 seeds reached the target beyond an obstacle with it, 10 of 10 without).
+STEERED_WITHOUT: tuple[str, ...] = ("heading",)
+
+
+def steered(config: SensesConfig) -> SensesConfig:
+    """The reflexes of ``config`` that a target-steered walk runs: ``on`` is elevator,posture
+    and ``all`` elevator,load,posture there."""
+    return SensesConfig(tuple(r for r in config.reflexes if r not in STEERED_WITHOUT))
+
+
+def parse_steered(text: "str | SensesConfig | bool | None") -> SensesConfig:
+    """`approach`'s ``--senses``: as `SensesConfig.parse`, then `steered`; a list that names
+    the heading reflex is refused (on and all run without it), not silently cut short."""
+    config = SensesConfig.parse(text)
+    named = isinstance(text, str) and text.strip() not in ("on", "all")
+    left = [r for r in STEERED_WITHOUT if r in config]
+    if named and left:
+        raise AstrocpgError(param="senses", value=text,
+                            reason=f"names {left[0]}, which approach leaves out: it steers by the target's bearing "
+                                   f"(on runs {steered(SensesConfig(ON))}, all {steered(SensesConfig(REFLEXES))})")
+    return steered(config)
+
+
 class BodyReading(Protocol):
     """What the encoder reads each tick (the robot's ``Measurement`` has these fields)."""
 

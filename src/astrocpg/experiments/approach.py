@@ -33,7 +33,7 @@ from ..cpg.params import TICK_S, CpgParams
 from ..cpg.sensing import TargetSensor, sensing_params
 from ..defaults import APPROACH_DURATION_S, APPROACH_RADIUS_M
 from ..errors import AstrocpgError
-from ..cpg.senses import DangerSensor, SensesConfig, senses_params
+from ..cpg.senses import DangerSensor, SensesConfig, senses_params, steered
 from ..loop import ClosedLoop, TargetInput, WalkLog, WalkRecorder, walk_log
 from ..loop.senses import DangerInput, SenseInput
 from ..robot.physics import Obstacle, parse_obstacles
@@ -183,11 +183,9 @@ def run_approach(targets: list[tuple[float, float]], radius_m: float, duration_s
     measure -> sense -> command -> CPG tick -> decode -> physics 10 ms; with obstacles, the
     danger loop beside it; with senses, the body's senses too."""
     n = int(round(duration_s / TICK_S))
-    cfg = senses or SensesConfig()
     # the target sensor steers by the bearing, which is the heading to hold: the heading
-    # reflex would hold the old one against it (docs/senses.md: 2 of 10 seeds reached the
-    # target beyond an obstacle with it, 10 of 10 without), so it stays out of this loop
-    cfg = SensesConfig(tuple(r for r in cfg.reflexes if r != "heading"))
+    # reflex would hold the old one against it, so it stays out of this loop (steered)
+    cfg = steered(senses or SensesConfig())
     seen = bool(obstacles) and danger
     ctl = GaitController(params, seed=seed, senses=cfg, danger=seen)
     hx = Hexapod(terrain=terrain, terrain_seed=seed, obstacles=obstacles)

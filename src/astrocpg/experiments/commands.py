@@ -26,6 +26,10 @@ PARAMS_HELP = "a parameter set: a TOML file or a shipped version (default: the p
 TERRAIN_HELP = f"the ground: {TERRAIN_FORMS} (docs/terrain.md)"
 SENSES_HELP = ("the body's senses and reflexes on the chip: off (default: the paper's network), on (elevator, "
                "posture, heading), all, or a list such as elevator,heading (docs/senses.md)")
+#: `approach` leaves the heading hold out (it steers by the target's bearing: cpg.senses.steered).
+APPROACH_SENSES_HELP = ("the body's senses and reflexes on the chip: off (default: the paper's network), on "
+                        "(elevator, posture), all (elevator, load, posture), or a list such as elevator,load; "
+                        "never heading: approach steers by the target's bearing (docs/senses.md)")
 #: Specs checked while parsing by the library's own parsers (which import numpy, not the simulators).
 TERRAIN = validated("astrocpg.robot.terrain:Terrain.parse")
 SCHEDULE = validated("astrocpg.cpg.schedule:RateSchedule.parse")
@@ -40,6 +44,7 @@ GAIT = validated("astrocpg.cpg.commands:check_gait")
 TERRAINS = validated("astrocpg.experiments.grid:parse_terrains")
 SENSES_AXIS = validated("astrocpg.experiments.grid:parse_senses")
 SENSES_ONE = validated("astrocpg.cpg.senses:SensesConfig.parse")
+STEERED_SENSES = validated("astrocpg.cpg.senses:parse_steered")
 SWEPT_PARAM = validated("astrocpg.experiments.grid:parse_swept_param", append=True)
 #: At most one place for the trials (checked before the command's module is imported).
 PLACEMENT = ("astrocpg.experiments.grid:check_placement", ("processes", "workers", "scheduler"))
@@ -210,7 +215,7 @@ def approach(sub: Subparsers) -> None:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--video", action="store_true", help="also render video.mp4 offscreen")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--senses", default="off", help=SENSES_HELP)
+    p.add_argument("--senses", default="off", action=STEERED_SENSES, help=APPROACH_SENSES_HELP)
     p.add_argument("--obstacle", action="append", metavar="X,Y,R",
                    help="a cylinder at (X, Y) with radius R in m (repeatable); the danger loop drives the robot "
                         "away from it while the target draws it on")

@@ -189,6 +189,8 @@ STUDY_ERRORS = [
     (["sweep", "--terrain", "flat,bogus"], "--terrain = 'flat,bogus' names 'bogus', which is not a terrain"),
     (["sweep", "--terrain", "rough:15,rough:15"], "--terrain = 'rough:15,rough:15' names rough:15 twice"),
     (["sweep", "--param", "motor.coxa_delay=2,2"], "--param = 'motor.coxa_delay=2,2' names 2 twice"),
+    (["sweep", "--param", "motor.coxa_delay=2:10:2", "--param", "motor.coxa_delay=1,2"],
+     "--param = 'motor.coxa_delay=1,2' sweeps motor.coxa_delay again: each input once"),
     (["sweep", "--param", "motor.coxa_delay=1:1000:1"],
      "--param = 'motor.coxa_delay=1:1000:1' is refused (at the value 1000)"),
     (["ros", "rtf", "--master", "bad"], "--master = 'bad' is not a ROS master URI"),

@@ -97,6 +97,14 @@ def test_sweep_refuses_a_study_of_too_many_walks_before_it_starts(tmp_path) -> N
     assert list(tmp_path.iterdir()) == []
 
 
+def test_an_input_swept_twice_is_refused_as_written() -> None:
+    from astrocpg.experiments.study import check_spec
+
+    twice = (Axis("motor.coxa_delay", (2, 4)), Axis("motor.coxa_delay", (1, 2)))
+    with pytest.raises(AstrocpgError, match=re.escape("param = 'motor.coxa_delay=1,2' sweeps motor.coxa_delay again")):
+        check_spec(StudySpec(axes=twice, trials=1, duration_s=1.0, seed=1))
+
+
 def test_the_largest_grids_are_accepted() -> None:
     from astrocpg.checks import MAX_RATES, MAX_TRIALS
     from astrocpg.experiments.grid import parse_rates

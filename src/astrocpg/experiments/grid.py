@@ -289,6 +289,17 @@ def check_swept_values(axes: Sequence[Axis], base: Any) -> None:
                 raise AstrocpgError(param="param", value=shown, reason=f"is refused{where}: {e}") from None
 
 
+def check_distinct_axes(axes: Sequence[Axis]) -> None:
+    """Each input swept once: the second axis of a name is refused as written (``--param``)."""
+    names = [a.name for a in axes]
+    for i, a in enumerate(axes):
+        if a.name in names[:i]:
+            written = [b for b in axes[:i + 1] if b.name == a.name and b.text]  # the user's own --param
+            b = written[-1] if written else a
+            shown = b.text or f"{b.name}=" + ",".join(f"{x:g}" if isinstance(x, float) else str(x) for x in b.values)
+            raise AstrocpgError(param="param", value=shown, reason=f"sweeps {a.name} again: each input once")
+
+
 def check_sweep_params(param: Sequence[str] | None = None, params: str | None = None) -> None:
     """The command line's ``--param`` values against its ``--params`` set (or the default),
     before the studies are imported: the parameter set loads without numpy."""
@@ -296,4 +307,6 @@ def check_sweep_params(param: Sequence[str] | None = None, params: str | None = 
         return
     from ..cpg.params import as_params
 
-    check_swept_values([parse_swept_param(t) for t in param], as_params(params))
+    axes = [parse_swept_param(t) for t in param]
+    check_distinct_axes(axes)
+    check_swept_values(axes, as_params(params))

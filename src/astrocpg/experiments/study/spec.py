@@ -21,7 +21,8 @@ import numpy as np
 
 from ... import __version__
 from ...errors import AstrocpgError
-from ..grid import Axis, _number_or_name, check_axis_name, check_swept_values, parse_param, parse_values
+from ..grid import (Axis, _number_or_name, check_axis_name, check_distinct_axes, check_swept_values, parse_param,
+                    parse_values)
 
 __all__ = ["TIMING_COLUMNS", "WALK_COLUMNS", "WALK_TRIAL", "Axis", "StudySpec", "_number_or_name", "check_spec",
            "code_fingerprint", "params_for", "parse_param", "parse_values", "trial_seed"]
@@ -158,9 +159,7 @@ def check_spec(spec: StudySpec) -> None:
     check_count(spec.trials, "trials")
     check_duration(spec.duration_s, min_s=0.01 if spec.trial_fn == WALK_TRIAL else 0.0)  # a walk: >= one tick
     check_seed(spec.seed)
-    names = [a.name for a in spec.axes]
-    if len(set(names)) != len(names):
-        raise AstrocpgError(param="param", value=names, reason="sweep an input twice")
+    check_distinct_axes(spec.axes)
     for a in spec.axes:
         if not a.values:
             raise AstrocpgError(param="param", value=a.name, reason="has no values")
@@ -183,7 +182,7 @@ def check_spec(spec: StudySpec) -> None:
 
             parse_senses(list(a.values))
     if spec.trial_fn == WALK_TRIAL:
-        if "rate_hz" not in names:
+        if "rate_hz" not in [a.name for a in spec.axes]:
             raise AstrocpgError(param="rates", reason="are needed by a walk study")
         check_swept_values(spec.axes, params_for({}, spec.base_params))
 

@@ -429,6 +429,15 @@ def test_every_option_has_help_and_no_flag_is_abbreviated(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("module, argv", [("astrocpg.ros2.record", ["--out", "x", "--rea", "y"]),
+                                          ("astrocpg.ros2.live", ["--bridge", "--po", "1"])])
+def test_the_ros2_launchs_helpers_expand_no_abbreviated_flag(capsys, module, argv):
+    """The recorder and the live view a launch starts take their flags whole, like the CLI."""
+    with pytest.raises(SystemExit) as e:
+        importlib.import_module(module).main(argv)
+    assert e.value.code == 2 and "unrecognized arguments" in capsys.readouterr().err
+
+
 def test_the_ros2_nodes_take_what_their_launch_takes():
     """`ros2 launch --obstacle -0.3,0.2,0.1` runs `python -m astrocpg.ros2 sim --obstacle -0.3,0.2,0.1`."""
     from astrocpg.ros2.cli import node_parser

@@ -336,11 +336,11 @@ def bridge(ns: str = DEFAULT_NS, host: str = "127.0.0.1", port: int = DEFAULT_PO
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m astrocpg.ros2.live")
+    p = argparse.ArgumentParser(prog="python -m astrocpg.ros2.live", allow_abbrev=False)
     p.add_argument("--bridge", action="store_true", help="forward the ROS 2 topics of a run")
-    p.add_argument("--ns", default=DEFAULT_NS)
-    p.add_argument("--host", default="127.0.0.1")
-    p.add_argument("--port", type=int, default=DEFAULT_PORT)
+    p.add_argument("--ns", default=DEFAULT_NS, help="topic namespace")
+    p.add_argument("--host", default="127.0.0.1", help="the address the Foxglove WebSocket server binds to")
+    p.add_argument("--port", type=int, default=DEFAULT_PORT, help="its port")
     p.add_argument("--ready", default=None, help="a file written with the port once the server listens")
     a = p.parse_args(argv)
     if not a.bridge:

@@ -113,9 +113,9 @@ def record(out: str | Path, ns: str = DEFAULT_NS, ready: str | None = None) -> i
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m astrocpg.ros2.record")
-    p.add_argument("--out", required=True)
-    p.add_argument("--ns", default=DEFAULT_NS)
+    p = argparse.ArgumentParser(prog="python -m astrocpg.ros2.record", allow_abbrev=False)
+    p.add_argument("--out", required=True, help="the rosbag2 directory to write (MCAP storage)")
+    p.add_argument("--ns", default=DEFAULT_NS, help="topic namespace")
     p.add_argument("--ready", default=None, help="a file written once every subscription exists")
     a = p.parse_args(argv)
     return record(a.out, a.ns, a.ready)

@@ -64,9 +64,12 @@ def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, ski
     if case.get("obstacle"):
         from astrocpg.experiments.approach import approach
 
+        from astrocpg.cpg.senses import SensesConfig, steered
+
         on = senses != "off"
-        r = approach([case["target"]], duration_s=dur, seed=seed, senses=senses, obstacles=[case["obstacle"]],
-                     danger=on)
+        # approach steers by the bearing and leaves the heading hold out (a list naming it is refused)
+        r = approach([case["target"]], duration_s=dur, seed=seed, senses=steered(SensesConfig.parse(senses)),
+                     obstacles=[case["obstacle"]], danger=on)
         s = r.summary
         t = s["targets"][0]
         return {"case": case["name"], "senses": label or senses, "seed": seed, "reached": bool(t["reached"]),

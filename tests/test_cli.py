@@ -13,6 +13,7 @@ import importlib
 import inspect
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -151,6 +152,19 @@ STUDY_ERRORS = [
     (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "bogus"], "--objective = 'bogus' must name"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "speed@35"], "--objective = 'speed@35' must name"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--constraint", "nope"], "--constraint = 'nope' must name"),
+    # names as the docs write them, case included (the one case rule), the valid ones listed
+    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "SPEED"],
+     "--objective = 'SPEED' must name distinct ones of speed, progress, cot, support"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "Speed,cot"], "(names are case-sensitive: 'speed')"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "speed,speed"], "--objective = 'speed,speed' names "
+                                                                                "speed twice"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "speed@35"], "of the trial's rates (50 Hz)"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--constraint", "No_fall"],
+     "--constraint = 'No_fall' must name distinct ones of no_fall, three_feet, silence_5hz, let_go, or none "
+     "(names are case-sensitive: 'no_fall')"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--constraint", "None"], "(names are case-sensitive: 'none')"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--param", "motor.coxa_delay=2:8"],
+     "--param = 'motor.coxa_delay=2:8' names motor.coxa_delay again: each key once"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--storage", "nourl"], "--storage = 'nourl' must be a database"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--heading", "nan"], "--heading = nan must be a finite angle"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--sampler", "cmaes", "--objective", "speed,cot"],
@@ -162,8 +176,42 @@ STUDY_ERRORS = [
     (["tune", "--rates", "5:1:1"], "--rates = '5:1:1' expected LO:HI:STEP"),
     (["tune", "--gait", "trot"], "--gait = 'trot' is not one of"),
     (["tune"], "--param is needed"),
-    (["reproduce", "--parts", "nope"], "--parts = ['nope'] are not parts"),
+    (["reproduce", "--parts", "nope"], "--parts = 'nope' names no part 'nope' (the parts: network, fig3,"),
+    # each value once, and a list shown as typed (the item refused named in the reason)
+    (["reproduce", "--parts", "fig3,nope"], "--parts = 'fig3,nope' names no part 'nope'"),
+    (["reproduce", "--parts", "fig3,fig3"], "--parts = 'fig3,fig3' names fig3 twice"),
+    (["sweep", "--rates", "30,30"], "--rates = '30,30' names 30 Hz twice"),
+    (["sweep", "--rates", "20,20.0"], "--rates = '20,20.0' names 20 Hz twice"),
+    (["sweep", "--rates", "20,2000"], "--rates = '20,2000' names 2000, which must be a finite rate in 0..1000 Hz"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--rates", "50,50"], "--rates = '50,50' names 50 Hz twice"),
+    (["sweep", "--gait", "tripod,WAVE"], "--gait = 'tripod,WAVE' names 'WAVE', which is not one of"),
+    (["sweep", "--gait", "tripod,tripod"], "--gait = 'tripod,tripod' names tripod twice"),
+    (["sweep", "--terrain", "flat,bogus"], "--terrain = 'flat,bogus' names 'bogus', which is not a terrain"),
+    (["sweep", "--terrain", "rough:15,rough:15"], "--terrain = 'rough:15,rough:15' names rough:15 twice"),
+    (["sweep", "--param", "motor.coxa_delay=2,2"], "--param = 'motor.coxa_delay=2,2' names 2 twice"),
+    (["sweep", "--param", "motor.coxa_delay=2:10:2", "--param", "motor.coxa_delay=1,2"],
+     "--param = 'motor.coxa_delay=1,2' sweeps motor.coxa_delay again: each input once"),
+    (["sweep", "--param", "motor.coxa_delay=1:1000:1"],
+     "--param = 'motor.coxa_delay=1:1000:1' is refused (at the value 1000)"),
     (["ros", "rtf", "--master", "bad"], "--master = 'bad' is not a ROS master URI"),
+    # the caps on a study's size: processes and workers, a grid axis's values, the walks planned
+    (["sweep", "--processes", "65"], "--processes = 65 must be an integer 1..64"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--workers", "65"], "--workers = 65 must be an integer 1..64"),
+    (["faults", "--workers", "65"], "--workers = 65 must be an integer 1..64"),
+    (["reproduce", "--workers", "65"], "--workers = 65 must be an integer 1..64"),
+    (["sweep", "--rates", "0:1000:1"], "--rates = '0:1000:1' lists 1,001 rates: a grid holds at most 201"),
+    (["sweep", "--rates", "0:1e300:1e-300"], "--rates = '0:1e300:1e-300' lists more than 10^12 rates"),
+    (["sweep", "--param", "motor.coxa_delay=1:100000000:1"],
+     "--param = 'motor.coxa_delay=1:100000000:1' lists 100,000,000 values"),
+    (["tune", "--rates", "0:1000:1"], "--rates = '0:1000:1' lists 1,001 rates"),
+    (["sweep", "--trials", "100001"], "--trials = 100001 must be an integer 1..100000"),
+    (["sweep", "--trials", "100000"], "--trials = 100000 gives 700,000 walks (7 grid cells x 100,000 trials)"),
+    (["sweep", "--rates", "20", "--gait", "tripod,wave", "--trials", "50001"],
+     "--trials = 50001 gives 100,002 walks (2 grid cells x 50,001 trials)"),
+    (["sweep", "--rates", "20:50:5", "--param", "motor.coxa_delay=0:62:1", "--trials", "227"],
+     "--trials = 227 gives 100,107 walks (441 grid cells x 227 trials)"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--trials", "100000"],
+     "--trials = 100000 gives 200,000 walks (2 walks per trial x 100,000 trials)"),
 ]
 
 
@@ -190,6 +238,14 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
         (["sweep", "--trials", "0", "--out", str(tmp_path / "s")], "--trials = 0"),
         (["faults", "--seeds", "0", "--out", str(tmp_path / "f")], "--seeds = 0"),
         (["faults", "--only", "no-such-condition", "--out", str(tmp_path / "f")], "--only = 'no-such-condition'"),
+        (["sweep", "--senses", "off,bogus", "--out", str(tmp_path / "s")],
+         "--senses = 'off,bogus' names no reflex 'bogus'"),
+        (["sweep", "--senses", "on,elevator+posture+heading", "--out", str(tmp_path / "s")],
+         "--senses = 'on,elevator+posture+heading' names on twice (elevator+posture+heading is on)"),
+        # the seeds of every condition are walks: 63 conditions x 2000 seeds is over the 100,000 a study runs
+        (["faults", "--seeds", "2000", "--out", str(tmp_path / "f")], "--seeds = 2000 gives 126,000 walks"),
+        (["faults", "--seeds", "10000", "--only", "stuck", "--out", str(tmp_path / "f")],  # 12 stuck conditions and the fault-free baseline
+         "--seeds = 10000 gives 130,000 walks (13 conditions x 10,000 seeds)"),
         (["approach", "--out", str(tmp_path / "a")], "--target"),
         (["walk", "--durration", "3"], "astrocpg walk: error: unrecognized arguments: --durration 3"),
         (["ros", "cpg", "--duration", "-1"], "--duration = -1.0"),  # ros goes through the same mapping
@@ -199,6 +255,47 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
         assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], (argv, r.stderr)
         assert "Traceback" not in r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+#: What a command needs besides --duration to reach its duration check; its longest run.
+DURATION_NEEDS = {("gait",): ["--rate", "30", "--out", "OUT"], ("burst",): ["--out", "OUT"],
+                  ("approach",): ["--target", "1,0", "--out", "OUT"]}
+DURATION_CAPS = {("gait",): "3600", ("burst",): "600"}
+
+
+def _with_duration(p: argparse.ArgumentParser, path: tuple[str, ...]) -> bool:
+    for w in path:
+        p = subparsers(p)[w]
+    return any("--duration" in a.option_strings for a in p._actions)
+
+
+DURATION_PATHS = [p for p in PATHS if _with_duration(build_parser(), p)]
+
+
+@pytest.mark.parametrize("path", DURATION_PATHS, ids=" ".join)
+@pytest.mark.parametrize("value, limit", [("0.005", "0.01"), ("0.0001", "0.01"), ("1e6", None), ("-2", "0.01")])
+def test_every_duration_is_a_tick_to_the_commands_own_cap(tmp_path, capsys, path, value, limit):
+    """Under one 10 ms tick is refused by every command, in one line naming --duration, the
+    value and the limit; over the longest run too, naming the limit the command applies
+    (gait 3600 s, burst 600 s: not a day's 86400 s that its own check would not take)."""
+    assert len(DURATION_PATHS) >= 14, DURATION_PATHS
+    limit = limit or DURATION_CAPS.get(path, "86400")
+    extra = [a.replace("OUT", str(tmp_path / "out")) for a in DURATION_NEEDS.get(path, [])]
+    assert main([*path, "--duration", value, *extra]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and f"--duration = {float(value)!r}" in lines[0], lines
+    assert re.search(rf"(?<!\d)(?<!\d\.){re.escape(limit)}(?!\d)[^=]* s\b", lines[0]), (limit, lines)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_duration_caps_of_gait_and_burst_are_their_librarys():
+    from astrocpg.errors import AstrocpgError
+
+    for call, cap in ((lambda d: astrocpg.gait(30, duration_s=d), 3600), (lambda d: astrocpg.burst(duration_s=d), 600)):
+        with pytest.raises(AstrocpgError, match=f"more than the {cap} s allowed"):
+            call(cap + 1)
+        with pytest.raises(AstrocpgError, match="shorter than the 0.01 s"):
+            call(0.005)
 
 
 def test_negative_coordinates_as_the_readme_writes_them(tmp_path):
@@ -212,6 +309,35 @@ def test_negative_coordinates_as_the_readme_writes_them(tmp_path):
     assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "a" / "summary.json").read_text())
     assert [(t["x_m"], t["y_m"]) for t in s["targets"]] == [(1.0, 0.5), (-0.3, 0.8)]
+
+
+@pytest.mark.parametrize("argv, dest, value", [
+    (["tune", "--param", "motor.coxa_delay=2:6", "--heading", "-0.5"], "heading", -0.5),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--heading", "-90"], "heading", -90.0),
+    (["walk", "--obstacle", "-0.3,0.2,0.1"], "obstacle", ["-0.3,0.2,0.1"]),
+    (["walk", "--obstacle", "-.3,-2e-1,1E-1"], "obstacle", ["-.3,-2e-1,1E-1"]),
+    (["approach", "--target", "1,0", "--obstacle", "-0.3,0.2,0.1", "--out", "x"], "obstacle", ["-0.3,0.2,0.1"]),
+    (["ros", "sim", "--obstacle", "-0.3,0.2,0.1"], "obstacle", ["-0.3,0.2,0.1"]),
+    (["ros", "launch", "--obstacle", "-0.3,0.2,0.1"], "obstacles", ["-0.3,0.2,0.1"]),
+    (["ros2", "sim", "--obstacle", "-0.3,-0.2,0.1"], "obstacle", ["-0.3,-0.2,0.1"]),
+])
+def test_a_word_that_starts_with_a_minus_and_a_digit_is_a_value(argv, dest, value):
+    a = build_parser().parse_args(argv)
+    assert getattr(a, dest) == value, (argv, getattr(a, dest, None))
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["sweep", "--rates", "-5:10:5"], "--rates = '-5:10:5' names -5, which must be a finite rate"),
+    (["walk", "--fault", "-1:stuck:LM_coxa"], "--fault = '-1:stuck:LM_coxa' has time '-1'"),
+    (["walk", "--commands", "-1:rate=30"], "--commands = '-1:rate=30'"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--heading", "-inf"], "--heading = -inf must be a finite angle"),
+])
+def test_a_negative_value_is_judged_by_its_options_check(tmp_path, capsys, argv, needle):
+    """Not argparse's "expected one argument": the option's own one line, naming the value."""
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "expected one argument" not in lines[0], lines
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("argv", [
@@ -236,11 +362,127 @@ def test_help_shows_the_defaults():
                   "0:5,20:20,40:30,60:45,80:20"):
         assert shown in " ".join(walk.split()), shown
     sweep = " ".join(run("sweep", "--help").stdout.split())
-    for shown in ("(default: 20:50:5)", "trials per grid cell (default: 10)", "seconds per trial (default: 60)",
+    for shown in ("(default: 20:50:5)", "trials per grid cell, at most 100,000 walks in all (default: 10)", "seconds per trial (default: 60)",
                   "(default: results/sweep)"):
         assert shown in sweep, shown
     launch = " ".join(run("ros", "launch", "--help").stdout.split())
     assert "(default: /hexapod)" in launch and "(default: 60)" in launch
+
+
+def _parsers(p: argparse.ArgumentParser, path: tuple[str, ...] = ()) -> list[tuple[tuple[str, ...], argparse.ArgumentParser]]:
+    out = [(path, p)]
+    for name, sp in subparsers(p).items():
+        out += _parsers(sp, path + (name,))
+    return out
+
+
+def _options(p: argparse.ArgumentParser) -> list[argparse.Action]:
+    return [a for a in p._actions if a.option_strings and not isinstance(a, argparse._HelpAction)]
+
+
+def test_the_ros_commands_help_names_their_subcommands_as_typed():
+    top = build_parser()
+    helps = {a.dest: a.help for a in next(a for a in top._actions
+                                          if isinstance(a, argparse._SubParsersAction))._choices_actions}
+    for group in ("ros", "ros2"):
+        names = subparsers(subparsers(top)[group])
+        words = set(re.findall(r"[a-z0-9]+", helps[group]))
+        assert set(names) <= words, (group, helps[group], sorted(set(names) - words))
+    for group in ("ros", "ros2"):  # a launch starts the nodes named as their commands are
+        launch = next(a for a in next(a for a in subparsers(top)[group]._actions
+                                      if isinstance(a, argparse._SubParsersAction))._choices_actions
+                      if a.dest == "launch")
+        assert "cpg and sim nodes" in launch.help, launch.help
+
+
+def test_every_terrain_help_names_every_kind():
+    from astrocpg.robot.terrain import KINDS
+
+    seen = 0
+    for path, p in _parsers(build_parser()):
+        for a in _options(p):
+            if "--terrain" in a.option_strings:
+                seen += 1
+                missing = [k for k in KINDS if not re.search(rf"\b{k}(:|\b)", a.help or "")]
+                assert not missing, (" ".join(path), a.help, missing)
+                assert "bank:DEG" in a.help, (" ".join(path), a.help)
+    assert seen >= 8  # walk, sweep, tune, approach, ros sim and launch, ros2 sim and launch
+
+
+def test_every_option_has_help_and_no_flag_is_abbreviated(tmp_path, capsys):
+    """--params of ros2 included; --dur is not --duration (allow_abbrev=False in every parser,
+    the ROS 2 nodes' own too)."""
+    from astrocpg.ros2.cli import node_parser
+
+    for root in (build_parser(), node_parser()):
+        for path, p in _parsers(root):
+            assert p.allow_abbrev is False, path
+            for a in _options(p):
+                assert a.help and a.help.strip(), (" ".join(path), a.option_strings)
+    for argv, extra in ((["walk", "--dur", "3"], "--dur 3"), (["sweep", "--trial", "5"], "--trial 5"),
+                        (["ros", "launch", "--term", "flat"], "--term flat"), (["ros2", "sim", "--obst", "1,1,1"],
+                                                                             "--obst 1,1,1")):
+        with pytest.raises(SystemExit) as e:  # argparse's own error, in one line
+            main([*argv, "--out", str(tmp_path / "o")])
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert e.value.code == 2 and len(lines) == 1 and f"unrecognized arguments: {extra}" in lines[0], lines
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("module, argv", [("astrocpg.ros2.record", ["--out", "x", "--rea", "y"]),
+                                          ("astrocpg.ros2.live", ["--bridge", "--po", "1"])])
+def test_the_ros2_launchs_helpers_expand_no_abbreviated_flag(capsys, module, argv):
+    """The recorder and the live view a launch starts take their flags whole, like the CLI."""
+    with pytest.raises(SystemExit) as e:
+        importlib.import_module(module).main(argv)
+    assert e.value.code == 2 and "unrecognized arguments" in capsys.readouterr().err
+
+
+def test_the_ros2_nodes_take_what_their_launch_takes():
+    """`ros2 launch --obstacle -0.3,0.2,0.1` runs `python -m astrocpg.ros2 sim --obstacle -0.3,0.2,0.1`."""
+    from astrocpg.ros2.cli import node_parser
+
+    a = node_parser().parse_args(["ros2", "sim", "--obstacle", "-0.3,0.2,0.1", "--obstacle", "-1,-2,0.1"])
+    assert a.obstacle == ["-0.3,0.2,0.1", "-1,-2,0.1"]
+
+
+def _senses_help(path: tuple[str, ...]) -> str:
+    p = build_parser()
+    for w in path:
+        p = subparsers(p)[w]
+    return " ".join(next(a for a in p._actions if "--senses" in a.option_strings).help.split())
+
+
+@pytest.mark.parametrize("path, runs", [(("walk",), lambda c: c), (("approach",), "steered")], ids=["walk", "approach"])
+def test_the_senses_help_names_what_the_command_runs(path, runs):
+    """``on (...)`` and ``all (...)`` in --help are the reflexes the command builds: approach's
+    leave the heading hold out (it steers by the target's bearing), walk's do not."""
+    from astrocpg.cpg.senses import SensesConfig, steered
+
+    runs = steered if runs == "steered" else runs
+    text = _senses_help(path)
+    for word in ("on", "all"):
+        m = re.search(rf"\b{word} \(([a-z, ]+)\)", text)
+        if m is None:
+            assert word == "all" and path == ("walk",), text  # walk's help says "all" alone: every reflex
+            continue
+        assert tuple(m.group(1).split(", ")) == runs(SensesConfig.parse(word)).reflexes, (word, text)
+
+
+def test_approach_with_senses_on_runs_elevator_and_posture(tmp_path):
+    from astrocpg.experiments.approach import approach
+
+    r = approach(["1,0"], duration_s=0.05, senses="on")  # five ticks: what it builds, not how it walks
+    assert r.summary["senses"] == "elevator,posture"
+
+
+@pytest.mark.parametrize("senses", ["heading", "elevator,heading", "posture, heading"])
+def test_approach_refuses_a_list_that_names_heading(tmp_path, capsys, senses):
+    assert main(["approach", "--target", "1,0", "--senses", senses, "--out", str(tmp_path / "a")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and f"--senses = {senses!r} names heading, which approach leaves out" in lines[0], lines
+    assert "on runs elevator,posture, all elevator,load,posture" in lines[0]
+    assert list(tmp_path.iterdir()) == []
 
 
 #: command -> (the library function, {flag dest: keyword}) whose defaults --help shows.
@@ -404,6 +646,27 @@ def test_a_dask_cluster_without_the_extra_is_one_line(tmp_path, argv, flag):
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1, r.stderr
     assert flag in lines[0] and "pip install 'astrocpg[cluster]'" in lines[0], lines[0]
+    assert list(tmp_path.iterdir()) == [] and r.stdout == ""
+
+
+@pytest.mark.parametrize("storage, driver, needle", [
+    # postgresql:// is psycopg (SQLAlchemy 2.1's default), installed by the test extra: blocked here
+    ("postgresql://astrocpg@127.0.0.1:1/tune", "psycopg", "needs the database driver 'psycopg', which is not "
+                                                          "installed: pip install 'psycopg[binary]'"),
+    ("postgresql+psycopg2://astrocpg@127.0.0.1:1/tune", "psycopg2", "pip install psycopg2-binary"),
+    ("mysql+pymysql://astrocpg@127.0.0.1:1/tune", "pymysql", "needs the database driver 'pymysql'"),
+])
+def test_a_database_without_its_driver_is_one_line_with_the_pip_command(tmp_path, storage, driver, needle):
+    """Not SQLAlchemy's "Failed to import DB access module", nor a connection attempt."""
+    pytest.importorskip("optuna")
+    argv = ["tune", "--param", "motor.coxa_delay=2:6", "--trials", "1", "--storage", storage,
+            "--out", str(tmp_path / "out")]
+    code = BLOCKED.format(mod=driver, argv=argv)  # (as if not installed, whether it is or not)
+    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, env=ENV,
+                       timeout=120)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1, r.stderr
+    assert f"--storage = {storage!r}" in lines[0] and needle in lines[0], lines[0]
     assert list(tmp_path.iterdir()) == [] and r.stdout == ""
 
 

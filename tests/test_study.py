@@ -74,6 +74,45 @@ def test_parse_values() -> None:
         parse_param("novalue")
 
 
+@pytest.mark.parametrize("text, what, words", [
+    ("1:200000:1", "x", "lists 200,000 values: a grid axis holds at most 100,000"),
+    ("0:" + str(10**30) + ":1", "x", "lists more than 10^12 values"),   # not listed first (nor len(range))
+    ("0:1e300:1e-300", "x", "lists more than 10^12 values"),            # HI-LO over STEP is inf
+    ("-1e308:1e308:1", "x", "lists more than 10^12 values"),
+    ("0:1000:1", "rates", "lists 1,001 rates: a grid holds at most 201"),
+])
+def test_a_range_of_too_many_values_is_refused_before_it_is_listed(text, what, words) -> None:
+    with pytest.raises(AstrocpgError, match=re.escape(words)):
+        parse_values(text, what)
+    if what != "rates":  # a swept key says the same, naming the whole --param
+        with pytest.raises(AstrocpgError, match=re.escape(f"param = 'motor.coxa_delay={text}' {words}")):
+            parse_param(f"motor.coxa_delay={text}")
+
+
+def test_sweep_refuses_a_study_of_too_many_walks_before_it_starts(tmp_path) -> None:
+    from astrocpg.experiments.sweep import sweep
+
+    with pytest.raises(AstrocpgError, match=re.escape("trials = 50001 gives 100,002 walks (2 grid cells")):
+        sweep(rates=[20, 30], trials=50_001, duration_s=1.0, out=tmp_path / "s")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_input_swept_twice_is_refused_as_written() -> None:
+    from astrocpg.experiments.study import check_spec
+
+    twice = (Axis("motor.coxa_delay", (2, 4)), Axis("motor.coxa_delay", (1, 2)))
+    with pytest.raises(AstrocpgError, match=re.escape("param = 'motor.coxa_delay=1,2' sweeps motor.coxa_delay again")):
+        check_spec(StudySpec(axes=twice, trials=1, duration_s=1.0, seed=1))
+
+
+def test_the_largest_grids_are_accepted() -> None:
+    from astrocpg.checks import MAX_RATES, MAX_TRIALS
+    from astrocpg.experiments.grid import parse_rates
+
+    assert len(parse_rates("0:1000:5")) == MAX_RATES
+    assert len(parse_values(f"1:{MAX_TRIALS}:1", "x")) == MAX_TRIALS
+
+
 @pytest.mark.parametrize("argv, words", [
     (["--param", "motor.nosuch=1:2:1"], "motor.nosuch"),
     (["--param", "nosuch=1:2:1"], "is not a parameter of the set"),
@@ -444,5 +483,9 @@ def test_a_refused_param_is_shown_as_swept_not_as_its_first_value(tmp_path):
     with pytest.raises(AstrocpgError) as e:
         sweep(rates=[30.0], trials=1, duration_s=1.0, param=["motor.nothing=1:2:1"], processes=1, progress=False,
               out=tmp_path / "s")
-    assert e.value.param == "param" and "motor.nothing=1,2" in str(e.value) and "unknown parameter" in str(e.value)
+    assert e.value.param == "param" and "'motor.nothing=1:2:1'" in str(e.value) and "unknown parameter" in str(e.value)
     assert not (tmp_path / "s").exists()
+    with pytest.raises(AstrocpgError) as e:  # an Axis built in Python has no text: its values are shown
+        sweep(rates=[30.0], trials=1, duration_s=1.0, param=[Axis("motor.nothing", (1, 2))], processes=1,
+              progress=False, out=tmp_path / "s")
+    assert "'motor.nothing=1,2'" in str(e.value)

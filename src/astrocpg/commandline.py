@@ -5,9 +5,10 @@
 `astrocpg.errors`) holds the conventions they share, so that building the parser imports
 no numpy, numba, MuJoCo or matplotlib:
 
-- `Parser`: defaults shown in ``--help``; a negative number or coordinate pair
-  (``--target -0.3,0.8``) is a value, not an unknown flag; an error is one line.
-- `rate`, `seconds`, `seed`, `count`: argument types that apply the library's own checks
+- `Parser`: defaults shown in ``--help``; a word that starts with a minus and a digit
+  (``--heading -0.5``, ``--target -0.3,0.8``, ``--obstacle -0.3,0.2,0.1``) is a value, not
+  an unknown flag; an abbreviated flag is an unknown one; an error is one line.
+- `rate`, `seconds` (`duration`), `seed`, `count`: argument types that apply the library's own checks
   (`astrocpg.checks`) while parsing, so a bad value is refused before any heavy import
   (the library checks again: the same function, one rule); `validated` does the same for
   specs (terrain, schedule, commands, faults) with the library's own parser.
@@ -24,15 +25,15 @@ import re
 import sys
 from typing import Any, Callable, NoReturn, Sequence
 
-from .checks import check_count, check_duration, check_rate, check_seed
+from .checks import MAX_DURATION_S, MIN_DURATION_S, check_count, check_duration, check_rate, check_seed
 from .errors import AstrocpgError
 
 #: Library parameter names carry their unit; the flags do not (``duration_s`` -> ``--duration``).
 UNIT_SUFFIXES = ("_s", "_hz", "_m", "_ms")
-#: A number or a comma-separated tuple of numbers that starts with a minus: a value
-#: (``-5``, ``-0.3,0.8``, ``-1e-3``), never a flag.
-_NUMBER = r"\d+(?:\.\d*)?(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?"
-NEGATIVE_VALUE = re.compile(rf"^-(?:{_NUMBER})(?:,\s*-?(?:{_NUMBER}))*$")
+#: A word that starts with a minus and a digit (``-5``, ``-0.3,0.8``, ``-.5``, ``-1e-3``,
+#: ``-5:10:5``, ``-1:stuck:LM_coxa``), or a negative infinity or NaN: a value, never a flag
+#: (no flag starts so), which the option's own check then judges.
+NEGATIVE_VALUE = re.compile(r"^-(?:\.?\d|(?:inf|infinity|nan)$)", re.IGNORECASE)
 
 Command = Callable[[argparse.Namespace], "int | None"]
 
@@ -57,6 +58,9 @@ class Parser(argparse.ArgumentParser):
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         kwargs.setdefault("formatter_class", HelpFormatter)
+        # an abbreviated flag (--dur for --duration) is an unknown one, not silently expanded:
+        # a new flag would change what an old abbreviation means
+        kwargs.setdefault("allow_abbrev", False)
         super().__init__(*args, **kwargs)
         # argparse takes "-0.3,0.8" for a flag; the README writes `--target -0.3,0.8`.
         self._negative_number_matcher = NEGATIVE_VALUE
@@ -106,15 +110,21 @@ def checked(convert: Callable[[str], Any], check: Callable[..., Any], **kw: Any)
     return parse
 
 
-#: A Poisson rate in Hz; a run's length in seconds; a seed (`astrocpg.checks`).
+def duration(max_s: float = MAX_DURATION_S) -> Callable[[str], float]:
+    """A run's length in seconds, one tick (`MIN_DURATION_S`) to ``max_s``: the limits of the
+    command's own check, so that the one line names the limit the command applies."""
+    return checked(float, check_duration, min_s=MIN_DURATION_S, max_s=max_s)
+
+
+#: A Poisson rate in Hz; a run's length in seconds (a tick to a day); a seed (`astrocpg.checks`).
 rate = checked(float, check_rate)
-seconds = checked(float, check_duration)
+seconds = duration()
 seed = checked(int, check_seed)
 
 
-def count(param: str) -> Callable[[str], int]:
-    """A whole number >= 1 for the library parameter ``param`` (trials, seeds, workers)."""
-    return checked(int, check_count, param=param)
+def count(param: str, hi: int | None = None) -> Callable[[str], int]:
+    """A whole number in 1..``hi`` for the library parameter ``param`` (trials, seeds, workers)."""
+    return checked(int, check_count, param=param, hi=hi)
 
 
 def _resolve(target: str) -> Callable[..., Any]:

@@ -13,10 +13,16 @@ FIG5_SCHEDULE = "0:5,20:20,40:30,60:45,80:20"
 FIG5_DURATION_S = 100.0
 #: The paper's Fig. 3 protocol on one bursting neuron: 5, 40 and 5 Hz over this many seconds.
 FIG3_DURATION_S = 4.0
+#: The terrains every --terrain takes (`astrocpg.robot.terrain.Terrain.parse`; docs/terrain.md).
+TERRAIN_FORMS = "flat, rough:H_MM, slope:DEG, bank:DEG or steps:H_MM"
 #: Gaits a command may select; ``auto`` picks one from the drive rate.
 GAIT_CHOICES: tuple[str, ...] = ("tripod", "tetrapod", "wave", "auto")
-#: `astrocpg gait`: two gait cycles at 20 Hz plus the start-up.
+#: `astrocpg gait`: two gait cycles at 20 Hz plus the start-up; the longest run (its probes
+#: of 32 spike trains take about 1 GB per hour of 1 ms steps).
 GAIT_DURATION_S = 3.0
+GAIT_MAX_DURATION_S = 3600.0
+#: `astrocpg burst`: the longest run (the Fig. 3 protocol, its last rate held for the rest).
+BURST_MAX_DURATION_S = 600.0
 #: `astrocpg approach`: a target counts as reached within this distance (m); the run's length.
 APPROACH_RADIUS_M = 0.15
 APPROACH_DURATION_S = 120.0

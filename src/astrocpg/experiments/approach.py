@@ -33,7 +33,7 @@ from ..cpg.params import TICK_S, CpgParams
 from ..cpg.sensing import TargetSensor, sensing_params
 from ..defaults import APPROACH_DURATION_S, APPROACH_RADIUS_M
 from ..errors import AstrocpgError
-from ..cpg.senses import ON, REFLEXES, DangerSensor, SensesConfig, senses_params
+from ..cpg.senses import DangerSensor, SensesConfig, parse_steered, senses_params, steered
 from ..loop import ClosedLoop, TargetInput, WalkLog, WalkRecorder, walk_log
 from ..loop.senses import DangerInput, SenseInput
 from ..robot.physics import Obstacle, parse_obstacles
@@ -121,11 +121,7 @@ def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFA
     which drives the robot away while the target draws it on, in the same network
     (``danger=False``: the obstacles stand there unseen, for a comparison).
     """
-    sense_cfg = SensesConfig.parse(senses)
-    if "heading" in sense_cfg and sense_cfg.reflexes not in (ON, REFLEXES):  # named, not implied by on / all
-        raise AstrocpgError(param="senses", value=senses,
-                            reason="names the heading hold, which approach leaves out: it steers by the target's "
-                                   "bearing, the heading to hold (on and all run without it)")
+    sense_cfg = parse_steered(senses)  # a list that names the heading hold is refused (steered)
     obs = parse_obstacles(obstacles)
     if isinstance(targets, str) or not isinstance(targets, (list, tuple)) or len(targets) == 0:
         raise AstrocpgError(param="target", value=targets, reason="needs at least one X,Y target")
@@ -193,11 +189,9 @@ def run_approach(targets: list[tuple[float, float]], radius_m: float, duration_s
     measure -> sense -> command -> CPG tick -> decode -> physics 10 ms; with obstacles, the
     danger loop beside it; with senses, the body's senses too."""
     n = int(round(duration_s / TICK_S))
-    cfg = senses or SensesConfig()
     # the target sensor steers by the bearing, which is the heading to hold: the heading
-    # reflex would hold the old one against it (docs/senses.md: 2 of 10 seeds reached the
-    # target beyond an obstacle with it, 10 of 10 without), so it stays out of this loop
-    cfg = SensesConfig(tuple(r for r in cfg.reflexes if r != "heading"))
+    # reflex would hold the old one against it, so it stays out of this loop (steered)
+    cfg = steered(senses or SensesConfig())
     seen = bool(obstacles) and danger
     ctl = GaitController(params, seed=seed, senses=cfg, danger=seen)
     hx = Hexapod(terrain=terrain, terrain_seed=seed, obstacles=obstacles)

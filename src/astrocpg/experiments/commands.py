@@ -12,18 +12,24 @@ from __future__ import annotations
 
 import argparse
 
-from ..commandline import count, lazy, rate, seconds, seed, validated
+from ..checks import MAX_TRIALS, MAX_WORKERS, MIN_DURATION_S
+from ..commandline import count, duration, lazy, rate, seconds, seed, validated
 from ..defaults import (
-    APPROACH_DURATION_S, APPROACH_RADIUS_M, FIG3_DURATION_S, FIG5_DURATION_S, FIG5_SCHEDULE, GAIT_CHOICES, GAIT_DURATION_S,
-    SWEEP_RATES, FAULT_TABLE_DURATION_S, FAULT_TABLE_RATE_HZ, FAULT_TABLE_SEEDS, FAULT_TABLE_WORKERS,
+    APPROACH_DURATION_S, APPROACH_RADIUS_M, BURST_MAX_DURATION_S, FIG3_DURATION_S, FIG5_DURATION_S, FIG5_SCHEDULE,
+    GAIT_CHOICES, GAIT_DURATION_S, GAIT_MAX_DURATION_S, SWEEP_RATES, FAULT_TABLE_DURATION_S, FAULT_TABLE_RATE_HZ,
+    FAULT_TABLE_SEEDS, FAULT_TABLE_WORKERS, TERRAIN_FORMS,
 )
 
 Subparsers = argparse._SubParsersAction
 
 PARAMS_HELP = "a parameter set: a TOML file or a shipped version (default: the package's)"
-TERRAIN_HELP = "the ground: flat, rough:H_MM, slope:DEG, bank:DEG or steps:H_MM (docs/terrain.md)"
+TERRAIN_HELP = f"the ground: {TERRAIN_FORMS} (docs/terrain.md)"
 SENSES_HELP = ("the body's senses and reflexes on the chip: off (default: the paper's network), on (elevator, "
                "posture, heading), all, or a list such as elevator,heading (docs/senses.md)")
+#: `approach` leaves the heading hold out (it steers by the target's bearing: cpg.senses.steered).
+APPROACH_SENSES_HELP = ("the body's senses and reflexes on the chip: off (default: the paper's network), on "
+                        "(elevator, posture), all (elevator, load, posture), or a list such as elevator,load; "
+                        "never heading: approach steers by the target's bearing (docs/senses.md)")
 #: Specs checked while parsing by the library's own parsers (which import numpy, not the simulators).
 TERRAIN = validated("astrocpg.robot.terrain:Terrain.parse")
 SCHEDULE = validated("astrocpg.cpg.schedule:RateSchedule.parse")
@@ -38,10 +44,13 @@ GAIT = validated("astrocpg.cpg.commands:check_gait")
 TERRAINS = validated("astrocpg.experiments.grid:parse_terrains")
 SENSES_AXIS = validated("astrocpg.experiments.grid:parse_senses")
 SENSES_ONE = validated("astrocpg.cpg.senses:SensesConfig.parse")
+STEERED_SENSES = validated("astrocpg.cpg.senses:parse_steered")
 SWEPT_PARAM = validated("astrocpg.experiments.grid:parse_swept_param", append=True)
 #: At most one place for the trials (checked before the command's module is imported).
 PLACEMENT = ("astrocpg.experiments.grid:check_placement", ("processes", "workers", "scheduler"))
 SWEPT_VALUES = ("astrocpg.experiments.grid:check_sweep_params", ("param", "params"))
+#: At most `MAX_TRIALS` walks in a sweep: its grid's cells times its trials.
+SWEEP_SIZE = ("astrocpg.experiments.grid:check_sweep_size", ("rates", "trials", "param", "terrain", "gait", "senses"))
 
 
 def emulate(sub: Subparsers) -> None:
@@ -69,8 +78,9 @@ def network(sub: Subparsers) -> None:
 def burst(sub: Subparsers) -> None:
     p = sub.add_parser("burst", help="the paper's Fig. 3 protocol on one bursting neuron (plot and summary.json)")
     p.add_argument("--seed", type=seed, default=0, help="Poisson input seed")
-    p.add_argument("--duration", type=seconds, default=FIG3_DURATION_S,
-                   help="seconds (the figure's protocol; longer holds the final 5 Hz, up to 600 s)")
+    p.add_argument("--duration", type=duration(BURST_MAX_DURATION_S), default=FIG3_DURATION_S,
+                   help="seconds (the figure's protocol; longer holds the final 5 Hz), "
+                        f"{MIN_DURATION_S:g}..{BURST_MAX_DURATION_S:g}")
     p.add_argument("--params", metavar="FILE", action=PARAMS, help=PARAMS_HELP)
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=lazy("astrocpg.experiments.burst:_cmd"))
@@ -79,8 +89,9 @@ def burst(sub: Subparsers) -> None:
 def gait(sub: Subparsers) -> None:
     p = sub.add_parser("gait", help="the whole CPG under a constant input rate (raster and summary.json)")
     p.add_argument("--rate", type=rate, required=True, help="sensory Poisson rate, Hz (0..1000)")
-    p.add_argument("--duration", type=seconds, default=GAIT_DURATION_S,
-                   help="seconds (default: %(default)s, two gait cycles at 20 Hz plus start-up)")
+    p.add_argument("--duration", type=duration(GAIT_MAX_DURATION_S), default=GAIT_DURATION_S,
+                   help=f"seconds, {MIN_DURATION_S:g}..{GAIT_MAX_DURATION_S:g} "
+                        "(default: %(default)s, two gait cycles at 20 Hz plus start-up)")
     p.add_argument("--seed", type=seed, default=0, help="Poisson input seed")
     p.add_argument("--params", metavar="FILE", action=PARAMS, help=PARAMS_HELP)
     p.add_argument("--out", required=True, help="output folder")
@@ -122,25 +133,29 @@ def sweep(sub: Subparsers) -> None:
                    help="sweep a parameter of the set (dotted key, e.g. motor.coxa_delay=2:10:2, or KEY=a,b,c); "
                         "repeatable, crossed as a grid")
     p.add_argument("--rates", default=SWEEP_RATES, action=RATES, help="input rates, Hz: LO:HI:STEP or r1,r2,...")
-    p.add_argument("--trials", type=count("trials"), default=10, help="trials per grid cell")
+    p.add_argument("--trials", type=count("trials", MAX_TRIALS), default=10,
+                   help=f"trials per grid cell, at most {MAX_TRIALS:,} walks in all")
     p.add_argument("--duration", type=seconds, default=60.0, help="seconds per trial")
     p.add_argument("--seed", type=seed, default=1, help="the study's seed; trial i: SeedSequence(seed).spawn(n)[i]")
     p.add_argument("--params", metavar="FILE", action=PARAMS,
                    help="the base parameter set: a TOML file or a shipped version (default: the package's)")
     # at most one of the three (checked by the library: one line, not argparse's usage)
-    p.add_argument("--processes", type=count("processes"), help="local processes (default: one per core)")
-    p.add_argument("--workers", type=count("workers"), help="run on a local Dask cluster of N workers")
+    p.add_argument("--processes", type=count("processes", MAX_WORKERS),
+                   help=f"local processes, at most {MAX_WORKERS} (default: one per core)")
+    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
+                   help=f"run on a local Dask cluster of N workers (at most {MAX_WORKERS})")
     p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--terrain", action=TERRAINS,
-                   help="terrain(s) to cross with the grid, e.g. flat,rough:15 (default: flat)")
+                   help=f"terrain(s) to cross with the grid, e.g. flat,rough:15, each {TERRAIN_FORMS} "
+                        "(default: flat)")
     p.add_argument("--gait", action=GAITS, help="gait(s) to cross with the grid, e.g. tripod,tetrapod,wave (the multi-gait CPG; "
                                   "default: the paper's network)")
     p.add_argument("--senses", action=SENSES_AXIS,
                    help="senses to cross with the grid, e.g. off,on (a reflex list joined by +: elevator+heading; "
                         "default: off; docs/senses.md)")
     p.add_argument("--out", default="results/sweep", help="output folder")
-    p.set_defaults(func=lazy("astrocpg.experiments.sweep:_main", checks=[PLACEMENT, SWEPT_VALUES]))
+    p.set_defaults(func=lazy("astrocpg.experiments.sweep:_main", checks=[PLACEMENT, SWEPT_VALUES, SWEEP_SIZE]))
 
 
 def tune(sub: Subparsers) -> None:
@@ -154,10 +169,12 @@ def tune(sub: Subparsers) -> None:
                         "(e.g. cot@35); several give a Pareto front")
     p.add_argument("--constraint", default="no_fall,three_feet,silence_5hz,let_go",
                    help="constraints every trial must meet (of no_fall, three_feet, silence_5hz, let_go), or none")
-    p.add_argument("--trials", type=count("trials"), default=40, help="trials in the study, in all")
+    p.add_argument("--trials", type=count("trials", MAX_TRIALS), default=40,
+                   help=f"trials in the study, in all (their walks: at most {MAX_TRIALS:,})")
     p.add_argument("--rates", default="50", action=RATES, help="input rates of each trial's walks, Hz")
     p.add_argument("--terrain", action=TERRAINS,
-                   help="terrain(s) of each trial's walks, e.g. flat,rough:15 (default: flat)")
+                   help=f"terrain(s) of each trial's walks, e.g. flat,rough:15, each {TERRAIN_FORMS} "
+                        "(default: flat)")
     p.add_argument("--gait", action=GAITS, help="gait(s) of each trial's walks (the multi-gait CPG; default: the paper's network)")
     p.add_argument("--seeds", type=count("seeds"), default=2, help="walks per rate, terrain and gait in a trial")
     p.add_argument("--duration", type=seconds, default=20.0, help="seconds per walk")
@@ -174,8 +191,10 @@ def tune(sub: Subparsers) -> None:
                                      "(default: sqlite:///OUT/tune.db)")
     p.add_argument("--study-name", default="astrocpg-tune", help="the study's name in the storage")
     # at most one of the three (checked by the library: one line, not argparse's usage)
-    p.add_argument("--processes", type=count("processes"), help="local processes (default: one per core)")
-    p.add_argument("--workers", type=count("workers"), help="run on a local Dask cluster of N workers")
+    p.add_argument("--processes", type=count("processes", MAX_WORKERS),
+                   help=f"local processes, at most {MAX_WORKERS} (default: one per core)")
+    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
+                   help=f"run on a local Dask cluster of N workers (at most {MAX_WORKERS})")
     p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", default="results/tune", help="output folder")
@@ -196,7 +215,7 @@ def approach(sub: Subparsers) -> None:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--video", action="store_true", help="also render video.mp4 offscreen")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--senses", default="off", help=SENSES_HELP)
+    p.add_argument("--senses", default="off", action=STEERED_SENSES, help=APPROACH_SENSES_HELP)
     p.add_argument("--obstacle", action="append", metavar="X,Y,R",
                    help="a cylinder at (X, Y) with radius R in m (repeatable); the danger loop drives the robot "
                         "away from it while the target draws it on")
@@ -206,10 +225,12 @@ def approach(sub: Subparsers) -> None:
 def faults(sub: Subparsers) -> None:
     p = sub.add_parser("faults", help="the fault table of docs/reliability.md: every fault kind on every leg or "
                                       "joint class, over seeds (faults.json, faults.md)")
-    p.add_argument("--seeds", type=count("seeds"), default=FAULT_TABLE_SEEDS, help="seeds 1..N per condition")
+    p.add_argument("--seeds", type=count("seeds", MAX_TRIALS), default=FAULT_TABLE_SEEDS,
+                   help=f"seeds 1..N per condition, at most {MAX_TRIALS:,} walks in all")
     p.add_argument("--rate", type=rate, default=FAULT_TABLE_RATE_HZ, help="sensory Poisson rate, Hz")
     p.add_argument("--duration", type=seconds, default=FAULT_TABLE_DURATION_S, help="seconds per walk")
-    p.add_argument("--workers", type=count("workers"), default=FAULT_TABLE_WORKERS, help="worker processes")
+    p.add_argument("--workers", type=count("workers", MAX_WORKERS), default=FAULT_TABLE_WORKERS,
+                   help=f"worker processes (at most {MAX_WORKERS})")
     p.add_argument("--only", help="only the conditions whose label contains this")
     p.add_argument("--out", default="results/faults", help="output folder")
     p.set_defaults(func=lazy("astrocpg.experiments.faults:_cmd"))
@@ -220,7 +241,8 @@ def reproduce(sub: Subparsers) -> None:
                                          "(exit status 1 when a claim fails)")
     p.add_argument("--out", required=True, help="output folder (reused parts are kept in OUT/parts)")
     p.add_argument("--quick", action="store_true", help="fewer seeds and trials (about 1-2 min on 2 cores)")
-    p.add_argument("--workers", type=count("workers"), help="run Fig. 6's trials on a local Dask cluster of N workers")
+    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
+                   help=f"run Fig. 6's trials on a local Dask cluster of N workers (at most {MAX_WORKERS})")
     p.add_argument("--scheduler", help="run Fig. 6's trials on an existing Dask cluster, tcp://HOST:PORT")
     p.add_argument("--params", metavar="FILE", action=PARAMS, help=PARAMS_HELP)
     p.add_argument("--parts", help="only these parts, comma-separated (network, fig3, fig4, fig5, fig6, fig7, gaits, "

@@ -23,9 +23,10 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..anatomy import LEG_JOINTS, LEGS, MOTOR_KINDS
-from ..checks import check_count, check_duration, check_rate
+from ..checks import MAX_WORKERS, check_count, check_duration, check_rate
 from ..defaults import FAULT_TABLE_DURATION_S, FAULT_TABLE_RATE_HZ, FAULT_TABLE_WORKERS
 from ..faults import Fault, FaultSchedule
+from .grid import check_planned
 from ..loop import WalkLog
 from ..measures import FAULT_SETTLE_S as SETTLE_S, body_frame_speed, feet_down, support_force_N, window_x_speed
 from .outdir import OutputError, json_safe, prepare_outdir
@@ -314,7 +315,7 @@ def per_target_markdown(rows: list[dict[str, Any]]) -> str:
 def _cmd(a: argparse.Namespace) -> int:
     """`astrocpg faults`: the table, every argument checked before a walk starts."""
     seeds = check_count(a.seeds, "seeds", who="faults")
-    workers = check_count(a.workers, "workers", who="faults")
+    workers = check_count(a.workers, "workers", 1, MAX_WORKERS, who="faults")
     rate = check_rate(a.rate, who="faults")
     duration = check_duration(a.duration, who="faults")
     if a.only is not None and not any(a.only in c.label for c in conditions()):
@@ -323,6 +324,7 @@ def _cmd(a: argparse.Namespace) -> int:
         raise AstrocpgError(param="only", value=a.only, who="faults",
                             reason="matches no condition's label (e.g. stuck, LM, dropout)")
     chosen = chosen_conditions(a.only)
+    check_planned(len(chosen), seeds, "conditions", param="seeds")
     # every walk must outlast its fault (a dropout: its end) by the settling time it is measured after
     last = max((f.time_s if math.isinf(f.end_s) else f.end_s
                 for c in chosen for f in FaultSchedule(list(c.specs)).faults), default=0.0)

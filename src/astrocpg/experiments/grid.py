@@ -10,10 +10,10 @@ sweep and the tune use these same functions: one rule each.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Sequence
 
-from ..checks import check_rate
+from ..checks import MAX_RATES, MAX_TRIALS, MAX_WORKERS, check_rate
 from ..errors import AstrocpgError
 
 #: The inputs of a study that are not dotted keys of the parameter set.
@@ -26,10 +26,37 @@ class Axis:
 
     name: str
     values: tuple[Any, ...]
+    #: The spec as the user wrote it (``motor.coxa_delay=2:10:2``), for error messages.
+    text: str | None = field(default=None, compare=False, repr=False)
+
+
+class TooManyValues(AstrocpgError):
+    """A grid axis that lists more values than a study could run (`MAX_TRIALS`)."""
+
+
+class RepeatedValue(AstrocpgError):
+    """A grid axis that lists a value twice (its cells would run the same walks twice)."""
+
+
+def _check_distinct(values: Sequence[Any], param: str, text: Any, unit: str = "",
+                    written: Sequence[str] | None = None) -> None:
+    """No value twice (``30,30``; ``20,20.0``), refused naming the first repeated one (and,
+    when ``written`` differs from the value, how it was written: ``elevator+posture+heading is on``)."""
+    seen: dict[Any, int] = {}
+    for i, v in enumerate(values):
+        if v in seen:
+            shown = f"{v:g}" if isinstance(v, float) else str(v)
+            also = [w for w in (written[seen[v]], written[i]) if w != shown] if written is not None else []
+            note = f" ({' and '.join(also)} {'is' if len(also) == 1 else 'are'} {shown})" if also else ""
+            raise RepeatedValue(param=param, value=text, reason=f"names {shown}{unit} twice{note}: each value once")
+        seen[v] = i
 
 
 def parse_values(text: str, what: str) -> tuple[Any, ...]:
-    """``LO:HI:STEP`` (HI included; integers stay integers), or ``a,b,c`` (numbers or names)."""
+    """``LO:HI:STEP`` (HI included; integers stay integers), or ``a,b,c`` (numbers or names).
+
+    A range of more than `MAX_TRIALS` values is refused before it is listed (``0:1e9:1e-9``
+    would not fit in memory), as no study could run one walk per value."""
     text = text.strip()
     try:
         if ":" in text:
@@ -40,19 +67,39 @@ def parse_values(text: str, what: str) -> tuple[Any, ...]:
                 lo, hi, st = (int(p) for p in parts)
                 if st <= 0 or hi < lo:
                     raise ValueError
+                _check_grid_length((hi - lo) // st + 1, what, text)  # (len(range) overflows past 2**63)
                 return tuple(range(lo, hi + 1, st))
             a, b, s = (float(p) for p in parts)
             if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(s)) or s <= 0 or b < a:
                 raise ValueError
-            n = int(math.floor((b - a) / s + 1e-9)) + 1
+            span = (b - a) / s  # inf when HI - LO overflows a float: more values than any grid
+            n = int(math.floor(span + 1e-9)) + 1 if math.isfinite(span) else None
+            _check_grid_length(n, what, text)
+            assert n is not None
             return tuple(float(round(a + k * s, 9)) for k in range(n))
         items = [x.strip() for x in text.split(",")]
         if not items or any(not x for x in items):
             raise ValueError
-        return tuple(_number_or_name(x) for x in items)
+        out = tuple(_number_or_name(x) for x in items)
+        _check_distinct(out, what, text, " Hz" if what == "rates" else "")
+        return out
+    except (TooManyValues, RepeatedValue):
+        raise
     except ValueError:
         raise AstrocpgError(param=what, value=text,
                             reason="expected LO:HI:STEP (HI >= LO, STEP > 0) or a list a,b,...") from None
+
+
+def _check_grid_length(n: int | None, what: str, text: Any) -> None:
+    """At most `MAX_RATES` rates, or `MAX_TRIALS` values of any other axis (``n`` None: too
+    many to count)."""
+    many = "more than 10^12" if n is None or n > 10**12 else f"{n:,}"
+    if what == "rates" and (n is None or n > MAX_RATES):
+        raise TooManyValues(param=what, value=text, reason=f"lists {many} rates: a grid holds at most {MAX_RATES} "
+                                                           "(every 5 Hz over 0..1000 Hz)")
+    if n is None or n > MAX_TRIALS:
+        raise TooManyValues(param=what, value=text,
+                            reason=f"lists {many} values: a grid axis holds at most {MAX_TRIALS:,}")
 
 
 def _is_int(s: str) -> bool:
@@ -82,7 +129,9 @@ def parse_param(text: str) -> Axis:
     if not sep or not key:
         raise AstrocpgError(param="param", value=text, reason="expected KEY=LO:HI:STEP, e.g. motor.coxa_delay=2:10:2")
     try:
-        return Axis(key, parse_values(values, "param"))
+        return Axis(key, parse_values(values, "param"), text=text)
+    except (TooManyValues, RepeatedValue) as e:
+        raise type(e)(param="param", value=text, reason=e.reason) from None
     except AstrocpgError:
         raise AstrocpgError(param="param", value=text,
                             reason="expected KEY=LO:HI:STEP (HI >= LO, STEP > 0) or KEY=a,b,...") from None
@@ -107,10 +156,19 @@ def parse_rates(text: str | list[float] | tuple[float, ...]) -> list[float]:
     values: Sequence[Any] = list(text) if isinstance(text, (list, tuple)) else parse_values(str(text), "rates")
     if not values:
         raise AstrocpgError(param="rates", value=text, reason="names no rate")
+    _check_grid_length(len(values), "rates", text)
     for v in values:
         if isinstance(v, str):
             raise AstrocpgError(param="rates", value=text, reason="must be numbers of Hz")
-    return [check_rate(r, "rates") for r in values]
+    rates = []
+    for r in values:
+        try:
+            rates.append(check_rate(r, "rates"))
+        except AstrocpgError as e:  # the list as written, naming the rate that is refused
+            shown = f"{r:g}" if isinstance(r, float) else str(r)
+            raise AstrocpgError(param="rates", value=text, reason=f"names {shown}, which {e.reason}") from None
+    _check_distinct(rates, "rates", text, " Hz")
+    return rates
 
 
 def _list_items(text: str | Sequence[str], param: str, what: str) -> list[str]:
@@ -121,14 +179,30 @@ def _list_items(text: str | Sequence[str], param: str, what: str) -> list[str]:
     return items
 
 
+def _each(items: list[str], parse: Any, param: str, text: Any) -> tuple[str, ...]:
+    """Each item through its own parser; a refusal shows the list as written (``tripod,WAVE``)
+    and names the item, and an item given twice (as written or canonically) is refused."""
+    out = []
+    for t in items:
+        try:
+            out.append(parse(t))
+        except AstrocpgError as e:
+            if len(items) == 1 or e.reason is None:
+                raise
+            said = repr(t) in e.reason  # ("names no reflex 'bogus'"): the reason names the item already
+            raise AstrocpgError(param=param, value=text,
+                                reason=e.reason if said else f"names {t!r}, which {e.reason}") from None
+    _check_distinct(out, param, text, written=items)
+    return tuple(out)
+
+
 def parse_gaits(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
     """``"tripod,wave"`` (or a list) -> checked gait names; None = the paper's network, no gait column."""
     if text is None:
         return None
     from ..cpg.commands import check_gait
 
-    items = _list_items(text, "gait", "gait")
-    return tuple(check_gait(t) for t in items)
+    return _each(_list_items(text, "gait", "gait"), check_gait, "gait", text)
 
 
 def parse_terrains(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
@@ -137,8 +211,7 @@ def parse_terrains(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
         return None
     from ..robot.terrain import Terrain
 
-    items = _list_items(text, "terrain", "terrain")
-    return tuple(str(Terrain.parse(t)) for t in items)
+    return _each(_list_items(text, "terrain", "terrain"), lambda t: str(Terrain.parse(t)), "terrain", text)
 
 
 def parse_senses(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
@@ -150,9 +223,7 @@ def parse_senses(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
     from ..cpg.senses import SensesConfig
 
     items = _list_items(text, "senses", "senses (off, on, all or e.g. elevator+heading)")
-    out = tuple(str(SensesConfig.parse(t.replace("+", ","))).replace(",", "+") for t in items)
-    if len(set(out)) != len(out):
-        raise AstrocpgError(param="senses", value=text, reason="names the same senses twice")
+    out = _each(items, lambda t: str(SensesConfig.parse(t.replace("+", ","))).replace(",", "+"), "senses", text)
     return out
 
 
@@ -168,11 +239,38 @@ def check_placement(processes: int | None = None, workers: int | None = None, sc
         raise AstrocpgError(param=given[-1], value=chosen[given[-1]],
                             reason=f"cannot be combined with {given[0]}: choose one of processes, workers, scheduler")
     for name, v in (("processes", processes), ("workers", workers)):
-        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
-            raise AstrocpgError(param=name, value=v, reason="must be an integer >= 1")
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_WORKERS):
+            raise AstrocpgError(param=name, value=v, reason=f"must be an integer 1..{MAX_WORKERS}")
     if scheduler is not None and not (isinstance(scheduler, str) and scheduler.startswith(SCHEDULER_PROTOCOLS)
                                       and len(scheduler) > 6):
         raise AstrocpgError(param="scheduler", value=scheduler, reason="must be an address like tcp://HOST:PORT")
+
+
+def check_planned(walks_per_trial: int, trials: int, what: str = "grid cells", param: str = "trials") -> None:
+    """A study of ``trials`` trials (or seeds) of ``walks_per_trial`` walks each plans at most
+    `MAX_TRIALS` walks (the rule of ``--trials`` applied to the whole study); refused naming
+    ``param``."""
+    total = walks_per_trial * trials
+    if total > MAX_TRIALS:
+        raise AstrocpgError(param=param, value=trials,
+                            reason=f"gives {total:,} walks ({walks_per_trial:,} {what} x {trials:,} {param}): a study "
+                                   f"runs at most {MAX_TRIALS:,}")
+
+
+def _count_items(text: str | Sequence[Any] | None) -> int:
+    if text is None:
+        return 1
+    return len(text.split(",")) if isinstance(text, str) else len(text)
+
+
+def check_sweep_size(rates: Any, trials: int, param: Sequence[str] = (), terrain: Any = None, gait: Any = None,
+                     senses: Any = None) -> None:
+    """The command line's sweep plans at most `MAX_TRIALS` walks (checked before the studies
+    are imported; `sweep` checks its grid again with `check_planned`)."""
+    cells = len(parse_rates(rates)) * _count_items(terrain) * _count_items(gait) * _count_items(senses)
+    for t in param or ():
+        cells *= len(parse_param(t).values)
+    check_planned(cells, trials)
 
 
 def check_swept_values(axes: Sequence[Axis], base: Any) -> None:
@@ -185,10 +283,21 @@ def check_swept_values(axes: Sequence[Axis], base: Any) -> None:
             try:
                 base.replace({a.name: v})
             except AstrocpgError as e:
-                shown = ",".join(f"{x:g}" if isinstance(x, float) else str(x) for x in a.values)
+                shown = a.text or f"{a.name}=" + ",".join(f"{x:g}" if isinstance(x, float) else str(x)
+                                                          for x in a.values)
                 where = "" if len(a.values) == 1 else f" (at the value {v!r})"
-                raise AstrocpgError(param="param", value=f"{a.name}={shown}",
-                                    reason=f"is refused{where}: {e}") from None
+                raise AstrocpgError(param="param", value=shown, reason=f"is refused{where}: {e}") from None
+
+
+def check_distinct_axes(axes: Sequence[Axis]) -> None:
+    """Each input swept once: the second axis of a name is refused as written (``--param``)."""
+    names = [a.name for a in axes]
+    for i, a in enumerate(axes):
+        if a.name in names[:i]:
+            written = [b for b in axes[:i + 1] if b.name == a.name and b.text]  # the user's own --param
+            b = written[-1] if written else a
+            shown = b.text or f"{b.name}=" + ",".join(f"{x:g}" if isinstance(x, float) else str(x) for x in b.values)
+            raise AstrocpgError(param="param", value=shown, reason=f"sweeps {a.name} again: each input once")
 
 
 def check_sweep_params(param: Sequence[str] | None = None, params: str | None = None) -> None:
@@ -198,4 +307,6 @@ def check_sweep_params(param: Sequence[str] | None = None, params: str | None = 
         return
     from ..cpg.params import as_params
 
-    check_swept_values([parse_swept_param(t) for t in param], as_params(params))
+    axes = [parse_swept_param(t) for t in param]
+    check_distinct_axes(axes)
+    check_swept_values(axes, as_params(params))

@@ -10,7 +10,7 @@ import math
 import sys
 from typing import Any, Callable
 
-from ..checks import check_duration, check_rate
+from ..checks import MAX_DURATION_S, MIN_DURATION_S, check_duration, check_rate
 from ..commandline import checked, seconds, seed, validated
 from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
@@ -26,15 +26,20 @@ def _guard(fn: Callable[[argparse.Namespace], Any]) -> Callable[[argparse.Namesp
     return guard(fn, _check_common)
 
 
+#: The run's lengths a node's --duration takes besides 0 (those of `astrocpg.commandline.seconds`).
+UNTIL_STOPPED_LIMITS = f"{MIN_DURATION_S:g}..{MAX_DURATION_S:g} s"
+
+
 def _until_stopped(value: float) -> float:
     """A node's --duration: 0 (until stopped) or a run's length (`astrocpg.checks.check_duration`)."""
     if value == 0:
         return 0.0
     try:
-        return check_duration(value)
+        return check_duration(value, min_s=MIN_DURATION_S)
     except AstrocpgError as e:
-        raise AstrocpgError(param="duration_s", value=value,
-                            reason="must be 0 (until stopped) or a positive, finite number of seconds") from e
+        raise AstrocpgError(param="duration_s", value=value, reason="must be 0 (until stopped) or a positive, "
+                                                                    f"finite number of seconds ({UNTIL_STOPPED_LIMITS})"
+                            ) from e
 
 
 def _positive(value: float, param: str) -> float:
@@ -178,7 +183,7 @@ def _add_drive(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Register `ros` and its subcommands on the `astrocpg` parser's subparsers."""
-    ros = subparsers.add_parser("ros", help="ROS 1 nodes: the CPG, the simulator, launch, real-time factor")
+    ros = subparsers.add_parser("ros", help="ROS 1: cpg and sim (the nodes), drive, launch, urdf, rtf (docs/ros.md)")
     sub = ros.add_subparsers(dest="ros_command", required=True)
 
     c = sub.add_parser("cpg", help="the CPG as a ROS node (input rate in, joint commands out)")
@@ -213,7 +218,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     _add_drive(sub).set_defaults(func=_guard(_drive))
 
-    la = sub.add_parser("launch", help="roscore (unless one runs), both nodes and the walk protocol")
+    la = sub.add_parser("launch", help="roscore (unless one runs), the cpg and sim nodes and the walk protocol")
     _common(la, 60.0)
     add_launch_options(la, "schedule (default): a drive node publishes --schedule; none: no built-in input, "
                            "the robot stands until an outside node publishes <ns>/cmd_vel (geometry_msgs/Twist), "

@@ -82,7 +82,7 @@ def test_the_pages_named_exist_with_those_titles():
 
 
 def test_ros_help_and_setup_messages_tell_a_wheel_user_what_to_do(monkeypatch):
-    """The ROS commands' help, the setup hints, the network summary and the report's sources name a
+    """Every command's help, the setup hints, the network summary and the report's sources name a
     documentation page or a script only with where it is, and give a command a wheel's user can run."""
     import argparse
 
@@ -101,9 +101,7 @@ def test_ros_help_and_setup_messages_tell_a_wheel_user_what_to_do(monkeypatch):
                     out += helps(sp)
         return out
 
-    top = build_parser()
-    sub = next(a for a in top._actions if isinstance(a, argparse._SubParsersAction))
-    texts = [t for name in ("ros", "ros2") for t in helps(sub.choices[name])]
+    texts = helps(build_parser())  # every command's help, the ROS commands' included
     monkeypatch.setattr(env, "installed", lambda: False)
     try:
         env.require_installed()

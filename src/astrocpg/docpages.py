@@ -21,6 +21,7 @@ TITLES: dict[str, str] = {
     "ros2": "The ROS 2 interface",
     "senses": "Senses and reflexes",
     "terrain": "Terrain",
+    "tune": "Tuning",
 }
 
 #: Said after a path that only the source repository has.

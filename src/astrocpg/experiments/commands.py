@@ -19,17 +19,18 @@ from ..defaults import (
     GAIT_CHOICES, GAIT_DURATION_S, GAIT_MAX_DURATION_S, SWEEP_RATES, FAULT_TABLE_DURATION_S, FAULT_TABLE_RATE_HZ,
     FAULT_TABLE_SEEDS, FAULT_TABLE_WORKERS, TERRAIN_FORMS,
 )
+from ..docpages import doc
 
 Subparsers = argparse._SubParsersAction
 
 PARAMS_HELP = "a parameter set: a TOML file or a shipped version (default: the package's)"
-TERRAIN_HELP = f"the ground: {TERRAIN_FORMS} (docs/terrain.md)"
+TERRAIN_HELP = f"the ground: {TERRAIN_FORMS} ({doc('terrain')})"
 SENSES_HELP = ("the body's senses and reflexes on the chip: off (default: the paper's network), on (elevator, "
-               "posture, heading), all, or a list such as elevator,heading (docs/senses.md)")
+               "posture, heading), all, or a list such as elevator,heading (" + doc("senses") + ")")
 #: `approach` leaves the heading hold out (it steers by the target's bearing: cpg.senses.steered).
 APPROACH_SENSES_HELP = ("the body's senses and reflexes on the chip: off (default: the paper's network), on "
                         "(elevator, posture), all (elevator, load, posture), or a list such as elevator,load; "
-                        "never heading: approach steers by the target's bearing (docs/senses.md)")
+                        "never heading: approach steers by the target's bearing (" + doc("senses") + ")")
 #: Specs checked while parsing by the library's own parsers (which import numpy, not the simulators).
 TERRAIN = validated("astrocpg.robot.terrain:Terrain.parse")
 SCHEDULE = validated("astrocpg.cpg.schedule:RateSchedule.parse")
@@ -55,7 +56,7 @@ SWEEP_SIZE = ("astrocpg.experiments.grid:check_sweep_size", ("rates", "trials", 
 
 def emulate(sub: Subparsers) -> None:
     p = sub.add_parser("emulate", help="run a TOML network and write its probes (CSV and PNG)")
-    p.add_argument("network", action=NETWORK, help="network file (TOML; see docs/network-format.md)")
+    p.add_argument("network", action=NETWORK, help=f"network file (TOML; {doc('network-format')})")
     p.add_argument("--steps", type=int, required=True, help="number of 1 ms steps")
     p.add_argument("--probe", action="append", help="NAME.u, NAME.v, NAME.spikes or NAME.flag; repeatable")
     p.add_argument("--out", required=True, help="output folder")
@@ -68,10 +69,10 @@ def network(sub: Subparsers) -> None:
     p.add_argument("--summary", action="store_true", help="print the summary (the default and only view)")
     p.add_argument("--params", metavar="FILE", action=PARAMS, help=PARAMS_HELP)
     p.add_argument("--gaits", action="store_true",
-                   help="the multi-gait network instead (docs/gaits.md): compartments, synapses, Loihi 1 cores, rings")
+                   help=f"the multi-gait network instead ({doc('gaits')}): compartments, synapses, Loihi 1 cores, rings")
     p.add_argument("--senses", default="off", action=SENSES_ONE,
                    help="also the network with these senses (on, all or a list of reflexes): its size and each "
-                        "reflex's compartments (docs/senses.md)")
+                        "reflex's compartments (" + doc("senses") + ")")
     p.set_defaults(func=lazy("astrocpg.experiments.network_summary:run_network"))
 
 
@@ -105,7 +106,7 @@ def walk(sub: Subparsers) -> None:
     p.add_argument("--commands", default=None, metavar="T:key=value,...;...", action=COMMANDS,
                    help="gait commands instead of --schedule, e.g. '0:rate=35,gait=tripod;20:gait=wave;40:turn=0.6;"
                         f"80:direction=backward' (keys rate, gait {'|'.join(GAIT_CHOICES)}, turn -1..1 "
-                        "(+ = counter-clockwise), direction forward|backward; docs/gaits.md)")
+                        "(+ = counter-clockwise), direction forward|backward; " + doc("gaits") + ")")
     p.add_argument("--duration", type=seconds, default=FIG5_DURATION_S, help="seconds of simulated time")
     p.add_argument("--seed", type=seed, default=1, help="seed of the sensory Poisson input")
     p.add_argument("--params", metavar="FILE", action=PARAMS, help=PARAMS_HELP)
@@ -116,9 +117,9 @@ def walk(sub: Subparsers) -> None:
                    help="also write a ROS 2 bag (rosbag2 directory, MCAP storage), under --out unless absolute")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--fault", action=FAULT, metavar="T:KIND:TARGET[:VALUE]",
-                   help="inject a fault (repeatable): silence, stuck, limp, dropout, noise; see docs/reliability.md")
+                   help=f"inject a fault (repeatable): silence, stuck, limp, dropout, noise; {doc('reliability')}")
     p.add_argument("--live", action="store_true",
-                   help="serve the run over the Foxglove WebSocket protocol, paced to real time (docs/ros2.md)")
+                   help=f"serve the run over the Foxglove WebSocket protocol, paced to real time ({doc('ros2')})")
     p.add_argument("--live-host", default="127.0.0.1", metavar="IP", help="the live view's address (loopback)")
     p.add_argument("--live-port", type=int, default=8765, help="the live view's port")
     p.add_argument("--senses", default="off", help=SENSES_HELP)
@@ -153,14 +154,14 @@ def sweep(sub: Subparsers) -> None:
                                   "default: the paper's network)")
     p.add_argument("--senses", action=SENSES_AXIS,
                    help="senses to cross with the grid, e.g. off,on (a reflex list joined by +: elevator+heading; "
-                        "default: off; docs/senses.md)")
+                        "default: off; " + doc("senses") + ")")
     p.add_argument("--out", default="results/sweep", help="output folder")
     p.set_defaults(func=lazy("astrocpg.experiments.sweep:_main", checks=[PLACEMENT, SWEPT_VALUES, SWEEP_SIZE]))
 
 
 def tune(sub: Subparsers) -> None:
     p = sub.add_parser("tune", help="search parameters with Optuna (speed, progress, cost of transport, support), "
-                                    "trials in parallel, resumable (docs/tune.md)")
+                                    "trials in parallel, resumable (" + doc("tune") + ")")
     p.add_argument("--param", action="append", default=[], metavar="KEY=LO:HI[:log]",
                    help="a parameter to search (dotted key, a list element as KEY[i], e.g. "
                         "decoder.coxa_range[1]=0.2:0.5); repeatable")
@@ -223,7 +224,7 @@ def approach(sub: Subparsers) -> None:
 
 
 def faults(sub: Subparsers) -> None:
-    p = sub.add_parser("faults", help="the fault table of docs/reliability.md: every fault kind on every leg or "
+    p = sub.add_parser("faults", help=f"the fault table of {doc('reliability')}: every fault kind on every leg or "
                                       "joint class, over seeds (faults.json, faults.md)")
     p.add_argument("--seeds", type=count("seeds", MAX_TRIALS), default=FAULT_TABLE_SEEDS,
                    help=f"seeds 1..N per condition, at most {MAX_TRIALS:,} walks in all")

@@ -15,6 +15,7 @@ from ..commandline import checked, seconds, seed, validated
 from ..defaults import ROS_INITIAL_RATE_HZ as DEFAULT_INITIAL_RATE_HZ
 from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
+from ..docpages import doc
 from ..errors import AstrocpgError
 from .options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options, add_sim_node_log,
                       add_terrain, guard, launch_command, rtf_command)
@@ -183,7 +184,7 @@ def _add_drive(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Register `ros` and its subcommands on the `astrocpg` parser's subparsers."""
-    ros = subparsers.add_parser("ros", help="ROS 1: cpg and sim (the nodes), drive, launch, urdf, rtf (docs/ros.md)")
+    ros = subparsers.add_parser("ros", help=f"ROS 1: cpg and sim (the nodes), drive, launch, urdf, rtf ({doc('ros')})")
     sub = ros.add_subparsers(dest="ros_command", required=True)
 
     c = sub.add_parser("cpg", help="the CPG as a ROS node (input rate in, joint commands out)")

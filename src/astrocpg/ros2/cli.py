@@ -144,7 +144,7 @@ def _isolation(p: argparse.ArgumentParser) -> None:
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Register `ros2` and its subcommands on an argparse subparsers object."""
     ros2 = subparsers.add_parser("ros2", help="ROS 2 (Jazzy): cpg and sim (the nodes), launch (--live: a live view "
-                                              "in Foxglove), rtf (docs/ros2.md)")
+                                              f"in Foxglove), rtf ({doc('ros2')})")
     sub = ros2.add_subparsers(dest="ros2_command", required=True)
 
     c = sub.add_parser("cpg", help="the CPG as a ROS 2 node (rate, cmd_vel, gait, goal in; joint commands out)")

@@ -57,8 +57,10 @@ def built(tmp_path_factory) -> dict[str, Path]:
     venv = base / "venv"
     sh([sys.executable, "-m", "venv", "--without-pip", venv])
     py = venv / "bin" / "python"
+    # without the caller's PYTHONPATH: a source tree on it (with its editable install's
+    # egg-info) would make pip take the package as installed already and skip the wheel
     sh([sys.executable, "-m", "pip", "--python", py, "install", "--quiet", "--no-compile",
-        "--disable-pip-version-check", wheel])
+        "--disable-pip-version-check", wheel], env=env_for(venv))
     unpacked = base / "sdist"
     with tarfile.open(sdist) as t:
         t.extractall(unpacked, filter="data")

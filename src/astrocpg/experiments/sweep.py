@@ -25,7 +25,6 @@ import numpy as np
 
 from ..checks import MAX_TRIALS, check_count, check_duration, check_seed
 from ..defaults import SWEEP_RATES
-from ..docpages import doc
 from ..loop import TICK_S
 # the sweep's parsers and its size check (light: the CLI's too)
 from .grid import check_planned, parse_gaits, parse_rates, parse_senses, parse_terrains
@@ -189,7 +188,8 @@ def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str
         "executor": res.executor,
         # Every figure per combination of the swept inputs; min and max over one combination's trials.
         "combinations": combos,
-        "energy_label": f"estimates from counted operations, not measurements ({doc('energy')})",
+        # (data, kept as the hashed records have it: a path in the source repository)
+        "energy_label": "estimates from counted operations, not measurements (docs/energy.md)",
         "per_axis": res.summary["per_axis"],
     }
     if senses:  # (without a senses axis: the summary as it always was)

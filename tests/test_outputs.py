@@ -210,3 +210,19 @@ def test_a_folder_where_a_file_goes_is_one_line_and_nothing_is_lost(tmp_path):
     assert p.stderr.strip().splitlines()[-1] == ("astrocpg walk: error: --out = 'w' holds a folder 'ticks.csv' "
                                                  "where this command writes a file")
     assert (out / "summary.json").read_text() == "earlier" and (out / "ticks.csv").is_dir()
+
+
+@pytest.mark.parametrize("command", [
+    ("sweep", "--rates", "30", "--trials", "1", "--duration", "1"),
+    ("tune", "--param", "motor.coxa_delay=2:10", "--trials", "1", "--duration", "1"),
+    ("reproduce", "--parts", "network"),
+])
+def test_a_resuming_command_says_when_it_replaces_another_runs_summary(tmp_path, command):
+    walked = cli("walk", "--schedule", "0:30", "--duration", "0.2", "--no-progress", "--out", "w", cwd=tmp_path)
+    assert walked.returncode == 0, walked.stderr
+    first = cli(*command, "--out", "w", cwd=tmp_path)
+    assert first.returncode == 0, first.stderr
+    assert "note: 'w' held an earlier run's results: this run's files replaced them" in first.stderr
+    again = cli(*command, "--out", "w", cwd=tmp_path)  # its own results: resumed, not replaced
+    assert again.returncode == 0, again.stderr
+    assert "earlier run" not in again.stderr

@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from pathlib import Path
 from typing import Callable, Sequence
 
 from . import __version__
@@ -60,6 +61,24 @@ def _quiet_stdout() -> None:
         os.close(devnull)
 
 
+#: What a command that resumes from its folder leaves there: with it, the folder's summary is
+#: the command's own earlier one, updated; without it, another run's, replaced (and said so).
+RESUME_FILES: dict[str, str] = {"sweep": "results.csv", "tune": "", "reproduce": "parts"}
+
+
+def resumes(name: str, args: argparse.Namespace, out: Path) -> bool:
+    """Whether ``name`` (sweep, tune, reproduce) resumes from ``out``: its own results are there
+    (a tune with a ``--storage`` of its own resumes from that store)."""
+    command = name.split()[1] if len(name.split()) > 1 else ""
+    if command not in RESUME_FILES:
+        return False
+    if command == "tune":
+        from .experiments.tune.spec import STORE_FILE  # (the default store under --out)
+
+        return bool(getattr(args, "storage", None)) or (out / STORE_FILE).exists()
+    return (out / RESUME_FILES[command]).exists()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
@@ -77,10 +96,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from .experiments.outdir import check_outdir
 
             earlier = check_outdir(args.out) / "summary.json"
-            earlier = earlier if earlier.is_file() and name.split()[1:2] not in (["sweep"], ["tune"], ["reproduce"]) else None
+            earlier = earlier if earlier.is_file() and not resumes(name, args, earlier.parent) else None
         rc = int(args.func(args) or 0)
         sys.stdout.flush()
-        if earlier is not None and rc == 0:  # (sweep, tune and reproduce resume from a folder instead)
+        if earlier is not None and rc == 0:
             print(f"note: {str(earlier.parent)!r} held an earlier run's results: this run's files replaced them",
                   file=sys.stderr)
         return rc

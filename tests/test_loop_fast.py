@@ -135,3 +135,17 @@ def test_step_decode_with_the_senses_on_is_step_and_decode() -> None:
         cb = b.step()
         qb = b.decode(cb)
         assert np.array_equal(ca, cb) and np.array_equal(qa, qb) and np.array_equal(out, qb)
+
+
+@pytest.mark.parametrize("n", [-1, 0, 2.5, True])
+def test_a_recorder_refuses_a_tick_count_that_is_not_a_run(n: Any) -> None:
+    """WalkRecorder(body, n, ...) holds n ticks: a count below one is refused naming n, not
+    numpy's "negative dimensions" from inside the table it allocates."""
+    from astrocpg.errors import AstrocpgError
+    from astrocpg.loop import WalkRecorder
+    from astrocpg.robot import Hexapod
+
+    with pytest.raises(AstrocpgError, match=r"^WalkRecorder: n = .* must be an integer 1\.\."):
+        WalkRecorder(Hexapod(), n, 24)
+    with pytest.raises(AstrocpgError, match=r"^WalkRecorder: n_motors = -1 must be an integer >= 0"):
+        WalkRecorder(Hexapod(), 10, -1)

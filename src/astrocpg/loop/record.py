@@ -10,10 +10,15 @@ import numba
 import numpy as np
 
 from ..anatomy import FEET, JOINTS, LEGS
+from ..checks import MAX_DURATION_S, check_count
 from ..cpg.commands import CommandSchedule
 from ..cpg.hexapod import SENSORY
+from ..cpg.params import TICK_S
 from ..robot import Hexapod
 from ..robot.physics import CONTACT_FORCE_N, FALL_HEIGHT_M, FALL_TILT_RAD, Measurement
+
+#: The most ticks one recorder holds: the longest run any command accepts (a day).
+MAX_TICKS = int(round(MAX_DURATION_S / TICK_S))
 
 
 @dataclass
@@ -85,6 +90,8 @@ class WalkRecorder:
     the table once, at the end: the same numbers, one call per tick."""
 
     def __init__(self, body: Hexapod, n: int, n_motors: int) -> None:
+        n = check_count(n, "n", hi=MAX_TICKS, who="WalkRecorder")
+        n_motors = check_count(n_motors, "n_motors", lo=0, who="WalkRecorder")
         self.body = body
         self.n = n
         m, d = body.model, body.data

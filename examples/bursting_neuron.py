@@ -10,11 +10,10 @@ bursts follow within a second of the 40 Hz onset, and they stop soon after it en
 
 from __future__ import annotations
 
-import argparse
-
 import numpy as np
 
 import astrocpg
+from astrocpg.commandline import Parser, parse_script, seed
 from astrocpg.cpg.analysis import find_bursts
 from astrocpg.cpg.bursting import add_bursting_neuron
 
@@ -38,10 +37,11 @@ def run(seed: int = 0) -> dict[str, object]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seed", type=int, default=0)
+    # the command line's argument types: a bad value is one line naming the option, exit status 2
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed", type=seed, default=0)
     ap.add_argument("--plot", help="also save the AM and spike traces as a PNG")
-    a = ap.parse_args()
+    a = parse_script(ap)
     r = run(a.seed)
     bursts = r["bursts"]
     assert isinstance(bursts, list)

@@ -11,9 +11,8 @@ physics advances 10 ms, exactly the paper's 100 Hz loop.
 
 from __future__ import annotations
 
-import argparse
-
 import astrocpg
+from astrocpg.commandline import Parser, duration, parse_script, rate, seed
 from astrocpg.cpg.schedule import RateSchedule
 from astrocpg.loop import TICK_S, ClosedLoop, RateInput
 
@@ -33,11 +32,12 @@ def run(rate_hz: float = 35.0, seconds: float = 20.0, seed: int = 1) -> dict[str
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rate", type=float, default=35.0, help="sensory drive (Hz)")
-    ap.add_argument("--seconds", type=float, default=20.0)
-    ap.add_argument("--seed", type=int, default=1)
-    a = ap.parse_args()
+    # the command line's argument types: a bad value is one line naming the option, exit status 2
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rate", type=rate, default=35.0, help="sensory drive (Hz)")
+    ap.add_argument("--seconds", type=duration(param="seconds"), default=20.0)
+    ap.add_argument("--seed", type=seed, default=1)
+    a = parse_script(ap)
     r = run(a.rate, a.seconds, a.seed)
     print(f"walked {r['distance_m']:.3f} m in {a.seconds:g} s at {a.rate:g} Hz "
           f"({100 * r['speed_m_s']:.2f} cm/s); fell: {r['fell']}")

@@ -10,14 +10,16 @@ of 4 copies with Poisson drive, one seed per copy.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
 
 import astrocpg
+from astrocpg.commandline import Parser, count, parse_script
 
 HERE = Path(__file__).parent
+#: A day of 1 ms steps, the longest run the commands accept.
+MAX_STEPS = 86_400_000
 
 
 def run(steps: int = 60) -> dict[str, object]:
@@ -43,9 +45,10 @@ def run(steps: int = 60) -> dict[str, object]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=60)
-    a = ap.parse_args()
+    # the command line's argument types: a bad value is one line naming the option, exit status 2
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=count("steps", hi=MAX_STEPS), default=60, help="steps of the TOML network's run")
+    a = parse_script(ap)
     r = run(a.steps)
     print("soma spikes at steps", r["soma_spike_steps"])
     print("peak integ.v", r["peak_integ_v"])

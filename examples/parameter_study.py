@@ -9,11 +9,11 @@ result without writing anything. Larger studies: `astrocpg sweep --param KEY=LO:
 
 from __future__ import annotations
 
-import argparse
-
 import numpy as np
 
 import astrocpg
+from astrocpg.checks import MAX_TRIALS
+from astrocpg.commandline import Parser, count, duration, parse_script
 
 STROKES_RAD = (0.18, 0.27)  # half-range of the coxa stroke; 0.27 is the default set's
 
@@ -29,10 +29,11 @@ def run(seconds: float = 20.0, seeds: int = 2) -> dict[float, float]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=20.0)
-    ap.add_argument("--seeds", type=int, default=2)
-    a = ap.parse_args()
+    # the command line's argument types: a bad value is one line naming the option, exit status 2
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=duration(param="seconds"), default=20.0)
+    ap.add_argument("--seeds", type=count("seeds", hi=MAX_TRIALS), default=2, help="walks per stroke (seeds 1..N)")
+    a = parse_script(ap)
     speeds = run(a.seconds, a.seeds)
     for stroke, v in speeds.items():
         print(f"coxa stroke +-{stroke:.2f} rad: {100 * v:.2f} cm/s")

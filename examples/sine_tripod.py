@@ -13,7 +13,6 @@ ones `astrocpg walk` uses.
 
 from __future__ import annotations
 
-import argparse
 import math
 from typing import Mapping
 
@@ -21,6 +20,7 @@ import numpy as np
 
 from astrocpg import measures
 from astrocpg.anatomy import JOINTS, LEGS
+from astrocpg.commandline import Parser, duration, parse_script, validated
 from astrocpg.cpg.schedule import RateSchedule
 from astrocpg.loop import TICK_S, ClosedLoop, RateInput, WalkRecorder, walk_log
 from astrocpg.robot import Hexapod
@@ -86,11 +86,13 @@ def run(seconds: float, schedule: str, terrain: str) -> dict[str, object]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=12.0)
-    ap.add_argument("--schedule", default="0:5,4:30", help="'t:rate,...': stands below 10 Hz")
-    ap.add_argument("--terrain", default="flat")
-    a = ap.parse_args()
+    # the command line's argument types and specs: a bad value is one line naming the option, exit status 2
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=duration(param="seconds"), default=12.0)
+    ap.add_argument("--schedule", default="0:5,4:30", action=validated("astrocpg.cpg.schedule:RateSchedule.parse"),
+                    help="'t:rate,...': stands below 10 Hz")
+    ap.add_argument("--terrain", default="flat", action=validated("astrocpg.robot.terrain:Terrain.parse"))
+    a = parse_script(ap)
     r = run(a.seconds, a.schedule, a.terrain)
     for s in r["segments"]:  # type: ignore[attr-defined]
         print(f"{s['t0_s']:g}-{s['t1_s']:g} s at {s['rate_hz']:g} Hz: {100 * s['speed_m_s']:.2f} cm/s, "

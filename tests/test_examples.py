@@ -21,6 +21,29 @@ def run_example(name: str, *args: str) -> str:
     return p.stdout
 
 
+@pytest.mark.parametrize("name, args, named", [
+    ("closed_loop.py", ["--seconds", "0"], "--seconds = 0.0"),
+    ("closed_loop.py", ["--rate", "-5"], "--rate = -5.0"),
+    ("closed_loop.py", ["--seed", "-1"], "--seed = -1"),
+    ("sine_tripod.py", ["--seconds", "-1"], "--seconds = -1.0"),
+    ("sine_tripod.py", ["--schedule", "0:x"], "--schedule = '0:x'"),
+    ("sine_tripod.py", ["--terrain", "bogus"], "--terrain = 'bogus'"),
+    ("bursting_neuron.py", ["--seed", "-1"], "--seed = -1"),
+    ("custom_network.py", ["--steps", "-3"], "--steps = -3"),
+    ("parameter_study.py", ["--seeds", "0"], "--seeds = 0"),
+    ("parameter_study.py", ["--seconds", "nan"], "--seconds = nan"),
+])
+def test_an_example_refuses_a_bad_value_in_one_line(name, args, named):
+    """A bad option is one line naming the option and the value, exit status 2, before any
+    output: no traceback, no NaN result with exit 0."""
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    p = subprocess.run([sys.executable, str(EXAMPLES / name), *args], capture_output=True, text=True,
+                       timeout=120, env=env, cwd=EXAMPLES)
+    assert p.returncode == 2, p.stderr
+    assert p.stdout == ""
+    assert p.stderr.count("\n") == 1 and p.stderr.startswith(f"{name}: error: {named} "), p.stderr
+
+
 def number(pattern: str, text: str) -> float:
     m = re.search(pattern, text)
     assert m, f"{pattern!r} not in {text!r}"

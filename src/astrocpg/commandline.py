@@ -12,6 +12,8 @@ no numpy, numba, MuJoCo or matplotlib:
   (`astrocpg.checks`) while parsing, so a bad value is refused before any heavy import
   (the library checks again: the same function, one rule); `validated` does the same for
   specs (terrain, schedule, commands, faults) with the library's own parser.
+- `parse_script`: a script's arguments (the examples') under the same rules: a refused
+  value is one line naming the flag, exit status 2.
 - `lazy`: a command's function named ``"module:function"``, imported when the command runs.
 - `flag_names`: the library's parameter names (``duration_s``) mapped to the running
   command's flags (``--duration``), the one mapping every error message goes through.
@@ -110,10 +112,11 @@ def checked(convert: Callable[[str], Any], check: Callable[..., Any], **kw: Any)
     return parse
 
 
-def duration(max_s: float = MAX_DURATION_S) -> Callable[[str], float]:
+def duration(max_s: float = MAX_DURATION_S, param: str = "duration_s") -> Callable[[str], float]:
     """A run's length in seconds, one tick (`MIN_DURATION_S`) to ``max_s``: the limits of the
-    command's own check, so that the one line names the limit the command applies."""
-    return checked(float, check_duration, min_s=MIN_DURATION_S, max_s=max_s)
+    command's own check, so that the one line names the limit the command applies. ``param``:
+    the library name the flag maps to (``duration_s`` -> ``--duration``, ``seconds`` -> ``--seconds``)."""
+    return checked(float, check_duration, min_s=MIN_DURATION_S, max_s=max_s, param=param)
 
 
 #: A Poisson rate in Hz; a run's length in seconds (a tick to a day); a seed (`astrocpg.checks`).
@@ -125,6 +128,17 @@ seed = checked(int, check_seed)
 def count(param: str, hi: int | None = None) -> Callable[[str], int]:
     """A whole number in 1..``hi`` for the library parameter ``param`` (trials, seeds, workers)."""
     return checked(int, check_count, param=param, hi=hi)
+
+
+def parse_script(parser: argparse.ArgumentParser, argv: Sequence[str] | None = None) -> argparse.Namespace:
+    """A script's arguments (``examples/*.py``), parsed as a command's are: a value the
+    library's check refuses (the types and actions above) is one line naming the flag and
+    the value, exit status 2, as `astrocpg.cli.main` reports it for a command."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    try:
+        return parser.parse_args(words)
+    except RefusedArgument as refused:
+        parser.exit(2, f"{parser.prog}: error: {refused.error.for_flags(flag_names(parser, words))}\n")
 
 
 def _resolve(target: str) -> Callable[..., Any]:

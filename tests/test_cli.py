@@ -242,6 +242,15 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
          "--senses = 'off,bogus' names no reflex 'bogus'"),
         (["sweep", "--senses", "on,elevator+posture+heading", "--out", str(tmp_path / "s")],
          "--senses = 'on,elevator+posture+heading' names on twice (elevator+posture+heading is on)"),
+        # a reflex named twice: one refusal (the senses parser's) in every command
+        (["walk", "--senses", "elevator,elevator", "--out", str(tmp_path / "w")],
+         "--senses = 'elevator,elevator' names elevator twice: each reflex once"),
+        (["network", "--senses", "elevator,elevator"], "--senses = 'elevator,elevator' names elevator twice"),
+        (["approach", "--target", "1,0", "--senses", "heading,heading", "--out", str(tmp_path / "a")],
+         "--senses = 'heading,heading' names heading twice: each reflex once"),
+        (["sweep", "--senses", "off,off", "--out", str(tmp_path / "s")], "--senses = 'off,off' names off twice: each value once"),
+        (["sweep", "--senses", "elevator+elevator", "--out", str(tmp_path / "s")],
+         "--senses = 'elevator+elevator' names elevator twice: each reflex once"),
         # the seeds of every condition are walks: 63 conditions x 2000 seeds is over the 100,000 a study runs
         (["faults", "--seeds", "2000", "--out", str(tmp_path / "f")], "--seeds = 2000 gives 126,000 walks"),
         (["faults", "--seeds", "10000", "--only", "stuck", "--out", str(tmp_path / "f")],  # 12 stuck conditions and the fault-free baseline

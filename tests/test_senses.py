@@ -78,6 +78,12 @@ def test_config_parsing() -> None:
     for text, word in (("on,wings", "on"), ("elevator,all", "all")):  # the list is what is wrong
         with pytest.raises(AstrocpgError, match=f"puts '{word}' in a list"):
             SensesConfig.parse(text)
+    for text in ("elevator,elevator", "heading, elevator,heading"):  # each reflex once, one rule everywhere
+        with pytest.raises(AstrocpgError, match=r"names (elevator|heading) twice: each reflex once") as e:
+            SensesConfig.parse(text)
+        assert e.value.param == "senses"
+    with pytest.raises(AstrocpgError, match="names load twice"):
+        SensesConfig(("load", "load"))
     for empty in ("", " , "):  # an unset shell variable is not a way to say off
         with pytest.raises(AstrocpgError, match="is empty: use on, all, off") as e:
             SensesConfig.parse(empty)

@@ -105,6 +105,10 @@ class SensesConfig:
             raise AstrocpgError(param="senses", value=",".join(self.reflexes),
                                 reason=f"names no reflex {bad[0]!r}: use on, all, off or a list of "
                                        f"{', '.join(REFLEXES)}{hint}")
+        twice = [r for i, r in enumerate(self.reflexes) if r in self.reflexes[:i]]
+        if twice:  # "elevator,elevator": a slip (a study's axis refuses a repeated value alike)
+            raise AstrocpgError(param="senses", value=",".join(self.reflexes),
+                                reason=f"names {twice[0]} twice: each reflex once")
         object.__setattr__(self, "reflexes", tuple(r for r in REFLEXES if r in self.reflexes))
 
     @classmethod

@@ -222,9 +222,16 @@ def parse_senses(text: str | Sequence[str] | None) -> tuple[str, ...] | None:
         return None
     from ..cpg.senses import SensesConfig
 
+    def one(t: str) -> str:
+        try:
+            return str(SensesConfig.parse(t.replace("+", ","))).replace(",", "+")
+        except AstrocpgError as e:  # the value as written (elevator+elevator), not as the walk's list
+            if e.reason is None or e.value != t.replace("+", ","):
+                raise
+            raise AstrocpgError(param="senses", value=t, reason=e.reason) from None
+
     items = _list_items(text, "senses", "senses (off, on, all or e.g. elevator+heading)")
-    out = _each(items, lambda t: str(SensesConfig.parse(t.replace("+", ","))).replace(",", "+"), "senses", text)
-    return out
+    return _each(items, one, "senses", text)
 
 
 #: Addresses a Dask scheduler can be given.

@@ -15,6 +15,7 @@ import json
 import numpy as np
 import pytest
 
+from astrocpg.anatomy import LEGS
 from astrocpg.cli import main
 from astrocpg.cpg.controller import CpgController
 from astrocpg.cpg.schedule import RateSchedule
@@ -205,6 +206,34 @@ def test_fault_table_shorter_than_its_faults_is_refused_before_any_walk(tmp_path
     assert rc == 2 and len(lines) == 1 and f"--duration = {float(duration)}" in lines[0], err
     assert f"more than {needs} s" in lines[0], lines[0]
     assert not out.exists()
+
+
+def test_only_takes_every_row_name_the_tables_print() -> None:
+    """faults.md's rows are the classes (``stuck coxa``, ``baseline``), faults_per_target.md's the
+    labels (``stuck LM_coxa``, ``none``): each picks its own conditions, and the baseline always."""
+    from astrocpg.experiments.faults import chosen_conditions, conditions
+
+    for c in conditions():
+        for name in (c.label, c.group):
+            chosen = chosen_conditions(name)
+            assert chosen[0].group == "baseline" and c in chosen, name
+    assert [c.label for c in chosen_conditions("stuck coxa")] == ["none"] + [f"stuck {leg}_coxa" for leg in LEGS]
+    assert [c.label for c in chosen_conditions("baseline")] == ["none"]
+
+
+@pytest.mark.parametrize("only", ["stuck coxa", "baseline"])
+def test_only_a_class_name_reaches_the_tables_other_checks(tmp_path, capsys, only) -> None:
+    """``--only "stuck coxa"`` is taken (the refusal is the too-short walk's, not --only's)."""
+    rc = main(["faults", "--only", only, "--seeds", "1", "--duration", "0.5", "--out", str(tmp_path / "never")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--duration = 0.5 is too short" in err and "--only" not in err, err
+
+
+def test_only_that_matches_no_row_says_what_it_takes(tmp_path, capsys) -> None:
+    assert main(["faults", "--only", "stuck femur", "--out", str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--only = 'stuck femur' is in no row name of faults.md or faults_per_target.md" \
+        " (e.g. stuck, LM, stuck coxa, stuck LM_coxa, dropout, baseline)" in err[0], err
 
 
 def test_fault_table_markdown_shows_a_group_whose_runs_all_crashed() -> None:

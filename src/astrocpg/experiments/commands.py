@@ -232,7 +232,8 @@ def faults(sub: Subparsers) -> None:
     p.add_argument("--duration", type=seconds, default=FAULT_TABLE_DURATION_S, help="seconds per walk")
     p.add_argument("--workers", type=count("workers", MAX_WORKERS), default=FAULT_TABLE_WORKERS,
                    help=f"worker processes (at most {MAX_WORKERS})")
-    p.add_argument("--only", help="only the conditions whose label contains this")
+    p.add_argument("--only", help="only the conditions whose row name in faults.md (stuck coxa, baseline) or "
+                   "faults_per_target.md (stuck LM_coxa) contains this")
     p.add_argument("--out", default="results/faults", help="output folder")
     p.set_defaults(func=lazy("astrocpg.experiments.faults:_cmd"))
 

@@ -197,10 +197,17 @@ def run_condition(args: tuple[Condition, int, float, float]) -> dict[str, Any]:
     return row
 
 
+def matches(cond: Condition, only: str) -> bool:
+    """Whether ``--only`` picks ``cond``: its label (a row of faults_per_target.md, ``stuck LM_coxa``,
+    ``none``) or its class (a row of faults.md, ``stuck coxa``, ``baseline``) contains ``only``:
+    a row name the tables print is one the option takes."""
+    return only in cond.label or only in cond.group
+
+
 def chosen_conditions(only: str | None = None) -> list[Condition]:
-    """The conditions whose label contains ``only`` (all when None), and always the fault-free
+    """The conditions `matches` picks (all when ``only`` is None), and always the fault-free
     baseline first: every share of the table is a share of its speed."""
-    return [c for c in conditions() if c.group == "baseline" or only is None or only in c.label]
+    return [c for c in conditions() if c.group == "baseline" or only is None or matches(c, only)]
 
 
 def run_table(seeds: Sequence[int], rate: float = FAULT_TABLE_RATE_HZ, duration: float = FAULT_TABLE_DURATION_S,
@@ -318,11 +325,12 @@ def _cmd(a: argparse.Namespace) -> int:
     workers = check_count(a.workers, "workers", 1, MAX_WORKERS, who="faults")
     rate = check_rate(a.rate, who="faults")
     duration = check_duration(a.duration, who="faults")
-    if a.only is not None and not any(a.only in c.label for c in conditions()):
+    if a.only is not None and not any(matches(c, a.only) for c in conditions()):
         from ..errors import AstrocpgError
 
         raise AstrocpgError(param="only", value=a.only, who="faults",
-                            reason="matches no condition's label (e.g. stuck, LM, dropout)")
+                            reason="is in no row name of faults.md or faults_per_target.md "
+                                   "(e.g. stuck, LM, stuck coxa, stuck LM_coxa, dropout, baseline)")
     chosen = chosen_conditions(a.only)
     check_planned(len(chosen), seeds, "conditions", param="seeds")
     # every walk must outlast its fault (a dropout: its end) by the settling time it is measured after

@@ -71,6 +71,10 @@ def test_non_integer_register(value):
 def test_unknown_register_and_bad_threshold():
     with raises("'x'", "vth"):
         Network().add_compartment("x", decay_u=1, decay_v=1, vth=3)
+    with pytest.raises(NetworkError) as e:
+        Network().add_compartment("x", decay_u=1, vth_mant=3)
+    assert str(e.value) == "compartment 'x' needs 'decay_v' (every compartment sets decay_u, decay_v, vth_mant)"
+    assert "positional" not in str(e.value)
     with raises("threshold", "'fire'"):
         Network().add_compartment("x", **OK, threshold="fire")
 
@@ -353,6 +357,10 @@ def test_toml_structure_errors(tmp_path):
     p.write_text("[compartment.a]\ndecay_u = 1\n")
     with raises("'a'"):
         load_network(p)
+    with pytest.raises(NetworkError) as e:  # the compartment and the keys, not Python's "positional argument"
+        load_network(p)
+    assert str(e.value) == ("net.toml: compartment 'a' needs 'decay_v' and 'vth_mant' "
+                            "(every compartment sets decay_u, decay_v, vth_mant)")
     p.write_text("[[synapse]]\npre = 'x'\n")
     with raises("synapse[0]", "'post'"):
         load_network(p)

@@ -180,6 +180,12 @@ def test_emulate_bad_network_file_exit_2(tmp_path, capsys):
     assert "bad.toml" in err and "vth_mnt" in err and "soma" in err
     rc = main(["emulate", str(tmp_path / "missing.toml"), "--steps", "10", "--out", str(tmp_path / "o")])
     assert rc == 2 and "missing.toml" in capsys.readouterr().err
+    bad.write_text(EXAMPLE.read_text().replace("decay_v = ", "# decay_v = ", 1))  # a compartment lacks a key
+    rc = main(["emulate", str(bad), "--steps", "10", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.splitlines()) == 1, err
+    assert "bad.toml: compartment '" in err and " needs 'decay_v' (every compartment sets" in err, err
+    assert "__init__" not in err and not (tmp_path / "o").exists()
 
 
 # --- the documentation's examples stay true --------------------------------------------

@@ -7,6 +7,7 @@ steps, and checks the structure as a whole (unknown names, cycles, two parents).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Iterable, Sequence
@@ -113,6 +114,12 @@ class Compartment:
             raise NetworkError(f"{who}: join = {self.join!r} is not a Join")
         if self.join is not None and self.name in self.join.children:
             raise NetworkError(f"{who}: its join names itself (a dendrite cycle)")
+
+
+#: The registers every compartment sets (the others have defaults): decay_u, decay_v, vth_mant.
+REQUIRED_REGISTERS: tuple[str, ...] = tuple(
+    f.name for f in dataclasses.fields(Compartment)
+    if f.name != "name" and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING)
 
 
 @dataclass(frozen=True)
@@ -237,6 +244,15 @@ class Network:
         join = registers.pop("join", None)
         if isinstance(join, dict):
             join = join_from_dict(name, join)
+        fields = Compartment.__dataclass_fields__
+        unknown = sorted(k for k in registers if k not in fields or k == "name")
+        if unknown:
+            raise NetworkError(f"compartment {name!r}: unknown register(s) {unknown}; "
+                               f"allowed: {sorted(k for k in fields if k != 'name')}")
+        missing = [k for k in REQUIRED_REGISTERS if k not in registers]
+        if missing:
+            raise NetworkError(f"compartment {name!r} needs {' and '.join(map(repr, missing))} "
+                               f"(every compartment sets {', '.join(REQUIRED_REGISTERS)})")
         try:
             c = Compartment(name=name, join=join, **registers)  # type: ignore[arg-type]
         except TypeError as e:

@@ -13,7 +13,7 @@ from typing import Any
 
 import tomli_w
 
-from .network import Compartment, Network, NetworkError
+from .network import REQUIRED_REGISTERS, Compartment, Network, NetworkError
 
 TOP_KEYS = {"compartment", "input", "synapse"}
 COMPARTMENT_KEYS = {f for f in Compartment.__dataclass_fields__ if f != "name"}
@@ -48,6 +48,10 @@ def network_from_dict(d: dict[str, Any], source: str = "network") -> Network:
     _unknown(source, d, TOP_KEYS)
     net = Network()
     for name, regs in _named_tables(d, "compartment", COMPARTMENT_KEYS, source):
+        missing = [k for k in REQUIRED_REGISTERS if k not in regs]
+        if missing:  # as a synapse's: the file, the table and the key
+            raise NetworkError(f"{source}: compartment {name!r} needs {' and '.join(map(repr, missing))} "
+                               f"(every compartment sets {', '.join(REQUIRED_REGISTERS)})")
         net.add_compartment(name, **regs)
     for name, spec in _named_tables(d, "input", INPUT_KEYS, source):
         net.add_input(name, **spec)

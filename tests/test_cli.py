@@ -258,6 +258,7 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
         (["approach", "--out", str(tmp_path / "a")], "--target"),
         (["walk", "--durration", "3"], "astrocpg walk: error: unrecognized arguments: --durration 3"),
         (["ros", "cpg", "--duration", "-1"], "--duration = -1.0"),  # ros goes through the same mapping
+        (["ros", "launch", "--rviz-linger", "-3", "--out", str(tmp_path / "l")], "--rviz-linger = -3.0 must be"),
     ]:
         r = run(*argv, cwd=tmp_path)
         lines = r.stderr.strip().splitlines()

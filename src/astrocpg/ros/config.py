@@ -25,6 +25,7 @@ from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, Sequence, TypeVar, get_args
 
+from ..checks import MAX_DURATION_S
 from ..defaults import ROS_NS
 from ..errors import AstrocpgError
 
@@ -232,9 +233,11 @@ class Ros1Launch(LaunchConfig):
 
             self._set("ros_ip", check_ros_ip(self.ros_ip))
         if self.rviz_linger_s is not None and (isinstance(self.rviz_linger_s, bool) or not isinstance(
-                self.rviz_linger_s, (int, float)) or not math.isfinite(self.rviz_linger_s)):
+                self.rviz_linger_s, (int, float)) or not math.isfinite(self.rviz_linger_s)
+                or not 0 <= self.rviz_linger_s <= MAX_DURATION_S):
             raise AstrocpgError(param="rviz_linger_s", value=self.rviz_linger_s,
-                                reason="must be a number of seconds (or None: until RViz is closed)")
+                                reason=f"must be a number of seconds in 0..{MAX_DURATION_S:g} s "
+                                       "(or None: until RViz is closed)")
 
     @property
     def bind_ip(self) -> str:

@@ -249,8 +249,40 @@ def test_resume_refuses_another_study(local_run: Path, tmp_path: Path) -> None:
     shutil.copy(local_run, tmp_path / "results.csv")
     shutil.copy(local_run.parent / "study.json", tmp_path / "study.json")
     other = StudySpec(axes=study_spec().axes, trials=2, duration_s=2.0, seed=12)
-    with pytest.raises(AstrocpgError, match="another study"):
+    with pytest.raises(AstrocpgError, match="differs from the study in") as e:
         run_study(other, tmp_path, make_executor(processes=1), progress=False)
+    assert e.value.param == "seed" and e.value.value == 12, str(e.value)
+
+
+def _folder_of(spec: StudySpec, d: Path) -> Path:
+    """A folder that holds ``spec``'s study (its study.json and a results.csv)."""
+    (d / "study.json").write_text(json.dumps({"study": spec.to_dict(), "digest": spec.digest()}))
+    (d / "results.csv").write_text(",".join(spec.header) + "\n")
+    return d
+
+
+@pytest.mark.parametrize("change, param, message", [
+    (dict(seed=12), "seed", "seed = 12 differs from the study in {d!r}, which has 11: resume it with its own values"),
+    (dict(trials=3, duration_s=4.0), "trials", "trials = 3 differs from the study in {d!r}, which has 2; duration differs too"),
+    (dict(axes=(parse_param("motor.coxa_delay=2:4:2"), Axis("rate_hz", (30.0, 50.0)))), "rates",
+     "rates = '30,50' differs from the study in {d!r}, which has 30,45:"),
+    (dict(axes=(Axis("rate_hz", (30.0, 45.0)),)), "param",
+     "param = 'none' differs from the study in {d!r}, which has motor.coxa_delay=2,4:"),
+    ("astrocpg-cpg-1.2", "params", "params differs from the study in {d!r}, which has the package's parameter set"),
+])
+def test_resume_of_another_study_names_the_field_that_differs(tmp_path: Path, change, param, message) -> None:
+    """As a tune's: the first option that differs, its value now and in the folder, the others that differ."""
+    import dataclasses
+
+    d = _folder_of(study_spec(), tmp_path)
+    if isinstance(change, str):  # a parameter set's name: its tables are the study's
+        from astrocpg.cpg.params import load_params
+
+        change = dict(base_params=load_params(change).to_dict())
+    with pytest.raises(AstrocpgError) as e:
+        run_study(dataclasses.replace(study_spec(), **change), d, make_executor(processes=1), progress=False)
+    assert e.value.param == param and str(e.value).startswith(message.format(d=str(d))), str(e.value)
+    assert "\n" not in str(e.value)
 
 
 # -- a worker that dies mid-trial ------------------------------------------------------------

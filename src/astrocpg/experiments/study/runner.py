@@ -14,6 +14,57 @@ from .executors import DaskExecutor, LocalExecutor
 from .spec import TIMING_COLUMNS, StudySpec, check_spec, code_fingerprint
 from .store import ResultsFile, StudyResult, _parse_cell
 
+#: The axes of a study (`StudySpec.axes`) -> the parameter of `astrocpg.sweep` (and its flag)
+#: that sets each; any other axis is a ``param`` (``--param KEY=...``).
+AXIS_PARAMS = {"rate_hz": "rates", "gait": "gait", "terrain": "terrain", "senses": "senses"}
+#: A study's other fields -> the parameter that sets each, in the sweep's order.
+FIELD_PARAMS = {"trials": "trials", "duration_s": "duration_s", "seed": "seed", "base_params": "params"}
+
+
+def _shown_axis(name: str, values: Any) -> str:
+    """An axis as its option writes it (``20,30``; ``motor.coxa_delay=2,4``); ``none`` when absent."""
+    if values is None:
+        return "none"
+    text = ",".join(f"{v:g}" if isinstance(v, float) else str(v) for v in values)
+    return text if name in AXIS_PARAMS else f"{name}={text}"
+
+
+def different_study(stored: Any, spec: StudySpec, folder: Path) -> AstrocpgError:
+    """The refusal to resume ``folder``'s study with another one: as a tune's, it names the first
+    parameter that differs, its value now and in the folder, and the others that differ."""
+    tail = "resume it with its own values, or use a new folder (or delete its results.csv to start over)"
+    mine = spec.to_dict()
+    if not isinstance(stored, dict):
+        return AstrocpgError(param="out", value=str(folder), reason=f"holds results of another study; {tail}")
+    def axes(d: dict[str, Any]) -> dict[str, Any]:
+        rows = d.get("axes") if isinstance(d.get("axes"), list) else []
+        return {a["name"]: a.get("values") for a in rows if isinstance(a, dict) and isinstance(a.get("name"), str)}
+
+    old_axes, new_axes = axes(stored), axes(mine)
+    differ: list[tuple[str, Any, str]] = []  # (parameter, value now (None: not shown), value in the folder)
+    for name in [*AXIS_PARAMS, *sorted(set(old_axes) | set(new_axes) - set(AXIS_PARAMS))]:
+        if old_axes.get(name) != new_axes.get(name):
+            differ.append((AXIS_PARAMS.get(name, "param"), _shown_axis(name, new_axes.get(name)),
+                           _shown_axis(name, old_axes.get(name))))
+    for key, param in FIELD_PARAMS.items():
+        if stored.get(key) != mine[key]:
+            then = stored.get(key)
+            if key == "base_params":  # (the set's values, not its name, are in the folder)
+                differ.append((param, None, "the package's parameter set" if then is None else "another parameter set"))
+            else:
+                differ.append((param, mine[key], f"{then:g}" if isinstance(then, float) else str(then)))
+    if not differ:  # the trial function or its columns: made by another kind (or version) of study
+        return AstrocpgError(param="out", value=str(folder),
+                             reason=f"holds results of another kind of study (its trials measure other columns); {tail}")
+    (param, now, then), rest = differ[0], [p.removesuffix("_s") for p, _, _ in differ[1:]]
+    rest = list(dict.fromkeys(r for r in rest if r != param))
+    also = f"; {', '.join(rest)} {'differs' if len(rest) == 1 else 'differ'} too" if rest else ""
+    reason = f"differs from the study in {str(folder)!r}, which has {then}{also}: {tail}"
+    if now is None:
+        return AstrocpgError(param=param, reason=reason)
+    return AstrocpgError(param=param, value=now, reason=reason)
+
+
 def run_study(spec: StudySpec, out: str | Path, executor: LocalExecutor | DaskExecutor | None = None,
               progress: bool = True, on_row: Callable[[list[str]], None] | None = None) -> StudyResult:
     """Run (or resume) ``spec`` into ``out/results.csv``; returns the finished study."""
@@ -29,8 +80,7 @@ def run_study(spec: StudySpec, out: str | Path, executor: LocalExecutor | DaskEx
     if meta_path.exists() and (d / "results.csv").exists():
         old = json.loads(meta_path.read_text())
         if old.get("digest") != meta["digest"]:
-            raise AstrocpgError(param="out", value=str(d), reason="holds results of another study; use a new folder, "
-                                "or delete its results.csv to start over")
+            raise different_study(old.get("study"), spec, d)
         codes = list(old.get("codes", []))
         if codes and codes[-1] != meta["code"]:
             print(f"study: warning: resuming {d / 'results.csv'} made by code {codes[-1]}, now {meta['code']}; "

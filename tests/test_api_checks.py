@@ -62,7 +62,7 @@ def test_a_value_of_no_accepted_type_is_refused_by_name(fn, arg):
     (lambda: astrocpg.CpgController(seed="x"), "seed"),
     (lambda: astrocpg.walk(faults="5:stuck:LM_coxa", duration_s=10, progress=False), "faults"),
     (lambda: astrocpg.walk("0:30", commands="0:rate=35", duration_s=1, progress=False), "commands"),
-    (lambda: astrocpg.approach("1,0", duration_s=1), "target"),
+    (lambda: astrocpg.approach([], duration_s=1), "target"),  # (a lone "1,0" is one target: test_approach.py)
     (lambda: astrocpg.walk(duration_s=math.nan, progress=False), "duration_s"),
     (lambda: astrocpg.walk(seed=-1, duration_s=1, progress=False), "seed"),
     (lambda: astrocpg.gait(True, duration_s=1), "rate_hz"),

@@ -173,6 +173,22 @@ def test_runs_on_terrain() -> None:
     assert r.position[-1, 0] > 0.3
 
 
+@pytest.mark.parametrize("targets", ["0.3,0", (0.3, 0.0), ["0.3,0"]])
+def test_one_target_alone_is_that_target(targets: object) -> None:
+    """``approach("0.3,0")`` walks to 0.3,0 (as a lone obstacle string is one obstacle), not "needs a target"."""
+    r = approach(targets, duration_s=0.05)  # type: ignore[arg-type]
+    assert r.targets == [(0.3, 0.0)] and len(r.summary["targets"]) == 1
+
+
+def test_no_target_says_targets_are_a_list() -> None:
+    from astrocpg.errors import AstrocpgError
+
+    for none in ([], ()):
+        with pytest.raises(AstrocpgError, match=r"needs at least one target: a list of X,Y strings") as e:
+            approach(none, duration_s=1)
+        assert e.value.param == "target"
+
+
 @pytest.mark.parametrize(
     "args, message",
     [(["--target", "1,2,3"], "--target = '1,2,3' must be X,Y"),

@@ -21,6 +21,7 @@ import argparse
 import csv
 import math
 from dataclasses import dataclass
+from numbers import Real
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -114,7 +115,7 @@ def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFA
              obstacles: Sequence[str | Sequence[float]] | None = None, danger: bool = True) -> ApproachResult:
     """Walk from the origin (facing +x) to each target in turn; writes nothing.
 
-    ``targets``: ``"X,Y"`` strings or (x, y) pairs in metres. ``terrain``: ``"flat"``,
+    ``targets``: ``"X,Y"`` strings or (x, y) pairs in metres (one target alone: itself, ``"1,0"``). ``terrain``: ``"flat"``,
     ``"rough:H_MM"`` (bumps from ``seed``), ``"slope:DEG"``, ``"steps:H_MM"``.
     ``senses``: the body's senses and reflexes (``"on"``, ``"off"``, ...; docs/senses.md).
     ``obstacles``: ``"X,Y,R"`` cylinders in the world, each also seen by the danger loop,
@@ -123,8 +124,13 @@ def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFA
     """
     sense_cfg = parse_steered(senses)  # a list that names the heading hold is refused (steered)
     obs = parse_obstacles(obstacles)
-    if isinstance(targets, str) or not isinstance(targets, (list, tuple)) or len(targets) == 0:
-        raise AstrocpgError(param="target", value=targets, reason="needs at least one X,Y target")
+    # one target alone, as an obstacle may be: "1,0" or (1.0, 0.0) is [that target]
+    if isinstance(targets, str) or (isinstance(targets, (list, tuple)) and len(targets) == 2
+                                    and all(isinstance(v, Real) and not isinstance(v, bool) for v in targets)):
+        targets = [targets]  # type: ignore[list-item]
+    if not isinstance(targets, (list, tuple)) or len(targets) == 0:
+        raise AstrocpgError(param="target", value=targets,
+                            reason="needs at least one target: a list of X,Y strings (or (x, y) pairs) in metres")
     tg = [parse_target(t) for t in targets]
     for t, (x, y) in zip(targets, tg):
         for o in obs:

@@ -46,7 +46,7 @@ def main() -> None:
     bursts = r["bursts"]
     assert isinstance(bursts, list)
     print(f"AM crossed its threshold at {r['am_crossing_ms']} ms")
-    print(f"{len(bursts)} bursts, first at {bursts[0].start_ms} ms, last ends at {bursts[-1].end_ms} ms"
+    print(f"{len(bursts)} burst{'' if len(bursts) == 1 else 's'}, first at {bursts[0].start_ms} ms, last ends at {bursts[-1].end_ms} ms"
           if bursts else "no bursts")
     print("bursts before the 40 Hz onset (500 ms):", sum(b.start_ms < 500 for b in bursts))
     if a.plot:

@@ -62,7 +62,7 @@ def test_bursting_neuron_is_gated_by_the_astrocyte(seed):
     # README, docs/cpg.md (Fig. 3 over 128 seeds): AM crosses 188-645 ms after the 40 Hz onset
     # (stated tolerance 50 ms), then 5-7 bursts
     assert 500 + 188 - 50 <= number(r"AM crossed its threshold at (\d+) ms", out) <= 500 + 645 + 50
-    assert 5 <= number(r"(\d+) bursts, first", out) <= 7
+    assert 5 <= number(r"(\d+) bursts?, first", out) <= 7
 
 
 def test_closed_loop_walks_at_the_documented_speed():

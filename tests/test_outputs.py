@@ -69,6 +69,17 @@ def test_what_was_not_measured_is_said_in_words_not_none(tmp_path):
     assert strict_json(tmp_path / "g" / "summary.json")["cycle_period_ms"] is None
 
 
+def test_one_burst_is_one_burst_not_one_bursts(tmp_path):
+    """``burst --duration 1`` (seed 0: AM crosses at 850 ms, one burst): the count agrees with its noun."""
+    from astrocpg.experiments.burst import bursts_counted
+
+    b = cli("burst", "--duration", "1", "--out", "b", cwd=tmp_path)
+    assert b.returncode == 0, b.stderr
+    assert len(strict_json(tmp_path / "b" / "summary.json")["bursts"]) == 1
+    assert "fig3.png: 1 burst, AM crossed at" in b.stdout, b.stdout
+    assert [bursts_counted(n) for n in (0, 1, 2)] == ["0 bursts", "1 burst", "2 bursts"]
+
+
 def test_a_standing_robot_is_printed_as_0_and_a_commanded_reverse_is_named(tmp_path):
     """Seed 1 stands at 5 Hz with a speed of about -1e-11 m/s: printed 0.0 cm/s, not -0.0."""
     p = cli("walk", "--duration", "1", "--no-progress", "--out", "w", cwd=tmp_path)

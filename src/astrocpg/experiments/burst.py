@@ -142,17 +142,22 @@ def _plot(path: Path, r: BurstResult) -> None:
     axes[-1].set_xlim(0, steps * step_ms / 1000.0)
     fig.suptitle(
         f"Bursting neuron, Fig. 3 protocol ({schedule} Hz), seed {summary['seed']}: "
-        f"{len(summary['bursts'])} bursts",
+        f"{bursts_counted(len(summary['bursts']))}",
         fontsize=10,
     )
     save_figure(fig, path)
+
+
+def bursts_counted(n: int) -> str:
+    """``0 bursts``, ``1 burst``, ``6 bursts``."""
+    return f"{n} burst{'' if n == 1 else 's'}"
 
 
 def _cmd(a: argparse.Namespace) -> int:
     r = burst(seed=a.seed, params=a.params, duration_s=a.duration)
     out = r.save(a.out)
     s = r.summary
-    print(f"wrote {out / 'summary.json'} and fig3.png: {len(s['bursts'])} bursts, "
+    print(f"wrote {out / 'summary.json'} and fig3.png: {bursts_counted(len(s['bursts']))}, "
           + (f"AM crossed at {s['am_crossing_ms']} ms" if s["am_crossing_ms"] is not None
              else "AM never crossed its threshold"))
     return 0

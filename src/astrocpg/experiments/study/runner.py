@@ -36,13 +36,16 @@ def different_study(stored: Any, spec: StudySpec, folder: Path) -> AstrocpgError
     mine = spec.to_dict()
     if not isinstance(stored, dict):
         return AstrocpgError(param="out", value=str(folder), reason=f"holds results of another study; {tail}")
+
     def axes(d: dict[str, Any]) -> dict[str, Any]:
-        rows = d.get("axes") if isinstance(d.get("axes"), list) else []
+        rows = d.get("axes")
+        if not isinstance(rows, list):
+            return {}
         return {a["name"]: a.get("values") for a in rows if isinstance(a, dict) and isinstance(a.get("name"), str)}
 
     old_axes, new_axes = axes(stored), axes(mine)
     differ: list[tuple[str, Any, str]] = []  # (parameter, value now (None: not shown), value in the folder)
-    for name in [*AXIS_PARAMS, *sorted(set(old_axes) | set(new_axes) - set(AXIS_PARAMS))]:
+    for name in [*AXIS_PARAMS, *sorted((set(old_axes) | set(new_axes)) - set(AXIS_PARAMS))]:
         if old_axes.get(name) != new_axes.get(name):
             differ.append((AXIS_PARAMS.get(name, "param"), _shown_axis(name, new_axes.get(name)),
                            _shown_axis(name, old_axes.get(name))))
@@ -57,7 +60,7 @@ def different_study(stored: Any, spec: StudySpec, folder: Path) -> AstrocpgError
         return AstrocpgError(param="out", value=str(folder),
                              reason=f"holds results of another kind of study (its trials measure other columns); {tail}")
     (param, now, then), rest = differ[0], [p.removesuffix("_s") for p, _, _ in differ[1:]]
-    rest = list(dict.fromkeys(r for r in rest if r != param))
+    rest = list(dict.fromkeys(r for r in rest if r != param))  # (two swept parameters: one --param)
     also = f"; {', '.join(rest)} {'differs' if len(rest) == 1 else 'differ'} too" if rest else ""
     reason = f"differs from the study in {str(folder)!r}, which has {then}{also}: {tail}"
     if now is None:

@@ -237,7 +237,7 @@ class Ros1Launch(LaunchConfig):
                 or not 0 <= self.rviz_linger_s <= MAX_DURATION_S):
             raise AstrocpgError(param="rviz_linger_s", value=self.rviz_linger_s,
                                 reason=f"must be a number of seconds in 0..{MAX_DURATION_S:g} s "
-                                       "(or None: until RViz is closed)")
+                                       "(unset: until RViz is closed)")
 
     @property
     def bind_ip(self) -> str:

@@ -31,7 +31,7 @@ TRIPOD_A = ("LF", "LH", "RM")
 class SineTripod:
     """An open-loop tripod: targets from a clock, no spikes (``motor_names`` is empty)."""
 
-    input_names = ("sensory",)
+    input_names: tuple[str, ...] = ("sensory",)
     motor_names: tuple[str, ...] = ()
 
     def __init__(self, freq_hz: float = 1.0, coxa_rad: float = 0.3, lift_rad: float = 0.5,
@@ -68,18 +68,19 @@ def run(seconds: float, schedule: str, terrain: str) -> dict[str, object]:
     loop = ClosedLoop(SineTripod(), body, [RateInput(sched)], recorder=recorder)
     loop.run(n)
     log = walk_log(loop, recorder, terrain=terrain, terrain_seed=1)
-    out: dict[str, object] = {"segments": []}
+    segments: list[dict[str, object]] = []
     for t0, t1, rate in sched.segments(log.duration_s + 1e-9):
         seg = (log.time_s > t0 + measures.GAIT_SETTLE_S + 1e-9) & (log.time_s <= t1 + 1e-9)
         if t1 - t0 < 2 * measures.GAIT_SETTLE_S:
             seg = (log.time_s > t0 + 1e-9) & (log.time_s <= t1 + 1e-9)
         idx = np.flatnonzero(seg)
-        out["segments"].append({  # type: ignore[union-attr]
+        segments.append({
             "t0_s": t0, "t1_s": t1, "rate_hz": rate,
             "speed_m_s": measures.body_frame_speed(log.time_s[idx], log.position[idx], log.heading_rad[idx]),
             "gait": measures.detect_gait(log.foot_contacts[idx]),
         })
     cost = measures.cost_of_transport(log)
+    out: dict[str, object] = {"segments": segments}
     out.update(fell=log.fell, distance_m=float(log.position[-1, 0] - log.position[0, 0]),
                cost_of_transport=cost["cost_of_transport"])
     return out

@@ -196,3 +196,17 @@ def test_bad_input_is_one_line_and_writes_nothing(args: list[str], message: str,
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and message in err, err
     assert not out.exists()
+
+
+def test_video_without_a_renderer_is_refused_before_running(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """``--video`` with a MUJOCO_GL that cannot render offscreen: one line, exit 2, nothing written."""
+    monkeypatch.setenv("MUJOCO_GL", "glx")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    out = tmp_path / "never"
+    assert main(["approach", "--target", "0.3,0", "--duration", "1", "--video", "--no-progress",
+                 "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("astrocpg approach: error: --video needs offscreen"), err
+    assert "MUJOCO_GL='glx'" in err and "MUJOCO_GL=egl" in err, err
+    assert not out.exists()

@@ -219,6 +219,45 @@ def test_walk_rejects_bad_input_before_running(tmp_path, capsys, args, needle) -
     assert not out.exists(), "nothing may be written for a bad command"
 
 
+@pytest.mark.parametrize("gl, why", [
+    ("glx", "DISPLAY"),  # no display (the variable is removed)
+    ("osmesa", "OSMesa"),  # its library is not installed
+    ("bogus", "invalid value"),
+    ("", "DISPLAY"),  # empty: GLFW, which needs a display
+])
+def test_walk_video_without_a_renderer_is_refused_before_running(tmp_path, capsys, monkeypatch, gl, why) -> None:
+    """``--video`` with a MUJOCO_GL that cannot render offscreen here: one line naming --video,
+    MUJOCO_GL and what works (egl), exit 2, before the walk writes ticks.csv or walk.png."""
+    monkeypatch.setenv("MUJOCO_GL", gl)
+    monkeypatch.delenv("DISPLAY", raising=False)
+    out = tmp_path / "never"
+    assert _walk_cli(out, "--schedule", "0:30", "--duration", "1", "--video") == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert err.startswith("astrocpg walk: error: --video needs offscreen rendering") and why in err, err
+    assert f"MUJOCO_GL={gl!r}" in err and "MUJOCO_GL=egl" in err, err
+    assert not out.exists(), "nothing may be written for a walk that cannot make its video"
+
+
+def test_video_check_only_with_video(monkeypatch) -> None:
+    """Without --video no renderer is made (the check costs a child process); the library's
+    walk(video=True) is refused by the same check, by name."""
+    from astrocpg import walk
+    from astrocpg.errors import AstrocpgError
+    from astrocpg.robot import offscreen
+
+    def no_probe(*a):
+        raise AssertionError("probed without a video")
+
+    monkeypatch.setattr(offscreen, "_probe", no_probe)
+    offscreen.check_video(False)
+    monkeypatch.undo()
+    monkeypatch.setenv("MUJOCO_GL", "bogus")
+    with pytest.raises(AstrocpgError, match="MUJOCO_GL='bogus'") as e:
+        walk("0:30", duration_s=0.1, video=True, progress=False)
+    assert e.value.param == "video" and str(e.value).startswith("walk: video needs offscreen rendering")
+
+
 def test_walk_rejects_an_unwritable_output_folder(tmp_path, capsys) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")

@@ -40,6 +40,7 @@ from ..robot.physics import Obstacle, parse_obstacles
 from ..measures import cost_of_transport, path_length
 from ..robot import Hexapod
 from ..robot.terrain import Terrain
+from ..robot.offscreen import check_offscreen
 from ..robot.render import replay_video
 from .outdir import pyplot, save_figure
 from .results import ExperimentResult, resolve_params
@@ -136,6 +137,8 @@ def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFA
     duration_s = check_duration(duration_s, min_s=TICK_S, who="approach")
     seed = check_seed(seed)
     video = check_flag(video, "video", who="approach")
+    if video:
+        check_offscreen(who="approach")
     progress = check_flag(progress, "progress", who="approach")
     from ..cpg.commands import check_gait
 

@@ -52,6 +52,8 @@ PLACEMENT = ("astrocpg.experiments.grid:check_placement", ("processes", "workers
 SWEPT_VALUES = ("astrocpg.experiments.grid:check_sweep_params", ("param", "params"))
 #: At most `MAX_TRIALS` walks in a sweep: its grid's cells times its trials.
 SWEEP_SIZE = ("astrocpg.experiments.grid:check_sweep_size", ("rates", "trials", "param", "terrain", "gait", "senses"))
+#: ``--video``: an offscreen renderer can be made here (MUJOCO_GL), before the run and its files.
+VIDEO = ("astrocpg.robot.offscreen:check_video", ("video",))
 
 
 def emulate(sub: Subparsers) -> None:
@@ -125,7 +127,7 @@ def walk(sub: Subparsers) -> None:
     p.add_argument("--senses", default="off", help=SENSES_HELP)
     p.add_argument("--obstacle", action="append", metavar="X,Y,R",
                    help="a cylinder standing in the world at (X, Y) with radius R, in m (repeatable)")
-    p.set_defaults(func=lazy("astrocpg.experiments.walk:_main"))
+    p.set_defaults(func=lazy("astrocpg.experiments.walk:_main", checks=[VIDEO]))
 
 
 def sweep(sub: Subparsers) -> None:
@@ -220,7 +222,7 @@ def approach(sub: Subparsers) -> None:
     p.add_argument("--obstacle", action="append", metavar="X,Y,R",
                    help="a cylinder at (X, Y) with radius R in m (repeatable); the danger loop drives the robot "
                         "away from it while the target draws it on")
-    p.set_defaults(func=lazy("astrocpg.experiments.approach:_main"))
+    p.set_defaults(func=lazy("astrocpg.experiments.approach:_main", checks=[VIDEO]))
 
 
 def faults(sub: Subparsers) -> None:

@@ -31,6 +31,7 @@ from ..loop import TICK_S, WalkLog, run_walk
 from ..measures import cost_of_transport, feet_down, segment_summaries, segment_x_speeds, tick_time
 from ..robot.terrain import Terrain
 from .faults import fault_summary
+from ..robot.offscreen import check_offscreen
 from ..robot.render import replay_video
 from .outdir import pyplot, save_figure
 from .results import ExperimentResult, resolve_params
@@ -174,6 +175,8 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
     duration_s = check_duration(duration_s, min_s=TICK_S, who="walk")
     seed = check_seed(seed)
     video = check_flag(video, "video", who="walk")
+    if video:
+        check_offscreen(who="walk")
     progress = check_flag(progress, "progress", who="walk")
     fs.check_run(duration_s)
     p = resolve_params(params)

@@ -243,6 +243,91 @@ def test_interrupted_study_resumes(local_run: Path, tmp_path: Path) -> None:
     assert "0 trials run, 8 reused" in r.stdout
 
 
+def descendants(pid: int) -> set[int]:
+    """The processes under ``pid`` (its children, theirs, ...), from /proc."""
+    parents: dict[int, int] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        parents[int(stat.parent.name)] = int(fields[1])
+    out: set[int] = set()
+    frontier = {pid}
+    while frontier:
+        frontier = {c for c, pp in parents.items() if pp in frontier} - out
+        out |= frontier
+    return out
+
+
+def running(pid: int) -> bool:
+    """Whether ``pid`` is a process that has not ended (a zombie, ended but not reaped, has)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return False
+
+
+def stop_with_sigterm(cmd: list[str], ready: Any, workers: int, timeout_s: float = 600) -> tuple[int, str, set[int]]:
+    """Run ``cmd`` until ``ready()`` and ``workers`` worker processes run under it, send it
+    (it alone, as `kill` does) SIGTERM; its exit status, its stderr and the processes it had
+    started that still run a few seconds after it ended."""
+    import tempfile
+
+    log = tempfile.TemporaryFile("w+")  # not a pipe: a process left behind would hold it open
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + timeout_s
+        kids: set[int] = set()
+        while time.monotonic() < deadline and p.poll() is None:
+            kids = descendants(p.pid)
+            spawned = [k for k in kids if "spawn_main" in Path(f"/proc/{k}/cmdline").read_text(errors="replace")
+                       ] if kids else []
+            if len(spawned) >= workers and ready():
+                break
+            time.sleep(0.05)
+        assert p.poll() is None, "the command ended before it could be stopped"
+        kids |= descendants(p.pid)
+        p.send_signal(signal.SIGTERM)
+        p.wait(timeout=120)
+        log.seek(0)
+        err = log.read()
+        left = set(kids)
+        for _ in range(100):  # the resource tracker ends once its last writer has
+            left = {k for k in left if running(k)}
+            if not left:
+                break
+            time.sleep(0.1)
+        return p.returncode, err, left
+    finally:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)  # the command and whatever it left behind (its session's group)
+        except ProcessLookupError:
+            pass
+        p.wait()
+        log.close()
+
+
+def test_sigterm_stops_the_sweep_and_its_workers(tmp_path: Path) -> None:
+    """SIGTERM to the sweep alone (not its process group, as Ctrl-C is): its worker processes
+    stop with it, the finished trials are kept, one line, exit status 143; a rerun resumes."""
+    out = tmp_path / "st"
+    csv_path = out / "results.csv"
+    cmd = [*SWEEP, "--rates", "30", "--trials", "3", "--duration", "6", "--processes", "2", "--no-progress",
+           "--out", str(out)]
+
+    def two_done() -> bool:
+        return csv_path.exists() and len(csv_path.read_text().splitlines()) >= 3  # header + 2 trials
+
+    rc, err, left = stop_with_sigterm(cmd, two_done, workers=2)
+    assert rc == 128 + signal.SIGTERM, err
+    assert err.strip() == ("astrocpg sweep: interrupted by SIGTERM; files already written are kept "
+                           "(sweep and reproduce resume from them)"), err
+    assert not left, f"processes of the sweep still run: {sorted(left)}"
+    rows = csv_path.read_text().splitlines()
+    assert 3 <= len(rows) <= 4, rows  # the finished trials (the third one may have finished as it was stopped)
+
+
 def test_resume_refuses_another_study(local_run: Path, tmp_path: Path) -> None:
     import shutil
 

@@ -26,6 +26,7 @@ from astrocpg.experiments.tune import make_spec, tune  # noqa: E402
 from astrocpg.experiments.tune.objectives import conditions, let_go, silence_5hz, tune_trial, walk_seed  # noqa: E402
 from astrocpg.experiments.tune.runner import TuneResult  # noqa: E402
 from test_study import dask_cluster  # noqa: E402,F401  (the real scheduler and two workers)
+from test_study import stop_with_sigterm  # noqa: E402
 
 CLI = [sys.executable, "-c", "import sys; from astrocpg.cli import main; sys.exit(main())", "tune"]
 #: The short tune: 6 trials of one 3 s walk at 50 Hz, two parameters, batches of 2.
@@ -85,6 +86,20 @@ def test_a_killed_tune_resumes_to_the_same_trials(uninterrupted: Path, tmp_path:
     assert after == trial_table(uninterrupted / "tune.db")
     s = json.loads((out / "summary.json").read_text())
     assert s["trials_reused"] + s["trials_run"] >= TRIALS and s["trials_complete"] == TRIALS
+
+
+def test_sigterm_stops_the_tune_and_its_workers(tmp_path: Path) -> None:
+    """SIGTERM to the tune alone (not its process group): its worker processes stop with it,
+    the finished trials stay in the store, one line, exit status 143."""
+    out = tmp_path / "st"
+    db = out / "tune.db"
+    cmd = [*CLI, *TUNE_ARGS, "--processes", "2", "--no-progress", "--out", str(out)]
+    rc, err, left = stop_with_sigterm(cmd, lambda: complete_count(db) >= 2, workers=2)
+    assert rc == 128 + signal.SIGTERM, err
+    assert err.strip().splitlines()[-1] == ("astrocpg tune: interrupted by SIGTERM; files already written are kept "
+                                           "(sweep and reproduce resume from them)"), err
+    assert not left, f"processes of the tune still run: {sorted(left)}"
+    assert 2 <= sum(t[1] == "COMPLETE" for t in trial_table(db)) < TRIALS
 
 
 def test_the_store_keeps_name_fingerprint_and_space(uninterrupted: Path) -> None:

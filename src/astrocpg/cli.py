@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from typing import Callable, Sequence
 
@@ -90,10 +91,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # `astrocpg network | head -5`: the reader has all it wanted
         _quiet_stdout()
         return 141  # 128 + SIGPIPE, as a command killed by the signal reports
-    except KeyboardInterrupt:  # Ctrl-C: one line, not a traceback (130 = 128 + SIGINT)
-        print(f"{name}: interrupted; files already written are kept "
+    except KeyboardInterrupt as e:  # Ctrl-C: one line, not a traceback (130 = 128 + SIGINT)
+        # (a study's SIGTERM or SIGHUP arrives as its KeyboardInterrupt, which names the signal)
+        signum = int(getattr(e, "signum", signal.SIGINT))
+        how = "" if signum == signal.SIGINT else f" by {signal.Signals(signum).name}"
+        print(f"{name}: interrupted{how}; files already written are kept "
               "(sweep and reproduce resume from them)", file=sys.stderr)
-        return 130
+        return 128 + signum
 
 
 if __name__ == "__main__":

@@ -3,6 +3,12 @@
 On Dask a worker that dies mid-trial costs a rerun of that trial only (the scheduler
 reassigns it); in the local pool a dead process breaks the pool, which is restarted for
 the trials still missing.
+
+Stopping: Ctrl-C reaches the whole process group, the workers included. SIGTERM or SIGHUP
+reach the study's own process only: while an executor is open they raise `StudyStopped`
+(a `KeyboardInterrupt`, so every cleanup of Ctrl-C runs), and the executor stops its
+worker processes before the exception leaves it; the trials already finished are kept
+(a sweep's results.csv, a tune's store), and the command line exits with 128 + the signal.
 """
 
 from __future__ import annotations
@@ -11,11 +17,14 @@ import hashlib
 import json
 import multiprocessing
 import os
+import signal
 import sys
-from contextlib import contextmanager
+import threading
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from types import FrameType
 from typing import Any, Iterator, Sequence
 
 from ...errors import AstrocpgError
@@ -25,6 +34,58 @@ from .trial import execute_trial
 MAX_POOL_RESTARTS = 3
 #: Dask: times a task that raised is retried (a dead worker's task is reassigned anyway).
 DASK_RETRIES = 2
+#: Signals that stop a study as Ctrl-C does, while its executor is open (SIGINT already does).
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+#: Seconds a local worker has to end after SIGTERM before it is killed.
+WORKER_STOP_S = 5.0
+
+
+class StudyStopped(KeyboardInterrupt):
+    """SIGTERM or SIGHUP while a study's trials ran (``signum``); its workers are stopped."""
+
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+        super().__init__(f"stopped by {signal.Signals(signum).name}")
+
+
+@contextmanager
+def _stop_signals_raise() -> Iterator[None]:
+    """While inside, SIGTERM and SIGHUP raise `StudyStopped` in the main thread (once: a second
+    one is ignored while the first one's cleanup runs). A signal that has a handler of its own
+    (a caller's, or SIG_IGN under nohup) keeps it; outside the main thread nothing is installed."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum: int, _frame: FrameType | None) -> None:
+        for s in old:
+            signal.signal(s, signal.SIG_IGN)
+        raise StudyStopped(signum)
+
+    old = {s: signal.getsignal(s) for s in STOP_SIGNALS}
+    old = {s: h for s, h in old.items() if h == signal.SIG_DFL}
+    for s in old:
+        signal.signal(s, stop)
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """End a local pool now: SIGTERM to its worker processes (SIGKILL if one lingers), then shut
+    it down (its running trials are lost, the finished ones were yielded already)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(WORKER_STOP_S)
+        if p.is_alive():
+            p.kill()
+            p.join()
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 @contextmanager
@@ -58,14 +119,26 @@ class LocalExecutor:
         self.keep_pool = keep_pool
         self.description = f"local processes ({processes})"
         self._pool: ProcessPoolExecutor | None = None
+        self._live: ProcessPoolExecutor | None = None  # the pool of the `run` under way
+        self._signals: ExitStack | None = None
 
     def __enter__(self) -> "LocalExecutor":
+        self._signals = ExitStack()
+        self._signals.enter_context(_stop_signals_raise())
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        try:
+            for pool in {id(p): p for p in (self._live, self._pool) if p is not None}.values():
+                if exc_type is not None:  # an error, Ctrl-C or SIGTERM: the running trials are not waited for
+                    _stop_workers(pool)
+                else:
+                    pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = self._live = None
+        finally:
+            if self._signals is not None:
+                self._signals.close()
+                self._signals = None
 
     def run(self, payloads: Sequence[dict[str, Any]]) -> Iterator[dict[str, Any]]:
         pending = {p["index"]: p for p in payloads}
@@ -79,10 +152,12 @@ class LocalExecutor:
                 ex = ProcessPoolExecutor(max_workers=size, mp_context=ctx)
                 if self.keep_pool:
                     self._pool = ex
-            with _main_without_a_missing_file():  # the processes start as trials are submitted
-                futs: dict[Future[dict[str, Any]], int] = {ex.submit(execute_trial, p): i for i, p in pending.items()}
-            broken = False
+            self._live = ex
+            broken = stopped = False
             try:
+                with _main_without_a_missing_file():  # the processes start as trials are submitted
+                    futs: dict[Future[dict[str, Any]], int] = {ex.submit(execute_trial, p): i
+                                                               for i, p in pending.items()}
                 todo = set(futs)
                 while todo:
                     done, todo = wait(todo, return_when=FIRST_COMPLETED)
@@ -96,10 +171,16 @@ class LocalExecutor:
                         yield r
                     if broken:
                         break
+            except BaseException as e:  # Ctrl-C, SIGTERM (StudyStopped), an error: not the caller closing the run
+                stopped = not isinstance(e, GeneratorExit)
+                raise
             finally:
-                if broken or not self.keep_pool:
+                if stopped:
+                    _stop_workers(ex)
+                    self._pool = self._live = None
+                elif broken or not self.keep_pool:
                     ex.shutdown(wait=not broken, cancel_futures=True)
-                    self._pool = None
+                    self._pool = self._live = None
             if broken:
                 restarts += 1
                 if restarts > MAX_POOL_RESTARTS:
@@ -119,10 +200,20 @@ class DaskExecutor:
         self.scheduler = scheduler
         self.client: Any = None
         self.cluster: Any = None
+        self._signals = ExitStack()
         self.description = (f"Dask cluster at {scheduler}" if scheduler
                             else f"local Dask cluster ({workers} workers)")
 
     def __enter__(self) -> "DaskExecutor":
+        self._signals = ExitStack()
+        self._signals.enter_context(_stop_signals_raise())
+        try:
+            return self._open()
+        except BaseException:
+            self._signals.close()
+            raise
+
+    def _open(self) -> "DaskExecutor":
         import logging
 
         from distributed import Client, LocalCluster
@@ -142,10 +233,13 @@ class DaskExecutor:
         return self
 
     def __exit__(self, *exc: object) -> None:
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        try:
+            if self.client is not None:
+                self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
+        finally:
+            self._signals.close()
 
     def run(self, payloads: Sequence[dict[str, Any]]) -> Iterator[dict[str, Any]]:
         from distributed import as_completed

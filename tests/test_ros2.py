@@ -295,7 +295,12 @@ def test_bad_arguments_are_refused_before_anything_starts(tmp_path):
                        (["launch", "--schedule", "0:-5"], "schedule"),
                        (["launch", "--live", "--live-host", "not-an-ip"], "--live-host"),
                        (["cpg", "--initial-rate", "inf"], "--initial-rate"),
-                       (["sim", "--terrain", "lava"], "--terrain")):
+                       (["sim", "--terrain", "lava"], "--terrain"),
+                       (["launch", "--mode", "lockstep", "--duration", "2", "--ns", "bad name"],
+                        "--ns = 'bad name' is not a ROS namespace"),
+                       (["cpg", "--ns", "/robot/2d"], "--ns = '/robot/2d'"),
+                       (["sim", "--ns", "a b"], "--ns = 'a b'"),
+                       (["rtf", "--out", str(out), "--ns", "9lives"], "--ns = '9lives'")):
         r = launch_cli(*args, *(["--out", str(out)] if args[0] == "launch" else []))
         assert r.returncode == 2, (args, r.stderr)
         lines = r.stderr.strip().splitlines()

@@ -48,6 +48,8 @@ BAD = [
     (Ros1Launch, dict(rviz="no"), "rviz", "'no'"),
     (Ros2Launch, dict(live=1), "live", "1"),
     (Ros1Launch, dict(realtime=None), "realtime", "None"),
+    (Ros1Launch, dict(ns="bad name"), "ns", "'bad name'"),
+    (Ros2Launch, dict(ns="/robot/9"), "ns", "'/robot/9'"),
 ]
 
 

@@ -7,6 +7,8 @@ import threading
 import numpy as np
 import pytest
 
+from astrocpg.errors import AstrocpgError
+from astrocpg.ros.names import check_namespace
 from astrocpg.ros.protocol import MAX_RATE_HZ, OnceLog, RateSchedule, Topics, rate_or_reason
 from astrocpg.ros.timing import (PERIOD_NS, IterationStats, PacedClock, TickMailbox, nsec_to_tick,
                                  tick_to_nsec)
@@ -29,6 +31,24 @@ def test_topics_follow_ros_control_convention():
     assert t.command("LF_coxa") == "/hexapod/LF_coxa_position_controller/command"
     assert t.input_rate == "/hexapod/input_rate"
     assert Topics("/").command("RH_tibia") == "/RH_tibia_position_controller/command"
+
+
+@pytest.mark.parametrize("ns", ["/hexapod", "hexapod", "hexapod/", "/robot_2/legs", "_x", "", "/"])
+def test_a_namespace_both_ros_versions_take_is_kept(ns):
+    assert check_namespace(ns) == ns
+    assert Topics(ns).input_rate.endswith("/input_rate")
+
+
+@pytest.mark.parametrize("ns", ["bad name", "9lives", "/robot/2d", "a-b", "/a//b", "~private", "{node}", "h\u00e9xapod",
+                                "x" * 200, None, 3])
+def test_a_namespace_that_is_no_ros_graph_name_is_refused_by_name(ns):
+    """One rule for ROS 1 and ROS 2 (the nodes, the launches' configs, every --ns): refused
+    in one line naming ns and the value, not by rospy or rclpy once the nodes run."""
+    for check in (check_namespace, Topics):
+        with pytest.raises(AstrocpgError) as e:
+            check(ns)
+        assert e.value.param == "ns" and str(e.value).startswith(f"ns = {ns!r} "), str(e.value)
+    assert "not starting with a digit" in str(e.value) or not isinstance(ns, str) or len(ns) > 180
 
 
 def test_walk_schedule_is_fig5_compressed_and_round_trips():

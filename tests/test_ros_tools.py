@@ -401,6 +401,11 @@ def test_ros_logs_go_to_the_output_folder(roscore, tmp_path):
     (["launch", "--ros-ip", "300.1.1.1"], "--ros-ip"),
     (["launch", "--mode", "paced", "--max-speed", "2"], "--max-speed"),
     (["rtf", "--out", "X", "--duration", "inf"], "--duration"),
+    (["launch", "--duration", "2", "--ns", "bad name"], "--ns = 'bad name' is not a ROS namespace"),
+    (["cpg", "--ns", "9lives"], "--ns = '9lives'"),
+    (["sim", "--ns", "a-b"], "--ns = 'a-b'"),
+    (["drive", "--ns", "/a//b"], "--ns = '/a//b'"),
+    (["rtf", "--out", "X", "--ns", "bad name"], "--ns = 'bad name'"),
 ])
 def test_bad_arguments_are_one_line_and_exit_2(tmp_path, argv, flag):
     argv = [a.replace("X", str(tmp_path / "rtf")) for a in argv]

@@ -18,7 +18,7 @@ from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
 from ..docpages import doc
 from ..errors import AstrocpgError
 from .options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options, add_sim_node_log,
-                      add_terrain, guard, launch_command, rtf_command)
+                      add_terrain, guard, launch_command, namespace, rtf_command)
 
 
 def _guard(fn: Callable[[argparse.Namespace], Any]) -> Callable[[argparse.Namespace], int]:
@@ -146,7 +146,7 @@ def _urdf(args):
 
 
 def _common(p: argparse.ArgumentParser, duration_default: float) -> None:
-    p.add_argument("--ns", default=DEFAULT_NS, help="topic namespace")
+    p.add_argument("--ns", type=namespace, default=DEFAULT_NS, help="topic namespace")
     p.add_argument("--mode", choices=("paced", "lockstep"), default="paced",
                    help="paced: wall clock at 100 Hz; lockstep: simulated time, exact")
     p.add_argument("--duration", type=node_seconds if duration_default == 0 else seconds, default=duration_default,
@@ -174,7 +174,7 @@ def _isolation(p: argparse.ArgumentParser, ros_ip: bool = True) -> None:
 
 def _add_drive(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     d = sub.add_parser("drive", help="publish an input-rate schedule on <ns>/input_rate (wall clock)")
-    d.add_argument("--ns", default=DEFAULT_NS, help="topic namespace")
+    d.add_argument("--ns", type=namespace, default=DEFAULT_NS, help="topic namespace")
     d.add_argument("--schedule", default="walk", help='"walk", "30", or "0:20,20:30,40:45"')
     d.add_argument("--duration", type=node_seconds, default=60.0, help="seconds (0: until stopped)")
     d.add_argument("--ros-ip", default=None, metavar="IP",

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any, Literal, Sequence, TypeVar, get_args
 
 from ..defaults import ROS_NS
 from ..errors import AstrocpgError
+from .names import check_namespace
 
 if TYPE_CHECKING:
     from ..cpg.schedule import RateSchedule
@@ -115,8 +116,7 @@ class LaunchConfig:
         self._set("seed", check_seed(self.seed))
         self.rate_schedule()  # the schedule's own parser names it
         self._set("drive", check_choice(self.drive, DRIVES, "drive"))
-        if not isinstance(self.ns, str):
-            raise AstrocpgError(param="ns", value=self.ns, reason="must be a topic namespace such as /hexapod")
+        check_namespace(self.ns)
         for name in ("record", "out_dir", "terrain"):
             v = getattr(self, name)
             if v is not None and not isinstance(v, (str, os.PathLike)):

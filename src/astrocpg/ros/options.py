@@ -22,6 +22,7 @@ from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
 from ..defaults import TERRAIN_FORMS
 from ..docpages import doc
 from ..errors import AstrocpgError
+from .names import check_namespace
 
 if TYPE_CHECKING:
     from .config import LaunchConfig
@@ -35,6 +36,8 @@ OBSTACLE_HELP = ("a cylinder standing in the simulated world at (X, Y) with radi
                  "published on <ns>/obstacles")
 
 terrain_seed = checked(int, check_seed, param="terrain_seed")
+#: ``--ns`` of every ROS command (both versions): a namespace both accept, checked while parsing.
+namespace = checked(str, check_namespace)
 
 
 def guard(fn: Callable[[argparse.Namespace], Any],
@@ -134,7 +137,7 @@ def add_launch_options(p: argparse.ArgumentParser, drive_help: str) -> None:
 
 def add_rtf_options(r: argparse.ArgumentParser, ns_default: str) -> None:
     """The flags of `astrocpg ros rtf` and `astrocpg ros2 rtf` beside their isolation's."""
-    r.add_argument("--ns", default=ns_default, help=f"topic namespace (default {ns_default})")
+    r.add_argument("--ns", type=namespace, default=ns_default, help=f"topic namespace (default {ns_default})")
     r.add_argument("--duration", type=seconds, default=60.0, help="seconds of the paced run")
     r.add_argument("--seed", type=seed, default=1, help="seed of the controller's Poisson inputs")
     r.add_argument("--schedule", default="walk", help='input-rate schedule: "walk", "30", or "0:20,20:30,40:45"')

@@ -11,6 +11,7 @@ from ..checks import MAX_RATE_HZ
 from ..cpg.schedule import RateSchedule
 from ..defaults import ROS_INITIAL_RATE_HZ, ROS_NS
 from ..errors import AstrocpgError
+from .names import check_namespace
 
 __all__ = ["DEFAULT_INITIAL_RATE_HZ", "DEFAULT_NS", "MAX_RATE_HZ", "OnceLog", "RateSchedule", "Topics", "rate_or_reason"]
 
@@ -30,7 +31,7 @@ class Topics:
     ns: str = DEFAULT_NS
 
     def __post_init__(self):
-        object.__setattr__(self, "ns", norm_ns(self.ns))
+        object.__setattr__(self, "ns", norm_ns(check_namespace(self.ns)))
 
     @property
     def input_rate(self) -> str:

@@ -14,7 +14,7 @@ from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
 from ..docpages import doc
 from ..ros.options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options,
-                           add_sim_node_log, add_terrain, guard, launch_command, rtf_command)
+                           add_sim_node_log, add_terrain, guard, launch_command, namespace, rtf_command)
 
 NODE_COMMANDS = ("cpg", "sim")
 
@@ -103,7 +103,7 @@ def _node(kind: str):
 
 
 def _common(p: argparse.ArgumentParser, duration_default: float) -> None:
-    p.add_argument("--ns", default=DEFAULT_NS, help=f"topic namespace (default {DEFAULT_NS})")
+    p.add_argument("--ns", type=namespace, default=DEFAULT_NS, help=f"topic namespace (default {DEFAULT_NS})")
     p.add_argument("--mode", choices=("paced", "lockstep"), default="paced",
                    help="paced: wall clock at 100 Hz; lockstep: simulated time (/clock), exact")
     p.add_argument("--duration", type=float, default=duration_default,

@@ -41,6 +41,7 @@ BAD = [
     (Ros1Launch, dict(rviz_linger_s="5"), "rviz_linger_s", "'5'"),
     (Ros1Launch, dict(rviz_linger_s=-3.0), "rviz_linger_s", "-3.0"),  # a negative wait is a slip, not "at once"
     (Ros1Launch, dict(rviz_linger_s=1e9), "rviz_linger_s", "1000000000.0"),
+    (Ros1Launch, dict(rviz_linger_s=5.0), "rviz_linger_s", "5.0"),    # without rviz: nothing to close, a slip
     (Ros2Launch, dict(record="run.bag"), "record", "'run.bag'"),
     (Ros2Launch, dict(gait="trot"), "gait", "'trot'"),
     (Ros2Launch, dict(domain_id=102), "domain_id", "102"),

@@ -209,7 +209,7 @@ class Ros1Launch(LaunchConfig):
     launch's own). ``ros_ip``: the address the master and nodes bind to (default
     loopback). ``tf``: robot_state_publisher with the URDF as ``/robot_description``.
     ``rviz``: RViz with the shipped configuration (needs DISPLAY); ``rviz_linger_s``:
-    seconds RViz stays open after the run (None: until it is closed)."""
+    seconds RViz stays open after the run (None: until it is closed; only with ``rviz``)."""
 
     record_format: BagFormat | None = None
     master: str | None = None
@@ -238,6 +238,8 @@ class Ros1Launch(LaunchConfig):
             raise AstrocpgError(param="rviz_linger_s", value=self.rviz_linger_s,
                                 reason=f"must be a number of seconds in 0..{MAX_DURATION_S:g} s "
                                        "(unset: until RViz is closed)")
+        if self.rviz_linger_s is not None and self.rviz is not True:
+            raise AstrocpgError(param="rviz_linger_s", value=self.rviz_linger_s, reason="applies to --rviz only")
 
     @property
     def bind_ip(self) -> str:

@@ -208,6 +208,8 @@ def test_walk_writes_its_files(tmp_path) -> None:
         (["--seed", str(2**64)], str(2**64)),
         (["--schedule", "0:1e400"], "inf"),
         (["--fault", "1:stuck:LF_cox"], "--fault"),
+        (["--live-port", "-1"], "--live-port = -1"),  # without --live too, as ros2 launch checks it
+        (["--live-host", "nowhere"], "--live-host = 'nowhere'"),
     ],
 )
 def test_walk_rejects_bad_input_before_running(tmp_path, capsys, args, needle) -> None:

@@ -400,12 +400,18 @@ class WalkView:
         self.view.close()
 
 
-def start_walk_view(host: str = "127.0.0.1", port: int = DEFAULT_PORT) -> WalkView:
-    """A `WalkView` serving on host:port (checked first: AstrocpgError names the flag)."""
+def check_live_address(host: str, port: int) -> str:
+    """The live view's address: an IP address and a port 0..65535 (0: any free port), else
+    AstrocpgError naming ``live_host`` or ``live_port``; the address as written canonically."""
     from ..errors import AstrocpgError
     from ..ros.master import check_ros_ip
 
-    check_ros_ip(host, param="live_host")
-    if not isinstance(port, int) or not 0 <= port <= 65535:
+    host = check_ros_ip(host, param="live_host")
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
         raise AstrocpgError(param="live_port", value=port, reason="must be a port number 0..65535")
-    return WalkView(host, port)
+    return host
+
+
+def start_walk_view(host: str = "127.0.0.1", port: int = DEFAULT_PORT) -> WalkView:
+    """A `WalkView` serving on host:port (checked first: AstrocpgError names the flag)."""
+    return WalkView(check_live_address(host, port), port)

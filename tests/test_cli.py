@@ -267,6 +267,26 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("argv, needle", [
+    (["ros", "cpg", "--stats", "DIR"], "--stats = 'DIR' is not a file name (e.g. cpg_stats.json)"),
+    (["ros", "cpg", "--log", "DIR"], "--log = 'DIR' is not a file name (e.g. FILE.npz)"),
+    (["ros", "sim", "--log", "FILE/sim.npz"], "--log = 'FILE/sim.npz' cannot be created: "),
+    (["ros", "cpg", "--stats", ""], "--stats = '' is not a file name"),
+    (["ros2", "cpg", "--stats", "DIR"], "--stats = 'DIR' is not a file name"),
+    (["ros2", "sim", "--log", "DIR"], "--log = 'DIR' is not a file name"),
+])
+def test_a_node_output_file_is_checked_before_the_node_starts(tmp_path, argv, needle):
+    """A node writes --stats and --log when it stops: a folder (or a path under a file) is
+    refused in one line, exit 2, before any master is asked or node started, not a
+    traceback after the run."""
+    (tmp_path / "DIR").mkdir()
+    (tmp_path / "FILE").write_text("")
+    r = run(*argv, "--duration", "1", cwd=tmp_path)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], (argv, r.stderr)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["DIR", "FILE"] and not any((tmp_path / "DIR").iterdir())
+
+
 #: What a command needs besides --duration to reach its duration check; its longest run.
 DURATION_NEEDS = {("gait",): ["--rate", "30", "--out", "OUT"], ("burst",): ["--out", "OUT"],
                   ("approach",): ["--target", "1,0", "--out", "OUT"]}

@@ -18,7 +18,7 @@ from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
 from ..docpages import doc
 from ..errors import AstrocpgError
 from .options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options, add_sim_node_log,
-                      add_terrain, guard, launch_command, namespace, rtf_command)
+                      add_terrain, check_node_files, guard, launch_command, namespace, rtf_command)
 
 
 def _guard(fn: Callable[[argparse.Namespace], Any]) -> Callable[[argparse.Namespace], int]:
@@ -60,8 +60,9 @@ def positive(param: str) -> Callable[[str], float]:
 
 def _check_common(args: argparse.Namespace) -> None:
     """What the argument types of a node or tool command cannot check, before anything
-    starts: --ros-ip an IP address (it then applies to this process's nodes), the terrain,
-    the schedule. (`launch` and `rtf` check every flag in their config.)"""
+    starts: the files a node writes when it stops, --ros-ip an IP address (it then applies
+    to this process's nodes), the terrain, the schedule. (`launch` and `rtf` check every flag in their config.)"""
+    check_node_files(args)
     if hasattr(args, "ros_ip"):
         from .master import choose_ros_ip
 

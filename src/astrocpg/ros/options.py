@@ -114,6 +114,33 @@ def add_cpg_node_options(c: argparse.ArgumentParser) -> None:
     c.add_argument("--senses", default="off", help=SENSES_HELP)
 
 
+def check_node_file(path: str, param: str, example: str) -> None:
+    """A file a node writes when it stops (``--stats``, ``--log``) can be written there: a
+    file name, not a folder, under folders only (missing ones are made), writable;
+    AstrocpgError naming ``param`` otherwise, before the node starts."""
+    import os
+    from pathlib import Path
+
+    p = Path(path)
+    if path == "" or "\x00" in path or p.is_dir():
+        raise AstrocpgError(param=param, value=path, reason=f"is not a file name (e.g. {example})")
+    probe = p.absolute().parent
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise AstrocpgError(param=param, value=path, reason=f"cannot be created: {str(probe)!r} is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise AstrocpgError(param=param, value=path, reason="is not writable")
+
+
+def check_node_files(args: argparse.Namespace) -> None:
+    """A node command's ``--stats`` and ``--log`` (`check_node_file`), those it has."""
+    for name, example in (("stats", "cpg_stats.json"), ("log", "FILE.npz")):
+        value = getattr(args, name, None)
+        if value is not None:
+            check_node_file(value, name, example)
+
+
 def add_sim_node_log(s: argparse.ArgumentParser) -> None:
     """Both simulator nodes' trajectory log."""
     s.add_argument("--log", default=None, help="write the trajectory per tick: FILE.npz (+ FILE.json)")

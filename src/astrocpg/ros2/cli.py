@@ -14,7 +14,8 @@ from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
 from ..docpages import doc
 from ..ros.options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options,
-                           add_sim_node_log, add_terrain, guard, launch_command, namespace, rtf_command)
+                           add_sim_node_log, add_terrain, check_node_files, guard, launch_command, namespace,
+                           rtf_command)
 
 NODE_COMMANDS = ("cpg", "sim")
 
@@ -42,6 +43,7 @@ def check_args(args: argparse.Namespace) -> None:
     from .env import check_discovery, check_domain_id
 
     node = args.ros2_command in NODE_COMMANDS
+    check_node_files(args)
     if node and args.duration != 0:
         from ..ros.cli import UNTIL_STOPPED_LIMITS
 

@@ -274,11 +274,13 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
     (["ros", "cpg", "--stats", ""], "--stats = '' is not a file name"),
     (["ros2", "cpg", "--stats", "DIR"], "--stats = 'DIR' is not a file name"),
     (["ros2", "sim", "--log", "DIR"], "--log = 'DIR' is not a file name"),
+    (["ros", "sim", "--max-speed", "2"], "--max-speed = 2.0 applies to --mode lockstep only"),  # paced: ignored
+    (["ros2", "sim", "--max-speed", "2"], "--max-speed = 2.0 applies to --mode lockstep only"),
 ])
-def test_a_node_output_file_is_checked_before_the_node_starts(tmp_path, argv, needle):
+def test_a_node_argument_is_checked_before_the_node_starts(tmp_path, argv, needle):
     """A node writes --stats and --log when it stops: a folder (or a path under a file) is
     refused in one line, exit 2, before any master is asked or node started, not a
-    traceback after the run."""
+    traceback after the run; --max-speed of a paced node, which it would ignore, too."""
     (tmp_path / "DIR").mkdir()
     (tmp_path / "FILE").write_text("")
     r = run(*argv, "--duration", "1", cwd=tmp_path)

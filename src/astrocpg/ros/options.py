@@ -134,11 +134,14 @@ def check_node_file(path: str, param: str, example: str) -> None:
 
 
 def check_node_files(args: argparse.Namespace) -> None:
-    """A node command's ``--stats`` and ``--log`` (`check_node_file`), those it has."""
+    """A node command's ``--stats`` and ``--log`` (`check_node_file`), those it has, and its
+    ``--max-speed``, which only a lockstep run takes (as the launches refuse it paced)."""
     for name, example in (("stats", "cpg_stats.json"), ("log", "FILE.npz")):
         value = getattr(args, name, None)
         if value is not None:
             check_node_file(value, name, example)
+    if getattr(args, "max_speed", None) is not None and getattr(args, "mode", "lockstep") != "lockstep":
+        raise AstrocpgError(param="max_speed", value=args.max_speed, reason="applies to --mode lockstep only")
 
 
 def add_sim_node_log(s: argparse.ArgumentParser) -> None:

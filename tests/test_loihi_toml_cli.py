@@ -241,7 +241,8 @@ def test_ctrl_c_gives_one_line_and_exit_130(tmp_path):
 
 @pytest.mark.parametrize("probe, why", [("nothere.v", "names no compartment of the network (gate, src, integ, soma)"),
                                         ("soma.zz", "must be NAME.u, NAME.v, NAME.spikes, NAME.flag"),
-                                        ("soma", "must be NAME.u")])
+                                        ("soma", "must be NAME.u"),
+                                        ("soma.v", "is named twice: each probe once")])  # two equal columns
 def test_emulate_a_bad_probe_is_named_by_its_option(tmp_path, capsys, probe, why):
     out = tmp_path / "never"
     assert main(["emulate", str(EXAMPLE), "--steps", "10", "--probe", "soma.v", "--probe", probe,

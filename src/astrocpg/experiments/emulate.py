@@ -71,7 +71,9 @@ def emulate(network: Network | str | Path, steps: int, *, probe: Sequence[str] |
                             reason=f"has no compartments (no [compartment.NAME] table; {doc('network-format')})")
     title = "network" if isinstance(network, Network) else Path(network).name
     probes = tuple(probe) if probe else tuple(default_probes(net))
-    for p in probe or ():  # the user's probes, named by the option before the chip sees them
+    for i, p in enumerate(probe or ()):  # the user's probes, named by the option before the chip sees them
+        if p in (probe or ())[:i]:
+            raise AstrocpgError(param="probe", value=p, who="emulate", reason="is named twice: each probe once")
         name, _, kind = p.rpartition(".")
         if kind not in PROBE_KINDS or not name:
             raise AstrocpgError(param="probe", value=p, who="emulate",

@@ -223,6 +223,20 @@ def test_a_folder_where_a_file_goes_is_one_line_and_nothing_is_lost(tmp_path):
     assert (out / "summary.json").read_text() == "earlier" and (out / "ticks.csv").is_dir()
 
 
+@pytest.mark.parametrize("out, why", [
+    ("a" * 300, "is not a usable folder name: File name too long"),  # too long to ask the system about
+    ("x/" + "a" * 300 + "/y", "has a part of 300 bytes, more than the 255 a name may have here"),
+])
+def test_a_folder_name_too_long_is_one_line_before_the_run_and_nothing_is_made(tmp_path, out, why):
+    """A name the file system refuses is refused before the run, not a traceback, nor a
+    refusal after the walk that leaves the folders it made on the way (x/)."""
+    p = cli("gait", "--rate", "30", "--duration", "0.1", "--out", out, cwd=tmp_path)
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 2 and len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
+    assert lines[0] == f"astrocpg gait: error: --out = {out!r} {why}", lines
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.parametrize("command", [
     ("sweep", "--rates", "30", "--trials", "1", "--duration", "1"),
     ("tune", "--param", "motor.coxa_delay=2:10", "--trials", "1", "--duration", "1"),

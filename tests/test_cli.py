@@ -289,6 +289,30 @@ def test_a_node_argument_is_checked_before_the_node_starts(tmp_path, argv, needl
     assert sorted(p.name for p in tmp_path.iterdir()) == ["DIR", "FILE"] and not any((tmp_path / "DIR").iterdir())
 
 
+LONG = "a" * 300  # a name no file system here takes (NAME_MAX is 255 bytes)
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["ros", "cpg", "--stats", f"{LONG}.json"], f"--stats = '{LONG}.json' is not a usable file name: "),
+    (["ros", "urdf", "--out", f"{LONG}.urdf"], f"--out = '{LONG}.urdf' is not a usable file name: "),
+    (["ros", "urdf", "--out", f"x/{LONG}/h.urdf"], "has a part of 300 bytes, more than the 255 a name may have"),
+    (["ros", "launch", "--record", f"{LONG}.bag"], f"--record = '{LONG}.bag' is not a usable bag name: "),
+    (["ros", "launch", "--record", f"{LONG}.mcap"], f"--record = '{LONG}.mcap' is not a usable bag name: "),
+    (["walk", "--bag", f"{'b' * 252}.mcap", "--out", "w"],  # the folder's name fits, its file's (257 bytes) not
+     "has a part of 257 bytes, more than the 255 a name may have here"),
+    (["walk", "--params", f"{LONG}.toml", "--out", "w"], f"--params = '{LONG}.toml' is neither a readable file"),
+])
+def test_a_name_too_long_is_one_line_before_anything_starts(tmp_path, argv, needle):
+    """A file name the file system refuses (a part over 255 bytes) is refused like any bad
+    value, in one line with exit status 2 before the run: not an OSError's traceback, nor
+    a refusal after the walk, nor folders made on the way."""
+    r = run(*argv, "--duration", "0.1", cwd=tmp_path) if argv[0] != "ros" or argv[1] != "urdf" \
+        else run(*argv, cwd=tmp_path)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], (argv, r.stderr[-2000:])
+    assert list(tmp_path.iterdir()) == []
+
+
 #: What a command needs besides --duration to reach its duration check; its longest run.
 DURATION_NEEDS = {("gait",): ["--rate", "30", "--out", "OUT"], ("burst",): ["--out", "OUT"],
                   ("approach",): ["--target", "1,0", "--out", "OUT"]}

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from numbers import Integral
+from pathlib import Path
 from typing import Iterable
 
 from .errors import AstrocpgError
@@ -101,6 +102,44 @@ def check_path(value: object, param: str, who: str | None = None) -> str:
     if not isinstance(value, (str, os.PathLike)) or str(value) == "" or "\x00" in str(value):
         raise AstrocpgError(param=param, value=value, reason="must be a file path (a non-empty string)", who=who)
     return str(value)
+
+
+#: A file name's length where the file system does not say (Linux's NAME_MAX).
+NAME_MAX = 255
+
+
+def nearest_existing(path: str | Path, param: str, what: str = "name",
+                     error: type[AstrocpgError] = AstrocpgError, shown: object = None) -> Path:
+    """Where ``path``, to be made, meets the file system: ``path`` itself if it exists, else
+    its nearest existing parent, after proving that the parts still to be made are names
+    the file system takes (each at most its NAME_MAX bytes) and that it answers for the
+    whole (not too long). ``error`` (naming ``param`` and ``shown``, by default ``path``)
+    instead of an OSError."""
+    import os
+
+    value = str(path) if shown is None else shown
+
+    def exists(q: Path) -> bool:
+        try:
+            return q.exists()
+        except OSError as e:
+            raise error(param=param, value=value, reason=f"is not a usable {what}: {e.strerror or e}") from None
+
+    p = Path(path)
+    if exists(p):
+        return p
+    probe = p.absolute().parent
+    while not exists(probe):
+        probe = probe.parent
+    try:
+        name_max = os.pathconf(probe, "PC_NAME_MAX") if probe.is_dir() else NAME_MAX
+    except (OSError, ValueError):
+        name_max = NAME_MAX
+    for part in p.absolute().relative_to(probe).parts:
+        if len(os.fsencode(part)) > name_max:
+            raise error(param=param, value=value, reason=f"has a part of {len(os.fsencode(part))} bytes, "
+                                                        f"more than the {name_max} a name may have here")
+    return probe
 
 
 def case_hint(value: object, names: Iterable[str]) -> str:

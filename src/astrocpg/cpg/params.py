@@ -677,6 +677,14 @@ def shipped_versions() -> list[str]:
     return sorted((p.stem for p in SETS_DIR.glob("*.toml")), key=order)
 
 
+def _is_file(p: Path) -> bool:
+    """``p.is_file()``, False for a name the system refuses to look up (too long, ...)."""
+    try:
+        return p.is_file()
+    except OSError:
+        return False
+
+
 def load_params(source: str | Path | None = None) -> CpgParams:
     """A parameter set: None = the default, a shipped version name, or a TOML file's path."""
     if source is None:
@@ -685,10 +693,10 @@ def load_params(source: str | Path | None = None) -> CpgParams:
         raise ParamsError(param="params", value=source,
                           reason="must be a shipped version name or the path of a TOML file")
     p = Path(source)
-    shipped = isinstance(source, str) and (SETS_DIR / f"{source}.toml").is_file()
+    shipped = isinstance(source, str) and _is_file(SETS_DIR / f"{source}.toml")
     if shipped:
         p = SETS_DIR / f"{source}.toml"
-    elif not p.is_file():
+    elif not _is_file(p):
         known = ", ".join(shipped_versions())
         raise ParamsError(param="params", value=str(source),
                           reason=f"is neither a readable file nor a shipped set ({known})")

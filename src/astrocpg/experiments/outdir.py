@@ -8,6 +8,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from ..checks import nearest_existing
 from ..errors import AstrocpgError
 
 
@@ -15,42 +16,17 @@ class OutputError(AstrocpgError):
     """An output folder that cannot be written."""
 
 
-#: A file name's length where the file system does not say (Linux's NAME_MAX).
-NAME_MAX = 255
-
-
-def _exists(p: Path, path: str | Path) -> bool:
-    """``p.exists()``, with a name the system refuses (too long, ...) an OutputError, not an OSError."""
-    try:
-        return p.exists()
-    except OSError as e:
-        raise OutputError(param="out", value=str(path), reason=f"is not a usable folder name: {e.strerror or e}") \
-            from None
-
-
 def check_outdir(path: str | Path) -> Path:
     """Prove that ``path`` could be created and written, creating nothing (so a bad run leaves no trace)."""
     p = Path(path)
     if str(path) == "" or "\x00" in str(path):
         raise OutputError(param="out", value=str(path), reason="is not a folder name")
-    if _exists(p, path):
+    probe = nearest_existing(p, "out", "folder name", OutputError)  # a name the system takes, or one line
+    if probe == p:
         if not p.is_dir():
             raise OutputError(param="out", value=str(p), reason="exists and is not a folder")
-        probe = p
-    else:
-        probe = p.absolute().parent
-        while not _exists(probe, path):
-            probe = probe.parent
-        if not probe.is_dir():
-            raise OutputError(param="out", value=str(p), reason=f"cannot be created: {str(probe)!r} is not a folder")
-        try:
-            name_max = os.pathconf(probe, "PC_NAME_MAX")
-        except (OSError, ValueError):
-            name_max = NAME_MAX
-        for part in p.absolute().relative_to(probe).parts:  # the folders still to be made
-            if len(os.fsencode(part)) > name_max:
-                raise OutputError(param="out", value=str(p), reason=f"has a part of {len(os.fsencode(part))} bytes, "
-                                                                    f"more than the {name_max} a name may have here")
+    elif not probe.is_dir():
+        raise OutputError(param="out", value=str(p), reason=f"cannot be created: {str(probe)!r} is not a folder")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise OutputError(param="out", value=str(p), reason=f"is not writable ({str(probe)!r} is read-only)")
     return p

@@ -77,9 +77,12 @@ def check_bag2_path(path: str | Path, overwrite: bool = False, param: str = "bag
     (unless ``overwrite`` and it is a rosbag2 directory) or its parent is not a folder.
     Returns the directory the bag will be written to.
     """
+    from ..checks import nearest_existing
+
     d = bag2_dir(path)
     if str(path).strip() == "":
         raise AstrocpgError(param=param, value=str(path), reason="is empty")
+    nearest_existing(d / f"{d.name}.mcap", param, "bag name", shown=str(path))  # the folder's and its file's names
     if d.exists():
         if not (overwrite and d.is_dir() and (d / "metadata.yaml").exists()):
             raise AstrocpgError(param=param, value=str(path),

@@ -18,7 +18,8 @@ from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
 from ..docpages import doc
 from ..errors import AstrocpgError
 from .options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options, add_sim_node_log,
-                      add_terrain, check_node_files, guard, launch_command, namespace, rtf_command)
+                      add_terrain, check_node_file, check_node_files, guard, launch_command, namespace,
+                      rtf_command)
 
 
 def _guard(fn: Callable[[argparse.Namespace], Any]) -> Callable[[argparse.Namespace], int]:
@@ -105,19 +106,7 @@ def _drive(args):
 
 def _check_urdf_out(out: str) -> None:
     """``--out FILE`` could be written: not a folder, under folders (or nothing) only, writable."""
-    import os
-    from pathlib import Path
-
-    p = Path(out)
-    if out == "" or "\x00" in out or p.is_dir():
-        raise AstrocpgError(param="urdf_out", value=out, reason="is not a file name (e.g. hexapod.urdf)")
-    probe = p.absolute().parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise AstrocpgError(param="urdf_out", value=out, reason=f"cannot be created: {str(probe)!r} is not a folder")
-    if not os.access(probe, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise AstrocpgError(param="urdf_out", value=out, reason="is not writable")
+    check_node_file(out, "urdf_out", "hexapod.urdf")
 
 
 def _urdf(args):

@@ -68,6 +68,9 @@ def check_factor(value: object, param: str) -> float:
 
 def check_bag_file(path: str, param: str) -> Path:
     """A ROS 1 bag file that can be created at `path` (not a folder, in a writable folder): resolved."""
+    from ..checks import nearest_existing
+
+    nearest_existing(path, param, "bag name")  # a name the system takes, or one line
     p = Path(path).resolve()
     if p.is_dir():
         raise AstrocpgError(param=param, value=path, reason="is a folder; a ROS 1 bag is a file")

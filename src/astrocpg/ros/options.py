@@ -17,7 +17,7 @@ import dataclasses
 import importlib
 from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
-from ..checks import check_seed
+from ..checks import check_seed, nearest_existing
 from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
 from ..defaults import TERRAIN_FORMS
 from ..docpages import doc
@@ -122,11 +122,13 @@ def check_node_file(path: str, param: str, example: str) -> None:
     from pathlib import Path
 
     p = Path(path)
-    if path == "" or "\x00" in path or p.is_dir():
+    if path == "" or "\x00" in path:
         raise AstrocpgError(param=param, value=path, reason=f"is not a file name (e.g. {example})")
-    probe = p.absolute().parent
-    while not probe.exists():
-        probe = probe.parent
+    probe = nearest_existing(p, param, "file name")  # a name the system takes, or one line
+    if p.is_dir():
+        raise AstrocpgError(param=param, value=path, reason=f"is not a file name (e.g. {example})")
+    if probe == p:  # a file of an earlier run: written over, in its folder
+        probe = p.absolute().parent
     if not probe.is_dir():
         raise AstrocpgError(param=param, value=path, reason=f"cannot be created: {str(probe)!r} is not a folder")
     if not os.access(probe, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):

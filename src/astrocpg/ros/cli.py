@@ -163,10 +163,12 @@ def _isolation(p: argparse.ArgumentParser, ros_ip: bool = True) -> None:
 
 
 def _add_drive(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    d = sub.add_parser("drive", help="publish an input-rate schedule on <ns>/input_rate (wall clock)")
+    d = sub.add_parser("drive", help="publish an input-rate schedule on <ns>/input_rate (wall clock, from the "
+                                     "moment the first subscriber, the CPG node, connects)")
     d.add_argument("--ns", type=namespace, default=DEFAULT_NS, help="topic namespace")
     d.add_argument("--schedule", default="walk", help='"walk", "30", or "0:20,20:30,40:45"')
-    d.add_argument("--duration", type=node_seconds, default=60.0, help="seconds (0: until stopped)")
+    d.add_argument("--duration", type=node_seconds, default=60.0,
+                   help="seconds after the first subscriber connects; until then it waits (0: until stopped)")
     d.add_argument("--ros-ip", default=None, metavar="IP",
                    help="address the node binds to and advertises (default 127.0.0.1, whatever ROS_IP says)")
     return d

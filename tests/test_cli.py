@@ -289,6 +289,20 @@ def test_a_node_argument_is_checked_before_the_node_starts(tmp_path, argv, needl
     assert sorted(p.name for p in tmp_path.iterdir()) == ["DIR", "FILE"] and not any((tmp_path / "DIR").iterdir())
 
 
+@pytest.mark.parametrize("argv, line", [
+    ([], "astrocpg: error: a command is needed: emulate, network, burst, gait, walk, sweep, tune, approach, "
+         "faults, reproduce, ros or ros2 (see astrocpg --help)"),
+    (["ros"], "astrocpg ros: error: a command is needed: cpg, sim, drive, launch, urdf or rtf "
+              "(see astrocpg ros --help)"),
+    (["ros2"], "astrocpg ros2: error: a command is needed: cpg, sim, launch or rtf (see astrocpg ros2 --help)"),
+])
+def test_a_missing_command_is_named_by_its_choices(capsys, argv, line):
+    """Not by the parser's internal name for it (``ros_command``)."""
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    assert e.value.code == 2 and capsys.readouterr().err.strip() == line
+
+
 LONG = "a" * 300  # a name no file system here takes (NAME_MAX is 255 bytes)
 
 

@@ -68,7 +68,13 @@ class Parser(argparse.ArgumentParser):
         self._negative_number_matcher = NEGATIVE_VALUE
 
     def error(self, message: str) -> NoReturn:
-        """One line (the usage is one ``--help`` away), exit status 2."""
+        """One line (the usage is one ``--help`` away), exit status 2. A missing subcommand is
+        named by its choices, not by the parser's internal name for it (``ros_command``)."""
+        for a in self._actions:
+            if isinstance(a, argparse._SubParsersAction) and a.dest \
+                    and message == f"the following arguments are required: {a.dest}":
+                names = list(a.choices)
+                message = f"a command is needed: {', '.join(names[:-1])} or {names[-1]}"
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
     def parse_args(self, args: Sequence[str] | None = None,  # type: ignore[override]

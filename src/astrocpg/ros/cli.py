@@ -62,7 +62,8 @@ def positive(param: str) -> Callable[[str], float]:
 def _check_common(args: argparse.Namespace) -> None:
     """What the argument types of a node or tool command cannot check, before anything
     starts: the files a node writes when it stops, --ros-ip an IP address (it then applies
-    to this process's nodes), the terrain, the schedule. (`launch` and `rtf` check every flag in their config.)"""
+    to this process's nodes), the terrain, the schedule. (`launch` and `rtf` check every
+    flag in their config.)"""
     check_node_files(args)
     if hasattr(args, "ros_ip"):
         from .master import choose_ros_ip

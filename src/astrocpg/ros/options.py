@@ -115,9 +115,9 @@ def add_cpg_node_options(c: argparse.ArgumentParser) -> None:
 
 
 def check_node_file(path: str, param: str, example: str) -> None:
-    """A file a node writes when it stops (``--stats``, ``--log``) can be written there: a
-    file name, not a folder, under folders only (missing ones are made), writable;
-    AstrocpgError naming ``param`` otherwise, before the node starts."""
+    """A file a command writes (a node's ``--stats`` and ``--log`` when it stops, ``ros urdf
+    --out``) can be written there: a file name, not a folder, under folders only (missing
+    ones are made), writable; AstrocpgError naming ``param`` otherwise, before it starts."""
     import os
     from pathlib import Path
 

@@ -8,6 +8,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from ..checks import nearest_existing
 from ..errors import AstrocpgError
 
 
@@ -20,16 +21,12 @@ def check_outdir(path: str | Path) -> Path:
     p = Path(path)
     if str(path) == "" or "\x00" in str(path):
         raise OutputError(param="out", value=str(path), reason="is not a folder name")
-    if p.exists():
+    probe = nearest_existing(p, "out", "folder name", OutputError)  # a name the system takes, or one line
+    if probe == p:
         if not p.is_dir():
             raise OutputError(param="out", value=str(p), reason="exists and is not a folder")
-        probe = p
-    else:
-        probe = p.absolute().parent
-        while not probe.exists():
-            probe = probe.parent
-        if not probe.is_dir():
-            raise OutputError(param="out", value=str(p), reason=f"cannot be created: {str(probe)!r} is not a folder")
+    elif not probe.is_dir():
+        raise OutputError(param="out", value=str(p), reason=f"cannot be created: {str(probe)!r} is not a folder")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise OutputError(param="out", value=str(p), reason=f"is not writable ({str(probe)!r} is read-only)")
     return p

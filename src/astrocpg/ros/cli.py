@@ -18,7 +18,8 @@ from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
 from ..docpages import doc
 from ..errors import AstrocpgError
 from .options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options, add_sim_node_log,
-                      add_terrain, guard, launch_command, namespace, rtf_command)
+                      add_terrain, check_node_file, check_node_files, guard, launch_command, namespace,
+                      rtf_command)
 
 
 def _guard(fn: Callable[[argparse.Namespace], Any]) -> Callable[[argparse.Namespace], int]:
@@ -60,8 +61,10 @@ def positive(param: str) -> Callable[[str], float]:
 
 def _check_common(args: argparse.Namespace) -> None:
     """What the argument types of a node or tool command cannot check, before anything
-    starts: --ros-ip an IP address (it then applies to this process's nodes), the terrain,
-    the schedule. (`launch` and `rtf` check every flag in their config.)"""
+    starts: the files a node writes when it stops, --ros-ip an IP address (it then applies
+    to this process's nodes), the terrain, the schedule. (`launch` and `rtf` check every
+    flag in their config.)"""
+    check_node_files(args)
     if hasattr(args, "ros_ip"):
         from .master import choose_ros_ip
 
@@ -104,19 +107,7 @@ def _drive(args):
 
 def _check_urdf_out(out: str) -> None:
     """``--out FILE`` could be written: not a folder, under folders (or nothing) only, writable."""
-    import os
-    from pathlib import Path
-
-    p = Path(out)
-    if out == "" or "\x00" in out or p.is_dir():
-        raise AstrocpgError(param="urdf_out", value=out, reason="is not a file name (e.g. hexapod.urdf)")
-    probe = p.absolute().parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise AstrocpgError(param="urdf_out", value=out, reason=f"cannot be created: {str(probe)!r} is not a folder")
-    if not os.access(probe, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise AstrocpgError(param="urdf_out", value=out, reason="is not writable")
+    check_node_file(out, "urdf_out", "hexapod.urdf")
 
 
 def _urdf(args):
@@ -173,10 +164,12 @@ def _isolation(p: argparse.ArgumentParser, ros_ip: bool = True) -> None:
 
 
 def _add_drive(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    d = sub.add_parser("drive", help="publish an input-rate schedule on <ns>/input_rate (wall clock)")
+    d = sub.add_parser("drive", help="publish an input-rate schedule on <ns>/input_rate (wall clock, from the "
+                                     "moment the first subscriber, the CPG node, connects)")
     d.add_argument("--ns", type=namespace, default=DEFAULT_NS, help="topic namespace")
     d.add_argument("--schedule", default="walk", help='"walk", "30", or "0:20,20:30,40:45"')
-    d.add_argument("--duration", type=node_seconds, default=60.0, help="seconds (0: until stopped)")
+    d.add_argument("--duration", type=node_seconds, default=60.0,
+                   help="seconds after the first subscriber connects; until then it waits (0: until stopped)")
     d.add_argument("--ros-ip", default=None, metavar="IP",
                    help="address the node binds to and advertises (default 127.0.0.1, whatever ROS_IP says)")
     return d

@@ -17,7 +17,7 @@ import dataclasses
 import importlib
 from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
-from ..checks import check_seed
+from ..checks import check_seed, nearest_existing
 from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
 from ..defaults import TERRAIN_FORMS
 from ..docpages import doc
@@ -112,6 +112,38 @@ def add_cpg_node_options(c: argparse.ArgumentParser) -> None:
                    help="paced: ask for the SCHED_FIFO real-time policy for the ticking thread (root or "
                         "CAP_SYS_NICE; otherwise it says so and runs at normal priority). Off by default")
     c.add_argument("--senses", default="off", help=SENSES_HELP)
+
+
+def check_node_file(path: str, param: str, example: str) -> None:
+    """A file a command writes (a node's ``--stats`` and ``--log`` when it stops, ``ros urdf
+    --out``) can be written there: a file name, not a folder, under folders only (missing
+    ones are made), writable; AstrocpgError naming ``param`` otherwise, before it starts."""
+    import os
+    from pathlib import Path
+
+    p = Path(path)
+    if path == "" or "\x00" in path:
+        raise AstrocpgError(param=param, value=path, reason=f"is not a file name (e.g. {example})")
+    probe = nearest_existing(p, param, "file name")  # a name the system takes, or one line
+    if p.is_dir():
+        raise AstrocpgError(param=param, value=path, reason=f"is not a file name (e.g. {example})")
+    if probe == p:  # a file of an earlier run: written over, in its folder
+        probe = p.absolute().parent
+    if not probe.is_dir():
+        raise AstrocpgError(param=param, value=path, reason=f"cannot be created: {str(probe)!r} is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise AstrocpgError(param=param, value=path, reason="is not writable")
+
+
+def check_node_files(args: argparse.Namespace) -> None:
+    """A node command's ``--stats`` and ``--log`` (`check_node_file`), those it has, and its
+    ``--max-speed``, which only a lockstep run takes (as the launches refuse it paced)."""
+    for name, example in (("stats", "cpg_stats.json"), ("log", "FILE.npz")):
+        value = getattr(args, name, None)
+        if value is not None:
+            check_node_file(value, name, example)
+    if getattr(args, "max_speed", None) is not None and getattr(args, "mode", "lockstep") != "lockstep":
+        raise AstrocpgError(param="max_speed", value=args.max_speed, reason="applies to --mode lockstep only")
 
 
 def add_sim_node_log(s: argparse.ArgumentParser) -> None:

@@ -4,10 +4,11 @@ Every run is the real closed loop (`astrocpg.loop.run_walk`) at a constant input
 for ``--duration`` seconds. Gait ``paper`` is the paper's two half-centres (the tripod
 of `astrocpg walk`, `run_walk(schedule)`); ``tripod``, ``tetrapod`` and ``wave`` are the
 multi-gait network's rings (`run_walk(commands=...)`) under a constant command; seed k drives the Poisson input and places the rough
-terrain's bumps. Speed is the body-frame speed (`astrocpg.measures.body_frame_speed`)
-from ``--skip`` seconds to the end (or to the fall), so a robot that drifts off its
-heading is credited for the distance it walks where it faces, not only for its progress
-along x (`measures.progress_along`, reported too). "Relative" divides by the same gait's
+terrain's bumps. Speed is the torso's horizontal straight-line displacement from
+``--skip`` seconds to the end (or to the fall) over that time
+(`astrocpg.measures.straight_line_speed`), so a robot that drifts off its heading is
+credited for the distance it covers, not only for its progress along x
+(`measures.progress_along`, the "x speed" column). "Relative" divides by the same gait's
 mean flat-ground speed.
 
 Usage: python benchmarks/terrain.py [--gaits paper,tripod,wave] [--terrains flat,rough:15,...]
@@ -51,7 +52,7 @@ def one_run(gait: str, terrain: str, seed: int, rate_hz: float, duration_s: floa
     return {
         "gait": gait, "terrain": terrain, "seed": seed, "fell": log.fell,
         "fall_time_s": float(log.time_s[end]) if log.fell else None,
-        "speed_m_s": measures.body_frame_speed(log.time_s[w], log.position[w], log.heading_rad[w]),
+        "speed_m_s": measures.straight_line_speed(log.time_s[w], log.position[w]),
         "x_speed_m_s": measures.progress_along(log.time_s[w], log.position[w], 0.0),
         "final_y_m": float(log.position[-1, 1]),
         "min_body_height_m": float(log.body_height_m.min()),

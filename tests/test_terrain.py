@@ -20,6 +20,7 @@ from astrocpg.cpg.commands import Command, CommandSchedule
 from astrocpg.cpg.schedule import RateSchedule
 from astrocpg.errors import AstrocpgError
 from astrocpg.loop import TICK_S, WalkLog, run_walk
+from astrocpg.measures import straight_line_speed
 from astrocpg.robot import Hexapod
 from astrocpg.robot.physics import HFIELD_CONTACT_SLOTS, JOINT_NAMES
 from astrocpg.robot.terrain import (
@@ -308,10 +309,9 @@ TERRAIN_S = 60.0
 
 
 def ground_speed(log: WalkLog, skip_s: float = 5.0) -> float:
-    """Horizontal straight-line displacement from ``skip_s`` to the end, over the time (m/s)."""
+    """The terrain table's speed (benchmarks/terrain.py): straight-line, from ``skip_s`` to the end (m/s)."""
     i0 = int(round(skip_s / TICK_S))
-    d = log.position[-1, :2] - log.position[i0, :2]
-    return float(math.hypot(d[0], d[1]) / (log.time_s[-1] - log.time_s[i0]))
+    return straight_line_speed(log.time_s[i0:], log.position[i0:])
 
 
 @pytest.fixture(scope="module")

@@ -93,6 +93,18 @@ def progress_along(time_s: np.ndarray, position: np.ndarray, heading_rad: float)
     return float((dx * np.cos(heading_rad) + dy * np.sin(heading_rad)) / (t[-1] - t[0]))
 
 
+def straight_line_speed(time_s: np.ndarray, position: np.ndarray) -> float:
+    """Mean ground speed (m/s) as the crow flies: the horizontal straight-line displacement
+    from the first to the last sample, over the elapsed time. A robot that drifts off its
+    heading is credited for the distance it covers, not only its progress along x (the
+    terrain table's speed, docs/terrain.md)."""
+    t = np.asarray(time_s, dtype=float)
+    if len(t) < 2 or t[-1] <= t[0]:
+        return 0.0
+    p = np.asarray(position, dtype=float)
+    return float(np.hypot(p[-1, 0] - p[0, 0], p[-1, 1] - p[0, 1]) / (t[-1] - t[0]))
+
+
 def x_speed(position: np.ndarray, duration_s: float) -> float:
     """World-x displacement over ``duration_s`` (m/s), from the first to the last sample."""
     p = np.asarray(position)

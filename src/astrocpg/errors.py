@@ -17,11 +17,14 @@ class AstrocpgError(ValueError):
 
     ``param`` and ``value`` (when given) name what was wrong; ``reason`` says why.
     ``str(err)`` is the whole message: ``"<who>: <param> = <value!r> <reason>"``.
+    ``mentions``: other parameters the reason names (``"cannot be combined with
+    processes"``), which the CLI shows as their flags too.
     """
 
     def __init__(self, message: str = "", *, param: str | None = None, value: Any = _UNSET,
-                 reason: str | None = None, who: str | None = None) -> None:
+                 reason: str | None = None, who: str | None = None, mentions: tuple[str, ...] = ()) -> None:
         self.param = param
+        self.mentions = tuple(mentions)
         self.value = None if value is _UNSET else value
         self.has_value = value is not _UNSET
         self.reason = reason
@@ -44,7 +47,16 @@ class AstrocpgError(ValueError):
         if self.param is None or self.param not in flags:
             return str(self)
         if self.reason is not None:
-            return self.render(flags[self.param], who=False)
+            if not self.mentions:
+                return self.render(flags[self.param], who=False)
+            import re
+
+            reason = self.reason
+            for name in self.mentions:
+                if name in flags:
+                    reason = re.sub(rf"(?<![\w-]){re.escape(name)}(?![\w-])", flags[name], reason)
+            named = AstrocpgError(param=self.param, value=self.value if self.has_value else _UNSET, reason=reason)
+            return named.render(flags[self.param], who=False)
         text = str(self)
         for prefix in (f"{self.param} = ", f"{self.param} "):
             if text.startswith(prefix):

@@ -244,7 +244,8 @@ def check_placement(processes: int | None = None, workers: int | None = None, sc
     given = [n for n, v in chosen.items() if v is not None]
     if len(given) > 1:
         raise AstrocpgError(param=given[-1], value=chosen[given[-1]],
-                            reason=f"cannot be combined with {given[0]}: choose one of processes, workers, scheduler")
+                            reason=f"cannot be combined with {given[0]}: choose one",
+                            mentions=tuple(chosen))
     for name, v in (("processes", processes), ("workers", workers)):
         if v is not None and (isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_WORKERS):
             raise AstrocpgError(param=name, value=v, reason=f"must be an integer 1..{MAX_WORKERS}")

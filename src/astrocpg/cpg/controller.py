@@ -177,7 +177,7 @@ class CpgController(ChipInputs):
         """The host side of a tick: spike counts to joint targets (a copy), plus the reflex channels."""
         if self.link is None:
             return self.decoder.targets(counts)
-        return self.link.add_to(self.decoder.targets(counts))
+        return self.link.add_to(self.decoder.targets(self.link.decoded_motor(counts)))
 
     def tick(self, rate_hz: float) -> TickOutput:
         """Run one control period at the given sensory rate (Hz)."""

@@ -329,7 +329,7 @@ class GaitController(ChipInputs):
         """The host side of a tick: spike counts to joint targets (a copy), plus the reflex channels."""
         if self.link is None:
             return self.decoder.targets(counts)
-        return self.link.add_to(self.decoder.targets(counts))
+        return self.link.add_to(self.decoder.targets(self.link.decoded_motor(counts)))
 
     def feel(self, reading: BodyReading) -> None:
         """The body's reading of this tick sets the sense inputs of the next (no-op with senses off)."""

@@ -364,6 +364,38 @@ class SensesParams:
     w_onset_stumble: int = later("OD -> ST: a rising load is a stumble (0: no onset circuit, the load input drives "
                                  "ST with w_load_stumble)", 0, rng=R.WEIGHT_MANT)
 
+    # the handover gate (not in a shipped set; w_handover_hold = 0: not built): a leg's tibia lift is
+    # held while one of its supporters is unloaded, and released once they are all loaded
+    handover_unload: Registers = later("UQ: per leg, fires every step once the foot's load input has been silent a "
+                                       "few steps (a fast unload detector, as the unload gate's UL)",
+                                       Registers(**{**REGISTER_DEFAULTS, "decay_u": 1024, "decay_v": 4096,
+                                                    "vth_mant": 47, "bias_mant": 4000, "vmin": 0}))
+    w_handover_load: int = later("load input -| UQ", -255, rng=R.WEIGHT_MANT)
+    handover_gate: Registers = later("HG: per leg, a pass compartment whose flag is set while a UQ spike of one of "
+                                     "the leg's supporters (ipsilateral neighbours and opposite leg) has just arrived",
+                                     Registers(**{**REGISTER_DEFAULTS, "decay_u": 4096, "decay_v": 4096,
+                                                  "vth_mant": 1}))
+    w_handover_gate: int = later("UQ of a supporter -> HG", 64, rng=R.WEIGHT_MANT)
+    handover_hold: Registers = later("HA: per leg, a perfect integrator (vmin 0) of the leg's F_T spikes, emptied by "
+                                     "its first E_T spike and drained by HT's spikes: the lift spikes still pending",
+                                     Registers(**{**REGISTER_DEFAULTS, "decay_u": 4096, "decay_v": 0, "vmin": 0,
+                                                  "vmax": 16 * 64 * 16}))
+    w_handover_hold: int = later("F_T -> HA: one pending lift spike (0: no handover gate, nothing of it built, the "
+                                 "decoder reads F_T)", 0, rng=R.WEIGHT_MANT)
+    handover_prelift: int = later("lift spikes of each swing that go out at once, supporters loaded or not (the "
+                                  "tibia starts up but the foot, through the servo's lag, has not let go); the rest "
+                                  "waits for the supporters (0: the whole lift waits)", 0, lo=0, hi=16)
+    handover_held_windows: int = later("1: the elevator's lift windows (LW, SW, LS, and LU, LT where built) open on "
+                                       "the held lift HT; 0: on F_T, as without the gate", 0, lo=0, hi=1)
+    w_handover_drop: int = later("E_T -| HA (exponent 7): the leg's lowering drops a lift still pending", -255,
+                                 rng=R.WEIGHT_MANT)
+    handover_release: Registers = later("HT: per leg, BLOCK(gate=HG, value=HA) spiking: fires once per pending lift "
+                                        "spike (vth_mant = w_handover_hold - 1; its spike takes one back from HA) "
+                                        "while every supporter is loaded; the decoder reads it as the leg's tibia "
+                                        "flexor",
+                                        Registers(**{**REGISTER_DEFAULTS, "decay_u": 4096, "decay_v": 4096,
+                                                     "vth_mant": 15}))
+
     def err_stumble_weights(self) -> tuple[int, int]:
         """The (coxa, tibia) error inputs' weights onto ST: each its own key, or w_err_stumble's."""
         return tuple(self.w_err_stumble if w == AS_W_ERR_STUMBLE else w  # type: ignore[return-value]

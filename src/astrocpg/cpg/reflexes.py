@@ -29,6 +29,12 @@ only sets the sense inputs' rates (cpg/senses.py) and decodes spike counts (eq. 
   spikes hold it down) and vetoes the F_T spikes of the leg's neighbours (the
   ipsilateral ones and the opposite leg: rule 1 of the walking insects): a leg does not
   lift while a leg that must carry the body in its place is unloaded.
+- **handover gate** (with ``w_handover_hold`` > 0, not in a shipped set; built with the elevator
+  or the load reflex, which read the feet's load): the same rule as a held gate on the tibia's
+  motor path instead of a veto. Per leg ``HA`` holds the F_T spikes, ``HT = BLOCK(gate=HG,
+  value=HA)`` passes them on while every supporter is loaded (``HG``'s flag: a fast unload
+  detector ``UQ`` of a supporter fired), and the decoder reads HT as the tibia's flexor: a
+  lift stays pending until the supporters bear load (`add_handover_gate`).
 - **posture** (per leg): ``PF`` / ``PX`` relay the roll (and, at a pitch gain above 0,
   the pitch) inputs of their sign onto one tibia: the legs on the low side extend, those on the high side flex; the
   decoder integrates PF - PX into a tibia offset within +-``posture_max_rad`` (integral
@@ -110,6 +116,12 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
     def syn(pre: str, posts: list[str], w: int, exp: int = 0, delay: int = 0) -> None:
         net.add_synapse(pre, posts, w, exp=exp, delay=delay)
 
+    # the tibia's lift as the decoder applies it: F_T, or with the handover gate its held copy HT
+    lift = {leg: f"F_T_{leg}" for leg in LEGS}
+    if handover_gate_on(p, config):
+        held_lift = add_handover_gate(net, p)
+        if p.handover_held_windows:
+            lift = held_lift
     if "elevator" in config:
         for leg in LEGS:
             lw, sw, st, mem, el, er = (f"{k}_{leg}" for k in ("LW", "SW", "ST", "MEM", "EL", "ER"))
@@ -126,7 +138,7 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
                 net.add_compartment(lu, threshold="pass", **p.swing_window.as_kwargs())
                 net.add_compartment(ul, threshold="spike", join=Join("and", dendrites=(lu,)), **p.unload.as_kwargs())
                 net.add_compartment(uw, threshold="pass", **p.unload_window.as_kwargs())
-                syn(f"F_T_{leg}", [lu], p.w_lift_window)
+                syn(lift[leg], [lu], p.w_lift_window)
                 syn(f"E_T_{leg}", [lu], p.w_lift_window_shut, 7)
                 syn(f"load_{leg}", [ul], p.w_load_unload)
                 syn(ul, [uw], p.w_unload_window)
@@ -135,9 +147,9 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
             net.add_compartment(mem, threshold="pass", **p.memory.as_kwargs())
             net.add_compartment(el, threshold="spike", join=Join("pass", gate=lw, value=mem), **p.elevator.as_kwargs())
             net.add_compartment(er, threshold="spike", **p.release.as_kwargs())
-            syn(f"F_T_{leg}", [lw], p.w_lift_window)
+            syn(lift[leg], [lw], p.w_lift_window)
             syn(f"E_T_{leg}", [lw], p.w_lift_window_shut, 7)
-            syn(f"F_T_{leg}", [sw], p.w_stumble_window, 0, p.stumble_delay)
+            syn(lift[leg], [sw], p.w_stumble_window, 0, p.stumble_delay)
             syn(f"load_{leg}", [st], p.w_load_stumble)
             if p.w_onset_stumble:
                 syn(add_load_onset(net, p, leg), [st], p.w_onset_stumble)
@@ -149,7 +161,7 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
                 syn(st, [f"MEM_{b}" for b in behind(leg)], p.w_spread)
             syn(st, [el], p.w_stumble_lift, 2)
             if p.w_touchdown_release:
-                add_touchdown_release(net, p, leg)
+                add_touchdown_release(net, p, leg, lift=lift[leg])
             # the stance side: the same memory (a copy, MR) makes the leg stand taller while
             # it does not swing (RD = BLOCK(gate=LS, value=MR), LS a copy of LW); RU releases
             ls, mr, rd, ru = (f"{k}_{leg}" for k in ("LS", "MR", "RD", "RU"))
@@ -157,7 +169,7 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
             net.add_compartment(mr, threshold="pass", **p.memory.as_kwargs())
             net.add_compartment(rd, threshold="spike", join=Join("block", gate=ls, value=mr), **p.ride.as_kwargs())
             net.add_compartment(ru, threshold="spike", **p.release.as_kwargs())
-            syn(f"F_T_{leg}", [ls], p.w_lift_window)
+            syn(lift[leg], [ls], p.w_lift_window)
             syn(f"E_T_{leg}", [ls], p.w_lift_window_shut, 7)
             syn(st, [mr], p.w_memory)
             if behind(leg):
@@ -239,7 +251,7 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
             add_stroke_extension(net, p, fault_gate=fault_gate_on(p, config))
 
 
-def add_touchdown_release(net: Network, p: SensesParams, leg: str) -> None:
+def add_touchdown_release(net: Network, p: SensesParams, leg: str, *, lift: str | None = None) -> None:
     """The elevator's release at touchdown, for one leg (set 1.7).
 
     ER, the tonic release, takes the full extra lift (0.7 rad) back in some 160 ms, and only
@@ -252,15 +264,71 @@ def add_touchdown_release(net: Network, p: SensesParams, leg: str) -> None:
     dendrite of one parent only), and ``TD = BLOCK(gate=LT, value=LD)`` integrates the load
     while the leg does not swing and fires at a rate set by it; each TD spike drives ER
     (``w_touchdown_release``), one release spike more. A swing foot that stumbles (the lift
-    window open) is blocked from it, so the elevator's lift on a riser is untouched."""
+    window open) is blocked from it, so the elevator's lift on a riser is untouched. ``lift``:
+    the compartment that opens LT (the leg's F_T, or the handover gate's HT)."""
     lt, ld, td, er = f"LT_{leg}", f"LD_{leg}", f"TD_{leg}", f"ER_{leg}"
     net.add_compartment(lt, threshold="pass", **p.swing_window.as_kwargs())
     net.add_compartment(ld, threshold="pass", **p.touchdown_load.as_kwargs())
     net.add_compartment(td, threshold="spike", join=Join("block", gate=lt, value=ld), **p.touchdown.as_kwargs())
-    net.add_synapse(f"F_T_{leg}", [lt], p.w_lift_window)
+    net.add_synapse(lift or f"F_T_{leg}", [lt], p.w_lift_window)
     net.add_synapse(f"E_T_{leg}", [lt], p.w_lift_window_shut, exp=7)
     net.add_synapse(f"load_{leg}", [ld], p.w_touchdown_load, delay=p.touchdown_delay)
     net.add_synapse(td, [er], p.w_touchdown_release)
+
+
+def handover_gate_on(p: SensesParams, config: SensesConfig) -> bool:
+    """Whether the network has the handover gate: ``w_handover_hold`` set and a reflex that
+    reads the feet's load (the elevator or the load reflex)."""
+    return p.w_handover_hold != 0 and ("elevator" in config or "load" in config)
+
+
+def add_handover_gate(net: Network, p: SensesParams) -> dict[str, str]:
+    """The handover gate (not in a shipped set): a leg's tibia lift stays pending while one of
+    its supporters is unloaded, and goes out once they all bear load (rule 1 of the walking
+    insects, as a held gate on the tibia's motor path rather than a veto).
+
+    Per leg ``UQ`` fires every step once the foot's load input has been silent a few steps
+    (a fast unload detector); each UQ spike sets, for a step, the flag of ``HG`` of every leg
+    that the foot supports (its ipsilateral neighbours and the opposite leg; HG is a pass
+    compartment: one step's input, so the flag is up while a supporter is unloaded). ``HA``
+    integrates the leg's F_T spikes (a perfect integrator held at 0 and above) and the first
+    E_T spike of its lowering empties it, dropping a lift that never went out. ``HT =
+    BLOCK(gate=HG, value=HA)`` fires while HG's flag is down and HA holds at least one
+    spike's worth (its threshold one below ``w_handover_hold``), and each of its spikes takes
+    one back from HA: with every supporter loaded HT repeats F_T one step late, spike for
+    spike, and while one is unloaded the lift spikes wait in HA and go out, one a step, once
+    it has loaded. The decoder reads HT as the leg's tibia flexor. With ``handover_prelift`` = k
+    the first k lift spikes of a swing never wait: ``HK`` counts HT's spikes since the leg's
+    last E_T, and its AND over HG sets the gate's flag only once k have gone out (the tibia
+    starts up while the foot, through the servo's lag, is still down). With
+    ``handover_held_windows`` the elevator's windows open on HT, not on F_T (a stumble window
+    opened by a lift still pending reads the foot's own stance load as a stumble; but see
+    docs/senses.md: on steps the held windows fell more). Returns the lift compartment of
+    each leg (HT)."""
+    w = p.w_handover_hold  # (check_senses: HT's vth_mant is w - 1)
+    k = p.handover_prelift
+    for leg in LEGS:
+        uq, hg, ha, ht = (f"{k}_{leg}" for k in ("UQ", "HG", "HA", "HT"))
+        net.add_compartment(uq, threshold="spike", **p.handover_unload.as_kwargs())
+        net.add_compartment(hg, threshold="pass", **p.handover_gate.as_kwargs())
+        net.add_compartment(ha, threshold="pass", **p.handover_hold.as_kwargs())
+        gate = hg
+        if k:
+            # the prelift: HK counts the swing's lift spikes gone out (HT's, emptied by E_T) and
+            # AND(HG) sets its flag only from the k-th on: the first k never wait
+            gate = f"HK_{leg}"
+            net.add_compartment(gate, threshold="pass", join=Join("and", dendrites=(hg,)), decay_u=4096, decay_v=0,
+                                vth_mant=k - 1, vmin=0, vmax=64 * 64)
+            net.add_synapse(ht, [gate], 1)
+            net.add_synapse(f"E_T_{leg}", [gate], -255, exp=7)
+        net.add_compartment(ht, threshold="spike", join=Join("block", gate=gate, value=ha), **p.handover_release.as_kwargs())
+        net.add_synapse(f"load_{leg}", [uq], p.w_handover_load)
+        net.add_synapse(f"F_T_{leg}", [ha], w)
+        net.add_synapse(f"E_T_{leg}", [ha], p.w_handover_drop, exp=7)
+        net.add_synapse(ht, [ha], -w)
+    for leg in LEGS:  # a foot's unload holds the lifts of the legs it supports
+        net.add_synapse(f"UQ_{leg}", [f"HG_{s}" for s in supporters(leg)], p.w_handover_gate)
+    return {leg: f"HT_{leg}" for leg in LEGS}
 
 
 def add_load_onset(net: Network, p: SensesParams, leg: str) -> str:
@@ -394,6 +462,12 @@ class SenseLink:
         self.counts = np.zeros(len(emulator.names), dtype=np.int64)
         self._cols = emulator.input_columns(self.encoder.names)
         self.rates = np.zeros(len(self.encoder.names))
+        # with the handover gate the tibia flexors' counts the decoder reads are the held HT's
+        self._held: np.ndarray | None = None
+        if all(f"HT_{leg}" in emulator.names for leg in LEGS):
+            idx = {n: i for i, n in enumerate(emulator.names)}
+            self._held = np.array([idx[f"HT_{leg}"] for leg in LEGS], dtype=np.intp)
+            self._lift_pos = np.array([MOTOR_NEURONS.index(f"F_T_{leg}") for leg in LEGS], dtype=np.intp)
 
     def feel_signals(self, foot_forces_n: np.ndarray, tracking_error_rad: np.ndarray, roll_rad: float,
                      pitch_rad: float, yaw_rate_rad_s: float) -> np.ndarray:
@@ -419,6 +493,15 @@ class SenseLink:
 
     def add_to(self, targets: np.ndarray) -> np.ndarray:
         return self.decoder.update(self.counts, targets)
+
+    def decoded_motor(self, motor_counts: np.ndarray) -> np.ndarray:
+        """The motor counts the joint decoder reads: ``motor_counts`` itself, or with the
+        handover gate a copy whose tibia flexors (F_T) are their held lift's (HT) counts."""
+        if self._held is None:
+            return motor_counts
+        c = motor_counts.copy()
+        c[self._lift_pos] = self.counts[self._held]
+        return c
 
 
 class ReflexDecoder:

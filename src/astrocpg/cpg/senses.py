@@ -228,9 +228,16 @@ def check_senses(p: SensesParams) -> SensesParams:
     if not p.danger_near_m < p.danger_far_m:
         raise AstrocpgError(param="senses.danger_far_m", value=p.danger_far_m, reason="must be more than danger_near_m")
     for name in ("w_load_unloaded", "w_support_veto", "w_steer_veto", "w_lift_window_shut", "w_stroke_damp",
-                 "w_stumble_reset"):
+                 "w_stumble_reset", "w_handover_load", "w_handover_drop"):
         if getattr(p, name) > 0:
             raise AstrocpgError(param=f"senses.{name}", value=getattr(p, name), reason="is an inhibition: must be <= 0")
+    if p.w_handover_hold < 0:
+        raise AstrocpgError(param="senses.w_handover_hold", value=p.w_handover_hold,
+                            reason="counts the pending lift spikes: must be >= 0 (0: no handover gate)")
+    if p.w_handover_hold and p.handover_release.vth_mant != p.w_handover_hold - 1:
+        raise AstrocpgError(param="senses.handover_release.vth_mant", value=p.handover_release.vth_mant,
+                            reason=f"must be w_handover_hold - 1 ({p.w_handover_hold - 1}): HT fires once per "
+                                   "pending lift spike")
     return p
 
 

@@ -378,6 +378,14 @@ def test_ros_logs_go_to_the_output_folder(roscore, tmp_path):
     logs = list((tmp_path / "out" / "ros_log").rglob("*.log"))
     assert any(f.name == "master.log" for f in logs), logs
     assert any(f.name == "roscore.log" for f in logs), logs
+    assert "held an earlier run's results" not in r.stderr
+    again = subprocess.run([sys.executable, "-m", "astrocpg", "ros", "launch", "--mode", "lockstep", "--duration", "0.5",
+                            "--out", str(tmp_path / "out")], env=loopback_env(), capture_output=True, text=True,
+                           timeout=180)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert json.loads((tmp_path / "out" / "sim.json").read_text())["terrain"] == "flat"  # this run's summary
+    assert f"note: {str(tmp_path / 'out')!r} held an earlier run's results: this run's files replaced them" \
+        in again.stderr, again.stderr  # a reused folder is said to be one, as every command's is
 
 
 # -- bad arguments: one line, exit status 2, nothing started ----------------------------------

@@ -67,6 +67,11 @@ def _quiet_stdout() -> None:
 RESUME_FILES: dict[str, str] = {"sweep": "results.csv", "tune": "", "reproduce": "parts"}
 
 
+#: The file that marks a run's results in its folder, where it is not summary.json: a
+#: launch's folder holds its simulator node's summary (and the nodes' logs, ros_log/).
+RESULT_FILES: dict[str, str] = {"astrocpg ros launch": "sim.json", "astrocpg ros2 launch": "sim.json"}
+
+
 def resumes(name: str, args: argparse.Namespace, out: Path) -> bool:
     """Whether ``name`` (sweep, tune, reproduce) resumes from ``out``: its own results are there
     (a tune with a ``--storage`` of its own resumes from that store)."""
@@ -96,7 +101,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if getattr(args, "out", None) is not None:
             from .experiments.outdir import check_outdir
 
-            earlier = check_outdir(args.out) / "summary.json"
+            earlier = check_outdir(args.out) / RESULT_FILES.get(name, "summary.json")
             earlier = earlier if earlier.is_file() and not resumes(name, args, earlier.parent) else None
         rc = int(args.func(args) or 0)
         sys.stdout.flush()

@@ -232,3 +232,13 @@ def test_a_launch_names_its_logs_only_where_they_are_kept(tmp_path, capsys):
     assert res.logs_dir == folder and f"[launch] logs in {folder}" in capsys.readouterr().out
     assert ros_log_note(folder, None) == f"ROS logs in {folder / 'ros_log'}"
     assert "kept with --out" in ros_log_note(folder, str(folder))
+
+
+def test_a_robot_that_stood_is_at_zero_not_minus_zero(tmp_path, capsys):
+    from astrocpg.ros.processes import LaunchResult, print_result
+
+    for pos, line in (([-0.0000004, -0.0002, 0.08], "[launch] robot at x=0.000 m, y=0.000 m after 50 ticks"),
+                      ([-0.0123, 0.0456, 0.08], "[launch] robot at x=-0.012 m, y=0.046 m after 50 ticks")):
+        print_result(LaunchResult("lockstep", 0.5, tmp_path, sim={"final_position": pos, "ticks": 50}))
+        assert capsys.readouterr().out.splitlines() == [line]
+

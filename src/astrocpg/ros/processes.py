@@ -258,7 +258,7 @@ def print_result(res: LaunchResult) -> None:
               f"p99 {cpg.get('p99_ms', float('nan')):.3f} ms, deadline misses {cpg.get('deadline_misses')}, "
               f"real-time factor {cpg.get('real_time_factor', float('nan')):.2f}")
     if sim:
-        x, y, _ = sim.get("final_position", (float("nan"),) * 3)
+        x, y = (round(v, 3) + 0.0 for v in sim.get("final_position", (float("nan"),) * 3)[:2])  # no -0.000
         print(f"[launch] robot at x={x:.3f} m, y={y:.3f} m after {sim.get('ticks')} ticks"
               f"{' (fallen)' if sim.get('fallen') else ''}")
     if res.bag:

@@ -206,6 +206,19 @@ def test_second_run_reuses_and_a_missing_part_reruns_alone(quick: Path, tmp_path
     assert [r["status"] for r in _doc(out)["claims"]] == [r["status"] for r in _doc(quick)["claims"]]
 
 
+def test_a_report_of_some_parts_names_the_others_the_folder_holds(quick: Path, tmp_path: Path,
+                                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "some"
+    shutil.copytree(quick, out)
+    capsys.readouterr()
+    assert main(["reproduce", "--quick", "--parts", "fig3", "--out", str(out)]) == 0
+    said = capsys.readouterr().err
+    others = sorted(p.name for p in PARTS if p.name != "fig3" and (quick / "parts" / p.name).is_dir())
+    assert others and f"note: the report covers fig3; {str(out / 'parts')!r} also holds {', '.join(others)}" in said
+    assert main(["reproduce", "--quick", "--out", str(out)]) == 0  # every part again, all reused: no note
+    assert "note: the report covers" not in capsys.readouterr().err
+
+
 def test_bad_input_exits_2_before_any_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "never"
     assert main(["reproduce", "--out", str(out), "--workers", "0"]) == 2

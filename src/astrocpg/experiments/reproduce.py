@@ -310,4 +310,10 @@ def _cmd(a: argparse.Namespace) -> int:
     for r in res.failed:
         print(f"  fails: {r['figure']} ({r['id']}): {r['rule']}; measured: {r['measured']}")
     print(f"report in {Path(a.out) / 'report.html'}")
+    if parts is not None:  # a report of a few parts, in a folder that holds more of them
+        held = sorted(d.name for d in (Path(a.out) / "parts").glob("*/") if d.name not in parts)
+        if held:
+            print(f"note: the report covers {', '.join(parts)}; {str(Path(a.out) / 'parts')!r} also holds "
+                  f"{', '.join(held)}: without --parts the report covers every part (reusing those run "
+                  "with the same settings)", file=sys.stderr)
     return res.exit_status

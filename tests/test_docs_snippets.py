@@ -152,3 +152,29 @@ def test_readme_names_the_front_door() -> None:
     body = re.sub(r"\(the experiments, with[^)]*\)", "", m.group(1))  # the keywords' names are not in it
     listed = set(re.findall(r"`([A-Za-z_]\w*)`", body))
     assert listed == set(astrocpg.__all__), (sorted(set(astrocpg.__all__) - listed), sorted(listed - set(astrocpg.__all__)))
+
+
+def test_the_slurm_snippets_batch_script_is_the_one_the_docs_show() -> None:
+    """docs/cluster.md's SLURM snippet can only be compiled here (no SLURM cluster to submit to),
+    but its SLURMCluster call runs without one: built as the doc writes it, its worker jobs'
+    batch script has the #SBATCH lines, the prologue and the worker command the doc's prose quotes."""
+    ident, source = next((i, s) for i, s, _ in SNIPPETS if i.startswith("docs/cluster.md:") and "SLURMCluster(" in s)
+    tree = ast.parse(source)
+    call = next(node for node in tree.body if isinstance(node, ast.Assign)
+                and isinstance(node.value, ast.Call) and getattr(node.value.func, "id", "") == "SLURMCluster")
+    imports = [node for node in tree.body if isinstance(node, ast.ImportFrom) and node.module == "dask_jobqueue"]
+    namespace: dict[str, object] = {}
+    exec(compile(ast.Module(body=[*imports, call], type_ignores=[]), ident, "exec"), namespace)
+    cluster = namespace["cluster"]
+    try:
+        script = cluster.job_script().splitlines()  # type: ignore[attr-defined]
+    finally:
+        cluster.close()  # type: ignore[attr-defined]
+    prose = (ROOT / "docs" / "cluster.md").read_text()
+    quoted = re.search(r"`(#SBATCH [^`]+)`, the prologue,\s+then\s+`(python -m [^`]+?) tcp://", prose)
+    assert quoted, "docs/cluster.md no longer quotes the batch script"
+    directives = re.findall(r"--\S+|-\w \S+", quoted[1])  # -p normal, --mem=2G, ...
+    assert directives and all(f"#SBATCH {d}" in script for d in directives), (directives, script)
+    prologue = ast.literal_eval(next(k.value for k in call.value.keywords if k.arg == "job_script_prologue"))
+    worker = next(i for i, line in enumerate(script) if line.startswith(quoted[2] + " tcp://"))
+    assert script[worker - len(prologue):worker] == prologue, script

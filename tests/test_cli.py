@@ -728,7 +728,7 @@ def test_a_dask_cluster_without_the_extra_is_one_line(tmp_path, argv, flag):
 ])
 def test_a_database_without_its_driver_is_one_line_with_the_pip_command(tmp_path, storage, driver, needle):
     """Not SQLAlchemy's "Failed to import DB access module", nor a connection attempt."""
-    pytest.importorskip("optuna")
+    import optuna  # noqa: F401  (the test extra installs it: a missing install fails here, it is not skipped)
     argv = ["tune", "--param", "motor.coxa_delay=2:6", "--trials", "1", "--storage", storage,
             "--out", str(tmp_path / "out")]
     code = BLOCKED.format(mod=driver, argv=argv)  # (as if not installed, whether it is or not)

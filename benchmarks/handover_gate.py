@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from senses import parse_senses_set  # benchmarks/senses.py: one reading of --senses-set
+
 
 def one_walk(seed: int, senses_of: str, senses_set: dict[str, Any], reflexes: str, duration_s: float,
              skip_s: float) -> dict[str, Any]:
@@ -28,6 +30,7 @@ def one_walk(seed: int, senses_of: str, senses_set: dict[str, Any], reflexes: st
     from astrocpg.cpg.schedule import RateSchedule
     from astrocpg.cpg.senses import senses_of as with_senses_of, with_senses
     from astrocpg.loop import run_walk
+    from astrocpg.measures import feet_down
 
     p = with_senses(with_senses_of(senses_of), {f"senses.{k}": v for k, v in senses_set.items()})
     log = run_walk(RateSchedule.constant(35.0), duration_s, seed=seed, senses=reflexes, params=p)
@@ -47,7 +50,7 @@ def one_walk(seed: int, senses_of: str, senses_set: dict[str, Any], reflexes: st
                     after = np.flatnonzero(c[k:, j])
                     mm.append(-int(after[0]) if after.size else -(len(c) - k))
             margins.append(min(mm))
-    feet = c.sum(axis=1)
+    feet = feet_down(c)
     return {"seed": seed, "fell": bool(log.fell), "speed": float((x[-1] - x[i0]) / (t[-1] - t[i0])),
             "below_three": int((feet < 3).sum()), "fewest": int(feet.min()), "margins": margins}
 
@@ -64,10 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--senses-of", default="astrocpg-cpg-1.9")
     ap.add_argument("--senses-set", action="append", default=[], metavar="KEY=VALUE")
     a = ap.parse_args(argv)
-    kv: dict[str, Any] = {}
-    for item in a.senses_set:
-        k, _, v = item.partition("=")
-        kv[k.strip()] = int(v) if v.strip().lstrip("+-").isdigit() else float(v)
+    kv = parse_senses_set(a.senses_set, ap.error)
     seeds = list(range(a.first_seed, a.first_seed + a.seeds))
     with ProcessPoolExecutor(max_workers=a.workers) as ex:
         rows = list(ex.map(one_walk, seeds, [a.senses_of] * len(seeds), [kv] * len(seeds),

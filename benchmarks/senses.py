@@ -33,7 +33,7 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -44,6 +44,21 @@ LEGS = ("LF", "LM", "LH", "RF", "RM", "RH")
 def _roll(qwxyz: np.ndarray) -> np.ndarray:
     w, x, y, z = qwxyz.T
     return np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+
+
+def parse_senses_set(items: list[str], error: Callable[[str], Any]) -> dict[str, float]:
+    """``--senses-set KEY=NUMBER`` items as [senses] values (``error``: the parser's, one line).
+    An integer field (a weight, a delay) takes an integer: "60" is 60, "0.3" stays a float."""
+    out: dict[str, float] = {}  # int values are floats to the type checker
+    for item in items:
+        key, sep, value = item.partition("=")
+        try:
+            out[key.strip()] = int(value) if value.strip().lstrip("+-").isdigit() else float(value)
+        except ValueError:
+            sep = ""
+        if not sep or not key.strip():
+            error(f"--senses-set {item!r}: must be KEY=NUMBER, e.g. stroke_max_rad=0.3")
+    return out
 
 
 def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, skip_s: float,
@@ -321,16 +336,7 @@ def main(argv: list[str] | None = None) -> int:
         SensesConfig.parse(a.reflexes)
     except AstrocpgError as e:
         ap.error(f"--reflexes: {e}")
-    senses_set: dict[str, float] = {}  # int values are floats to the type checker
-    for item in a.senses_set:
-        key, sep, value = item.partition("=")
-        try:
-            # an integer field (a weight, a delay) takes an integer: "60" is 60, "0.3" stays a float
-            senses_set[key.strip()] = int(value) if value.strip().lstrip("+-").isdigit() else float(value)
-        except ValueError:
-            sep = ""
-        if not sep or not key.strip():
-            ap.error(f"--senses-set {item!r}: must be KEY=NUMBER, e.g. stroke_max_rad=0.3")
+    senses_set = parse_senses_set(a.senses_set, ap.error)
     if senses_set:  # every key and value checked once here, before any run
         from astrocpg.cpg.params import default_params
         from astrocpg.cpg.senses import check_senses, with_senses

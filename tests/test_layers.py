@@ -2,8 +2,8 @@
 
 From the bottom (docs/architecture.md draws it):
 
-    leaves: errors, checks, anatomy, defaults, commandline, lazy, extras, docpages (and the package's
-            ``__version__``): they import no layer, every layer may import them
+    leaves: errors, checks, anatomy, defaults, commandline, lazy, extras, docpages, version:
+            they import no layer, every layer may import them
     loihi        the chip
     cpg          the controller (the chip)          robot   the body (nothing above the leaves)
     faults       fault specs and schedule (the chip, lazily)
@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "astrocpg"
-LEAVES = {"errors", "checks", "anatomy", "defaults", "commandline", "extras", "lazy", "docpages", "__version__"}
+LEAVES = {"errors", "checks", "anatomy", "defaults", "commandline", "extras", "lazy", "docpages", "version"}
 _CHIP = {"loihi"}
 _BELOW_LOOP = {"loihi", "cpg", "robot", "faults", "measures"}
 #: part -> the parts of the package it may import (besides itself and the leaves).
@@ -39,6 +39,7 @@ ALLOWED = {
     "extras": {"errors"},
     "lazy": set(),
     "docpages": set(),
+    "version": set(),
     "loihi": set(),
     "cpg": _CHIP,
     "robot": set(),
@@ -101,7 +102,7 @@ def _files(part: str) -> list[Path]:
 def test_every_module_has_a_layer():
     """A new module or package must be given its place (and so its imports) here."""
     parts = {p.relative_to(SRC).parts[0].removesuffix(".py") for p in SRC.rglob("*.py")}
-    assert parts == set(ALLOWED) - {"__version__"}, sorted(parts ^ set(ALLOWED))
+    assert parts == set(ALLOWED), sorted(parts ^ set(ALLOWED))
 
 
 def test_nothing_imports_the_cli():

@@ -20,8 +20,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from .lazy import lazy_exports
-
-__version__ = "0.2.0"
+from .version import __version__
 
 #: Public name -> the module that defines it.
 _HOME = {

@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 from typing import Callable, Sequence
 
-from . import __version__
+from .version import __version__
 from .commandline import Parser, RefusedArgument, flag_names, subcommand_path
 from .errors import AstrocpgError
 from .experiments import commands as experiments

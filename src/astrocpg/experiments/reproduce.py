@@ -122,7 +122,7 @@ def versions() -> dict[str, str]:
     import platform
     import subprocess
 
-    from .. import __version__
+    from ..version import __version__
     from .study import code_fingerprint
 
     out = {"astrocpg": __version__, "code": code_fingerprint(), "python": platform.python_version()}

@@ -19,7 +19,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from ... import __version__
+from ...version import __version__
 from ...errors import AstrocpgError
 from ..grid import (Axis, _number_or_name, check_axis_name, check_distinct_axes, check_swept_values, parse_param,
                     parse_values)

@@ -130,6 +130,16 @@ def walk(sub: Subparsers) -> None:
     p.set_defaults(func=lazy("astrocpg.experiments.walk:_main", checks=[VIDEO]))
 
 
+def add_placement(p: argparse.ArgumentParser) -> None:
+    """Where a study's trials run: at most one of the three (checked by the library, in one
+    line, not argparse's usage), shared by sweep and tune."""
+    p.add_argument("--processes", type=count("processes", MAX_WORKERS),
+                   help=f"local processes, at most {MAX_WORKERS} (default: one per core)")
+    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
+                   help=f"run on a local Dask cluster of N workers (at most {MAX_WORKERS})")
+    p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
+
+
 def sweep(sub: Subparsers) -> None:
     p = sub.add_parser("sweep", help="mean speed per input rate over trials (Fig. 6), and parameter studies")
     p.add_argument("--param", action=SWEPT_PARAM, default=[], metavar="KEY=LO:HI:STEP",
@@ -142,12 +152,7 @@ def sweep(sub: Subparsers) -> None:
     p.add_argument("--seed", type=seed, default=1, help="the study's seed; trial i: SeedSequence(seed).spawn(n)[i]")
     p.add_argument("--params", metavar="FILE", action=PARAMS,
                    help="the base parameter set: a TOML file or a shipped version (default: the package's)")
-    # at most one of the three (checked by the library: one line, not argparse's usage)
-    p.add_argument("--processes", type=count("processes", MAX_WORKERS),
-                   help=f"local processes, at most {MAX_WORKERS} (default: one per core)")
-    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
-                   help=f"run on a local Dask cluster of N workers (at most {MAX_WORKERS})")
-    p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
+    add_placement(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--terrain", action=TERRAINS,
                    help=f"terrain(s) to cross with the grid, e.g. flat,rough:15, each {TERRAIN_FORMS} "
@@ -193,12 +198,7 @@ def tune(sub: Subparsers) -> None:
     p.add_argument("--storage", help="Optuna storage URL, sqlite:///FILE.db or postgresql://... "
                                      "(default: sqlite:///OUT/tune.db)")
     p.add_argument("--study-name", default="astrocpg-tune", help="the study's name in the storage")
-    # at most one of the three (checked by the library: one line, not argparse's usage)
-    p.add_argument("--processes", type=count("processes", MAX_WORKERS),
-                   help=f"local processes, at most {MAX_WORKERS} (default: one per core)")
-    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
-                   help=f"run on a local Dask cluster of N workers (at most {MAX_WORKERS})")
-    p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
+    add_placement(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", default="results/tune", help="output folder")
     p.set_defaults(func=lazy("astrocpg.experiments.tune.command:_main", checks=[PLACEMENT]))

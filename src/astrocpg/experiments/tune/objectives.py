@@ -98,8 +98,10 @@ def cost_of_transport(log: Any) -> float | None:
 
 
 def measure_walk(params: Any, condition: dict[str, Any], seed: int, duration_s: float,
-                 heading_deg: float) -> dict[str, Any]:
-    """One walk of a trial and its figures."""
+                 heading_deg: float, controller: Any = None) -> dict[str, Any]:
+    """One walk of a trial and its figures. ``controller``: your own (`astrocpg.loop.Controller`)
+    walked instead of the CPG under the condition's rate (``params`` is then not read), measured
+    and counted alike (benchmarks/open_loop_bound.py)."""
     from ...cpg.schedule import RateSchedule
     from ...loop import run_walk
 
@@ -110,7 +112,13 @@ def measure_walk(params: Any, condition: dict[str, Any], seed: int, duration_s: 
         commands = CommandSchedule.parse(f"0:rate={rate:g},gait={gait}")
         log = run_walk(None, duration_s, seed=seed, params=params, terrain=terrain, commands=commands)
     else:
-        log = run_walk(RateSchedule.constant(rate), duration_s, seed=seed, params=params, terrain=terrain)
+        log = run_walk(RateSchedule.constant(rate), duration_s, seed=seed, params=params, terrain=terrain,
+                       controller=controller)
+    return walk_measures(log, condition, seed, heading_deg)
+
+
+def walk_measures(log: Any, condition: dict[str, Any], seed: int, heading_deg: float) -> dict[str, Any]:
+    """A trial's figures of one walk's `WalkLog` (what `measure_walk` returns for the walk it runs)."""
     p = log.position
     dx, dy = float(p[-1, 0] - p[0, 0]), float(p[-1, 1] - p[0, 1])
     h = np.deg2rad(heading_deg)

@@ -396,6 +396,29 @@ class SensesParams:
                                         Registers(**{**REGISTER_DEFAULTS, "decay_u": 4096, "decay_v": 4096,
                                                      "vth_mant": 15}))
 
+    # the incline gate (set 1.11; w_incline_stumble = w_incline_posture = 0: not built): a nose-up
+    # pitch that lasts is the ground's own, so it is no stumble and no tilt to level
+    incline_hz_per_rad: float = later("incline: Hz per rad of nose-up pitch above incline_deadband_rad (the incline "
+                                      "gate's input; 100,000: a spike every step from 0.01 rad above it, the input "
+                                      "says whether the body is pitched up beyond it)", 100000.0, lo=0.0, hi=1000000.0)
+    incline_deadband_rad: float = later("nose-up pitch (rad) that gives no incline spikes: below an uphill slope's "
+                                        "own pitch, which a climb up stairs passes only part of the time", 0.22,
+                                        lo=0.0, hi=1.0)
+    incline: Registers = later("IC: leaky integrator (~2 s) of the incline input; its flag (v > vth) is a nose-up "
+                               "pitch beyond the deadband for most of the last seconds: the ground itself rises "
+                               "(vth 1434: 0.7 of the steps)",
+                               Registers(**{**REGISTER_DEFAULTS, "decay_u": 4096, "decay_v": 2, "vth_mant": 1434,
+                                            "vmin": 0, "vmax": 1000000}))
+    w_incline: int = later("incline input -> IC", 1, rng=R.WEIGHT_MANT)
+    incline_flag: Registers = later("IK: AND(IC) spiking, bias-driven: fires every step while IC's flag is up",
+                                    Registers(**{**REGISTER_DEFAULTS, "decay_u": 4096, "decay_v": 4096,
+                                                 "vth_mant": 47, "bias_mant": 4000, "vmin": 0}))
+    w_incline_stumble: int = later("IK -| every ST: on a lasting incline no swing foot stumbles (0: IK does not reach "
+                                   "the elevator)", 0, rng=R.WEIGHT_MANT)
+    w_incline_posture: int = later("IK -| the posture's nose-up relays (PF of the front legs, PX of the hind legs): "
+                                   "on a lasting incline the body is not levelled nose down, and the offset already "
+                                   "built returns (0: IK does not reach the posture)", 0, rng=R.WEIGHT_MANT)
+
     def err_stumble_weights(self) -> tuple[int, int]:
         """The (coxa, tibia) error inputs' weights onto ST: each its own key, or w_err_stumble's."""
         return tuple(self.w_err_stumble if w == AS_W_ERR_STUMBLE else w  # type: ignore[return-value]

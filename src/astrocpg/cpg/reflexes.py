@@ -24,7 +24,10 @@ only sets the sense inputs' rates (cpg/senses.py) and decodes spike counts (eq. 
   tibia error above the floor is, on the ground measured, the servo's lag behind the
   elevator's own lift, so at full weight the lift held itself on through an incline. With
   ``w_onset_stumble`` (`add_load_onset`, not in a shipped set) ST reads the load's rise, not
-  its level, so a lift-off still loaded inside the stumble window is no stumble.
+  its level, so a lift-off still loaded inside the stumble window is no stumble. With
+  ``w_incline_stumble`` (set 1.11, `add_incline_gate`) a nose-up pitch that lasts (an uphill
+  slope, not a riser) holds every ST below threshold, and with ``w_incline_posture`` the
+  posture's nose-up relays too.
 - **load** (per leg): ``U`` fires every step while the foot carries no load (its load
   spikes hold it down) and vetoes the F_T spikes of the leg's neighbours (the
   ipsilateral ones and the opposite leg: rule 1 of the walking insects): a leg does not
@@ -67,7 +70,8 @@ from ..anatomy import JOINTS, LEGS, MOTOR_NEURONS, OPPOSITE
 from ..errors import AstrocpgError
 from ..loihi import Emulator, Join, Network
 from .params import REGISTER_DEFAULTS, Registers, SensesParams
-from .senses import COXA_ERR_INPUTS, BodyReading, SensesConfig, fault_gate_on, input_names, sense_seed
+from .senses import (COXA_ERR_INPUTS, INCLINE_INPUT, BodyReading, SensesConfig, fault_gate_on, incline_gate_on,
+                     input_names, sense_seed)
 
 #: The legs on the same side, front to hind.
 SIDE_ORDER: dict[str, tuple[str, ...]] = {"L": ("LF", "LM", "LH"), "R": ("RF", "RM", "RH")}
@@ -216,6 +220,8 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
                 syn(px, [pn], 1)
                 syn(qx, [px], p.w_posture_return)
                 syn(qf, [pf], p.w_posture_return)
+    if incline_gate_on(p, config):
+        add_incline_gate(net, p)
     if "heading" in config:
         if turn_inputs:
             # a commanded turn (or backward walking) is not drift: while its inputs run, the
@@ -274,6 +280,36 @@ def add_touchdown_release(net: Network, p: SensesParams, leg: str, *, lift: str 
     net.add_synapse(f"E_T_{leg}", [lt], p.w_lift_window_shut, exp=7)
     net.add_synapse(f"load_{leg}", [ld], p.w_touchdown_load, delay=p.touchdown_delay)
     net.add_synapse(td, [er], p.w_touchdown_release)
+
+
+def add_incline_gate(net: Network, p: SensesParams) -> None:
+    """The incline gate (set 1.11): ground that rises steadily is neither a stumble nor a tilt.
+
+    On an uphill slope every swing foot meets the rising ground early and the tibia's servo
+    lags behind the elevator's own lift, so the error inputs read every swing as a stumble,
+    the memory fills and each swing takes the full extra lift (slope:20 slower than with
+    senses off); the posture's pitch branch levels the body nose down with the front tibias
+    flexed and the hind ones extended, which slows the climb too; and without that levelling
+    the body pitches up further, the lifting feet stay loaded past the stumble window's
+    opening and the load input alone fills the memory. A riser is met briefly, an incline
+    lasts: on slope:20 the body pitches up 0.24-0.40 rad the whole walk, on steps:40 beyond
+    0.2 rad 30-49 % of the time, at most 1.8 s at a time. ``IC`` (one for the body) integrates the ``incline_up``
+    input (a spike every step while the pitch is beyond ``incline_deadband_rad``) with a leak
+    of ~2 s, so its v is the share of the last seconds spent pitched up; its flag is a
+    lasting incline, and ``IK = AND(IC)`` fires every step while it is up. IK's spikes hold
+    every ``ST_<leg>`` below threshold (``w_incline_stumble``: no stumble, so the memory
+    decays) and the posture's nose-up relays, ``PF`` of the front legs and ``PX`` of the hind
+    legs (``w_incline_posture``: the offset already built returns through the other two).
+    IK is silent while the flag is down, so a walk whose flag never rises is the one without
+    the gate, spike for spike."""
+    net.add_compartment("IC", threshold="pass", **p.incline.as_kwargs())
+    net.add_compartment("IK", threshold="spike", join=Join("and", dendrites=("IC",)), **p.incline_flag.as_kwargs())
+    net.add_synapse(INCLINE_INPUT, ["IC"], p.w_incline)
+    if p.w_incline_stumble and all(f"ST_{leg}" in net.compartments for leg in LEGS):
+        net.add_synapse("IK", [f"ST_{leg}" for leg in LEGS], p.w_incline_stumble)
+    if p.w_incline_posture and all(f"PF_{leg}" in net.compartments for leg in LEGS):
+        net.add_synapse("IK", [f"PF_{leg}" for leg in LEGS if leg[1] == "F"]
+                        + [f"PX_{leg}" for leg in LEGS if leg[1] == "H"], p.w_incline_posture)
 
 
 def handover_gate_on(p: SensesParams, config: SensesConfig) -> bool:

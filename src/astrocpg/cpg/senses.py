@@ -55,6 +55,9 @@ SENSE_INPUTS: tuple[str, ...] = (*LOAD_INPUTS, *ERR_INPUTS, *TILT_INPUTS, *YAW_I
 #: |commanded - measured| of each coxa, both directions in one input. Not in SENSE_INPUTS, so
 #: every other input's seed is as it was; their seeds follow the danger inputs'.
 COXA_ERR_INPUTS: tuple[str, ...] = tuple(f"cerr_{leg}" for leg in LEGS)
+#: The incline gate's input (``w_incline_stumble`` or ``w_incline_posture`` < 0): the nose-up pitch
+#: above ``incline_deadband_rad``. Its seed follows the cerr inputs'.
+INCLINE_INPUT = "incline_up"
 #: The inputs each reflex reads.
 REFLEX_INPUTS: dict[str, tuple[str, ...]] = {
     "elevator": (*LOAD_INPUTS, *ERR_INPUTS),
@@ -71,7 +74,18 @@ def input_names(params: SensesParams, config: SensesConfig) -> tuple[str, ...]:
         names = tuple(n for n in names if not n.startswith("pitch_"))
     if fault_gate_on(params, config):
         names = (*names, *COXA_ERR_INPUTS)
+    if incline_gate_on(params, config):
+        names = (*names, INCLINE_INPUT)
     return names
+
+
+def incline_gate_on(params: SensesParams, config: SensesConfig) -> bool:
+    """Whether the network has the incline gate (and so the incline input): a reflex it reaches
+    (the elevator's stumble, the posture's pitch branch) with a weight of its own."""
+    if params.incline_hz_per_rad <= 0.0:
+        return False
+    return (("elevator" in config and params.w_incline_stumble != 0)
+            or ("posture" in config and params.w_incline_posture != 0 and params.pitch_hz_per_rad > 0.0))
 
 
 def fault_gate_on(params: SensesParams, config: SensesConfig) -> bool:
@@ -82,6 +96,8 @@ def fault_gate_on(params: SensesParams, config: SensesConfig) -> bool:
 def sense_seed(seed: int, name: str) -> int:
     """The Poisson seed of a sense input: distinct from the CPG's sensory input (``seed``)
     and the command inputs (``seed * 16 + 1000 + k``) for every seed >= 0."""
+    if name == INCLINE_INPUT:  # after the cerr inputs': still within the 64 numbers a seed owns
+        return (int(seed) * 64 + 5000 + len(SENSE_INPUTS) + len(DANGER_INPUTS) + len(COXA_ERR_INPUTS)) % 2**63
     if name in COXA_ERR_INPUTS:  # after the danger inputs': still within the 64 numbers a seed owns
         return (int(seed) * 64 + 5000 + len(SENSE_INPUTS) + len(DANGER_INPUTS) + COXA_ERR_INPUTS.index(name)) % 2**63
     return (int(seed) * 64 + 5000 + SENSE_INPUTS.index(name)) % 2**63
@@ -228,7 +244,8 @@ def check_senses(p: SensesParams) -> SensesParams:
     if not p.danger_near_m < p.danger_far_m:
         raise AstrocpgError(param="senses.danger_far_m", value=p.danger_far_m, reason="must be more than danger_near_m")
     for name in ("w_load_unloaded", "w_support_veto", "w_steer_veto", "w_lift_window_shut", "w_stroke_damp",
-                 "w_stumble_reset", "w_handover_load", "w_handover_drop"):
+                 "w_stumble_reset", "w_handover_load", "w_handover_drop", "w_incline_stumble",
+                 "w_incline_posture"):
         if getattr(p, name) > 0:
             raise AstrocpgError(param=f"senses.{name}", value=getattr(p, name), reason="is an inhibition: must be <= 0")
     if p.w_handover_hold < 0:
@@ -261,6 +278,7 @@ class SenseEncoder:
         # the fault gate's coxa error magnitudes, appended after the other inputs (input_names' order)
         self._cerr = fault_gate_on(params, config)
         self._coxa = np.array([JOINTS.index(f"{leg}_coxa") for leg in LEGS], dtype=np.intp)
+        self._incline = incline_gate_on(params, config)
         p = params
         # gains and floors per SENSE_INPUTS entry
         self._gain = np.array([p.load_hz_per_n] * len(LOAD_INPUTS) + [p.err_hz_per_rad] * len(ERR_INPUTS)
@@ -308,11 +326,16 @@ class SenseEncoder:
         elif self.yaw_turned <= -q:
             hz[ny + 1] = 1000.0
             self.yaw_turned += q
+        if not (self._cerr or self._incline):
+            return hz[self._sel]
+        parts = [hz[self._sel]]
         if self._cerr:
             e = np.abs(np.asarray(tracking_error_rad, dtype=float)[self._coxa])
-            cerr = np.minimum(self.p.max_hz, self.p.fault_hz_per_rad * np.maximum(0.0, e - self.p.fault_floor_rad))
-            return np.concatenate([hz[self._sel], cerr])
-        return hz[self._sel]
+            parts.append(np.minimum(self.p.max_hz, self.p.fault_hz_per_rad * np.maximum(0.0, e - self.p.fault_floor_rad)))
+        if self._incline:  # nose up is a negative pitch
+            up = -float(pitch_rad) - self.p.incline_deadband_rad
+            parts.append(np.array([min(self.p.max_hz, self.p.incline_hz_per_rad * max(0.0, up))]))
+        return np.concatenate(parts)
 
     def rates_for(self, m: BodyReading) -> np.ndarray:
         """The rates for one tick's reading (a robot ``Measurement``)."""

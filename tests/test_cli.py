@@ -327,6 +327,24 @@ def test_a_name_too_long_is_one_line_before_anything_starts(tmp_path, argv, need
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc, where no file can be made")
+@pytest.mark.parametrize("argv, needle", [
+    (["walk", "--out", "/proc/x"], "--out = '/proc/x' is not writable (nothing can be made in '/proc')"),
+    (["walk", "--bag", "/proc/x/run.mcap", "--out", "w"], "--bag = '/proc/x/run.mcap' cannot be written"),
+    (["sweep", "--trials", "1", "--rates", "30", "--out", "/proc/x/s"], "--out = '/proc/x/s' is not writable"),
+    (["ros", "launch", "--record", "/proc/x/run.bag", "--out", "w"], "--record = '/proc/x/run.bag' cannot be written"),
+    (["ros", "urdf", "--out", "/proc/x/h.urdf"], "--out = '/proc/x/h.urdf' is not writable"),
+])
+def test_a_folder_that_takes_no_file_is_refused_before_anything_starts(tmp_path, argv, needle):
+    """/proc lets root write by its permission bits, yet no file or folder can be made in it:
+    the output checks ask the file system itself, so the run is refused in one line before
+    it starts (not after a whole walk, not with the --out flag for a bag, not a traceback)."""
+    r = run(*argv, "--duration", "0.1", cwd=tmp_path) if argv[:2] != ["ros", "urdf"] else run(*argv, cwd=tmp_path)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], (argv, r.stderr[-2000:])
+    assert list(tmp_path.iterdir()) == []
+
+
 #: What a command needs besides --duration to reach its duration check; its longest run.
 DURATION_NEEDS = {("gait",): ["--rate", "30", "--out", "OUT"], ("burst",): ["--out", "OUT"],
                   ("approach",): ["--target", "1,0", "--out", "OUT"]}

@@ -142,6 +142,24 @@ def nearest_existing(path: str | Path, param: str, what: str = "name",
     return probe
 
 
+def writable_folder(folder: str | Path) -> bool:
+    """Whether files can be made in the existing folder ``folder``: its permission bits
+    (``os.access``) and the file system itself, asked by making a folder there and removing
+    it at once (no trace: /proc, or a read-only mount, refuses it even where the bits let
+    root write). Every check of an output path (folder, bag, node file) asks this."""
+    import os
+    import tempfile
+
+    f = Path(folder)
+    if not f.is_dir() or not os.access(f, os.W_OK | os.X_OK):
+        return False
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".astrocpg-check-", dir=f))
+    except OSError:
+        return False
+    return True
+
+
 def case_hint(value: object, names: Iterable[str]) -> str:
     """The one case rule for names (terrain kinds, gaits, directions, command keys, fault kinds,
     legs and joints): they are written exactly as the docs write them, case included, and

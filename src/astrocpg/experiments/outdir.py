@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from pathlib import Path
 from typing import Any
 
-from ..checks import nearest_existing
+from ..checks import nearest_existing, writable_folder
 from ..errors import AstrocpgError
 
 
@@ -17,7 +16,7 @@ class OutputError(AstrocpgError):
 
 
 def check_outdir(path: str | Path) -> Path:
-    """Prove that ``path`` could be created and written, creating nothing (so a bad run leaves no trace)."""
+    """Prove that ``path`` could be created and written, leaving nothing (so a bad run leaves no trace)."""
     p = Path(path)
     if str(path) == "" or "\x00" in str(path):
         raise OutputError(param="out", value=str(path), reason="is not a folder name")
@@ -27,8 +26,8 @@ def check_outdir(path: str | Path) -> Path:
             raise OutputError(param="out", value=str(p), reason="exists and is not a folder")
     elif not probe.is_dir():
         raise OutputError(param="out", value=str(p), reason=f"cannot be created: {str(probe)!r} is not a folder")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise OutputError(param="out", value=str(p), reason=f"is not writable ({str(probe)!r} is read-only)")
+    if not writable_folder(probe):
+        raise OutputError(param="out", value=str(p), reason=f"is not writable (nothing can be made in {str(probe)!r})")
     return p
 
 

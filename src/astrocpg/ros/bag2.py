@@ -25,7 +25,6 @@ This module imports neither rospy nor astrocpg's ROS 1 nodes.
 from __future__ import annotations
 
 import math
-import os
 import shutil
 from pathlib import Path
 from typing import Any, Protocol, Sequence
@@ -77,7 +76,7 @@ def check_bag2_path(path: str | Path, overwrite: bool = False, param: str = "bag
     (unless ``overwrite`` and it is a rosbag2 directory) or its parent is not a folder.
     Returns the directory the bag will be written to.
     """
-    from ..checks import nearest_existing
+    from ..checks import nearest_existing, writable_folder
 
     d = bag2_dir(path)
     if str(path).strip() == "":
@@ -91,7 +90,7 @@ def check_bag2_path(path: str | Path, overwrite: bool = False, param: str = "bag
     probe = d.absolute().parent
     while not probe.exists():
         probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+    if not writable_folder(probe):
         raise AstrocpgError(param=param, value=str(path), reason=f"cannot be written ({str(probe)!r} is not a "
                                                                   "writable folder)")
     return d

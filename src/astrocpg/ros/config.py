@@ -68,7 +68,7 @@ def check_factor(value: object, param: str) -> float:
 
 def check_bag_file(path: str, param: str) -> Path:
     """A ROS 1 bag file that can be created at `path` (not a folder, in a writable folder): resolved."""
-    from ..checks import nearest_existing
+    from ..checks import nearest_existing, writable_folder
 
     nearest_existing(path, param, "bag name")  # a name the system takes, or one line
     p = Path(path).resolve()
@@ -77,7 +77,7 @@ def check_bag_file(path: str, param: str) -> Path:
     probe = p.parent
     while not probe.exists():
         probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+    if not writable_folder(probe):
         raise AstrocpgError(param=param, value=path, reason=f"cannot be written ({probe} is not a writable folder)")
     return p
 

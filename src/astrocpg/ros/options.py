@@ -17,7 +17,7 @@ import dataclasses
 import importlib
 from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
-from ..checks import check_seed, nearest_existing
+from ..checks import check_seed, nearest_existing, writable_folder
 from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
 from ..defaults import TERRAIN_FORMS
 from ..docpages import doc
@@ -131,7 +131,7 @@ def check_node_file(path: str, param: str, example: str) -> None:
         probe = p.absolute().parent
     if not probe.is_dir():
         raise AstrocpgError(param=param, value=path, reason=f"cannot be created: {str(probe)!r} is not a folder")
-    if not os.access(probe, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+    if not writable_folder(probe) or (p.exists() and not os.access(p, os.W_OK)):
         raise AstrocpgError(param=param, value=path, reason="is not writable")
 
 

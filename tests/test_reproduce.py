@@ -298,3 +298,39 @@ def test_the_quick_runs_documented_figures(quick: Path) -> None:
     assert s["steps_on_x_m"] == pytest.approx([0.961, 1.051], abs=0.01) and s["steps_on_falls"] == 0
     assert [100 * v for v in s["rough_on_m_s"]] == pytest.approx([6.84, 6.93], abs=0.05)
     assert [100 * v for v in s["rough_off_m_s"]] == pytest.approx([3.74, 0.27], abs=0.05)
+
+
+@pytest.mark.skipif(shutil.which("git") is None, reason="needs git")
+def test_an_installed_package_inside_another_repository_reports_no_git_commit(tmp_path):
+    """A wheel installed into a project's own .venv sits inside that project's git repository:
+    the report's versions name no commit then (that repository's is not this code's); a
+    checkout's src/astrocpg names its own."""
+    import subprocess
+
+    from astrocpg.experiments.reproduce import source_revision
+
+    def git(*a: str, cwd: Path) -> None:
+        subprocess.run(["git", "-c", "user.email=t@t", "-c", "user.name=t", *a], cwd=cwd, check=True,
+                       capture_output=True)
+
+    project = tmp_path / "project"
+    installed = project / ".venv" / "lib" / "python3.11" / "site-packages" / "astrocpg"
+    installed.mkdir(parents=True)
+    git("init", "-q", cwd=project)
+    git("commit", "-q", "--allow-empty", "-m", "a project", cwd=project)
+    assert source_revision(installed) is None
+
+    checkout = tmp_path / "astrocpg"
+    (checkout / "src" / "astrocpg").mkdir(parents=True)
+    (checkout / "pyproject.toml").write_text("[project]\nname = 'astrocpg'\n")
+    git("init", "-q", cwd=checkout)
+    git("add", "pyproject.toml", cwd=checkout)
+    git("commit", "-q", "-m", "astrocpg", cwd=checkout)
+    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=checkout, capture_output=True,
+                          text=True).stdout.strip()
+    assert source_revision(checkout / "src" / "astrocpg") == head
+    # a checkout without its own repository, unpacked inside the project's: no commit either
+    unpacked = project / "astrocpg-0.2.0"
+    (unpacked / "src" / "astrocpg").mkdir(parents=True)
+    (unpacked / "pyproject.toml").write_text("[project]\nname = 'astrocpg'\n")
+    assert source_revision(unpacked / "src" / "astrocpg") is None

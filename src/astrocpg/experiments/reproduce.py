@@ -120,7 +120,6 @@ def _brief(inputs: dict[str, Any]) -> dict[str, Any]:
 def versions() -> dict[str, str]:
     import importlib
     import platform
-    import subprocess
 
     from .. import __version__
     from .study import code_fingerprint
@@ -131,17 +130,33 @@ def versions() -> dict[str, str]:
             out[mod] = str(importlib.import_module(mod).__version__)
         except Exception:  # not installed: say so
             out[mod] = "not installed"
-    try:
-        root = Path(__file__).resolve().parents[3]
-        rev = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True,
-                             text=True, timeout=10)
-        if rev.returncode == 0:
-            dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-                                   capture_output=True, text=True, timeout=10).stdout.strip()
-            out["git"] = rev.stdout.strip() + (" (with local changes)" if dirty else "")
-    except (OSError, subprocess.SubprocessError):
-        pass
+    rev = source_revision(Path(__file__).resolve().parents[1])
+    if rev is not None:
+        out["git"] = rev
     return out
+
+
+def source_revision(package: Path) -> str | None:
+    """The git commit of the source tree that ``package`` (the astrocpg folder) runs from:
+    only a checkout's ``src/astrocpg`` has one. An installed package (site-packages) has none,
+    even when its environment lies inside some other git repository (a project's .venv):
+    that repository's commit is not this code's."""
+    import subprocess
+
+    root = package.parents[1]
+    if package.parent.name != "src" or not (root / "pyproject.toml").is_file():
+        return None
+    try:
+        top = subprocess.run(["git", "-C", str(root), "rev-parse", "--show-toplevel", "--short", "HEAD"],
+                             capture_output=True, text=True, timeout=10)
+        lines = top.stdout.split()
+        if top.returncode != 0 or len(lines) != 2 or Path(lines[0]).resolve() != root.resolve():
+            return None
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return lines[1] + (" (with local changes)" if dirty else "")
 
 
 def machine() -> dict[str, str]:

@@ -234,7 +234,7 @@ def test_ctrl_c_gives_one_line_and_exit_130(tmp_path):
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130
     assert err.strip().splitlines() == [
-        "astrocpg emulate: interrupted; files already written are kept (sweep and reproduce resume from them)"
+        "astrocpg emulate: interrupted; files already written are kept (sweep, tune and reproduce resume from them)"
     ]
     assert not out.exists()
 

@@ -322,7 +322,7 @@ def test_sigterm_stops_the_sweep_and_its_workers(tmp_path: Path) -> None:
     rc, err, left = stop_with_sigterm(cmd, two_done, workers=2)
     assert rc == 128 + signal.SIGTERM, err
     assert err.strip() == ("astrocpg sweep: interrupted by SIGTERM; files already written are kept "
-                           "(sweep and reproduce resume from them)"), err
+                           "(sweep, tune and reproduce resume from them)"), err
     assert not left, f"processes of the sweep still run: {sorted(left)}"
     rows = csv_path.read_text().splitlines()
     assert 3 <= len(rows) <= 4, rows  # the finished trials (the third one may have finished as it was stopped)

@@ -97,7 +97,7 @@ def test_sigterm_stops_the_tune_and_its_workers(tmp_path: Path) -> None:
     rc, err, left = stop_with_sigterm(cmd, lambda: complete_count(db) >= 2, workers=2)
     assert rc == 128 + signal.SIGTERM, err
     assert err.strip().splitlines()[-1] == ("astrocpg tune: interrupted by SIGTERM; files already written are kept "
-                                           "(sweep and reproduce resume from them)"), err
+                                           "(sweep, tune and reproduce resume from them)"), err
     assert not left, f"processes of the tune still run: {sorted(left)}"
     assert 2 <= sum(t[1] == "COMPLETE" for t in trial_table(db)) < TRIALS
 

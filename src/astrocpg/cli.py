@@ -120,7 +120,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         signum = int(getattr(e, "signum", signal.SIGINT))
         how = "" if signum == signal.SIGINT else f" by {signal.Signals(signum).name}"
         print(f"{name}: interrupted{how}; files already written are kept "
-              "(sweep and reproduce resume from them)", file=sys.stderr)
+              "(sweep, tune and reproduce resume from them)", file=sys.stderr)
         return 128 + signum
 
 

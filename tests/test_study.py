@@ -268,10 +268,12 @@ def running(pid: int) -> bool:
         return False
 
 
-def stop_with_sigterm(cmd: list[str], ready: Any, workers: int, timeout_s: float = 600) -> tuple[int, str, set[int]]:
+def stop_with_sigterm(cmd: list[str], ready: Any, workers: int, timeout_s: float = 600,
+                      sig: int = signal.SIGTERM, group: bool = False) -> tuple[int, str, set[int]]:
     """Run ``cmd`` until ``ready()`` and ``workers`` worker processes run under it, send it
-    (it alone, as `kill` does) SIGTERM; its exit status, its stderr and the processes it had
-    started that still run a few seconds after it ended."""
+    (it alone, as `kill` does; its whole process group with ``group``, as a terminal's Ctrl-C
+    does) ``sig``; its exit status, its stderr and the processes it had started that still run
+    a few seconds after it ended."""
     import tempfile
 
     log = tempfile.TemporaryFile("w+")  # not a pipe: a process left behind would hold it open
@@ -288,7 +290,10 @@ def stop_with_sigterm(cmd: list[str], ready: Any, workers: int, timeout_s: float
             time.sleep(0.05)
         assert p.poll() is None, "the command ended before it could be stopped"
         kids |= descendants(p.pid)
-        p.send_signal(signal.SIGTERM)
+        if group:
+            os.killpg(p.pid, sig)
+        else:
+            p.send_signal(sig)
         p.wait(timeout=120)
         log.seek(0)
         err = log.read()
@@ -306,6 +311,27 @@ def stop_with_sigterm(cmd: list[str], ready: Any, workers: int, timeout_s: float
             pass
         p.wait()
         log.close()
+
+
+def test_ctrl_c_stops_a_sweep_on_a_local_dask_cluster_in_one_line(tmp_path: Path) -> None:
+    """Ctrl-C reaches the sweep's whole process group, its local Dask cluster's worker
+    processes included: the one line and exit status 130, no KeyboardInterrupt traceback from
+    the workers, none of them left, the finished trials kept."""
+    pytest.importorskip("distributed")
+    out = tmp_path / "ctrl-c"
+    csv_path = out / "results.csv"
+    cmd = [*SWEEP, "--rates", "30", "--trials", "3", "--duration", "6", "--workers", "2", "--no-progress",
+           "--out", str(out)]
+
+    def one_done() -> bool:
+        return csv_path.exists() and len(csv_path.read_text().splitlines()) >= 2  # header + 1 trial
+
+    rc, err, left = stop_with_sigterm(cmd, one_done, workers=2, sig=signal.SIGINT, group=True)
+    assert rc == 128 + signal.SIGINT, err
+    assert err.strip() == ("astrocpg sweep: interrupted; files already written are kept "
+                           "(sweep, tune and reproduce resume from them)"), err
+    assert not left, f"processes of the sweep still run: {sorted(left)}"
+    assert len(csv_path.read_text().splitlines()) >= 2
 
 
 def test_sigterm_stops_the_sweep_and_its_workers(tmp_path: Path) -> None:

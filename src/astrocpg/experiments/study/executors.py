@@ -73,6 +73,24 @@ def _stop_signals_raise() -> Iterator[None]:
             signal.signal(s, h)
 
 
+@contextmanager
+def _children_ignore_ctrl_c() -> Iterator[None]:
+    """While inside, SIGINT is ignored, and so are the processes started meanwhile (an ignored
+    signal stays ignored in a new program, and Python then turns it into no KeyboardInterrupt).
+    Ctrl-C reaches the whole process group: a local Dask cluster's worker processes would each
+    print a KeyboardInterrupt traceback; ignoring it, they are stopped by the study as it closes
+    the cluster. A Ctrl-C while they start (a few seconds) is lost."""
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield
+        return
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
     """End a local pool now: SIGTERM to its worker processes (SIGKILL if one lingers), then shut
     it down (its running trials are lost, the finished ones were yielded already)."""
@@ -225,7 +243,7 @@ class DaskExecutor:
 
             # The workers' statistical profiler takes the GIL every 10 ms from the thread that
             # runs the trial: on a loaded machine that costs trials up to half their speed.
-            with dask.config.set(WORKER_CONFIG), _main_without_a_missing_file():
+            with dask.config.set(WORKER_CONFIG), _main_without_a_missing_file(), _children_ignore_ctrl_c():
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                             host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                             silence_logs=logging.ERROR)

@@ -94,14 +94,33 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", help="write the markdown table here (and the runs as .json beside it)")
     a = ap.parse_args(argv)
+    # every value checked before the first walk: a bad one is one line and exit status 2
+    for flag, value, low in (("--seeds", a.seeds, 1), ("--workers", a.workers, 1)):
+        if value < low:
+            ap.error(f"{flag} = {value}: must be at least {low}")
+    if not np.isfinite(a.rate) or not 0 <= a.rate <= 1000:
+        ap.error(f"--rate = {a.rate:g}: must be a rate in 0..1000 Hz")
+    if not np.isfinite(a.skip) or a.skip < 0:
+        ap.error(f"--skip = {a.skip:g}: must be a number of seconds, 0 or more")
+    if not np.isfinite(a.duration) or a.duration <= a.skip:
+        ap.error(f"--duration ({a.duration:g} s) must be longer than --skip ({a.skip:g} s, the start-up "
+                 "left out of the speed)")
     gaits = [g.strip() for g in a.gaits.split(",") if g.strip()]
     terrains = [t.strip() for t in a.terrains.split(",") if t.strip()]
-    if "flat" not in terrains:
-        terrains.insert(0, "flat")
+    from astrocpg.cpg.gaits import GAITS
+    from astrocpg.errors import AstrocpgError
     from astrocpg.robot.terrain import Terrain
 
+    wrong = [g for g in gaits if g != "paper" and g not in GAITS]
+    if wrong or not gaits:
+        ap.error(f"--gaits = {a.gaits!r}: {', '.join(wrong) or 'empty'}: each of paper, {', '.join(GAITS)}")
+    if "flat" not in terrains:
+        terrains.insert(0, "flat")
     for t in terrains:
-        Terrain.parse(t)
+        try:
+            Terrain.parse(t)
+        except AstrocpgError as e:
+            ap.error(f"--terrains: {e}")
     jobs = [(g, t, s, a.rate, a.duration, a.skip) for g in gaits for t in terrains for s in range(1, a.seeds + 1)]
     t0 = time.perf_counter()
     if a.workers > 1:

@@ -550,6 +550,29 @@ def test_results_csv_unchanged_for_the_same_seed(tmp_path: Path, seed: int) -> N
     assert hashlib.sha256(without_timing(tmp_path / "results.csv").encode()).hexdigest() == RESULTS_SHA256[seed]
 
 
+@pytest.mark.parametrize("argv", [
+    ["sweep", "--rates", "30", "--trials", "1", "--duration", "1", "--no-progress"],
+    ["tune", "--param", "motor.coxa_delay=10:20", "--trials", "1", "--seeds", "1", "--duration", "1", "--no-progress"],
+    ["reproduce", "--quick"],
+], ids=["sweep", "tune", "reproduce"])
+@pytest.mark.parametrize("address, needle", [
+    ("tcp://127.0.0.1:1", "cannot be reached (Connection refused): is a Dask scheduler running there?"),
+    ("tcp://127.0.0.1:99999", "has no port number in 0..65535"),
+], ids=["nothing-listens", "port-out-of-range"])
+def test_a_scheduler_that_is_not_there_is_one_line_before_anything_is_written(tmp_path: Path, argv: list[str],
+                                                                               address: str, needle: str) -> None:
+    """--scheduler at an address where no scheduler runs (or no port can be): one line naming it,
+    exit status 2, no output folder; not a traceback after 30 s and the study's first files."""
+    pytest.importorskip("distributed")
+    out = tmp_path / "never"
+    r = subprocess.run([sys.executable, "-m", "astrocpg", *argv, "--scheduler", address, "--out", str(out)],
+                       capture_output=True, text=True, timeout=120)
+    err = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(err) == 1, r.stderr[-3000:]
+    assert f"--scheduler = '{address}' {needle}" in err[0], err
+    assert not out.exists() and r.stdout == ""
+
+
 @pytest.mark.parametrize("flag", [["--scheduler", "tcp://127.0.0.1:1"], ["--workers", "2"]])
 def test_dask_run_without_distributed_names_the_extra(tmp_path: Path, flag: list[str]) -> None:
     # A plain install (no cluster extra): the import of distributed fails as it would there.

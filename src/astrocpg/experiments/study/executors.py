@@ -38,6 +38,8 @@ DASK_RETRIES = 2
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 #: Seconds a local worker has to end after SIGTERM before it is killed.
 WORKER_STOP_S = 5.0
+#: Seconds `--scheduler ADDR` has to answer before the study is refused.
+SCHEDULER_CONNECT_S = 30.0
 
 
 class StudyStopped(KeyboardInterrupt):
@@ -237,7 +239,12 @@ class DaskExecutor:
         from distributed import Client, LocalCluster
 
         if self.scheduler:
-            self.client = Client(self.scheduler, timeout="30s")
+            try:
+                self.client = Client(self.scheduler, timeout=f"{SCHEDULER_CONNECT_S:g}s")
+            except (OSError, ValueError) as e:  # refused, timed out, no such host, a port out of range
+                raise AstrocpgError(param="scheduler", value=self.scheduler,
+                                    reason=f"cannot be reached: no Dask scheduler answered there within "
+                                           f"{SCHEDULER_CONNECT_S:g} s ({type(e).__name__})") from None
         else:
             import dask
 
@@ -328,6 +335,35 @@ def check_main_guard(who: str) -> None:
                             f"call it under `if __name__ == \"__main__\":` (line {top.f_lineno} is not)")
 
 
+#: Dask's port where an address names none (``tcp://HOST``).
+DASK_DEFAULT_PORT = 8786
+
+
+def check_scheduler(address: str, timeout_s: float = SCHEDULER_CONNECT_S) -> None:
+    """A ``--scheduler`` address that takes a connection (tcp://, tls://), asked before anything
+    is written or started: a scheduler that is not running, a wrong host or port is one line
+    naming it, not a traceback after the study's files are made."""
+    import socket
+    from urllib.parse import urlsplit
+
+    u = urlsplit(address)
+    if u.scheme not in ("tcp", "tls"):
+        return  # another transport (inproc://, ucx://): Dask's own connection says
+    try:
+        host, port = u.hostname, u.port if u.port is not None else DASK_DEFAULT_PORT
+    except ValueError:  # a port that is not a number in 0..65535
+        raise AstrocpgError(param="scheduler", value=address, reason="has no port number in 0..65535 "
+                                                                     "(an address like tcp://HOST:8786)") from None
+    if not host:
+        raise AstrocpgError(param="scheduler", value=address, reason="must be an address like tcp://HOST:PORT")
+    try:
+        socket.create_connection((host, port), timeout=timeout_s).close()
+    except OSError as e:
+        why = e.strerror or type(e).__name__
+        raise AstrocpgError(param="scheduler", value=address,
+                            reason=f"cannot be reached ({why}): is a Dask scheduler running there?") from None
+
+
 def make_executor(processes: int | None = None, workers: int | None = None,
                   scheduler: str | None = None, who: str = "a study") -> LocalExecutor | DaskExecutor:
     """At most one of: ``processes`` (local pool, the default), ``workers`` (local Dask), ``scheduler``."""
@@ -338,6 +374,7 @@ def make_executor(processes: int | None = None, workers: int | None = None,
         require_distributed("scheduler" if scheduler is not None else "workers",
                             scheduler if scheduler is not None else workers)
     if scheduler is not None:
+        check_scheduler(scheduler)
         return DaskExecutor(scheduler=scheduler)
     check_main_guard(who)
     if workers is not None:

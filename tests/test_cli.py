@@ -345,6 +345,36 @@ def test_a_folder_that_takes_no_file_is_refused_before_anything_starts(tmp_path,
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("argv", [
+    ["walk", "--duration", "0.1", "--out", "w"],
+    ["sweep", "--rates", "30", "--trials", "1", "--duration", "0.1", "--out", "s"],
+    ["tune", "--param", "motor.coxa_delay=10:20", "--trials", "1", "--seeds", "1", "--duration", "0.1", "--out", "t"],
+    ["reproduce", "--quick", "--parts", "fig5", "--out", "r"],
+    ["ros", "launch", "--duration", "1", "--out", "l"],
+    ["ros2", "launch", "--duration", "1", "--out", "l"],
+], ids=lambda a: " ".join(a[:2]))
+def test_a_misspelt_mujoco_gl_is_one_line_before_anything_starts(tmp_path, argv):
+    """MuJoCo reads MUJOCO_GL as it is imported and raises for a value it does not know, in
+    whichever process imports it first (a study's trial processes, the simulator node): the
+    commands that simulate refuse it in one line naming it, exit status 2, nothing written."""
+    env = {**ENV, "MUJOCO_GL": "bogus"}
+    r = subprocess.run([sys.executable, "-m", "astrocpg", *argv], capture_output=True, text=True, cwd=tmp_path,
+                       env=env, timeout=300)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1, (argv, r.stderr[-3000:])
+    assert "error: MUJOCO_GL = 'bogus' is not a rendering backend MuJoCo takes here: egl" in lines[0], lines[0]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_misspelt_mujoco_gl_leaves_the_help_and_the_chip_alone(tmp_path):
+    """Commands that never load MuJoCo (the help, gait) still run with any MUJOCO_GL."""
+    env = {**ENV, "MUJOCO_GL": "bogus"}
+    for argv in (["--help"], ["walk", "--help"], ["gait", "--rate", "30", "--duration", "0.1", "--out", "g"]):
+        r = subprocess.run([sys.executable, "-m", "astrocpg", *argv], capture_output=True, text=True, cwd=tmp_path,
+                           env=env, timeout=300)
+        assert r.returncode == 0, (argv, r.stderr[-2000:])
+
+
 #: What a command needs besides --duration to reach its duration check; its longest run.
 DURATION_NEEDS = {("gait",): ["--rate", "30", "--out", "OUT"], ("burst",): ["--out", "OUT"],
                   ("approach",): ["--target", "1,0", "--out", "OUT"]}

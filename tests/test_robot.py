@@ -351,3 +351,34 @@ def test_video_recorder_writes_mp4(tmp_path: Path) -> None:
     assert frames.std() > 5.0  # not a blank image
     with pytest.raises(RuntimeError):
         rec.capture()
+
+
+@pytest.mark.parametrize("value", ["egl", "EGL", " osmesa ", "glx", "glfw", "off", "disable", "1", "",
+                                   "bogus", "wgl", "cgl", "eg l"])
+def test_the_gl_backends_astrocpg_takes_are_those_mujoco_takes(value):
+    """`robot.offscreen.check_gl_backend` refuses exactly the MUJOCO_GL values that make
+    `import mujoco` raise (it answers before MuJoCo is imported, in one line)."""
+    import os
+    import subprocess
+    import sys
+
+    from astrocpg.errors import AstrocpgError
+    from astrocpg.robot import offscreen
+
+    env = {**os.environ, "MUJOCO_GL": value}
+    mujoco_takes = subprocess.run([sys.executable, "-c", "import mujoco"], env=env, capture_output=True,
+                                  timeout=120).returncode == 0
+    old = os.environ.get("MUJOCO_GL")
+    os.environ["MUJOCO_GL"] = value
+    try:
+        offscreen.check_gl_backend()
+        we_take = True
+    except AstrocpgError as e:
+        we_take = False
+        assert str(e).startswith(f"MUJOCO_GL = {value!r} is not a rendering backend MuJoCo takes here"), e
+    finally:
+        if old is None:
+            del os.environ["MUJOCO_GL"]
+        else:
+            os.environ["MUJOCO_GL"] = old
+    assert we_take == mujoco_takes, value

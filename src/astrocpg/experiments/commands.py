@@ -54,6 +54,9 @@ SWEPT_VALUES = ("astrocpg.experiments.grid:check_sweep_params", ("param", "param
 SWEEP_SIZE = ("astrocpg.experiments.grid:check_sweep_size", ("rates", "trials", "param", "terrain", "gait", "senses"))
 #: ``--video``: an offscreen renderer can be made here (MUJOCO_GL), before the run and its files.
 VIDEO = ("astrocpg.robot.offscreen:check_video", ("video",))
+#: ``MUJOCO_GL`` names a backend MuJoCo takes, for the commands whose main process may not
+#: import MuJoCo before its output folder is made (their walks run in trial processes).
+GL = ("astrocpg.robot.offscreen:check_gl_backend", ())
 
 
 def emulate(sub: Subparsers) -> None:
@@ -201,7 +204,7 @@ def tune(sub: Subparsers) -> None:
     p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", default="results/tune", help="output folder")
-    p.set_defaults(func=lazy("astrocpg.experiments.tune.command:_main", checks=[PLACEMENT]))
+    p.set_defaults(func=lazy("astrocpg.experiments.tune.command:_main", checks=[PLACEMENT, GL]))
 
 
 def approach(sub: Subparsers) -> None:
@@ -255,7 +258,7 @@ def reproduce(sub: Subparsers) -> None:
                    help="the reflexes the beyond-the-paper senses row compares with senses off: on (default), all "
                         "or a list such as elevator,heading; off: that row is not run (the paper's rows always "
                         "run the paper's network)")
-    p.set_defaults(func=lazy("astrocpg.experiments.reproduce:_cmd"))
+    p.set_defaults(func=lazy("astrocpg.experiments.reproduce:_cmd", checks=[GL]))
 
 
 #: Every experiment command, in the order `astrocpg --help` lists them.

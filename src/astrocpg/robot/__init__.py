@@ -9,10 +9,13 @@ import os
 from typing import TYPE_CHECKING
 
 from ..lazy import lazy_exports
+from .offscreen import check_gl_backend
 
 # Offscreen rendering needs its GL backend chosen before mujoco is first imported;
 # EGL works on headless machines. A user's own MUJOCO_GL wins.
 os.environ.setdefault("MUJOCO_GL", "egl")
+# ... and one MuJoCo takes: a misspelt value is one line here, before any import of mujoco.
+check_gl_backend()
 
 #: Public name -> the module that defines it.
 _HOME = {

@@ -46,6 +46,33 @@ with warnings.catch_warnings(record=True) as seen:
 """
 
 
+#: The values of ``MUJOCO_GL`` that MuJoCo 4.1 takes (``mujoco/rendering/classic/gl_context.py``;
+#: compared without case and surrounding spaces): any other makes ``import mujoco`` raise a
+#: RuntimeError, in every command that simulates. `tests/test_robot.py` holds them to MuJoCo's.
+GL_BACKENDS: dict[str, tuple[str, ...]] = {
+    "any": ("", "enable", "enabled", "on", "true", "1", "glfw", "disable", "disabled", "off", "false", "0"),
+    "Linux": ("glx", "egl", "osmesa"), "Windows": ("wgl",), "Darwin": ("cgl",),
+}
+
+
+def check_gl_backend() -> None:
+    """``MUJOCO_GL`` names a backend MuJoCo takes on this system, asked before MuJoCo is first
+    imported (`astrocpg.robot` does): a misspelt value is one line naming it, not MuJoCo's
+    RuntimeError traceback from wherever the import happens (a study's trial processes)."""
+    import platform
+
+    raw = os.environ.get("MUJOCO_GL")
+    if raw is None:
+        return
+    ok = GL_BACKENDS["any"] + GL_BACKENDS.get(platform.system(), ())
+    if raw.lower().strip() not in ok:
+        names = [DEFAULT_GL, *(b for b in GL_BACKENDS.get(platform.system(), ()) if b != DEFAULT_GL), "glfw"]
+        raise AstrocpgError(param="MUJOCO_GL", value=raw,
+                            reason=f"is not a rendering backend MuJoCo takes here: {', '.join(names)} or disable "
+                                   f"({DEFAULT_GL} renders without a display and is the default when MUJOCO_GL "
+                                   "is unset)")
+
+
 def check_video(video: bool) -> None:
     """The CLI's check of ``--video`` (nothing to do without it): `check_offscreen`."""
     if video is True:

@@ -84,6 +84,9 @@ def launch_command(config: str, main: str) -> Callable[[argparse.Namespace], int
 
     def run(args: argparse.Namespace) -> int:
         checked_config = launch_config(_named(config), args)  # before the command's heavy imports
+        from ..robot.offscreen import check_gl_backend  # (the robot package checks it as it is imported)
+
+        check_gl_backend()  # the simulator node imports MuJoCo: a misspelt MUJOCO_GL before it starts
         return int(_named(main)(checked_config))
 
     return run
@@ -95,6 +98,9 @@ def rtf_command(config: str, main: str) -> Callable[[argparse.Namespace], int]:
 
     def run(args: argparse.Namespace) -> int:
         checked_config = launch_config(_named(config), args, out_dir=None)  # before the command's heavy imports
+        from ..robot.offscreen import check_gl_backend
+
+        check_gl_backend()
         return int(_named(main)(args.out, checked_config, args.lockstep_duration))
 
     return run

@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 import astrocpg
-from astrocpg.commandline import Parser, parse_script, seed
+from astrocpg.checks import check_file_to_write
+from astrocpg.commandline import Parser, checked, parse_script, seed
 from astrocpg.cpg.analysis import find_bursts
 from astrocpg.cpg.bursting import add_bursting_neuron
 
@@ -40,7 +41,8 @@ def main() -> None:
     # the command line's argument types: a bad value is one line naming the option, exit status 2
     ap = Parser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=seed, default=0)
-    ap.add_argument("--plot", help="also save the AM and spike traces as a PNG")
+    ap.add_argument("--plot", type=checked(str, check_file_to_write, param="plot", example="fig3.png"),
+                    help="also save the AM and spike traces as a PNG")
     a = parse_script(ap)
     r = run(a.seed)
     bursts = r["bursts"]
@@ -49,7 +51,7 @@ def main() -> None:
     print(f"{len(bursts)} burst{'' if len(bursts) == 1 else 's'}, first at {bursts[0].start_ms} ms, last ends at {bursts[-1].end_ms} ms"
           if bursts else "no bursts")
     print("bursts before the 40 Hz onset (500 ms):", sum(b.start_ms < 500 for b in bursts))
-    if a.plot:
+    if a.plot is not None:
         import matplotlib
 
         matplotlib.use("Agg")
@@ -63,6 +65,7 @@ def main() -> None:
         ax[1].plot(traces["BN.S.spikes"], lw=0.5)
         ax[1].set_ylabel("S spikes")
         ax[1].set_xlabel("step (ms)")
+        a.plot.parent.mkdir(parents=True, exist_ok=True)  # (checked: missing folders are made)
         fig.savefig(a.plot)
         print("wrote", a.plot)
 

@@ -29,6 +29,9 @@ def run_example(name: str, *args: str) -> str:
     ("sine_tripod.py", ["--schedule", "0:x"], "--schedule = '0:x'"),
     ("sine_tripod.py", ["--terrain", "bogus"], "--terrain = 'bogus'"),
     ("bursting_neuron.py", ["--seed", "-1"], "--seed = -1"),
+    ("bursting_neuron.py", ["--plot", ""], "--plot = ''"),
+    ("bursting_neuron.py", ["--plot", "/"], "--plot = '/'"),  # a folder, not a file
+    ("bursting_neuron.py", ["--plot", "/proc/x.png"], "--plot = '/proc/x.png'"),  # nothing can be made there
     ("custom_network.py", ["--steps", "-3"], "--steps = -3"),
     ("parameter_study.py", ["--seeds", "0"], "--seeds = 0"),
     ("parameter_study.py", ["--seconds", "nan"], "--seconds = nan"),

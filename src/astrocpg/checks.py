@@ -160,6 +160,28 @@ def writable_folder(folder: str | Path) -> bool:
     return True
 
 
+def check_file_to_write(path: object, param: str, example: str) -> Path:
+    """A file a command writes (a ROS node's ``--stats`` and ``--log``, ``ros urdf --out``, an
+    example's ``--plot``) can be written there: a file name, not a folder, under folders only
+    (missing ones are made), writable; AstrocpgError naming ``param`` otherwise, before the run."""
+    import os
+
+    if not isinstance(path, (str, os.PathLike)) or str(path) == "" or "\x00" in str(path):
+        raise AstrocpgError(param=param, value=path, reason=f"is not a file name (e.g. {example})")
+    p = Path(path)
+    probe = nearest_existing(p, param, "file name")  # a name the system takes, or one line
+    if p.is_dir():
+        raise AstrocpgError(param=param, value=str(path), reason=f"is not a file name (e.g. {example})")
+    if probe == p:  # a file of an earlier run: written over, in its folder
+        probe = p.absolute().parent
+    if not probe.is_dir():
+        raise AstrocpgError(param=param, value=str(path),
+                            reason=f"cannot be created: {str(probe)!r} is not a folder")
+    if not writable_folder(probe) or (p.exists() and not os.access(p, os.W_OK)):
+        raise AstrocpgError(param=param, value=str(path), reason="is not writable")
+    return p
+
+
 def case_hint(value: object, names: Iterable[str]) -> str:
     """The one case rule for names (terrain kinds, gaits, directions, command keys, fault kinds,
     legs and joints): they are written exactly as the docs write them, case included, and

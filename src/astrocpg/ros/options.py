@@ -17,7 +17,7 @@ import dataclasses
 import importlib
 from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
-from ..checks import check_seed, nearest_existing, writable_folder
+from ..checks import check_file_to_write, check_seed
 from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
 from ..defaults import TERRAIN_FORMS
 from ..docpages import doc
@@ -122,23 +122,8 @@ def add_cpg_node_options(c: argparse.ArgumentParser) -> None:
 
 def check_node_file(path: str, param: str, example: str) -> None:
     """A file a command writes (a node's ``--stats`` and ``--log`` when it stops, ``ros urdf
-    --out``) can be written there: a file name, not a folder, under folders only (missing
-    ones are made), writable; AstrocpgError naming ``param`` otherwise, before it starts."""
-    import os
-    from pathlib import Path
-
-    p = Path(path)
-    if path == "" or "\x00" in path:
-        raise AstrocpgError(param=param, value=path, reason=f"is not a file name (e.g. {example})")
-    probe = nearest_existing(p, param, "file name")  # a name the system takes, or one line
-    if p.is_dir():
-        raise AstrocpgError(param=param, value=path, reason=f"is not a file name (e.g. {example})")
-    if probe == p:  # a file of an earlier run: written over, in its folder
-        probe = p.absolute().parent
-    if not probe.is_dir():
-        raise AstrocpgError(param=param, value=path, reason=f"cannot be created: {str(probe)!r} is not a folder")
-    if not writable_folder(probe) or (p.exists() and not os.access(p, os.W_OK)):
-        raise AstrocpgError(param=param, value=path, reason="is not writable")
+    --out``): `astrocpg.checks.check_file_to_write`, before it starts."""
+    check_file_to_write(path, param, example)
 
 
 def check_node_files(args: argparse.Namespace) -> None:

@@ -276,6 +276,10 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
     (["ros2", "sim", "--log", "DIR"], "--log = 'DIR' is not a file name"),
     (["ros", "sim", "--max-speed", "2"], "--max-speed = 2.0 applies to --mode lockstep only"),  # paced: ignored
     (["ros2", "sim", "--max-speed", "2"], "--max-speed = 2.0 applies to --mode lockstep only"),
+    # an empty schedule is refused as launch refuses it, not taken for "no schedule"
+    (["ros", "cpg", "--schedule", ""], "--schedule = '' is not 'walk', 'fig5', a rate or 't:rate,...'"),
+    (["ros", "drive", "--schedule", ""], "--schedule = '' is not 'walk', 'fig5', a rate or 't:rate,...'"),
+    (["ros2", "cpg", "--schedule", ""], "--schedule = '' is not 'walk', 'fig5', a rate or 't:rate,...'"),
 ])
 def test_a_node_argument_is_checked_before_the_node_starts(tmp_path, argv, needle):
     """A node writes --stats and --log when it stops: a folder (or a path under a file) is

@@ -81,7 +81,7 @@ def _check_common(args: argparse.Namespace) -> None:
         from astrocpg.robot.physics import parse_obstacles
 
         parse_obstacles(args.obstacle)
-    if args.ros_command in ("cpg", "sim", "drive") and getattr(args, "schedule", None):
+    if args.ros_command in ("cpg", "sim", "drive") and getattr(args, "schedule", None) is not None:
         from .protocol import RateSchedule
 
         RateSchedule.from_spec(args.schedule, args.duration or 60.0)

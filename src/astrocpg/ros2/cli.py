@@ -75,7 +75,7 @@ def check_args(args: argparse.Namespace) -> None:
         check_seed(args.seed)
     if getattr(args, "gait", None) is not None:
         check_gait(args.gait)
-    if getattr(args, "schedule", None):
+    if getattr(args, "schedule", None) is not None:
         RateSchedule.from_spec(args.schedule, args.duration or 60.0)
     if getattr(args, "params", None):
         from ..cpg.params import load_params

@@ -441,6 +441,29 @@ def test_walk_live_on_an_address_not_of_this_machine_is_one_line(tmp_path, capsy
     assert not out.exists()
 
 
+def test_walk_live_on_a_port_in_use_names_the_port(tmp_path, capsys):
+    """Another program holds the port (a second live view): one line naming --live-port, exit 2,
+    no output folder."""
+    import socket
+
+    from astrocpg.cli import main
+
+    pytest.importorskip("foxglove")
+    held = socket.socket()
+    held.bind(("127.0.0.1", 0))
+    held.listen()
+    port = held.getsockname()[1]
+    try:
+        out = tmp_path / "never"
+        assert main(["walk", "--duration", "1", "--no-progress", "--live", "--live-port", str(port),
+                     "--out", str(out)]) == 2
+    finally:
+        held.close()
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and f"--live-port = {port} is in use on 127.0.0.1: " in lines[0], lines
+    assert not out.exists()
+
+
 @pytest.mark.parametrize("mod", ["foxglove", "rosbags"])
 def test_walk_live_without_the_live_extra_is_one_line(tmp_path, mod):
     """`pip install astrocpg` has no foxglove-sdk: --live names the extra and its pip command, exit 2."""

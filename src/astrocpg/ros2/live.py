@@ -103,6 +103,10 @@ class LiveServer:
             from ..errors import AstrocpgError
 
             why = str(e).removeprefix("FoxgloveError: ")
+            if "in use" in why:  # the port is taken (EADDRINUSE): the port is what to change
+                raise AstrocpgError(param="live_port", value=port,
+                                    reason=f"is in use on {host}: {why} (another live view? choose another "
+                                           "port, or 0 for a free one)") from None
             raise AstrocpgError(param="live_host", value=host,
                                 reason=f"cannot serve the live view on port {port}: {why}") from None
         self.port = int(self.server.port)

@@ -250,10 +250,13 @@ class DaskExecutor:
 
             # The workers' statistical profiler takes the GIL every 10 ms from the thread that
             # runs the trial: on a loaded machine that costs trials up to half their speed.
+            # Logs below CRITICAL stay quiet: a trial's error reaches the study through its future;
+            # what else a worker logs at ERROR is the shutdown's race after Ctrl-C (a heartbeat to
+            # the scheduler that closed first, with its traceback) beside the command's one line.
             with dask.config.set(WORKER_CONFIG), _main_without_a_missing_file(), _children_ignore_ctrl_c():
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                             host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                            silence_logs=logging.ERROR)
+                                            silence_logs=logging.CRITICAL)
             self.client = Client(self.cluster)
         return self
 

@@ -276,6 +276,10 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
     (["ros2", "sim", "--log", "DIR"], "--log = 'DIR' is not a file name"),
     (["ros", "sim", "--max-speed", "2"], "--max-speed = 2.0 applies to --mode lockstep only"),  # paced: ignored
     (["ros2", "sim", "--max-speed", "2"], "--max-speed = 2.0 applies to --mode lockstep only"),
+    # an empty schedule is refused as launch refuses it, not taken for "no schedule"
+    (["ros", "cpg", "--schedule", ""], "--schedule = '' is not 'walk', 'fig5', a rate or 't:rate,...'"),
+    (["ros", "drive", "--schedule", ""], "--schedule = '' is not 'walk', 'fig5', a rate or 't:rate,...'"),
+    (["ros2", "cpg", "--schedule", ""], "--schedule = '' is not 'walk', 'fig5', a rate or 't:rate,...'"),
 ])
 def test_a_node_argument_is_checked_before_the_node_starts(tmp_path, argv, needle):
     """A node writes --stats and --log when it stops: a folder (or a path under a file) is
@@ -325,6 +329,54 @@ def test_a_name_too_long_is_one_line_before_anything_starts(tmp_path, argv, need
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], (argv, r.stderr[-2000:])
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc, where no file can be made")
+@pytest.mark.parametrize("argv, needle", [
+    (["walk", "--out", "/proc/x"], "--out = '/proc/x' is not writable (nothing can be made in '/proc')"),
+    (["walk", "--bag", "/proc/x/run.mcap", "--out", "w"], "--bag = '/proc/x/run.mcap' cannot be written"),
+    (["sweep", "--trials", "1", "--rates", "30", "--out", "/proc/x/s"], "--out = '/proc/x/s' is not writable"),
+    (["ros", "launch", "--record", "/proc/x/run.bag", "--out", "w"], "--record = '/proc/x/run.bag' cannot be written"),
+    (["ros", "urdf", "--out", "/proc/x/h.urdf"], "--out = '/proc/x/h.urdf' is not writable"),
+])
+def test_a_folder_that_takes_no_file_is_refused_before_anything_starts(tmp_path, argv, needle):
+    """/proc lets root write by its permission bits, yet no file or folder can be made in it:
+    the output checks ask the file system itself, so the run is refused in one line before
+    it starts (not after a whole walk, not with the --out flag for a bag, not a traceback)."""
+    r = run(*argv, "--duration", "0.1", cwd=tmp_path) if argv[:2] != ["ros", "urdf"] else run(*argv, cwd=tmp_path)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1 and needle in lines[0], (argv, r.stderr[-2000:])
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv", [
+    ["walk", "--duration", "0.1", "--out", "w"],
+    ["sweep", "--rates", "30", "--trials", "1", "--duration", "0.1", "--out", "s"],
+    ["tune", "--param", "motor.coxa_delay=10:20", "--trials", "1", "--seeds", "1", "--duration", "0.1", "--out", "t"],
+    ["reproduce", "--quick", "--parts", "fig5", "--out", "r"],
+    ["ros", "launch", "--duration", "1", "--out", "l"],
+    ["ros2", "launch", "--duration", "1", "--out", "l"],
+], ids=lambda a: " ".join(a[:2]))
+def test_a_misspelt_mujoco_gl_is_one_line_before_anything_starts(tmp_path, argv):
+    """MuJoCo reads MUJOCO_GL as it is imported and raises for a value it does not know, in
+    whichever process imports it first (a study's trial processes, the simulator node): the
+    commands that simulate refuse it in one line naming it, exit status 2, nothing written."""
+    env = {**ENV, "MUJOCO_GL": "bogus"}
+    r = subprocess.run([sys.executable, "-m", "astrocpg", *argv], capture_output=True, text=True, cwd=tmp_path,
+                       env=env, timeout=300)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1, (argv, r.stderr[-3000:])
+    assert "error: MUJOCO_GL = 'bogus' is not a rendering backend MuJoCo takes here: egl" in lines[0], lines[0]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_misspelt_mujoco_gl_leaves_the_help_and_the_chip_alone(tmp_path):
+    """Commands that never load MuJoCo (the help, gait) still run with any MUJOCO_GL."""
+    env = {**ENV, "MUJOCO_GL": "bogus"}
+    for argv in (["--help"], ["walk", "--help"], ["gait", "--rate", "30", "--duration", "0.1", "--out", "g"]):
+        r = subprocess.run([sys.executable, "-m", "astrocpg", *argv], capture_output=True, text=True, cwd=tmp_path,
+                           env=env, timeout=300)
+        assert r.returncode == 0, (argv, r.stderr[-2000:])
 
 
 #: What a command needs besides --duration to reach its duration check; its longest run.

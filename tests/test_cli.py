@@ -212,6 +212,10 @@ STUDY_ERRORS = [
      "--trials = 227 gives 100,107 walks (441 grid cells x 227 trials)"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--trials", "100000"],
      "--trials = 100000 gives 200,000 walks (2 walks per trial x 100,000 trials)"),
+    # the tune's own ranges, said by the parser as the library says them
+    (["tune", "--param", "motor.coxa_delay=2:6", "--population", "0"], "--population = 0 must be an integer 2..100000"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--seeds", "0"], "--seeds = 0 must be an integer 1..1000"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--batch", "0"], "--batch = 0 must be an integer 1..1024"),
 ]
 
 

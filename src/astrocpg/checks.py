@@ -30,6 +30,9 @@ MAX_TRIALS = 100_000
 MAX_RATES = 201
 #: The most local processes or Dask workers a command starts on one machine.
 MAX_WORKERS = 64
+#: A tune's walks per rate, terrain and gait in a trial; trials asked at a time; NSGA-II's
+#: population (it breeds from pairs, so at least 2).
+MAX_TUNE_SEEDS, MAX_BATCH, MIN_POPULATION, MAX_POPULATION = 1000, 1024, 2, 100_000
 
 
 def check_rate(rate_hz: object, param: str = "rate_hz", who: str | None = None) -> float:

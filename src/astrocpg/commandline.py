@@ -131,9 +131,10 @@ seconds = duration()
 seed = checked(int, check_seed)
 
 
-def count(param: str, hi: int | None = None) -> Callable[[str], int]:
-    """A whole number in 1..``hi`` for the library parameter ``param`` (trials, seeds, workers)."""
-    return checked(int, check_count, param=param, hi=hi)
+def count(param: str, hi: int | None = None, lo: int = 1) -> Callable[[str], int]:
+    """A whole number in ``lo``..``hi`` for the library parameter ``param`` (trials, seeds,
+    workers; NSGA-II's population from 2), the range the library's own check applies."""
+    return checked(int, check_count, param=param, lo=lo, hi=hi)
 
 
 def parse_script(parser: argparse.ArgumentParser, argv: Sequence[str] | None = None) -> argparse.Namespace:

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..checks import MAX_TRIALS, MAX_WORKERS, MIN_DURATION_S
+from ..checks import (MAX_BATCH, MAX_POPULATION, MAX_TRIALS, MAX_TUNE_SEEDS, MAX_WORKERS, MIN_DURATION_S,
+                      MIN_POPULATION)
 from ..commandline import count, duration, lazy, rate, seconds, seed, validated
 from ..defaults import (
     APPROACH_DURATION_S, APPROACH_RADIUS_M, BURST_MAX_DURATION_S, FIG3_DURATION_S, FIG5_DURATION_S, FIG5_SCHEDULE,
@@ -187,14 +188,17 @@ def tune(sub: Subparsers) -> None:
                    help=f"terrain(s) of each trial's walks, e.g. flat,rough:15, each {TERRAIN_FORMS} "
                         "(default: flat)")
     p.add_argument("--gait", action=GAITS, help="gait(s) of each trial's walks (the multi-gait CPG; default: the paper's network)")
-    p.add_argument("--seeds", type=count("seeds"), default=2, help="walks per rate, terrain and gait in a trial")
+    p.add_argument("--seeds", type=count("seeds", MAX_TUNE_SEEDS), default=2,
+                   help=f"walks per rate, terrain and gait in a trial, at most {MAX_TUNE_SEEDS:,}")
     p.add_argument("--duration", type=seconds, default=20.0, help="seconds per walk")
     p.add_argument("--heading", type=float, default=0.0, help="heading of the progress objective, degrees from +x")
     p.add_argument("--sampler", choices=("tpe", "cmaes", "nsga2"),
                    help="Optuna sampler (default: tpe for one objective, nsga2 for several)")
-    p.add_argument("--batch", type=count("batch"), default=2,
-                   help="trials asked and run at a time; part of the tune's definition, like the seed")
-    p.add_argument("--population", type=count("population"), default=16, help="NSGA-II's population")
+    p.add_argument("--batch", type=count("batch", MAX_BATCH), default=2,
+                   help=f"trials asked and run at a time (at most {MAX_BATCH:,}); part of the tune's definition, "
+                        "like the seed")
+    p.add_argument("--population", type=count("population", MAX_POPULATION, lo=MIN_POPULATION), default=16,
+                   help=f"NSGA-II's population, {MIN_POPULATION} to {MAX_POPULATION:,}")
     p.add_argument("--seed", type=seed, default=1, help="the tune's seed: the sampler's and every walk's")
     p.add_argument("--params", metavar="FILE", help="the base parameter set: a TOML file or a shipped version "
                                                     "(default: the package's)")

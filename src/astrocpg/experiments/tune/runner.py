@@ -69,7 +69,8 @@ def make_spec(*, param: Sequence[str], objective: str | Sequence[str] = "speed",
               duration_s: float = 20.0, heading_deg: float = 0.0, sampler: str | None = None, batch: int = 2,
               population: int = NSGA2_POPULATION, seed: int = 1, params: Any = None) -> TuneSpec:
     """A checked TuneSpec from the user's words (every check before anything runs)."""
-    from ...checks import case_hint, check_count, check_duration, check_seed
+    from ...checks import (MAX_BATCH, MAX_POPULATION, MAX_TUNE_SEEDS, MIN_POPULATION, case_hint, check_count,
+                           check_duration, check_seed)
     from ...cpg.params import TICK_S
     from ..results import resolve_params
     from ..grid import parse_gaits, parse_rates, parse_terrains
@@ -116,9 +117,10 @@ def make_spec(*, param: Sequence[str], objective: str | Sequence[str] = "speed",
         space=tuple(dims), objectives=objectives, constraints=constraints,
         rates_hz=rate_list,
         terrains=parse_terrains(terrain) or ("flat",), gaits=parse_gaits(gait),
-        seeds=check_count(seeds, "seeds", 1, 1000), duration_s=check_duration(duration_s, min_s=TICK_S, who="tune"),
-        heading_deg=heading, sampler=kind, batch=check_count(batch, "batch", 1, 1024),
-        population=check_count(population, "population", 2, 100_000), seed=check_seed(seed),
+        seeds=check_count(seeds, "seeds", 1, MAX_TUNE_SEEDS),
+        duration_s=check_duration(duration_s, min_s=TICK_S, who="tune"),
+        heading_deg=heading, sampler=kind, batch=check_count(batch, "batch", 1, MAX_BATCH),
+        population=check_count(population, "population", MIN_POPULATION, MAX_POPULATION), seed=check_seed(seed),
         base_params=None if params is None else base.to_dict(),
     )
 

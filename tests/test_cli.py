@@ -284,6 +284,9 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
     (["ros", "cpg", "--schedule", ""], "--schedule = '' is not 'walk', 'fig5', a rate or 't:rate,...'"),
     (["ros", "drive", "--schedule", ""], "--schedule = '' is not 'walk', 'fig5', a rate or 't:rate,...'"),
     (["ros2", "cpg", "--schedule", ""], "--schedule = '' is not 'walk', 'fig5', a rate or 't:rate,...'"),
+    # a node no graph can hold is not waited for in vain
+    (["ros2", "cpg", "--wait-for", "bad name"], "--wait-for = 'bad name' is not a ROS node name"),
+    (["ros2", "sim", "--wait-for", "2nd"], "--wait-for = '2nd' is not a ROS node name"),
 ])
 def test_a_node_argument_is_checked_before_the_node_starts(tmp_path, argv, needle):
     """A node writes --stats and --log when it stops: a folder (or a path under a file) is

@@ -1,4 +1,5 @@
-"""The topic namespace (``--ns``) of both ROS versions: one rule, checked before any node starts.
+"""The topic namespace (``--ns``) and node names (``--wait-for``) of both ROS versions: one
+rule each, checked before any node starts.
 
 Every topic of a run is ``<ns>/<name>`` (`astrocpg.ros.protocol.Topics`). A namespace
 that is not a ROS graph name would fail only inside the nodes, differently in each
@@ -34,3 +35,16 @@ def check_namespace(ns: object, param: str = "ns") -> str:
     if len(inner) > MAX_NS_CHARS:
         raise AstrocpgError(param=param, value=ns, reason=f"is longer than {MAX_NS_CHARS} characters")
     return ns
+
+
+NODE_RULE = ("is not a ROS node name: letters, digits and underscores, not starting with a digit "
+             "(e.g. astrocpg_recorder)")
+
+
+def check_node_name(name: object, param: str = "wait_for") -> str:
+    """``name`` if it can be a node's name in the graph (what a node waits for: ROS 2 takes
+    no other), else `AstrocpgError` naming ``param``: a name no node can have would only be
+    waited for in vain."""
+    if not isinstance(name, str) or not PART.fullmatch(name) or len(name) > MAX_NS_CHARS:
+        raise AstrocpgError(param=param, value=name, reason=NODE_RULE)
+    return name

@@ -22,7 +22,7 @@ from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
 from ..defaults import TERRAIN_FORMS
 from ..docpages import doc
 from ..errors import AstrocpgError
-from .names import check_namespace
+from .names import check_namespace, check_node_name
 
 if TYPE_CHECKING:
     from .config import LaunchConfig
@@ -38,6 +38,8 @@ OBSTACLE_HELP = ("a cylinder standing in the simulated world at (X, Y) with radi
 terrain_seed = checked(int, check_seed, param="terrain_seed")
 #: ``--ns`` of every ROS command (both versions): a namespace both accept, checked while parsing.
 namespace = checked(str, check_namespace)
+#: ``--wait-for`` of the ROS 2 nodes: a name a node can have.
+node_name = checked(str, check_node_name)
 
 
 def guard(fn: Callable[[argparse.Namespace], Any],

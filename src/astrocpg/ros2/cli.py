@@ -14,7 +14,7 @@ from ..defaults import ROS_NS as DEFAULT_NS
 from ..defaults import ROS_STARTUP_GRACE_S as STARTUP_GRACE_S
 from ..docpages import doc
 from ..ros.options import (OBSTACLE_HELP, add_cpg_node_options, add_launch_options, add_rtf_options,
-                           add_sim_node_log, add_terrain, check_node_files, guard, launch_command, namespace,
+                           add_sim_node_log, add_terrain, check_node_files, guard, launch_command, namespace, node_name,
                            rtf_command)
 
 NODE_COMMANDS = ("cpg", "sim")
@@ -120,7 +120,7 @@ def _startup(p: argparse.ArgumentParser, peer: str) -> None:
 
 
 def _wait_for(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--wait-for", action="append", default=None, metavar="NODE",
+    p.add_argument("--wait-for", action="append", default=None, metavar="NODE", type=node_name,
                    help="before tick 0, wait (up to 10 s) for this node to join the graph and match, e.g. a "
                         "recorder (repeatable)")
 

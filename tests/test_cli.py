@@ -122,7 +122,7 @@ def test_help_and_argument_errors_import_no_heavy_module(argv):
     ["ros", "sim", "--terrain", "rough:99"], ["ros", "cpg", "--schedule", "0:abc"], ["ros", "cpg", "--seed", "-3"],
     ["ros", "launch", "--duration", "nan"], ["ros", "sim", "--hold", "0"],
     ["walk", "--params", "no-such-set"], ["ros", "cpg", "--params", "no-such-set"],
-    ["emulate", "no-such-net.toml", "--steps", "5", "--out", "x"],
+    ["emulate", "no-such-net.toml", "--steps", "5", "--out", "x"], ["emulate", "", "--steps", "5", "--out", "x"],
     ["approach", "--target", "1,0", "--gait", "trot", "--out", "x"],
     ["sweep", "--param", "motor.nothing=1:2:1", "--out", "x"], ["sweep", "--param", "motor.coxa_delay=-5:2:1"],
 ])
@@ -241,6 +241,7 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
         (["walk", "--duration", "inf", "--out", str(tmp_path / "w")], "--duration = inf"),
         (["sweep", "--trials", "0", "--out", str(tmp_path / "s")], "--trials = 0"),
         (["faults", "--seeds", "0", "--out", str(tmp_path / "f")], "--seeds = 0"),
+        (["emulate", "", "--steps", "5", "--out", str(tmp_path / "e")], "NETWORK = '' must be a file path"),
         (["faults", "--only", "no-such-condition", "--out", str(tmp_path / "f")], "--only = 'no-such-condition'"),
         (["sweep", "--senses", "off,bogus", "--out", str(tmp_path / "s")],
          "--senses = 'off,bogus' names no reflex 'bogus'"),

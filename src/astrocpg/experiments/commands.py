@@ -38,7 +38,7 @@ SCHEDULE = validated("astrocpg.cpg.schedule:RateSchedule.parse")
 COMMANDS = validated("astrocpg.cpg.commands:CommandSchedule.parse")
 FAULT = validated("astrocpg.faults:parse_fault", append=True)
 PARAMS = validated("astrocpg.cpg.params:load_params")
-NETWORK = validated("astrocpg.loihi.toml_io:load_network")
+NETWORK = validated("astrocpg.experiments.commands:network_file")
 #: A study's inputs, checked while parsing by the studies' own (pure Python) parsers.
 RATES = validated("astrocpg.experiments.grid:parse_rates")
 GAITS = validated("astrocpg.experiments.grid:parse_gaits")
@@ -132,6 +132,16 @@ def walk(sub: Subparsers) -> None:
     p.add_argument("--obstacle", action="append", metavar="X,Y,R",
                    help="a cylinder standing in the world at (X, Y) with radius R, in m (repeatable)")
     p.set_defaults(func=lazy("astrocpg.experiments.walk:_main", checks=[VIDEO]))
+
+
+def network_file(path: object) -> None:
+    """emulate's NETWORK, checked while parsing: a path, named as the argument (``NETWORK =
+    ''``, as `astrocpg.emulate` names its ``network``), to a network file the chip can hold
+    (`astrocpg.loihi.toml_io`, light: no numpy)."""
+    from ..checks import check_path
+    from ..loihi.toml_io import load_network
+
+    load_network(check_path(path, "network", who="emulate"))
 
 
 def add_placement(p: argparse.ArgumentParser) -> None:

@@ -58,6 +58,26 @@ def test_one_period_rule_for_bursts_and_swing_onsets():
     assert M.cycle_period_s(np.zeros((40, 12))) is None
 
 
+def test_the_cycle_variation_is_the_spread_of_the_swing_intervals():
+    """Even lifts: 0; lifts 8 and 12 ticks apart in turn: 2 / 10 (each leg's first onset, and what
+    comes before the settle time, skipped); no two intervals: None."""
+    q = np.zeros((200, 12))
+    for leg in range(6):
+        for k in range(2 + leg, 200, 10):
+            q[k:k + 3, 2 * leg + 1] = 0.3
+    assert M.cycle_variation(q, settle_s=0.0) == pytest.approx(0.0)
+    q = np.zeros((400, 12))
+    starts = np.cumsum([3] + [8, 12] * 20)
+    for leg in range(6):
+        for k in starts[starts < 397]:
+            q[k:k + 3, 2 * leg + 1] = 0.3
+    assert M.cycle_variation(q, settle_s=0.0) == pytest.approx(0.2, abs=0.01)
+    q[:200] = 0.0  # before the settle time: not read
+    q[:200:5, 1::2] = 0.3  # (a burst of onsets that would change it)
+    assert M.cycle_variation(q, settle_s=200 * TICK_S) == pytest.approx(0.2, abs=0.01)
+    assert M.cycle_variation(np.zeros((40, 12)), settle_s=0.0) is None
+
+
 def test_servo_work_is_the_positive_part_of_force_times_velocity():
     f = np.array([[1.0, -2.0] + [0.0] * 10, [0.5, 0.5] + [0.0] * 10])
     v = np.array([[2.0, 1.0] + [0.0] * 10, [-1.0, 4.0] + [0.0] * 10])

@@ -31,7 +31,7 @@ __all__ = [
     "TICK_S", "TIME_DECIMALS", "tick_time", "GAIT_SETTLE_S", "FAULT_SETTLE_S", "PATH_SAMPLE_TICKS", "COT_MIN_DISTANCE_M",
     "body_frame_speed", "progress_along", "x_speed", "segment_x_speeds", "window_x_speed", "yaw_rate",
     "path_length", "legs_in_swing", "duty_factors", "swing_shares", "detect_gait", "stability_margin",
-    "stability_margins", "segment_summaries", "swing_onsets", "cycle_period_s", "feet_down",
+    "stability_margins", "segment_summaries", "swing_onsets", "cycle_period_s", "cycle_variation", "feet_down",
     "support_force_N", "servo_power_W", "servo_work_J", "cost_of_transport", "walk_figures",
 ]
 
@@ -299,6 +299,20 @@ def cycle_period_s(targets: np.ndarray, tick_s: float = TICK_S) -> float | None:
     triplet cycle. None without two cycles."""
     ticks = median_interval(*swing_onsets(targets), skip=1)
     return None if ticks is None else ticks * tick_s
+
+
+def cycle_variation(targets: np.ndarray, settle_s: float = GAIT_SETTLE_S, tick_s: float = TICK_S) -> float | None:
+    """How even a walk's step cycle is: the coefficient of variation (standard deviation over
+    mean) of the intervals between a leg's successive swing onsets (`swing_onsets`), pooled over
+    the six legs, each leg's first onset skipped, after ``settle_s`` (in a walk shorter than
+    twice that: its second half). The commanded targets only, so a controller's rhythm is
+    measured without a body (the targets of a controller without senses do not depend on it).
+    None without two intervals."""
+    tg = np.asarray(targets)
+    k = min(int(round(settle_s / tick_s)), len(tg) // 2)
+    gaps = [np.diff(o[1:]) for o in swing_onsets(tg[k:]) if len(o) > 2]
+    g = np.concatenate(gaps) if gaps else np.zeros(0)
+    return float(g.std() / g.mean()) if len(g) > 1 else None
 
 
 # -- support -----------------------------------------------------------------------------------

@@ -345,6 +345,22 @@ class SensesParams:
                                      "(0: no touchdown release, nothing of it built)", 0, rng=R.WEIGHT_MANT)
     touchdown_delay: int = later("axonal delay (steps) of load -> LD: how long a foot must have been down before "
                                  "its load releases the lift", 0, rng=R.DELAY)
+    # the elevator's rear guard (set 1.12; w_rear_guard = 0: not built, no rear input): while the
+    # body rears up (nose up beyond rear_guard_floor_rad) the hind legs take no extra lift
+    rear_guard_hz_per_rad: float = later("the rear input: Hz per rad of nose-up pitch beyond rear_guard_floor_rad",
+                                         10000.0, lo=0.0, hi=1000000.0)
+    rear_guard_floor_rad: float = later("nose-up pitch (rad) that gives the rear input no spikes (a riser's own pitch "
+                                        "under a straddling torso is some 0.2 rad)", 0.3, lo=0.0, hi=1.0)
+    rear_guard: Registers = later("RG: the rearing flag, one for the body: a slow current (decay_u) of the rear input's "
+                                  "spikes; it spikes every step while that current is above vth_mant, some 180 ms "
+                                  "after each input spike",
+                                  Registers(**{**REGISTER_DEFAULTS, "decay_u": 41, "decay_v": 4096, "vth_mant": 10,
+                                               "vmin": 0}))
+    w_rear_guard_input: int = later("rear input -> RG", 60, rng=R.WEIGHT_MANT)
+    w_rear_guard: int = later("RG -> ER of each hind leg: a rearing body releases the hind legs' extra lift, one "
+                              "release spike a step (0: no rear guard, nothing of it built)", 0, rng=R.WEIGHT_MANT)
+    w_rear_guard_block: int = later("RG -| EL of each hind leg (exponent 7): no extra lift, from the memory or a "
+                                    "stumble, while the body rears", -255, rng=R.WEIGHT_MANT)
     # the stumble's error input per joint (set 1.10; -256, below any weight: as w_err_stumble)
     w_err_stumble_coxa: int = later("coxa tracking error input -> ST (-256: w_err_stumble's weight)", AS_W_ERR_STUMBLE,
                                     lo=AS_W_ERR_STUMBLE, hi=R.WEIGHT_MANT.hi)

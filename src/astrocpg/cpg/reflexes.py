@@ -67,7 +67,8 @@ from ..anatomy import JOINTS, LEGS, MOTOR_NEURONS, OPPOSITE
 from ..errors import AstrocpgError
 from ..loihi import Emulator, Join, Network
 from .params import REGISTER_DEFAULTS, Registers, SensesParams
-from .senses import COXA_ERR_INPUTS, BodyReading, SensesConfig, fault_gate_on, input_names, sense_seed
+from .senses import (COXA_ERR_INPUTS, BodyReading, SensesConfig, fault_gate_on, input_names,
+                     rear_guard_input_on, sense_seed)
 
 #: The legs on the same side, front to hind.
 SIDE_ORDER: dict[str, tuple[str, ...]] = {"L": ("LF", "LM", "LH"), "R": ("RF", "RM", "RH")}
@@ -216,6 +217,8 @@ def add_reflexes(net: Network, p: SensesParams, config: SensesConfig, seed: int,
                 syn(px, [pn], 1)
                 syn(qx, [px], p.w_posture_return)
                 syn(qf, [pf], p.w_posture_return)
+    if rear_guard_on(p, config):
+        add_rear_guard(net, p)
     if "heading" in config:
         if turn_inputs:
             # a commanded turn (or backward walking) is not drift: while its inputs run, the
@@ -274,6 +277,42 @@ def add_touchdown_release(net: Network, p: SensesParams, leg: str, *, lift: str 
     net.add_synapse(f"E_T_{leg}", [lt], p.w_lift_window_shut, exp=7)
     net.add_synapse(f"load_{leg}", [ld], p.w_touchdown_load, delay=p.touchdown_delay)
     net.add_synapse(td, [er], p.w_touchdown_release)
+
+
+#: The legs the rear guard acts on: those that catch a body tipping back.
+REAR_GUARD_LEGS: tuple[str, ...] = tuple(leg for leg in LEGS if leg[1] == "H")
+
+
+def rear_guard_on(p: SensesParams, config: SensesConfig) -> bool:
+    """Whether the network has the elevator's rear guard: ``w_rear_guard`` set and the elevator
+    (whose EL / ER it acts on); it reads its own input, ``rear``."""
+    return rear_guard_input_on(p, config)
+
+
+def add_rear_guard(net: Network, p: SensesParams) -> None:
+    """The elevator's rear guard (set 1.12): no extra lift of the hind legs while the body rears.
+
+    On steps the torso straddles each riser nose up (some 0.2 rad: the middle feet on the upper
+    tread, the hind feet below, the front feet often hanging above the tread), so a tripod in
+    stance carries the body on a middle and a hind foot. When the other tripod lifts with the
+    elevator's full extra lift, the body tips back about those two feet, and the swinging hind
+    foot, up to 1.05 rad flexed, is too high to catch it before the pitch passes 60 degrees
+    (docs/senses.md). The hind foot's own height bounds how far the body can tip before that foot
+    touches down: with the CPG's lift alone it touches down early. ``RG``, one for the body, takes
+    the nose-up pitch input (its spikes, beyond ``pitch_up_deadband_rad``) into a slow current and
+    spikes every step while it lasts (``rear_guard``: some 180 ms after each input spike); each
+    RG spike blocks the hind legs' EL for a step (``w_rear_guard_block``, exponent 7: neither the
+    memory nor a stumble lifts them) and drives their ER (``w_rear_guard``), which releases the
+    extra lift at one spike a step: the hind feet come down with the CPG's own lift. Needs the
+    elevator; nothing else reads RG or the rear input."""
+    if p.w_rear_guard_block > 0:
+        raise AstrocpgError(param="senses.w_rear_guard_block", value=p.w_rear_guard_block,
+                            reason="is an inhibition: must be <= 0")
+    net.add_compartment("RG", threshold="spike", **p.rear_guard.as_kwargs())
+    net.add_synapse("rear", ["RG"], p.w_rear_guard_input)
+    net.add_synapse("RG", [f"ER_{leg}" for leg in REAR_GUARD_LEGS], p.w_rear_guard)
+    if p.w_rear_guard_block:
+        net.add_synapse("RG", [f"EL_{leg}" for leg in REAR_GUARD_LEGS], p.w_rear_guard_block, exp=7)
 
 
 def handover_gate_on(p: SensesParams, config: SensesConfig) -> bool:

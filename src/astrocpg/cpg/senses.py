@@ -55,6 +55,9 @@ SENSE_INPUTS: tuple[str, ...] = (*LOAD_INPUTS, *ERR_INPUTS, *TILT_INPUTS, *YAW_I
 #: |commanded - measured| of each coxa, both directions in one input. Not in SENSE_INPUTS, so
 #: every other input's seed is as it was; their seeds follow the danger inputs'.
 COXA_ERR_INPUTS: tuple[str, ...] = tuple(f"cerr_{leg}" for leg in LEGS)
+#: The elevator's rear guard (``w_rear_guard`` set): the nose-up pitch beyond its own floor
+#: (``rear_guard_floor_rad``); after the coxa errors in the seeds.
+REAR_INPUTS: tuple[str, ...] = ("rear",)
 #: The inputs each reflex reads.
 REFLEX_INPUTS: dict[str, tuple[str, ...]] = {
     "elevator": (*LOAD_INPUTS, *ERR_INPUTS),
@@ -71,7 +74,14 @@ def input_names(params: SensesParams, config: SensesConfig) -> tuple[str, ...]:
         names = tuple(n for n in names if not n.startswith("pitch_"))
     if fault_gate_on(params, config):
         names = (*names, *COXA_ERR_INPUTS)
+    if rear_guard_input_on(params, config):
+        names = (*names, *REAR_INPUTS)
     return names
+
+
+def rear_guard_input_on(params: SensesParams, config: SensesConfig) -> bool:
+    """Whether the network has the elevator's rear guard (and so the ``rear`` input)."""
+    return "elevator" in config and params.w_rear_guard != 0
 
 
 def fault_gate_on(params: SensesParams, config: SensesConfig) -> bool:
@@ -82,6 +92,9 @@ def fault_gate_on(params: SensesParams, config: SensesConfig) -> bool:
 def sense_seed(seed: int, name: str) -> int:
     """The Poisson seed of a sense input: distinct from the CPG's sensory input (``seed``)
     and the command inputs (``seed * 16 + 1000 + k``) for every seed >= 0."""
+    if name in REAR_INPUTS:  # after the coxa errors'
+        return (int(seed) * 64 + 5000 + len(SENSE_INPUTS) + len(DANGER_INPUTS) + len(COXA_ERR_INPUTS)
+                + REAR_INPUTS.index(name)) % 2**63
     if name in COXA_ERR_INPUTS:  # after the danger inputs': still within the 64 numbers a seed owns
         return (int(seed) * 64 + 5000 + len(SENSE_INPUTS) + len(DANGER_INPUTS) + COXA_ERR_INPUTS.index(name)) % 2**63
     return (int(seed) * 64 + 5000 + SENSE_INPUTS.index(name)) % 2**63
@@ -261,6 +274,8 @@ class SenseEncoder:
         # the fault gate's coxa error magnitudes, appended after the other inputs (input_names' order)
         self._cerr = fault_gate_on(params, config)
         self._coxa = np.array([JOINTS.index(f"{leg}_coxa") for leg in LEGS], dtype=np.intp)
+        # the rear guard's nose-up pitch, appended after them
+        self._rear = rear_guard_input_on(params, config)
         p = params
         # gains and floors per SENSE_INPUTS entry
         self._gain = np.array([p.load_hz_per_n] * len(LOAD_INPUTS) + [p.err_hz_per_rad] * len(ERR_INPUTS)
@@ -308,11 +323,15 @@ class SenseEncoder:
         elif self.yaw_turned <= -q:
             hz[ny + 1] = 1000.0
             self.yaw_turned += q
+        out = hz[self._sel]
         if self._cerr:
             e = np.abs(np.asarray(tracking_error_rad, dtype=float)[self._coxa])
             cerr = np.minimum(self.p.max_hz, self.p.fault_hz_per_rad * np.maximum(0.0, e - self.p.fault_floor_rad))
-            return np.concatenate([hz[self._sel], cerr])
-        return hz[self._sel]
+            out = np.concatenate([out, cerr])
+        if self._rear:  # nose up is negative pitch
+            rear = min(self.p.max_hz, self.p.rear_guard_hz_per_rad * max(0.0, -float(pitch_rad) - self.p.rear_guard_floor_rad))
+            out = np.append(out, rear)
+        return out
 
     def rates_for(self, m: BodyReading) -> np.ndarray:
         """The rates for one tick's reading (a robot ``Measurement``)."""

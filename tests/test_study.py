@@ -268,10 +268,12 @@ def running(pid: int) -> bool:
         return False
 
 
-def stop_with_sigterm(cmd: list[str], ready: Any, workers: int, timeout_s: float = 600) -> tuple[int, str, set[int]]:
+def stop_with_sigterm(cmd: list[str], ready: Any, workers: int, timeout_s: float = 600,
+                      sig: int = signal.SIGTERM, group: bool = False) -> tuple[int, str, set[int]]:
     """Run ``cmd`` until ``ready()`` and ``workers`` worker processes run under it, send it
-    (it alone, as `kill` does) SIGTERM; its exit status, its stderr and the processes it had
-    started that still run a few seconds after it ended."""
+    (it alone, as `kill` does; its whole process group with ``group``, as a terminal's Ctrl-C
+    does) ``sig``; its exit status, its stderr and the processes it had started that still run
+    a few seconds after it ended."""
     import tempfile
 
     log = tempfile.TemporaryFile("w+")  # not a pipe: a process left behind would hold it open
@@ -288,7 +290,10 @@ def stop_with_sigterm(cmd: list[str], ready: Any, workers: int, timeout_s: float
             time.sleep(0.05)
         assert p.poll() is None, "the command ended before it could be stopped"
         kids |= descendants(p.pid)
-        p.send_signal(signal.SIGTERM)
+        if group:
+            os.killpg(p.pid, sig)
+        else:
+            p.send_signal(sig)
         p.wait(timeout=120)
         log.seek(0)
         err = log.read()
@@ -308,6 +313,27 @@ def stop_with_sigterm(cmd: list[str], ready: Any, workers: int, timeout_s: float
         log.close()
 
 
+def test_ctrl_c_stops_a_sweep_on_a_local_dask_cluster_in_one_line(tmp_path: Path) -> None:
+    """Ctrl-C reaches the sweep's whole process group, its local Dask cluster's worker
+    processes included: the one line and exit status 130, no KeyboardInterrupt traceback from
+    the workers, none of them left, the finished trials kept."""
+    pytest.importorskip("distributed")
+    out = tmp_path / "ctrl-c"
+    csv_path = out / "results.csv"
+    cmd = [*SWEEP, "--rates", "30", "--trials", "3", "--duration", "6", "--workers", "2", "--no-progress",
+           "--out", str(out)]
+
+    def one_done() -> bool:
+        return csv_path.exists() and len(csv_path.read_text().splitlines()) >= 2  # header + 1 trial
+
+    rc, err, left = stop_with_sigterm(cmd, one_done, workers=2, sig=signal.SIGINT, group=True)
+    assert rc == 128 + signal.SIGINT, err
+    assert err.strip() == ("astrocpg sweep: interrupted; files already written are kept "
+                           "(sweep, tune and reproduce resume from them)"), err
+    assert not left, f"processes of the sweep still run: {sorted(left)}"
+    assert len(csv_path.read_text().splitlines()) >= 2
+
+
 def test_sigterm_stops_the_sweep_and_its_workers(tmp_path: Path) -> None:
     """SIGTERM to the sweep alone (not its process group, as Ctrl-C is): its worker processes
     stop with it, the finished trials are kept, one line, exit status 143; a rerun resumes."""
@@ -322,7 +348,7 @@ def test_sigterm_stops_the_sweep_and_its_workers(tmp_path: Path) -> None:
     rc, err, left = stop_with_sigterm(cmd, two_done, workers=2)
     assert rc == 128 + signal.SIGTERM, err
     assert err.strip() == ("astrocpg sweep: interrupted by SIGTERM; files already written are kept "
-                           "(sweep and reproduce resume from them)"), err
+                           "(sweep, tune and reproduce resume from them)"), err
     assert not left, f"processes of the sweep still run: {sorted(left)}"
     rows = csv_path.read_text().splitlines()
     assert 3 <= len(rows) <= 4, rows  # the finished trials (the third one may have finished as it was stopped)
@@ -522,6 +548,29 @@ def test_results_csv_unchanged_for_the_same_seed(tmp_path: Path, seed: int) -> N
                      duration_s=3.0, seed=seed)
     run_study(spec, tmp_path, make_executor(processes=1), progress=False)
     assert hashlib.sha256(without_timing(tmp_path / "results.csv").encode()).hexdigest() == RESULTS_SHA256[seed]
+
+
+@pytest.mark.parametrize("argv", [
+    ["sweep", "--rates", "30", "--trials", "1", "--duration", "1", "--no-progress"],
+    ["tune", "--param", "motor.coxa_delay=10:20", "--trials", "1", "--seeds", "1", "--duration", "1", "--no-progress"],
+    ["reproduce", "--quick"],
+], ids=["sweep", "tune", "reproduce"])
+@pytest.mark.parametrize("address, needle", [
+    ("tcp://127.0.0.1:1", "cannot be reached (Connection refused): is a Dask scheduler running there?"),
+    ("tcp://127.0.0.1:99999", "has no port number in 0..65535"),
+], ids=["nothing-listens", "port-out-of-range"])
+def test_a_scheduler_that_is_not_there_is_one_line_before_anything_is_written(tmp_path: Path, argv: list[str],
+                                                                               address: str, needle: str) -> None:
+    """--scheduler at an address where no scheduler runs (or no port can be): one line naming it,
+    exit status 2, no output folder; not a traceback after 30 s and the study's first files."""
+    pytest.importorskip("distributed")
+    out = tmp_path / "never"
+    r = subprocess.run([sys.executable, "-m", "astrocpg", *argv, "--scheduler", address, "--out", str(out)],
+                       capture_output=True, text=True, timeout=120)
+    err = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(err) == 1, r.stderr[-3000:]
+    assert f"--scheduler = '{address}' {needle}" in err[0], err
+    assert not out.exists() and r.stdout == ""
 
 
 @pytest.mark.parametrize("flag", [["--scheduler", "tcp://127.0.0.1:1"], ["--workers", "2"]])

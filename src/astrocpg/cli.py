@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 from typing import Callable, Sequence
 
-from . import __version__
+from .version import __version__
 from .commandline import Parser, RefusedArgument, flag_names, subcommand_path
 from .errors import AstrocpgError
 from .experiments import commands as experiments
@@ -120,7 +120,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         signum = int(getattr(e, "signum", signal.SIGINT))
         how = "" if signum == signal.SIGINT else f" by {signal.Signals(signum).name}"
         print(f"{name}: interrupted{how}; files already written are kept "
-              "(sweep and reproduce resume from them)", file=sys.stderr)
+              "(sweep, tune and reproduce resume from them)", file=sys.stderr)
         return 128 + signum
 
 

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..checks import MAX_TRIALS, MAX_WORKERS, MIN_DURATION_S
+from ..checks import (MAX_BATCH, MAX_POPULATION, MAX_TRIALS, MAX_TUNE_SEEDS, MAX_WORKERS, MIN_DURATION_S,
+                      MIN_POPULATION)
 from ..commandline import count, duration, lazy, rate, seconds, seed, validated
 from ..defaults import (
     APPROACH_DURATION_S, APPROACH_RADIUS_M, BURST_MAX_DURATION_S, FIG3_DURATION_S, FIG5_DURATION_S, FIG5_SCHEDULE,
@@ -37,7 +38,7 @@ SCHEDULE = validated("astrocpg.cpg.schedule:RateSchedule.parse")
 COMMANDS = validated("astrocpg.cpg.commands:CommandSchedule.parse")
 FAULT = validated("astrocpg.faults:parse_fault", append=True)
 PARAMS = validated("astrocpg.cpg.params:load_params")
-NETWORK = validated("astrocpg.loihi.toml_io:load_network")
+NETWORK = validated("astrocpg.experiments.commands:network_file")
 #: A study's inputs, checked while parsing by the studies' own (pure Python) parsers.
 RATES = validated("astrocpg.experiments.grid:parse_rates")
 GAITS = validated("astrocpg.experiments.grid:parse_gaits")
@@ -54,6 +55,9 @@ SWEPT_VALUES = ("astrocpg.experiments.grid:check_sweep_params", ("param", "param
 SWEEP_SIZE = ("astrocpg.experiments.grid:check_sweep_size", ("rates", "trials", "param", "terrain", "gait", "senses"))
 #: ``--video``: an offscreen renderer can be made here (MUJOCO_GL), before the run and its files.
 VIDEO = ("astrocpg.robot.offscreen:check_video", ("video",))
+#: ``MUJOCO_GL`` names a backend MuJoCo takes, for the commands whose main process may not
+#: import MuJoCo before its output folder is made (their walks run in trial processes).
+GL = ("astrocpg.robot.offscreen:check_gl_backend", ())
 
 
 def emulate(sub: Subparsers) -> None:
@@ -130,6 +134,26 @@ def walk(sub: Subparsers) -> None:
     p.set_defaults(func=lazy("astrocpg.experiments.walk:_main", checks=[VIDEO]))
 
 
+def network_file(path: object) -> None:
+    """emulate's NETWORK, checked while parsing: a path, named as the argument (``NETWORK =
+    ''``, as `astrocpg.emulate` names its ``network``), to a network file the chip can hold
+    (`astrocpg.loihi.toml_io`, light: no numpy)."""
+    from ..checks import check_path
+    from ..loihi.toml_io import load_network
+
+    load_network(check_path(path, "network", who="emulate"))
+
+
+def add_placement(p: argparse.ArgumentParser) -> None:
+    """Where a study's trials run: at most one of the three (checked by the library, in one
+    line, not argparse's usage), shared by sweep and tune."""
+    p.add_argument("--processes", type=count("processes", MAX_WORKERS),
+                   help=f"local processes, at most {MAX_WORKERS} (default: one per core)")
+    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
+                   help=f"run on a local Dask cluster of N workers (at most {MAX_WORKERS})")
+    p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
+
+
 def sweep(sub: Subparsers) -> None:
     p = sub.add_parser("sweep", help="mean speed per input rate over trials (Fig. 6), and parameter studies")
     p.add_argument("--param", action=SWEPT_PARAM, default=[], metavar="KEY=LO:HI:STEP",
@@ -142,12 +166,7 @@ def sweep(sub: Subparsers) -> None:
     p.add_argument("--seed", type=seed, default=1, help="the study's seed; trial i: SeedSequence(seed).spawn(n)[i]")
     p.add_argument("--params", metavar="FILE", action=PARAMS,
                    help="the base parameter set: a TOML file or a shipped version (default: the package's)")
-    # at most one of the three (checked by the library: one line, not argparse's usage)
-    p.add_argument("--processes", type=count("processes", MAX_WORKERS),
-                   help=f"local processes, at most {MAX_WORKERS} (default: one per core)")
-    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
-                   help=f"run on a local Dask cluster of N workers (at most {MAX_WORKERS})")
-    p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
+    add_placement(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--terrain", action=TERRAINS,
                    help=f"terrain(s) to cross with the grid, e.g. flat,rough:15, each {TERRAIN_FORMS} "
@@ -179,29 +198,27 @@ def tune(sub: Subparsers) -> None:
                    help=f"terrain(s) of each trial's walks, e.g. flat,rough:15, each {TERRAIN_FORMS} "
                         "(default: flat)")
     p.add_argument("--gait", action=GAITS, help="gait(s) of each trial's walks (the multi-gait CPG; default: the paper's network)")
-    p.add_argument("--seeds", type=count("seeds"), default=2, help="walks per rate, terrain and gait in a trial")
+    p.add_argument("--seeds", type=count("seeds", MAX_TUNE_SEEDS), default=2,
+                   help=f"walks per rate, terrain and gait in a trial, at most {MAX_TUNE_SEEDS:,}")
     p.add_argument("--duration", type=seconds, default=20.0, help="seconds per walk")
     p.add_argument("--heading", type=float, default=0.0, help="heading of the progress objective, degrees from +x")
     p.add_argument("--sampler", choices=("tpe", "cmaes", "nsga2"),
                    help="Optuna sampler (default: tpe for one objective, nsga2 for several)")
-    p.add_argument("--batch", type=count("batch"), default=2,
-                   help="trials asked and run at a time; part of the tune's definition, like the seed")
-    p.add_argument("--population", type=count("population"), default=16, help="NSGA-II's population")
+    p.add_argument("--batch", type=count("batch", MAX_BATCH), default=2,
+                   help=f"trials asked and run at a time (at most {MAX_BATCH:,}); part of the tune's definition, "
+                        "like the seed")
+    p.add_argument("--population", type=count("population", MAX_POPULATION, lo=MIN_POPULATION), default=16,
+                   help=f"NSGA-II's population, {MIN_POPULATION} to {MAX_POPULATION:,}")
     p.add_argument("--seed", type=seed, default=1, help="the tune's seed: the sampler's and every walk's")
     p.add_argument("--params", metavar="FILE", help="the base parameter set: a TOML file or a shipped version "
                                                     "(default: the package's)")
     p.add_argument("--storage", help="Optuna storage URL, sqlite:///FILE.db or postgresql://... "
                                      "(default: sqlite:///OUT/tune.db)")
     p.add_argument("--study-name", default="astrocpg-tune", help="the study's name in the storage")
-    # at most one of the three (checked by the library: one line, not argparse's usage)
-    p.add_argument("--processes", type=count("processes", MAX_WORKERS),
-                   help=f"local processes, at most {MAX_WORKERS} (default: one per core)")
-    p.add_argument("--workers", type=count("workers", MAX_WORKERS),
-                   help=f"run on a local Dask cluster of N workers (at most {MAX_WORKERS})")
-    p.add_argument("--scheduler", help="run on an existing Dask cluster, tcp://HOST:PORT")
+    add_placement(p)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", default="results/tune", help="output folder")
-    p.set_defaults(func=lazy("astrocpg.experiments.tune.command:_main", checks=[PLACEMENT]))
+    p.set_defaults(func=lazy("astrocpg.experiments.tune.command:_main", checks=[PLACEMENT, GL]))
 
 
 def approach(sub: Subparsers) -> None:
@@ -255,7 +272,7 @@ def reproduce(sub: Subparsers) -> None:
                    help="the reflexes the beyond-the-paper senses row compares with senses off: on (default), all "
                         "or a list such as elevator,heading; off: that row is not run (the paper's rows always "
                         "run the paper's network)")
-    p.set_defaults(func=lazy("astrocpg.experiments.reproduce:_cmd"))
+    p.set_defaults(func=lazy("astrocpg.experiments.reproduce:_cmd", checks=[GL]))
 
 
 #: Every experiment command, in the order `astrocpg --help` lists them.

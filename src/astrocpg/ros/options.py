@@ -17,12 +17,12 @@ import dataclasses
 import importlib
 from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
-from ..checks import check_seed, nearest_existing
+from ..checks import check_file_to_write, check_seed
 from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
 from ..defaults import TERRAIN_FORMS
 from ..docpages import doc
 from ..errors import AstrocpgError
-from .names import check_namespace
+from .names import check_namespace, check_node_name
 
 if TYPE_CHECKING:
     from .config import LaunchConfig
@@ -38,6 +38,8 @@ OBSTACLE_HELP = ("a cylinder standing in the simulated world at (X, Y) with radi
 terrain_seed = checked(int, check_seed, param="terrain_seed")
 #: ``--ns`` of every ROS command (both versions): a namespace both accept, checked while parsing.
 namespace = checked(str, check_namespace)
+#: ``--wait-for`` of the ROS 2 nodes: a name a node can have.
+node_name = checked(str, check_node_name)
 
 
 def guard(fn: Callable[[argparse.Namespace], Any],
@@ -84,6 +86,9 @@ def launch_command(config: str, main: str) -> Callable[[argparse.Namespace], int
 
     def run(args: argparse.Namespace) -> int:
         checked_config = launch_config(_named(config), args)  # before the command's heavy imports
+        from ..robot.offscreen import check_gl_backend  # (the robot package checks it as it is imported)
+
+        check_gl_backend()  # the simulator node imports MuJoCo: a misspelt MUJOCO_GL before it starts
         return int(_named(main)(checked_config))
 
     return run
@@ -95,6 +100,9 @@ def rtf_command(config: str, main: str) -> Callable[[argparse.Namespace], int]:
 
     def run(args: argparse.Namespace) -> int:
         checked_config = launch_config(_named(config), args, out_dir=None)  # before the command's heavy imports
+        from ..robot.offscreen import check_gl_backend
+
+        check_gl_backend()
         return int(_named(main)(args.out, checked_config, args.lockstep_duration))
 
     return run
@@ -116,23 +124,8 @@ def add_cpg_node_options(c: argparse.ArgumentParser) -> None:
 
 def check_node_file(path: str, param: str, example: str) -> None:
     """A file a command writes (a node's ``--stats`` and ``--log`` when it stops, ``ros urdf
-    --out``) can be written there: a file name, not a folder, under folders only (missing
-    ones are made), writable; AstrocpgError naming ``param`` otherwise, before it starts."""
-    import os
-    from pathlib import Path
-
-    p = Path(path)
-    if path == "" or "\x00" in path:
-        raise AstrocpgError(param=param, value=path, reason=f"is not a file name (e.g. {example})")
-    probe = nearest_existing(p, param, "file name")  # a name the system takes, or one line
-    if p.is_dir():
-        raise AstrocpgError(param=param, value=path, reason=f"is not a file name (e.g. {example})")
-    if probe == p:  # a file of an earlier run: written over, in its folder
-        probe = p.absolute().parent
-    if not probe.is_dir():
-        raise AstrocpgError(param=param, value=path, reason=f"cannot be created: {str(probe)!r} is not a folder")
-    if not os.access(probe, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise AstrocpgError(param=param, value=path, reason="is not writable")
+    --out``): `astrocpg.checks.check_file_to_write`, before it starts."""
+    check_file_to_write(path, param, example)
 
 
 def check_node_files(args: argparse.Namespace) -> None:

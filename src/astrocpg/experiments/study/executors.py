@@ -38,6 +38,8 @@ DASK_RETRIES = 2
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 #: Seconds a local worker has to end after SIGTERM before it is killed.
 WORKER_STOP_S = 5.0
+#: Seconds `--scheduler ADDR` has to answer before the study is refused.
+SCHEDULER_CONNECT_S = 30.0
 
 
 class StudyStopped(KeyboardInterrupt):
@@ -71,6 +73,24 @@ def _stop_signals_raise() -> Iterator[None]:
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+
+
+@contextmanager
+def _children_ignore_ctrl_c() -> Iterator[None]:
+    """While inside, SIGINT is ignored, and so are the processes started meanwhile (an ignored
+    signal stays ignored in a new program, and Python then turns it into no KeyboardInterrupt).
+    Ctrl-C reaches the whole process group: a local Dask cluster's worker processes would each
+    print a KeyboardInterrupt traceback; ignoring it, they are stopped by the study as it closes
+    the cluster. A Ctrl-C while they start (a few seconds) is lost."""
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield
+        return
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
@@ -219,16 +239,24 @@ class DaskExecutor:
         from distributed import Client, LocalCluster
 
         if self.scheduler:
-            self.client = Client(self.scheduler, timeout="30s")
+            try:
+                self.client = Client(self.scheduler, timeout=f"{SCHEDULER_CONNECT_S:g}s")
+            except (OSError, ValueError) as e:  # refused, timed out, no such host, a port out of range
+                raise AstrocpgError(param="scheduler", value=self.scheduler,
+                                    reason=f"cannot be reached: no Dask scheduler answered there within "
+                                           f"{SCHEDULER_CONNECT_S:g} s ({type(e).__name__})") from None
         else:
             import dask
 
             # The workers' statistical profiler takes the GIL every 10 ms from the thread that
             # runs the trial: on a loaded machine that costs trials up to half their speed.
-            with dask.config.set(WORKER_CONFIG), _main_without_a_missing_file():
+            # Logs below CRITICAL stay quiet: a trial's error reaches the study through its future;
+            # what else a worker logs at ERROR is the shutdown's race after Ctrl-C (a heartbeat to
+            # the scheduler that closed first, with its traceback) beside the command's one line.
+            with dask.config.set(WORKER_CONFIG), _main_without_a_missing_file(), _children_ignore_ctrl_c():
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                             host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                            silence_logs=logging.ERROR)
+                                            silence_logs=logging.CRITICAL)
             self.client = Client(self.cluster)
         return self
 
@@ -310,6 +338,35 @@ def check_main_guard(who: str) -> None:
                             f"call it under `if __name__ == \"__main__\":` (line {top.f_lineno} is not)")
 
 
+#: Dask's port where an address names none (``tcp://HOST``).
+DASK_DEFAULT_PORT = 8786
+
+
+def check_scheduler(address: str, timeout_s: float = SCHEDULER_CONNECT_S) -> None:
+    """A ``--scheduler`` address that takes a connection (tcp://, tls://), asked before anything
+    is written or started: a scheduler that is not running, a wrong host or port is one line
+    naming it, not a traceback after the study's files are made."""
+    import socket
+    from urllib.parse import urlsplit
+
+    u = urlsplit(address)
+    if u.scheme not in ("tcp", "tls"):
+        return  # another transport (inproc://, ucx://): Dask's own connection says
+    try:
+        host, port = u.hostname, u.port if u.port is not None else DASK_DEFAULT_PORT
+    except ValueError:  # a port that is not a number in 0..65535
+        raise AstrocpgError(param="scheduler", value=address, reason="has no port number in 0..65535 "
+                                                                     "(an address like tcp://HOST:8786)") from None
+    if not host:
+        raise AstrocpgError(param="scheduler", value=address, reason="must be an address like tcp://HOST:PORT")
+    try:
+        socket.create_connection((host, port), timeout=timeout_s).close()
+    except OSError as e:
+        why = e.strerror or type(e).__name__
+        raise AstrocpgError(param="scheduler", value=address,
+                            reason=f"cannot be reached ({why}): is a Dask scheduler running there?") from None
+
+
 def make_executor(processes: int | None = None, workers: int | None = None,
                   scheduler: str | None = None, who: str = "a study") -> LocalExecutor | DaskExecutor:
     """At most one of: ``processes`` (local pool, the default), ``workers`` (local Dask), ``scheduler``."""
@@ -320,6 +377,7 @@ def make_executor(processes: int | None = None, workers: int | None = None,
         require_distributed("scheduler" if scheduler is not None else "workers",
                             scheduler if scheduler is not None else workers)
     if scheduler is not None:
+        check_scheduler(scheduler)
         return DaskExecutor(scheduler=scheduler)
     check_main_guard(who)
     if workers is not None:

@@ -58,6 +58,9 @@ COXA_ERR_INPUTS: tuple[str, ...] = tuple(f"cerr_{leg}" for leg in LEGS)
 #: The incline gate's input (``w_incline_stumble`` or ``w_incline_posture`` < 0): the nose-up pitch
 #: above ``incline_deadband_rad``. Its seed follows the cerr inputs'.
 INCLINE_INPUT = "incline_up"
+#: The elevator's rear guard (``w_rear_guard`` set): the nose-up pitch beyond its own floor
+#: (``rear_guard_floor_rad``); after the incline input in the seeds.
+REAR_INPUTS: tuple[str, ...] = ("rear",)
 #: The inputs each reflex reads.
 REFLEX_INPUTS: dict[str, tuple[str, ...]] = {
     "elevator": (*LOAD_INPUTS, *ERR_INPUTS),
@@ -76,6 +79,8 @@ def input_names(params: SensesParams, config: SensesConfig) -> tuple[str, ...]:
         names = (*names, *COXA_ERR_INPUTS)
     if incline_gate_on(params, config):
         names = (*names, INCLINE_INPUT)
+    if rear_guard_input_on(params, config):
+        names = (*names, *REAR_INPUTS)
     return names
 
 
@@ -88,6 +93,11 @@ def incline_gate_on(params: SensesParams, config: SensesConfig) -> bool:
             or ("posture" in config and params.w_incline_posture != 0 and params.pitch_hz_per_rad > 0.0))
 
 
+def rear_guard_input_on(params: SensesParams, config: SensesConfig) -> bool:
+    """Whether the network has the elevator's rear guard (and so the ``rear`` input)."""
+    return "elevator" in config and params.w_rear_guard != 0
+
+
 def fault_gate_on(params: SensesParams, config: SensesConfig) -> bool:
     """Whether the network has the stroke extension's fault gate (and so the cerr inputs)."""
     return "heading" in config and params.stroke_max_rad > 0.0 and params.fault_hz_per_rad > 0.0
@@ -96,6 +106,9 @@ def fault_gate_on(params: SensesParams, config: SensesConfig) -> bool:
 def sense_seed(seed: int, name: str) -> int:
     """The Poisson seed of a sense input: distinct from the CPG's sensory input (``seed``)
     and the command inputs (``seed * 16 + 1000 + k``) for every seed >= 0."""
+    if name in REAR_INPUTS:  # after the incline input's
+        return (int(seed) * 64 + 5000 + len(SENSE_INPUTS) + len(DANGER_INPUTS) + len(COXA_ERR_INPUTS)
+                + 1 + REAR_INPUTS.index(name)) % 2**63
     if name == INCLINE_INPUT:  # after the cerr inputs': still within the 64 numbers a seed owns
         return (int(seed) * 64 + 5000 + len(SENSE_INPUTS) + len(DANGER_INPUTS) + len(COXA_ERR_INPUTS)) % 2**63
     if name in COXA_ERR_INPUTS:  # after the danger inputs': still within the 64 numbers a seed owns
@@ -280,6 +293,8 @@ class SenseEncoder:
         self._cerr = fault_gate_on(params, config)
         self._coxa = np.array([JOINTS.index(f"{leg}_coxa") for leg in LEGS], dtype=np.intp)
         self._incline = incline_gate_on(params, config)
+        # the rear guard's nose-up pitch, appended after them
+        self._rear = rear_guard_input_on(params, config)
         p = params
         # gains and floors per SENSE_INPUTS entry
         self._gain = np.array([p.load_hz_per_n] * len(LOAD_INPUTS) + [p.err_hz_per_rad] * len(ERR_INPUTS)
@@ -327,7 +342,7 @@ class SenseEncoder:
         elif self.yaw_turned <= -q:
             hz[ny + 1] = 1000.0
             self.yaw_turned += q
-        if not (self._cerr or self._incline):
+        if not (self._cerr or self._incline or self._rear):
             return hz[self._sel]
         parts = [hz[self._sel]]
         if self._cerr:
@@ -336,6 +351,9 @@ class SenseEncoder:
         if self._incline:  # nose up is a negative pitch
             up = -float(pitch_rad) - self.p.incline_deadband_rad
             parts.append(np.array([min(self.p.max_hz, self.p.incline_hz_per_rad * max(0.0, up))]))
+        if self._rear:  # the rear guard's, after it
+            up = -float(pitch_rad) - self.p.rear_guard_floor_rad
+            parts.append(np.array([min(self.p.max_hz, self.p.rear_guard_hz_per_rad * max(0.0, up))]))
         return np.concatenate(parts)
 
     def rates_for(self, m: BodyReading) -> np.ndarray:

@@ -12,7 +12,7 @@ from astrocpg.anatomy import JOINTS, LEGS, MOTOR_NEURONS
 from astrocpg.cpg.controller import CpgController
 from astrocpg.cpg.params import load_params, shipped_versions
 from astrocpg.cpg.schedule import RateSchedule
-from astrocpg.cpg.senses import INCLINE_INPUT, SensesConfig, input_names, senses_of
+from astrocpg.cpg.senses import SENSES_VERSION, INCLINE_INPUT, SensesConfig, input_names, senses_of, senses_params
 from astrocpg.loop import run_walk
 
 NEW_KEYS = ("incline_hz_per_rad", "incline_deadband_rad", "incline", "w_incline", "incline_flag",
@@ -84,17 +84,25 @@ def test_a_pitch_that_comes_and_goes_leaves_the_gate_shut(seed: int) -> None:
 
 
 def test_the_new_keys_leave_every_older_set_as_it_was() -> None:
-    """No set before 1.11 names the new keys, and none builds the gate or its input (their
-    fingerprints and networks: tests/test_senses_touchdown.py); 1.11 builds IC and IK with
-    the elevator or the posture, and the incline input after every other."""
+    """A set builds the gate and its input exactly when the senses it walks with switch it on:
+    its own (1.11 and the sets after it that keep it) or, for a set without [senses] (the
+    paper's 1.2), SENSES_VERSION's. No set before 1.11 names the new keys (their fingerprints
+    and networks: tests/test_senses_touchdown.py); 1.11 builds IC and IK with the elevator or
+    the posture, and the incline input after every other."""
+    gated = set()
     for v in shipped_versions():
         p = load_params(v)
-        if v == "astrocpg-cpg-1.11":
-            continue
-        if p.senses is not None:
+        on = senses_params(p).w_incline_stumble != 0 or senses_params(p).w_incline_posture != 0
+        net = CpgController(p, seed=1, senses="all").emulator.net.network
+        assert ("IC" in net.compartments) == on and ("IK" in net.compartments) == on, v
+        assert (INCLINE_INPUT in net.inputs) == on, v
+        if on:
+            gated.add(v if p.senses is not None else "default")
+        elif p.senses is not None:
             assert all(k not in p.to_dict()["senses"] for k in NEW_KEYS), v
-        names = CpgController(p, seed=1, senses="all").emulator.names
-        assert "IC" not in names and "IK" not in names and INCLINE_INPUT not in names, v
+    later = {v for v in shipped_versions() if v.startswith("astrocpg-cpg-1.1") and v >= "astrocpg-cpg-1.11"}
+    assert "astrocpg-cpg-1.11" in gated and gated - {"default"} <= later, gated
+    assert ("default" in gated) == (SENSES_VERSION in gated)
     p = senses_of("astrocpg-cpg-1.11")
     assert p.senses is not None
     for reflexes, built in (("elevator", True), ("posture", True), ("heading", False), ("load", False)):

@@ -12,7 +12,7 @@ from astrocpg.cpg.controller import CpgController
 from astrocpg.cpg.params import load_params, shipped_versions
 from astrocpg.cpg.reflexes import REAR_GUARD_LEGS
 from astrocpg.cpg.schedule import RateSchedule
-from astrocpg.cpg.senses import senses_of, with_senses
+from astrocpg.cpg.senses import SENSES_VERSION, senses_of, senses_params, with_senses
 from astrocpg.loop import run_walk
 
 Z12 = np.zeros(12)
@@ -65,16 +65,22 @@ def test_a_rearing_body_keeps_the_hind_legs_extra_lift_at_0(seed: int) -> None:
 
 
 def test_the_rear_guard_is_built_only_where_it_is_switched_on() -> None:
-    """w_rear_guard = 0 (every set before 1.12) builds no RG and no rear input; 1.12 builds both
-    with the elevator (posture or not), and neither without it."""
+    """A set builds RG and the rear input exactly when the senses it walks with set
+    w_rear_guard: its own (1.12, and 1.13, which adds it to 1.11) or, for a set without
+    [senses] (the paper's 1.2), SENSES_VERSION's; no other set names the keys. 1.12 builds
+    both with the elevator (posture or not), and neither without it."""
+    guarded = set()
     for version in shipped_versions():
-        if version == "astrocpg-cpg-1.12":
-            continue
         p = load_params(version)
-        if p.senses is not None:
-            assert all(k not in p.to_dict()["senses"] for k in REAR_GUARD_KEYS), version
+        on = senses_params(p).w_rear_guard != 0
         net = CpgController(p, seed=1, senses="all").emulator.net.network
-        assert "RG" not in net.compartments and "rear" not in net.inputs, version
+        assert ("RG" in net.compartments) == on and ("rear" in net.inputs) == on, version
+        if on:
+            guarded.add(version if p.senses is not None else "default")
+        elif p.senses is not None:
+            assert all(k not in p.to_dict()["senses"] for k in REAR_GUARD_KEYS), version
+    assert {"astrocpg-cpg-1.12"} <= guarded - {"default"} <= {"astrocpg-cpg-1.12", "astrocpg-cpg-1.13"}, guarded
+    assert ("default" in guarded) == (SENSES_VERSION in guarded)
     for senses, built in (("on", True), ("elevator,heading", True), ("posture,heading", False)):
         net = CpgController(P112, seed=1, senses=senses).emulator.net.network
         assert ("RG" in net.compartments) == built and ("rear" in net.inputs) == built, senses

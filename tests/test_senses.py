@@ -97,10 +97,10 @@ def test_astrocpg_network_lists_each_reflexs_compartments(capsys) -> None:
 
     assert main(["network", "--senses", "on"]) == 0
     out = capsys.readouterr().out
-    assert "with --senses on (elevator, posture, heading): 212 compartments (148 beside the controller's 64), " \
-           "293 compartment-level synapses, 31 sense inputs, 1 Loihi 1 core" in out
+    assert "with --senses on (elevator, posture, heading): 213 compartments (149 beside the controller's 64), " \
+           "298 compartment-level synapses, 32 sense inputs, 1 Loihi 1 core" in out
     rows = {line.split()[0]: line for line in out.splitlines() if line.startswith("  ") and ":" in line}
-    assert [int(rows[r].split()[1].rstrip(":")) for r in ON] == [62, 36, 50]  # they add up to the 148 (the elevator's IC, IK: the incline gate)
+    assert [int(rows[r].split()[1].rstrip(":")) for r in ON] == [63, 36, 50]  # they add up to the 149 (the elevator's IC, IK: the incline gate; RG: the rear guard)
     assert "ST x6" in rows["elevator"] and "SE x6" in rows["heading"] and "ST" not in rows["posture"]
     assert main(["network"]) == 0 and "with --senses" not in capsys.readouterr().out  # off: the paper's table only
 
@@ -159,14 +159,14 @@ def test_network_size_beside_the_papers_64() -> None:
         assert ctl.emulator.net.n == 64 + extra, senses
     assert CpgController(load_params("astrocpg-cpg-1.4"), senses="posture").emulator.net.n == 64 + 12  # no return
     assert CpgController(P15, senses="on").emulator.net.n == 164
-    # the default senses (1.11's): the heading adds the stroke extension (six per leg) and
+    # the default senses (1.13's): the heading adds the stroke extension (six per leg) and
     # its fault gate (SE per leg; FL, FR, SL, SR); the elevator (and the posture) the incline
-    # gate (IC, IK)
-    gate, incline = 6 * 6 + 6 + 4, 2
+    # gate (IC, IK), the elevator the rear guard (RG)
+    gate, incline = 6 * 6 + 6 + 4, 2 + 1
     for senses, extra in (("heading", 4 + gate), ("all", 106 + gate + incline)):
         assert CpgController(senses=senses).emulator.net.n == 64 + extra, senses
     on = CpgController(senses="on").emulator.net
-    assert on.n == 212 and cores_needed(on.n) == 1
+    assert on.n == 213 and cores_needed(on.n) == 1
     # the heading's stroke extension (off in 1.4): per leg GF, GE, VF, VE, XF, XE
     stroke = with_senses(P15, {"senses.stroke_max_rad": 0.3})
     assert CpgController(stroke, senses="heading").emulator.net.n == 64 + 4 + 6 * 6
@@ -367,7 +367,7 @@ def test_parameter_sets() -> None:
     assert load_params("astrocpg-cpg-1.2").senses is None
     assert senses_params(load_params("astrocpg-cpg-1.2")) == DEFAULT_SENSES
     p14, p15 = load_params("astrocpg-cpg-1.4"), load_params("astrocpg-cpg-1.5")
-    assert load_params(SENSES_VERSION).senses == DEFAULT_SENSES == load_params("astrocpg-cpg-1.11").senses
+    assert load_params(SENSES_VERSION).senses == DEFAULT_SENSES == load_params("astrocpg-cpg-1.13").senses
     assert p15.senses is not None and DEFAULT_SENSES.w_posture_return == p15.senses.w_posture_return
     assert p14.gaits == load_params("astrocpg-cpg-1.3").gaits  # 1.3 plus [senses]
     # 1.5 is 1.4 with the posture return on, nothing else

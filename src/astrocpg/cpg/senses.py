@@ -234,11 +234,11 @@ class BodyReading(Protocol):
 
 
 #: The shipped set whose [senses] values are the senses of every set that has none (1.2,
-#: 1.3), so `--senses on` with the paper's set uses them: 1.11's, the fault-gated stroke
-#: extension with its stumble reset and the incline gate (docs/senses.md; 1.9's before it,
-#: whose walks 1.11's equal wherever the body does not stay pitched up, and 1.5's before
-#: that, whose walks 1.9's equal wherever no coxa fails).
-SENSES_VERSION = "astrocpg-cpg-1.11"
+#: 1.3), so `--senses on` with the paper's set uses them: 1.13's, the fault-gated stroke
+#: extension with its stumble reset, the incline gate and the rear guard (docs/senses.md;
+#: 1.9's before them, whose walks 1.13's equal wherever the body neither stays pitched up
+#: nor rears up, and 1.5's before that, whose walks 1.9's equal wherever no coxa fails).
+SENSES_VERSION = "astrocpg-cpg-1.13"
 
 
 def _newest_senses() -> SensesParams:

@@ -88,6 +88,46 @@ def test_a_killed_tune_resumes_to_the_same_trials(uninterrupted: Path, tmp_path:
     assert s["trials_reused"] + s["trials_run"] >= TRIALS and s["trials_complete"] == TRIALS
 
 
+@pytest.mark.parametrize("sampler,history", [("tpe", 2), ("tpe", 12), ("cmaes", 12), ("nsga2", 12)])
+def test_a_trial_killed_while_it_was_asked_resumes_with_its_parameters(sampler: str, history: int,
+                                                                       tmp_path: Path) -> None:
+    """A kill can land between two of a trial's parameters being stored: the resumed trial gets
+    the parameters an uninterrupted tune asked, not fresh draws for the missing ones."""
+    from astrocpg.experiments.results import resolve_params
+    from astrocpg.experiments.tune.runner import _params_of, make_sampler
+
+    objective = "speed,cot" if sampler == "nsga2" else "speed"
+    spec = make_spec(param=["decoder.coxa_range[1]=0.2:0.45", "motor.coxa_delay=10:30", "motor.w_lower=60:140"],
+                     objective=objective, sampler=sampler, seed=5, batch=2)
+    base = resolve_params(None)
+    dists = {dm.key: dm.distribution() for dm in spec.space}
+    rng = np.random.default_rng(0)
+
+    def study(name: str) -> Any:
+        s = optuna.create_study(storage=f"sqlite:///{tmp_path / name}", directions=spec.directions,
+                                sampler=make_sampler(spec, 0, base))
+        for _ in range(history):  # 2: within TPE's random start-up trials; 12: past them
+            s.add_trial(optuna.trial.create_trial(
+                values=list(rng.uniform(1, 10, len(spec.directions))), distributions=dists,
+                params={k: d.to_external_repr(d.to_internal_repr(d.low)) for k, d in dists.items()}))
+        return s
+
+    whole, killed = study("whole.db"), study("killed.db")
+    asked = []
+    for n in (history, history + 1):
+        whole.sampler = make_sampler(spec, n, base)
+        asked.append(dict(whole.ask(dists).params))
+    killed.sampler = make_sampler(spec, history, base)
+    killed.ask(dists)
+    killed.sampler = make_sampler(spec, history + 1, base)
+    partial = killed.ask()  # the batch's second trial, killed after its first parameter was stored
+    first = next(iter(dists))
+    partial._suggest(first, dists[first])
+    frozen = killed.get_trials(deepcopy=False)[history + 1]
+    assert set(frozen.params) == {first}
+    assert _params_of(killed, spec, base, dists, frozen) == asked[1]
+
+
 def test_sigterm_stops_the_tune_and_its_workers(tmp_path: Path) -> None:
     """SIGTERM to the tune alone (not its process group): its worker processes stop with it,
     the finished trials stay in the store, one line, exit status 143."""

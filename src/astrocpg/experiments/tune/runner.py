@@ -480,15 +480,18 @@ def tune(*, param: Sequence[str], trials: int = 40, out: str | Path = "results/t
 
 
 def _params_of(study: Any, spec: TuneSpec, base: Any, dists: dict[str, Any], frozen: Any) -> dict[str, Any]:
-    """A trial left running by an interrupted run: its parameters, those it had not yet been
-    given sampled now as they would have been then (the same sampler seed, the same history)."""
+    """A trial left running by an interrupted run: its parameters. A run killed while it asked
+    the trial leaves only some of them stored; they are all asked again, as they were then, of
+    a copy of the study held in memory (the same sampler seed, the trials before it), since a
+    sampler's draws depend on how many it has made for the trial so far."""
     import optuna
 
     if set(frozen.params) == set(dists):
         return dict(frozen.params)
-    study.sampler = make_sampler(spec, frozen.number, base)
-    study._thread_local.cached_all_trials = None
-    trial = optuna.Trial(study, frozen._trial_id)
-    for name, d in dists.items():
-        trial._suggest(name, d)
-    return dict(trial.params)
+    mirror = optuna.create_study(directions=spec.directions, sampler=make_sampler(spec, frozen.number, base))
+    for t in study.get_trials(deepcopy=False):
+        if t.number < frozen.number and t.state != optuna.trial.TrialState.WAITING:
+            mirror.add_trial(t)
+    params = dict(mirror.ask(dists).params)
+    params.update(frozen.params)  # the same unless the store was written by another Optuna
+    return params

@@ -185,7 +185,11 @@ def make_sampler(spec: TuneSpec, number: int, base: Any) -> Any:
     if spec.sampler == "nsga2":
         return optuna.samplers.NSGAIISampler(seed=s, population_size=spec.population)
     x0 = {d.key: d.clip(current_value(base, d.key)) for d in spec.space}
-    return optuna.samplers.CmaEsSampler(seed=s, x0=x0, n_startup_trials=0, warn_independent_sampling=False)
+    import warnings
+
+    with warnings.catch_warnings():  # x0 is deprecated for Optuna 6, which the tune extra excludes
+        warnings.filterwarnings("ignore", message=".*`x0`", category=FutureWarning)
+        return optuna.samplers.CmaEsSampler(seed=s, x0=x0, n_startup_trials=0, warn_independent_sampling=False)
 
 
 def default_storage(out: Path) -> str:

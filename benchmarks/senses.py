@@ -63,11 +63,13 @@ def parse_senses_set(items: list[str], error: Callable[[str], Any]) -> dict[str,
 
 def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, skip_s: float,
             senses_set: dict[str, float] | None = None, senses_of: str | None = None,
-            label: str | None = None) -> dict[str, Any]:
+            label: str | None = None, walked: str | None = None, rate: float = RATE) -> dict[str, Any]:
     """One walk; returns its figures (runs in a worker process). ``senses_set``: [senses]
     values for the senses-on runs (`cpg.senses.with_senses`, keys without the section);
-    ``senses_of``: a set whose [senses] the senses-on runs take (the paper's set otherwise);
-    ``label``: the run's column (its ``senses`` figure; ``senses`` itself if None)."""
+    ``senses_of``: a set whose [senses] the senses-on runs take (the walked set's otherwise);
+    ``label``: the run's column (its ``senses`` figure; ``senses`` itself if None);
+    ``walked``: the set walked in every column (the paper's if None); ``rate``: the tripod's
+    rate (Hz) where a case names none."""
     from astrocpg.cpg.commands import CommandSchedule
     from astrocpg.cpg.schedule import RateSchedule
     from astrocpg.faults import FaultSchedule
@@ -93,18 +95,23 @@ def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, ski
                 "roll": 0.0, "yaw": 0.0, "min_feet": 3, "motor": 0, "stall": False,
                 "wall_s": time.perf_counter() - t0}
     kw: dict[str, Any] = {"seed": seed, "terrain": case.get("terrain", "flat"), "senses": senses}
+    if walked:
+        from astrocpg.cpg.params import load_params
+
+        kw["params"] = load_params(walked)
     if (senses_set or senses_of) and senses != "off":
         from astrocpg.cpg.params import default_params
         from astrocpg.cpg.senses import senses_of as with_senses_of, with_senses
 
-        base = with_senses_of(senses_of) if senses_of else default_params()
+        own = kw.get("params")
+        base = with_senses_of(senses_of, own) if senses_of else (own or default_params())
         kw["params"] = with_senses(base, {f"senses.{k}": v for k, v in (senses_set or {}).items()})
     if case.get("fault"):
         kw["faults"] = FaultSchedule([case["fault"]])
     if case.get("gait"):
-        log = run_walk(None, dur, commands=CommandSchedule.parse(f"0:rate={RATE:g},gait={case['gait']}"), **kw)
+        log = run_walk(None, dur, commands=CommandSchedule.parse(f"0:rate={rate:g},gait={case['gait']}"), **kw)
     else:
-        log = run_walk(RateSchedule.parse(case.get("schedule", f"0:{RATE:g}")), dur, **kw)
+        log = run_walk(RateSchedule.parse(case.get("schedule", f"0:{rate:g}")), dur, **kw)
     t, p = log.time_s, log.position
     n = len(t)
     fell_at = int(np.argmax(log.fallen)) if log.fell else n
@@ -312,11 +319,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--senses-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a [senses] value for the senses-on runs, e.g. stroke_max_rad=0.3 (repeatable)")
     ap.add_argument("--senses-of", default="", metavar="SET[,SET...]",
-                    help="one senses-on column per shipped set, the paper's set with that set's [senses]")
+                    help="one senses-on column per shipped set, the walked set with that set's [senses]")
+    ap.add_argument("--params", default=None, metavar="SET",
+                    help="the shipped set walked in every column (default: the paper's); senses on takes its "
+                         "[senses], or SENSES_VERSION's where it has none")
+    ap.add_argument("--rate", type=float, default=RATE, help="the tripod's rate (Hz) where a case names none")
     a = ap.parse_args(argv)
     for flag, value, low in (("--seeds", a.seeds, 1), ("--first-seed", a.first_seed, 0), ("--workers", a.workers, 1)):
         if value < low:
             ap.error(f"{flag} = {value}: must be at least {low}")
+    if not (math.isfinite(a.rate) and 0 < a.rate <= 100):
+        ap.error(f"--rate = {a.rate:g}: must be a rate in Hz above 0 and at most 100")
+    if a.params is not None:
+        from astrocpg.cpg.params import shipped_versions as _shipped
+
+        if a.params not in _shipped():
+            ap.error(f"--params {a.params!r}: must name a shipped set ({', '.join(_shipped())})")
     if not (math.isfinite(a.skip) and a.skip >= 0):
         ap.error(f"--skip = {a.skip:g}: must be a number of seconds, 0 or more")
     if not (math.isfinite(a.duration) and a.skip < a.duration):
@@ -363,7 +381,7 @@ def main(argv: list[str] | None = None) -> int:
         n = int(c.get("seeds", a.seeds))
         for s in (a.first_seed + k for k in range(n)):
             for label, senses, of in columns:
-                jobs.append((c, senses, s, a.duration, a.skip, senses_set, of, label))
+                jobs.append((c, senses, s, a.duration, a.skip, senses_set, of, label, a.params, a.rate))
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
     with ProcessPoolExecutor(a.workers) as ex:
@@ -378,7 +396,8 @@ def main(argv: list[str] | None = None) -> int:
     from machine import cpu_model  # benchmarks/machine.py
 
     cpu = cpu_model()
-    head = (f"senses off vs {', '.join(ons)}{''.join(f' ({k} = {v:g})' for k, v in senses_set.items())}; tripod {RATE:g} Hz unless said; seeds {a.first_seed}..{a.first_seed + a.seeds - 1}; "
+    walked = f"set {a.params}" if a.params else "the paper's set"
+    head = (f"senses off vs {', '.join(ons)}{''.join(f' ({k} = {v:g})' for k, v in senses_set.items())}; {walked}; tripod {a.rate:g} Hz unless said; seeds {a.first_seed}..{a.first_seed + a.seeds - 1}; "
             f"{a.duration:g} s walks; {len(jobs)} runs in {time.perf_counter() - t0:.0f} s on {a.workers} worker{'s' if a.workers > 1 else ''} ({cpu})")
     if len(ons) == 1:
         lines = [head, "", "| target | senses off | senses on | met |", "|---|---|---|---|"]

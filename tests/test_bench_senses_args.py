@@ -24,6 +24,9 @@ ROOT = Path(__file__).resolve().parents[1]
     (["--senses-set", "w_support_veto=5"], "senses.w_support_veto = 5"),
     (["--senses-of", "astrocpg-cpg-1.2"], "--senses-of 'astrocpg-cpg-1.2'"),
     (["--groups", "faults", "--duration", "6"], "with the faults group"),
+    (["--params", "astrocpg-cpg-9.9"], "--params 'astrocpg-cpg-9.9'"),
+    (["--rate", "-35"], "--rate = -35"),
+    (["--rate", "0"], "--rate = 0"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names: str) -> None:
     out = tmp_path / "run"

@@ -655,3 +655,28 @@ def test_a_refused_param_is_shown_as_swept_not_as_its_first_value(tmp_path):
         sweep(rates=[30.0], trials=1, duration_s=1.0, param=[Axis("motor.nothing", (1, 2))], processes=1,
               progress=False, out=tmp_path / "s")
     assert "'motor.nothing=1,2'" in str(e.value)
+
+
+def test_sweep_takes_a_list_element_as_tune_does(tmp_path: Path) -> None:
+    """``--param decoder.coxa_range[1]=a,b`` sweeps one end of the coxa stroke (tune's KEY[i]):
+    each trial walks with that element set and the other kept, the plot's file name has no brackets,
+    and an element the list does not have is refused naming the axis as written."""
+    from astrocpg.cli import main
+    from astrocpg.cpg.params import default_params
+    from astrocpg.experiments.study.spec import params_for
+    from astrocpg.experiments.sweep import sweep
+
+    base = default_params().decoder.coxa_range
+    p = params_for({"decoder.coxa_range[1]": 0.2, "rate_hz": 30.0}, None)
+    assert tuple(p.decoder.coxa_range) == (base[0], 0.2)
+    out = tmp_path / "s"
+    assert main(["sweep", "--param", "decoder.coxa_range[1]=0.2,0.3", "--rates", "30", "--trials", "1",
+                 "--duration", "1", "--processes", "1", "--no-progress", "--out", str(out)]) == 0
+    rows = (out / "results.csv").read_text().splitlines()
+    assert rows[0].startswith("trial,seed,decoder.coxa_range[1],rate_hz,") and len(rows) == 3
+    assert (out / "study_decoder_coxa_range_1.png").is_file()
+    with pytest.raises(AstrocpgError) as e:
+        sweep(rates=[30.0], trials=1, duration_s=1.0, param=["decoder.coxa_range[2]=0.2,0.3"], processes=1,
+              progress=False, out=tmp_path / "t")
+    assert e.value.param == "param" and "'decoder.coxa_range[2]=0.2,0.3'" in str(e.value)
+    assert "no element 2" in str(e.value) and not (tmp_path / "t").exists()

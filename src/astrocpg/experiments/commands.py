@@ -157,8 +157,8 @@ def add_placement(p: argparse.ArgumentParser) -> None:
 def sweep(sub: Subparsers) -> None:
     p = sub.add_parser("sweep", help="mean speed per input rate over trials (Fig. 6), and parameter studies")
     p.add_argument("--param", action=SWEPT_PARAM, default=[], metavar="KEY=LO:HI:STEP",
-                   help="sweep a parameter of the set (dotted key, e.g. motor.coxa_delay=2:10:2, or KEY=a,b,c); "
-                        "repeatable, crossed as a grid")
+                   help="sweep a parameter of the set (dotted key, e.g. motor.coxa_delay=2:10:2, or KEY=a,b,c; "
+                        "a list element as KEY[i], e.g. decoder.coxa_range[1]=0.2,0.3); repeatable, crossed as a grid")
     p.add_argument("--rates", default=SWEEP_RATES, action=RATES, help="input rates, Hz: LO:HI:STEP or r1,r2,...")
     p.add_argument("--trials", type=count("trials", MAX_TRIALS), default=10,
                    help=f"trials per grid cell, at most {MAX_TRIALS:,} walks in all")

@@ -283,16 +283,23 @@ def check_sweep_size(rates: Any, trials: int, param: Sequence[str] = (), terrain
 
 def check_swept_values(axes: Sequence[Axis], base: Any) -> None:
     """Every value of every dotted-key axis is one the base set (a `CpgParams`) accepts, by
-    the set's own checks; the error shows the axis as swept and the value that failed."""
+    the set's own checks; the error shows the axis as swept and the value that failed. A key
+    may name one element of a list-valued parameter (``decoder.coxa_range[1]``), as tune's does."""
+    from .tune.space import apply, current_value
+
     for a in axes:
         if "." not in a.name or not a.values:
             continue
+        shown = a.text or f"{a.name}=" + ",".join(f"{x:g}" if isinstance(x, float) else str(x) for x in a.values)
+        if "[" in a.name:  # an element of a list: the list and the element must exist
+            try:
+                current_value(base, a.name)
+            except AstrocpgError as e:
+                raise AstrocpgError(param="param", value=shown, reason=e.reason or str(e)) from None
         for v in (a.values[0], a.values[-1]) + tuple(a.values[1:-1]):  # the ends first: the likeliest to fail
             try:
-                base.replace({a.name: v})
+                apply(base, {a.name: v})
             except AstrocpgError as e:
-                shown = a.text or f"{a.name}=" + ",".join(f"{x:g}" if isinstance(x, float) else str(x)
-                                                          for x in a.values)
                 where = "" if len(a.values) == 1 else f" (at the value {v!r})"
                 raise AstrocpgError(param="param", value=shown, reason=f"is refused{where}: {e}") from None
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -58,7 +59,7 @@ def plot_study(result: PlottableStudy, out: Path, column: str = "speed_m_s") -> 
         ax.legend(fontsize=7)
         ax.set_title(f"{result.spec.trials} trials of {result.spec.duration_s:g} s per point "
                      "(band: range over those trials)", fontsize=9)
-        name = f"study_{a.name.replace('.', '_')}.png"
+        name = f"study_{re.sub(r'[^A-Za-z0-9_]+', '_', a.name).strip('_')}.png"  # decoder.coxa_range[1]: no brackets
         save_figure(fig, out / name)
         files[a.name] = name
     if len(swept) == 2:

@@ -122,12 +122,14 @@ def code_fingerprint() -> str:
 
 
 def params_for(inputs: dict[str, Any], base_params: dict[str, Any] | None) -> Any:
-    """The parameter set of a trial: the base set with every dotted-key input replaced."""
+    """The parameter set of a trial: the base set with every dotted-key input replaced (a key
+    such as ``decoder.coxa_range[1]`` replaces one element of its list)."""
     from ...cpg.params import default_params, params_from_dict
+    from ..tune.space import apply
 
     base = default_params() if base_params is None else params_from_dict(base_params)
     updates = {k: v for k, v in inputs.items() if "." in k}
-    return base.replace(updates) if updates else base
+    return apply(base, updates) if updates else base
 
 
 

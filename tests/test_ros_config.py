@@ -242,3 +242,19 @@ def test_a_robot_that_stood_is_at_zero_not_minus_zero(tmp_path, capsys):
         print_result(LaunchResult("lockstep", 0.5, tmp_path, sim={"final_position": pos, "ticks": 50}))
         assert capsys.readouterr().out.splitlines() == [line]
 
+
+@pytest.mark.parametrize("flag, value", [("--live-port", "9999"), ("--live-host", "127.0.0.1")])
+def test_ros2_launch_refuses_the_live_address_without_live(tmp_path, capsys, flag, value):
+    """``ros2 launch --live-port N`` without ``--live`` would start no live view: one line naming
+    the flag and --live, exit 2, before anything starts; with --live the address is taken."""
+    from astrocpg.cli import build_parser, main
+    from astrocpg.ros.options import launch_config
+
+    out = tmp_path / "never"
+    assert main(["ros2", "launch", "--duration", "1", flag, value, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.splitlines() == [f"astrocpg ros2 launch: error: {flag} = {value if flag == '--live-port' else repr(value)} "
+                                "sets the live view's address, which only --live serves: add --live"], err
+    assert not out.exists()
+    c = launch_config(Ros2Launch, build_parser().parse_args(["ros2", "launch", "--live", "--live-port", "9999"]))
+    assert (c.live, c.live_host, c.live_port) == (True, "127.0.0.1", 9999)

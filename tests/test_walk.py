@@ -208,8 +208,11 @@ def test_walk_writes_its_files(tmp_path) -> None:
         (["--seed", str(2**64)], str(2**64)),
         (["--schedule", "0:1e400"], "inf"),
         (["--fault", "1:stuck:LF_cox"], "--fault"),
-        (["--live-port", "-1"], "--live-port = -1"),  # without --live too, as ros2 launch checks it
-        (["--live-host", "nowhere"], "--live-host = 'nowhere'"),
+        (["--live", "--live-port", "-1"], "--live-port = -1"),
+        (["--live", "--live-host", "nowhere"], "--live-host = 'nowhere'"),
+        # the live view's address without --live would be ignored: refused, naming --live
+        (["--live-port", "9999"], "--live-port = 9999 sets the live view's address, which only --live serves"),
+        (["--live-host", "127.0.0.1"], "--live-host = '127.0.0.1' sets the live view's address"),
     ],
 )
 def test_walk_rejects_bad_input_before_running(tmp_path, capsys, args, needle) -> None:

@@ -126,8 +126,9 @@ def walk(sub: Subparsers) -> None:
                    help=f"inject a fault (repeatable): silence, stuck, limp, dropout, noise; {doc('reliability')}")
     p.add_argument("--live", action="store_true",
                    help=f"serve the run over the Foxglove WebSocket protocol, paced to real time ({doc('ros2')})")
-    p.add_argument("--live-host", default="127.0.0.1", metavar="IP", help="the live view's address (loopback)")
-    p.add_argument("--live-port", type=int, default=8765, help="the live view's port")
+    p.add_argument("--live-host", default=None, metavar="IP",
+                   help="the live view's address, with --live (default: 127.0.0.1, loopback)")
+    p.add_argument("--live-port", type=int, default=None, help="the live view's port, with --live (default: 8765)")
     p.add_argument("--senses", default="off", help=SENSES_HELP)
     p.add_argument("--obstacle", action="append", metavar="X,Y,R",
                    help="a cylinder standing in the world at (X, Y) with radius R, in m (repeatable)")

@@ -332,9 +332,13 @@ def _main(a: argparse.Namespace) -> int:
         require_extra("rosbags", "ros", "writing a ROS 2 bag", param="bag")
         # a bag under --out is the command's own file: an earlier run's is replaced, as its other files are
         check_bag2_path(bag_path(a.bag, a.out), overwrite=not Path(a.bag).is_absolute())
+    from ..ros2.config import LIVE_HOST, LIVE_PORT, check_live_flags
     from ..ros2.live import check_live_address
 
-    check_live_address(a.live_host, a.live_port)  # with or without --live, as ros2 launch checks them
+    check_live_flags(a)  # --live-host and --live-port need --live
+    a.live_host = LIVE_HOST if a.live_host is None else a.live_host
+    a.live_port = LIVE_PORT if a.live_port is None else a.live_port
+    check_live_address(a.live_host, a.live_port)
     live = None
     if a.live:  # the run over the Foxglove WebSocket protocol, paced to real time (docs/ros2.md)
         from ..ros2.live import start_walk_view

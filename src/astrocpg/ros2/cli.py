@@ -183,16 +183,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     help="lockstep: at most X times real time")
     la.add_argument("--live", action="store_true",
                     help=f"serve the run over the Foxglove WebSocket protocol ({doc('ros2')})")
-    la.add_argument("--live-host", default="127.0.0.1", metavar="IP", help="the live view's address (default loopback)")
-    la.add_argument("--live-port", type=int, default=8765, help="the live view's port (default %(default)s)")
+    la.add_argument("--live-host", default=None, metavar="IP",
+                    help="the live view's address, with --live (default: 127.0.0.1, loopback)")
+    la.add_argument("--live-port", type=int, default=None, help="the live view's port, with --live (default: 8765)")
     _isolation(la)
     add_terrain(la)
-    la.set_defaults(func=guard(launch_command("astrocpg.ros2.config:Ros2Launch", "astrocpg.ros2.launch:main")))
+    la.set_defaults(func=guard(launch_command("astrocpg.ros2.config:Ros2Launch", "astrocpg.ros2.launch:main"),
+                               check=_live_flags))
 
     r = sub.add_parser("rtf", help="the real-time figure (Fig. 7) over ROS 2: iteration times, misses, RTF")
     add_rtf_options(r, DEFAULT_NS)
     _isolation(r)
     r.set_defaults(func=guard(rtf_command("astrocpg.ros2.config:Ros2Launch", "astrocpg.ros2.rtf:main")))
+
+
+def _live_flags(args: argparse.Namespace) -> None:
+    from .config import check_live_flags
+
+    check_live_flags(args)
 
 
 def node_parser() -> argparse.ArgumentParser:

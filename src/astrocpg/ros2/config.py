@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from ..errors import AstrocpgError
 from ..ros.config import Drive, LaunchConfig, Mode  # noqa: F401  (the inherited fields' types, for the API reference)
@@ -14,6 +14,20 @@ from ..ros.config import Drive, LaunchConfig, Mode  # noqa: F401  (the inherited
 #: ROS_AUTOMATIC_DISCOVERY_RANGE: ``localhost`` (loopback only), ``subnet`` or ``off``
 #: (`astrocpg.ros2.env.DISCOVERY_RANGES`).
 Discovery = Literal["localhost", "subnet", "off"]
+
+#: The live view's address when ``--live`` is given without ``--live-host`` or ``--live-port``.
+LIVE_HOST, LIVE_PORT = "127.0.0.1", 8765
+
+
+def check_live_flags(args: Any) -> None:
+    """``--live-host`` and ``--live-port`` (walk, ros2 launch) set the live view's address, so they
+    need ``--live``: without it they would be ignored, and are refused naming the flag (their
+    parsers' default is None: not given; `Ros2Launch` and the walk take None as the default)."""
+    if not getattr(args, "live", False):
+        for dest in ("live_port", "live_host"):
+            if getattr(args, dest, None) is not None:
+                raise AstrocpgError(param=dest, value=getattr(args, dest),
+                                    reason="sets the live view's address, which only --live serves: add --live")
 
 
 @dataclass(frozen=True)
@@ -29,8 +43,8 @@ class Ros2Launch(LaunchConfig):
     domain_id: int | None = None
     discovery: Discovery = "localhost"
     live: bool = False
-    live_host: str = "127.0.0.1"
-    live_port: int = 8765
+    live_host: str = LIVE_HOST
+    live_port: int = LIVE_PORT
 
     def _check(self) -> None:
         from ..cpg.commands import check_gait
@@ -44,7 +58,11 @@ class Ros2Launch(LaunchConfig):
         if self.domain_id is not None:
             self._set("domain_id", check_domain_id(self.domain_id))
         self._set("discovery", check_discovery(self.discovery))
-        self._set("live_host", check_ros_ip(self.live_host, param="live_host"))
+        # None: the default (the command line's when --live-host or --live-port is not given)
+        self._set("live_host", check_ros_ip(LIVE_HOST if self.live_host is None else self.live_host,
+                                            param="live_host"))
+        if self.live_port is None:
+            self._set("live_port", LIVE_PORT)
         if isinstance(self.live_port, bool) or not isinstance(self.live_port, int) or not 0 <= self.live_port <= 65535:
             raise AstrocpgError(param="live_port", value=self.live_port, reason="must be a port number 0..65535")
 

@@ -384,6 +384,10 @@ def test_a_postgresql_store_holds_the_same_tune(uninterrupted: Path, postgres: s
     (["--param", "motor.coxa_delay=2:9", "--constraint", "no_fall,happy"], "--constraint"),
     (["--param", "motor.coxa_delay=2:9", "--storage", "nonsense"], "--storage"),
     (["--param", "motor.coxa_delay=2:9", "--storage", "bogus://x"], "--storage = 'bogus://x' cannot be opened"),
+    # an in-memory SQLite store would lose the tune it is to resume from
+    (["--param", "motor.coxa_delay=2:9", "--storage", "sqlite:///"], "--storage = 'sqlite:///' names no database file"),
+    (["--param", "motor.coxa_delay=2:9", "--storage", "sqlite://"], "names no database file"),
+    (["--param", "motor.coxa_delay=2:9", "--storage", "sqlite:///:memory:"], "names no database file"),
     (["--param", "motor.coxa_delay=2:9", "--rates", "fast"], "--rates"),
     (["--param", "motor.coxa_delay=2:9", "--processes", "2", "--workers", "2"], "--workers"),
     ([], "--param"),
@@ -398,6 +402,26 @@ def test_bad_tune_is_refused_before_any_output(tmp_path: Path, capsys: pytest.Ca
     err = cap.err.strip().splitlines()
     assert len(err) == 1 and words in err[0], err
     assert not out.exists() and cap.out == ""
+
+
+def test_a_sqlite_store_in_a_missing_folder_makes_the_folder(tmp_path: Path, monkeypatch) -> None:
+    """``--storage sqlite:///new/dir/x.db``: the folders are made (as --out's is) and the tune runs
+    and resumes there; a store that then cannot be opened leaves no folder behind."""
+    from astrocpg.cli import main
+    from astrocpg.experiments.tune.runner import open_storage
+
+    monkeypatch.chdir(tmp_path)
+    argv = ["tune", "--param", "motor.coxa_delay=10:30", "--trials", "1", "--seeds", "1", "--duration", "1",
+            "--constraint", "none", "--processes", "1", "--no-progress", "--storage", "sqlite:///new/dir/x.db",
+            "--out", "out"]
+    assert main(argv) == 0
+    assert (tmp_path / "new" / "dir" / "x.db").is_file()
+    assert main(argv) == 0  # resumed from it: nothing to run
+    assert (tmp_path / "new" / "dir" / "x.db").is_file()
+    (tmp_path / "file").write_text("not a folder")
+    with pytest.raises(AstrocpgError) as e:
+        open_storage("sqlite:///file/x.db")
+    assert e.value.param == "storage" and "'file'" in str(e.value)
 
 
 def test_tune_without_optuna_names_the_extra(tmp_path: Path) -> None:

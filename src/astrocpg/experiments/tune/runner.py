@@ -236,16 +236,61 @@ def check_driver(url: str) -> None:
                             reason=f"needs the database driver {module!r}, which is not installed: {command}")
 
 
+def _sqlite_folder(url: str) -> Path | None:
+    """A SQLite URL's database file must be a file (an in-memory database would lose the tune,
+    which resumes from its store): AstrocpgError naming ``storage`` otherwise. Its folder, made if
+    missing, is returned if this made it (else None)."""
+    from sqlalchemy.engine import make_url
+
+    try:
+        u = make_url(url)
+    except Exception:  # a malformed URL: opening it says so
+        return None
+    if u.get_backend_name() != "sqlite":
+        return None
+    db = u.database or ""
+    if db in ("", ":memory:") or (db.startswith("file:") and "mode=memory" in db) \
+            or u.query.get("mode") == "memory":
+        raise AstrocpgError(param="storage", value=url,
+                            reason="names no database file (an in-memory store keeps nothing to resume "
+                                   "from): give one, e.g. sqlite:///tune.db")
+    if db.startswith("file:"):  # a URI filename (?uri=true): SQLite reads it, its folder is the user's
+        return None
+    folder = Path(db).parent
+    if folder.is_dir():
+        return None
+    if folder.exists():
+        raise AstrocpgError(param="storage", value=url, reason=f"needs {str(folder)!r} to be a folder, and it is a file")
+    from ...checks import nearest_existing
+
+    nearest_existing(Path(db), "storage", "database file", shown=url)
+    missing = folder
+    while not missing.parent.exists():
+        missing = missing.parent
+    try:
+        folder.mkdir(parents=True)
+    except OSError as e:
+        raise AstrocpgError(param="storage", value=url,
+                            reason=f"cannot make the folder {str(folder)!r}: {e.strerror or e}") from None
+    return missing
+
+
 def open_storage(url: str) -> Any:
     """An Optuna RDB storage; AstrocpgError naming ``storage`` if it cannot be opened (a
-    missing database driver: the pip command that installs it)."""
+    missing database driver: the pip command that installs it). A SQLite file's missing
+    folder is made (and removed again if the store cannot be opened)."""
     import optuna
 
     check_storage_url(url)
     check_driver(url)
+    made = _sqlite_folder(url)
     try:
         return optuna.storages.RDBStorage(url, heartbeat_interval=None)
     except Exception as e:
+        if made is not None:
+            import shutil
+
+            shutil.rmtree(made, ignore_errors=True)
         raise AstrocpgError(param="storage", value=url, reason=f"cannot be opened: {str(e).splitlines()[0]}") from None
 
 

@@ -680,3 +680,32 @@ def test_sweep_takes_a_list_element_as_tune_does(tmp_path: Path) -> None:
               progress=False, out=tmp_path / "t")
     assert e.value.param == "param" and "'decoder.coxa_range[2]=0.2,0.3'" in str(e.value)
     assert "no element 2" in str(e.value) and not (tmp_path / "t").exists()
+
+
+def pid_trial(inputs: dict[str, Any], seed: int, duration_s: float,
+              base_params: dict[str, Any] | None = None) -> dict[str, Any]:
+    """A stand-in trial that returns at once: the process that ran it."""
+    return {"pid": os.getpid()}
+
+
+def test_an_idle_local_worker_takes_ctrl_c_silently(tmp_path: Path, capfd: pytest.CaptureFixture[str],
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    """Ctrl-C reaches every process of the group: a local worker waiting for its next trial (a
+    tune's pool between batches) printed a KeyboardInterrupt traceback and died. It ignores
+    SIGINT; the study stops it as it stops."""
+    from astrocpg.experiments.study.executors import LocalExecutor
+
+    monkeypatch.syspath_prepend(str(TESTS))
+    payload = {"index": 0, "fn": "test_study:pid_trial", "inputs": {}, "seed": 1, "duration_s": 1.0,
+               "base_params": None}
+    with LocalExecutor(1, keep_pool=True) as ex:
+        pid = list(ex.run([payload]))[0]["measured"]["pid"]
+        time.sleep(0.5)  # the worker is idle now, waiting for its next trial
+        os.kill(pid, signal.SIGINT)
+        time.sleep(1.0)
+        alive = ex._pool._processes[pid].is_alive()
+        assert alive, "the worker died of the Ctrl-C"
+        again = list(ex.run([{**payload, "index": 1}]))[0]["measured"]["pid"]
+    assert again == pid
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err

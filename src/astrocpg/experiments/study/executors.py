@@ -4,7 +4,8 @@ On Dask a worker that dies mid-trial costs a rerun of that trial only (the sched
 reassigns it); in the local pool a dead process breaks the pool, which is restarted for
 the trials still missing.
 
-Stopping: Ctrl-C reaches the whole process group, the workers included. SIGTERM or SIGHUP
+Stopping: Ctrl-C reaches the whole process group, the workers included (a local worker ignores
+it: the study stops its workers as it stops, as it does for the others). SIGTERM or SIGHUP
 reach the study's own process only: while an executor is open they raise `StudyStopped`
 (a `KeyboardInterrupt`, so every cleanup of Ctrl-C runs), and the executor stops its
 worker processes before the exception leaves it; the trials already finished are kept
@@ -93,6 +94,13 @@ def _children_ignore_ctrl_c() -> Iterator[None]:
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
+def _worker_ignores_ctrl_c() -> None:
+    """A local worker's start: Ctrl-C reaches the whole process group, and the study stops its
+    workers itself (`_stop_workers`); a worker waiting for its next trial would otherwise print
+    a KeyboardInterrupt traceback (and a busy one lose its trial before the study stops it)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
     """End a local pool now: SIGTERM to its worker processes (SIGKILL if one lingers), then shut
     it down (its running trials are lost, the finished ones were yielded already)."""
@@ -169,7 +177,7 @@ class LocalExecutor:
                 ex = self._pool
             else:
                 size = self.processes if self.keep_pool else max(1, min(self.processes, len(pending)))
-                ex = ProcessPoolExecutor(max_workers=size, mp_context=ctx)
+                ex = ProcessPoolExecutor(max_workers=size, mp_context=ctx, initializer=_worker_ignores_ctrl_c)
                 if self.keep_pool:
                     self._pool = ex
             self._live = ex

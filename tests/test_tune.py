@@ -287,6 +287,28 @@ def test_constraints_count_what_they_name() -> None:
     assert let_go(p.replace({"triplet_bn.am.vmax": 4000000, "triplet_bn.am.decay_v": 2}), seeds) == 8  # holds on
 
 
+def test_a_trial_run_again_after_a_stop_while_it_was_recorded_keeps_this_runs_constraints(tmp_path: Path) -> None:
+    """A run stopped while it recorded a trial's constraints (a Ctrl-C between two of them) leaves
+    some set on a trial still running; the resumed run records it again: its values, and none of
+    Optuna's warnings that a constraint is set already."""
+    import warnings
+
+    from astrocpg.experiments.tune.runner import _record
+
+    spec = make_spec(param=["motor.coxa_delay=10:30"])
+    study = optuna.create_study(storage=f"sqlite:///{tmp_path / 'x.db'}", directions=spec.directions)
+    t = study.ask({"motor.coxa_delay": optuna.distributions.IntDistribution(10, 30)})
+    t.set_constraint("no_fall", 5.0)  # the stopped run's, before the stop
+    cons = {c: 0.0 for c in spec.constraints}
+    result = {"measured": {"objectives": {o: 0.08 for o in spec.objectives}, "constraints": cons,
+                           "walks": [{"seed": 1}], "chip_seeds": [1]}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        values = _record(study, t.number, spec, result, 1.0, "here")
+    study.tell(t.number, values)
+    assert study.trials[0].constraints == {c: 0.0 for c in spec.constraints}
+
+
 def test_an_infeasible_trial_is_never_chosen() -> None:
     """The faster trial breaks a constraint: neither the best set nor the Pareto set holds it."""
     spec = make_spec(param=["decoder.coxa_range[1]=0.2:0.6"], constraint="no_fall,three_feet")

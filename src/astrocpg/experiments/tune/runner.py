@@ -395,8 +395,16 @@ def _record(study: Any, number: int, spec: TuneSpec, result: dict[str, Any], wal
     for k, v in attrs.items():
         study._storage.set_trial_user_attr(trial_id, k, json.loads(json.dumps(v, default=float)))
     trial = optuna.trial.Trial(study, trial_id)
+    already = study._storage.get_trial_system_attrs(trial_id)
     for name, c in zip(spec.constraints, cons):
-        trial.set_constraint(name, c)  # Optuna's constraints: TPE and NSGA-II prefer trials that meet them
+        # Optuna's constraints: TPE and NSGA-II prefer trials that meet them. A trial run again after a
+        # run was stopped while it recorded this one has some set already: Optuna keeps a set one (and
+        # warns), so those are written over with this run's values.
+        key = f"constraints:{name}"
+        if key in already:
+            study._storage.set_trial_system_attr(trial_id, key, c)
+        else:
+            trial.set_constraint(name, c)
     if any(v is None or not np.isfinite(v) for v in values):
         return None  # e.g. a cost of transport of a robot that stood: the trial fails, its figures kept
     return [float(v) for v in values]

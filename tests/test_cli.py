@@ -486,6 +486,23 @@ def test_a_closed_stdout_ends_quietly(tmp_path, argv):
     assert rc in (0, 141), (rc, err)
 
 
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (a device that is always full)")
+@pytest.mark.parametrize("argv", [
+    ["network"], ["network", "--gaits"], ["ros", "urdf"], ["gait", "--rate", "40", "--duration", "0.3", "--out", "OUT"],
+])
+def test_a_full_standard_output_is_one_line(tmp_path, argv):
+    """`astrocpg network > /dev/full`: one line naming standard output and the system's reason,
+    exit status 1, not a traceback (nor Python's 'Exception ignored' as it exits)."""
+    argv = [a.replace("OUT", str(tmp_path / "out")) for a in argv]
+    with open("/dev/full", "w") as full:
+        r = subprocess.run([sys.executable, "-m", "astrocpg", *argv], stdout=full, stderr=subprocess.PIPE,
+                           text=True, env=ENV, cwd=tmp_path, timeout=300)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 1 and len(lines) == 1, (r.returncode, r.stderr)
+    assert lines[0].startswith("astrocpg") and lines[0].endswith(
+        "error: cannot write standard output: No space left on device"), lines
+
+
 def test_help_shows_the_defaults():
     walk = run("walk", "--help").stdout
     for shown in ("(default: 100)", "(default: 1)", "(default: results/walk)", "(default: flat)",

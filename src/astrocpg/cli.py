@@ -10,12 +10,13 @@ library terms (``duration_s``); this module only renames it to the command's fla
 (``--duration``, through `astrocpg.commandline.flag_names`) and prints one line with exit
 status 2. The output folder is checked before any work starts, so a bad run leaves
 nothing behind. A closed standard output (``astrocpg network | head -5``) ends the
-command quietly.
+command quietly, and a full disk is one line (exit status 1).
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import os
 import signal
 import sys
@@ -115,6 +116,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # `astrocpg network | head -5`: the reader has all it wanted
         _quiet_stdout()
         return 141  # 128 + SIGPIPE, as a command killed by the signal reports
+    except OSError as e:  # a full disk (`astrocpg network > /dev/full`): one line, not a traceback
+        if e.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+            raise
+        if e.filename is None:  # standard output: what is still buffered would fail again at exit
+            _quiet_stdout()
+        where = "standard output" if e.filename is None else repr(str(e.filename))
+        print(f"{name}: error: cannot write {where}: {e.strerror}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt as e:  # Ctrl-C: one line, not a traceback (130 = 128 + SIGINT)
         # (a study's SIGTERM or SIGHUP arrives as its KeyboardInterrupt, which names the signal)
         signum = int(getattr(e, "signum", signal.SIGINT))

@@ -251,6 +251,8 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
         (["walk", "--senses", "elevator,elevator", "--out", str(tmp_path / "w")],
          "--senses = 'elevator,elevator' names elevator twice: each reflex once"),
         (["network", "--senses", "elevator,elevator"], "--senses = 'elevator,elevator' names elevator twice"),
+        (["walk", "--senses", "elevator,,heading", "--out", str(tmp_path / "w")],
+         "--senses = 'elevator,,heading' has an empty name in its list"),
         (["approach", "--target", "1,0", "--senses", "heading,heading", "--out", str(tmp_path / "a")],
          "--senses = 'heading,heading' names heading twice: each reflex once"),
         (["sweep", "--senses", "off,off", "--out", str(tmp_path / "s")], "--senses = 'off,off' names off twice: each value once"),

@@ -88,6 +88,10 @@ def test_config_parsing() -> None:
         with pytest.raises(AstrocpgError, match="is empty: use on, all, off") as e:
             SensesConfig.parse(empty)
         assert e.value.param == "senses"
+    for gap in ("elevator,,heading", "elevator,", ",posture"):  # a name left out is not dropped silently
+        with pytest.raises(AstrocpgError, match="has an empty name in its list") as e:
+            SensesConfig.parse(gap)
+        assert e.value.param == "senses" and e.value.value == gap
     with pytest.raises(AstrocpgError):
         SensesConfig.parse(3)  # type: ignore[arg-type]
 

@@ -162,10 +162,14 @@ class SensesConfig:
             return cls(REFLEXES)
         if t == "off":
             return cls()
-        names = tuple(p.strip() for p in t.split(",") if p.strip())
+        parts = [p.strip() for p in t.split(",")]
+        names = tuple(p for p in parts if p)
         if not names:  # "" or ",": an unset variable, most likely; off must be said
             raise AstrocpgError(param="senses", value=text, reason=f"is empty: use on, all, off or a list of "
                                 f"{', '.join(REFLEXES)}")
+        if len(names) != len(parts):  # "elevator,,heading" or "elevator,": a name left out, most likely
+            raise AstrocpgError(param="senses", value=text, reason=f"has an empty name in its list: name each "
+                                f"reflex once, of {', '.join(REFLEXES)}")
         return cls(names)
 
     @property

@@ -123,3 +123,17 @@ def test_steps_40_seeds_that_tip_back_with_19_climb_with_112(seed: int) -> None:
     assert a.fell
     b = _steps_walk(P112, seed)
     assert not b.fell and b.position[-1, 0] >= 1.5
+
+
+def test_the_rear_guards_block_must_inhibit_as_every_blocking_weight_must() -> None:
+    """w_rear_guard_block is checked with the other inhibitions of [senses] (check_senses), so a set
+    with a positive one is refused as its senses are read, naming the key, not only as a network is built."""
+    import dataclasses
+
+    from astrocpg.cpg.senses import DEFAULT_SENSES, check_senses
+    from astrocpg.errors import AstrocpgError
+
+    with pytest.raises(AstrocpgError, match="is an inhibition: must be <= 0") as e:
+        check_senses(dataclasses.replace(DEFAULT_SENSES, w_rear_guard_block=5))
+    assert e.value.param == "senses.w_rear_guard_block" and e.value.value == 5
+    assert check_senses(dataclasses.replace(DEFAULT_SENSES, w_rear_guard_block=0)).w_rear_guard_block == 0

@@ -67,7 +67,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..anatomy import JOINTS, LEGS, MOTOR_NEURONS, OPPOSITE
-from ..errors import AstrocpgError
 from ..loihi import Emulator, Join, Network
 from .params import REGISTER_DEFAULTS, Registers, SensesParams
 from .senses import (COXA_ERR_INPUTS, INCLINE_INPUT, BodyReading, SensesConfig, fault_gate_on, incline_gate_on,
@@ -340,9 +339,6 @@ def add_rear_guard(net: Network, p: SensesParams) -> None:
     memory nor a stumble lifts them) and drives their ER (``w_rear_guard``), which releases the
     extra lift at one spike a step: the hind feet come down with the CPG's own lift. Needs the
     elevator; nothing else reads RG or the rear input."""
-    if p.w_rear_guard_block > 0:
-        raise AstrocpgError(param="senses.w_rear_guard_block", value=p.w_rear_guard_block,
-                            reason="is an inhibition: must be <= 0")
     net.add_compartment("RG", threshold="spike", **p.rear_guard.as_kwargs())
     net.add_synapse("rear", ["RG"], p.w_rear_guard_input)
     net.add_synapse("RG", [f"ER_{leg}" for leg in REAR_GUARD_LEGS], p.w_rear_guard)

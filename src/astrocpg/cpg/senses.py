@@ -263,7 +263,7 @@ def check_senses(p: SensesParams) -> SensesParams:
         raise AstrocpgError(param="senses.danger_far_m", value=p.danger_far_m, reason="must be more than danger_near_m")
     for name in ("w_load_unloaded", "w_support_veto", "w_steer_veto", "w_lift_window_shut", "w_stroke_damp",
                  "w_stumble_reset", "w_handover_load", "w_handover_drop", "w_incline_stumble",
-                 "w_incline_posture"):
+                 "w_incline_posture", "w_rear_guard_block"):
         if getattr(p, name) > 0:
             raise AstrocpgError(param=f"senses.{name}", value=getattr(p, name), reason="is an inhibition: must be <= 0")
     if p.w_handover_hold < 0:

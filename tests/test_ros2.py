@@ -448,7 +448,7 @@ def test_walk_live_on_a_port_in_use_names_the_port(tmp_path, capsys):
 
     from astrocpg.cli import main
 
-    pytest.importorskip("foxglove")
+    import foxglove  # noqa: F401  (the test extra installs it: a missing one fails here, not skips)
     held = socket.socket()
     held.bind(("127.0.0.1", 0))
     held.listen()

@@ -317,7 +317,7 @@ def test_ctrl_c_stops_a_sweep_on_a_local_dask_cluster_in_one_line(tmp_path: Path
     """Ctrl-C reaches the sweep's whole process group, its local Dask cluster's worker
     processes included: the one line and exit status 130, no KeyboardInterrupt traceback from
     the workers, none of them left, the finished trials kept."""
-    pytest.importorskip("distributed")
+    import distributed  # noqa: F401  (the test extra installs it: a missing one fails here, not skips)
     out = tmp_path / "ctrl-c"
     csv_path = out / "results.csv"
     cmd = [*SWEEP, "--rates", "30", "--trials", "3", "--duration", "6", "--workers", "2", "--no-progress",
@@ -563,7 +563,7 @@ def test_a_scheduler_that_is_not_there_is_one_line_before_anything_is_written(tm
                                                                                address: str, needle: str) -> None:
     """--scheduler at an address where no scheduler runs (or no port can be): one line naming it,
     exit status 2, no output folder; not a traceback after 30 s and the study's first files."""
-    pytest.importorskip("distributed")
+    import distributed  # noqa: F401  (the test extra installs it: a missing one fails here, not skips)
     out = tmp_path / "never"
     r = subprocess.run([sys.executable, "-m", "astrocpg", *argv, "--scheduler", address, "--out", str(out)],
                        capture_output=True, text=True, timeout=120)

@@ -38,6 +38,27 @@ def test_example_loads_as_described():
     assert (s1.pre, s1.post, s1.weight) == ("soma", ("src",), (-100,))
 
 
+def test_the_example_ships_with_the_package_by_name(tmp_path, monkeypatch, capsys):
+    """``load_network("gated_integrator")`` works without the source repository (the README's
+    snippet from an installed wheel): the shipped copy is examples/'s, byte for byte; a file of
+    that name in the folder is read first; a bare name that is neither says which networks ship."""
+    from astrocpg.loihi.toml_io import NETWORKS_DIR, NetworkError, shipped_networks
+
+    assert (NETWORKS_DIR / "gated_integrator.toml").read_bytes() == EXAMPLE.read_bytes()
+    assert shipped_networks() == ["gated_integrator"]
+    monkeypatch.chdir(tmp_path)
+    assert network_to_dict(load_network("gated_integrator")) == network_to_dict(load_network(EXAMPLE))
+    with pytest.raises(NetworkError, match=r"cannot read network file 'gated_integrater': No such file or "
+                                           r"directory \(nor a shipped network: gated_integrator\)"):
+        load_network("gated_integrater")
+    (tmp_path / "gated_integrator").write_text('[compartment.x]\ndecay_u = 1\ndecay_v = 1\nvth_mant = 1\n')
+    assert list(load_network("gated_integrator").compartments) == ["x"]  # the user's own file first
+    (tmp_path / "gated_integrator").unlink()
+    assert main(["emulate", "gated_integrator", "--steps", "60", "--probe", "soma.spikes", "--no-plot",
+                 "--out", str(tmp_path / "e")]) == 0
+    assert (tmp_path / "e" / "probes.csv").read_text().startswith("step,soma.spikes\n")
+
+
 def test_example_trace_matches_the_pure_reference():
     rn = RefNet(
         comps={

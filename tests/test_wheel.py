@@ -97,7 +97,8 @@ def test_the_wheel_holds_every_file_of_the_package(built):
         have = {n for n in z.namelist() if n.startswith("astrocpg/")}
     assert wanted - have == set(), f"missing from the wheel: {sorted(wanted - have)}"
     data = {n for n in have if not n.endswith(".py")}
-    assert {"astrocpg/cpg/sets/astrocpg-cpg-1.2.toml", "astrocpg/robot/hexapod.xml",
+    assert {"astrocpg/cpg/sets/astrocpg-cpg-1.2.toml", "astrocpg/loihi/networks/gated_integrator.toml",
+            "astrocpg/robot/hexapod.xml",
             "astrocpg/robot/hexapod.urdf", "astrocpg/ros/hexapod.rviz"} <= data
     root = built["sdist_root"]
     assert (root / "examples" / "gated_integrator.toml").is_file() and (root / "README.md").is_file()
@@ -147,9 +148,7 @@ def readme_snippet() -> tuple[str, float]:
 
 
 def test_the_readme_python_snippet_runs_from_the_wheel(built):
-    code, period = readme_snippet()
-    example = built["sdist_root"] / "examples" / "gated_integrator.toml"
-    code = code.replace('"examples/gated_integrator.toml"', repr(str(example)))
+    code, period = readme_snippet()  # as written: its network is the one the wheel ships
     code += '\nprint("PERIOD", r.summary["cycle_period_ms"])\n'
     work = built["empty"] / "snippet"
     work.mkdir()

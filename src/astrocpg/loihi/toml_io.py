@@ -69,14 +69,38 @@ def network_from_dict(d: dict[str, Any], source: str = "network") -> Network:
     return net
 
 
+#: The networks that ship with the package (``load_network("gated_integrator")``; the source
+#: repository's examples/ has the same files).
+NETWORKS_DIR = Path(__file__).resolve().parent / "networks"
+
+
+def shipped_networks() -> list[str]:
+    """The names of the networks that ship with the package, sorted."""
+    return sorted(p.stem for p in NETWORKS_DIR.glob("*.toml"))
+
+
 def load_network(path: str | Path) -> Network:
-    """Read a network from a TOML file; errors name the file, the field and the value."""
+    """Read a network from a TOML file, or a shipped network by name (``"gated_integrator"``,
+    `shipped_networks`) where no such file exists; errors name the file, the field and the value."""
     import os
 
     if not isinstance(path, (str, os.PathLike)) or str(path) == "":
         raise NetworkError(param="path", value=path, reason="must be the path of a TOML network file")
     p = Path(path)
+    if isinstance(path, str) and "/" not in path and "\x00" not in path and path in shipped_networks():
+        if not _exists(p):
+            p = NETWORKS_DIR / f"{path}.toml"
+    elif isinstance(path, str) and "/" not in path and not _exists(p):
+        raise NetworkError(f"cannot read network file {path!r}: No such file or directory "
+                           f"(nor a shipped network: {', '.join(shipped_networks())})")
     return network_from_dict(read_toml(p, "network file"), source=p.name)
+
+
+def _exists(p: Path) -> bool:
+    try:
+        return p.exists()
+    except OSError:  # a name the system refuses (too long, ...): read_toml says so
+        return True
 
 
 #: Files larger than this are refused before they are read (a network of 10,000

@@ -62,7 +62,8 @@ GL = ("astrocpg.robot.offscreen:check_gl_backend", ())
 
 def emulate(sub: Subparsers) -> None:
     p = sub.add_parser("emulate", help="run a TOML network and write its probes (CSV and PNG)")
-    p.add_argument("network", action=NETWORK, help=f"network file (TOML; {doc('network-format')})")
+    p.add_argument("network", action=NETWORK,
+                   help=f"network file (TOML; {doc('network-format')}), or a shipped network's name: gated_integrator")
     p.add_argument("--steps", type=int, required=True, help="number of 1 ms steps")
     p.add_argument("--probe", action="append", help="NAME.u, NAME.v, NAME.spikes or NAME.flag; repeatable")
     p.add_argument("--out", required=True, help="output folder")

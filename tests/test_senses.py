@@ -17,7 +17,7 @@ from astrocpg.cpg.params import default_params, load_params
 from astrocpg.cpg.reflex_figures import reflex_latencies
 from astrocpg.cpg.reflexes import supporters
 from astrocpg.cpg.senses import (DEFAULT_SENSES, ON, REFLEXES, SENSE_INPUTS, SENSES_VERSION, SenseEncoder, SensesConfig,
-                                 check_senses, sense_seed, senses_of, senses_params, senses_source,
+                                 check_senses, parse_steered, sense_seed, senses_of, senses_params, senses_source,
                                  with_senses)
 from astrocpg.errors import AstrocpgError
 from astrocpg.loihi import Emulator
@@ -92,6 +92,14 @@ def test_config_parsing() -> None:
         with pytest.raises(AstrocpgError, match="has an empty name in its list") as e:
             SensesConfig.parse(gap)
         assert e.value.param == "senses" and e.value.value == gap
+    # in Python, a list of names is the command line's comma list (the messages say "a list of ...")
+    assert SensesConfig.parse(["heading", "elevator"]) == SensesConfig.parse("heading,elevator")
+    assert SensesConfig.parse(("on",)) == SensesConfig.parse("on")
+    with pytest.raises(AstrocpgError, match="names elevator twice") as e:
+        SensesConfig.parse(["elevator", "elevator"])
+    assert e.value.param == "senses" and e.value.value == ["elevator", "elevator"]
+    with pytest.raises(AstrocpgError, match="leaves out"):  # approach steers by the bearing: no heading reflex
+        parse_steered(["elevator", "heading"])
     with pytest.raises(AstrocpgError):
         SensesConfig.parse(3)  # type: ignore[arg-type]
 

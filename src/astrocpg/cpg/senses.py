@@ -141,15 +141,20 @@ class SensesConfig:
         object.__setattr__(self, "reflexes", tuple(r for r in REFLEXES if r in self.reflexes))
 
     @classmethod
-    def parse(cls, text: "str | SensesConfig | bool | None") -> "SensesConfig":
+    def parse(cls, text: "str | Sequence[str] | SensesConfig | bool | None") -> "SensesConfig":
         """``on`` (the reflexes of ON), ``all`` (every reflex), ``off`` (none; also None/False),
-        or a comma list of reflexes."""
+        or a comma list of reflexes (in Python also a list of their names)."""
         if text is None or text is False:
             return cls()
         if text is True:
             return cls(ON)
         if isinstance(text, SensesConfig):
             return text
+        if isinstance(text, (list, tuple)) and text and all(isinstance(t, str) for t in text):
+            try:  # the API's list of reflexes, ["elevator", "heading"], as the command line's "elevator,heading"
+                return cls.parse(",".join(text))
+            except AstrocpgError as e:
+                raise AstrocpgError(param="senses", value=list(text), reason=e.reason or str(e)) from None
         if not isinstance(text, str):
             raise AstrocpgError(param="senses", value=text, reason=f"must be on, all, off or a list of {', '.join(REFLEXES)}")
         t = text.strip()
@@ -209,7 +214,8 @@ def parse_steered(text: "str | SensesConfig | bool | None") -> SensesConfig:
     """`approach`'s ``--senses``: as `SensesConfig.parse`, then `steered`; a list that names
     the heading reflex is refused (on and all run without it), not silently cut short."""
     config = SensesConfig.parse(text)
-    named = isinstance(text, str) and text.strip() not in ("on", "all")
+    named = (isinstance(text, str) and text.strip() not in ("on", "all")) \
+        or (isinstance(text, (list, tuple)) and ",".join(map(str, text)).strip() not in ("on", "all"))
     left = [r for r in STEERED_WITHOUT if r in config]
     if named and left:
         raise AstrocpgError(param="senses", value=text,

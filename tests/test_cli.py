@@ -251,6 +251,8 @@ def test_argument_errors_are_one_line_exit_2_naming_the_flag(tmp_path):
         (["walk", "--senses", "elevator,elevator", "--out", str(tmp_path / "w")],
          "--senses = 'elevator,elevator' names elevator twice: each reflex once"),
         (["network", "--senses", "elevator,elevator"], "--senses = 'elevator,elevator' names elevator twice"),
+        (["walk", "--senses", "elevator,,heading", "--out", str(tmp_path / "w")],
+         "--senses = 'elevator,,heading' has an empty name in its list"),
         (["approach", "--target", "1,0", "--senses", "heading,heading", "--out", str(tmp_path / "a")],
          "--senses = 'heading,heading' names heading twice: each reflex once"),
         (["sweep", "--senses", "off,off", "--out", str(tmp_path / "s")], "--senses = 'off,off' names off twice: each value once"),
@@ -484,6 +486,23 @@ def test_a_closed_stdout_ends_quietly(tmp_path, argv):
     rc = p.wait(timeout=300)
     assert "Traceback" not in err and "BrokenPipe" not in err and "Exception ignored" not in err, err
     assert rc in (0, 141), (rc, err)
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (a device that is always full)")
+@pytest.mark.parametrize("argv", [
+    ["network"], ["network", "--gaits"], ["ros", "urdf"], ["gait", "--rate", "40", "--duration", "0.3", "--out", "OUT"],
+])
+def test_a_full_standard_output_is_one_line(tmp_path, argv):
+    """`astrocpg network > /dev/full`: one line naming standard output and the system's reason,
+    exit status 1, not a traceback (nor Python's 'Exception ignored' as it exits)."""
+    argv = [a.replace("OUT", str(tmp_path / "out")) for a in argv]
+    with open("/dev/full", "w") as full:
+        r = subprocess.run([sys.executable, "-m", "astrocpg", *argv], stdout=full, stderr=subprocess.PIPE,
+                           text=True, env=ENV, cwd=tmp_path, timeout=300)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 1 and len(lines) == 1, (r.returncode, r.stderr)
+    assert lines[0].startswith("astrocpg") and lines[0].endswith(
+        "error: cannot write standard output: No space left on device"), lines
 
 
 def test_help_shows_the_defaults():

@@ -317,7 +317,7 @@ def test_ctrl_c_stops_a_sweep_on_a_local_dask_cluster_in_one_line(tmp_path: Path
     """Ctrl-C reaches the sweep's whole process group, its local Dask cluster's worker
     processes included: the one line and exit status 130, no KeyboardInterrupt traceback from
     the workers, none of them left, the finished trials kept."""
-    pytest.importorskip("distributed")
+    import distributed  # noqa: F401  (the test extra installs it: a missing one fails here, not skips)
     out = tmp_path / "ctrl-c"
     csv_path = out / "results.csv"
     cmd = [*SWEEP, "--rates", "30", "--trials", "3", "--duration", "6", "--workers", "2", "--no-progress",
@@ -563,7 +563,7 @@ def test_a_scheduler_that_is_not_there_is_one_line_before_anything_is_written(tm
                                                                                address: str, needle: str) -> None:
     """--scheduler at an address where no scheduler runs (or no port can be): one line naming it,
     exit status 2, no output folder; not a traceback after 30 s and the study's first files."""
-    pytest.importorskip("distributed")
+    import distributed  # noqa: F401  (the test extra installs it: a missing one fails here, not skips)
     out = tmp_path / "never"
     r = subprocess.run([sys.executable, "-m", "astrocpg", *argv, "--scheduler", address, "--out", str(out)],
                        capture_output=True, text=True, timeout=120)
@@ -655,3 +655,57 @@ def test_a_refused_param_is_shown_as_swept_not_as_its_first_value(tmp_path):
         sweep(rates=[30.0], trials=1, duration_s=1.0, param=[Axis("motor.nothing", (1, 2))], processes=1,
               progress=False, out=tmp_path / "s")
     assert "'motor.nothing=1,2'" in str(e.value)
+
+
+def test_sweep_takes_a_list_element_as_tune_does(tmp_path: Path) -> None:
+    """``--param decoder.coxa_range[1]=a,b`` sweeps one end of the coxa stroke (tune's KEY[i]):
+    each trial walks with that element set and the other kept, the plot's file name has no brackets,
+    and an element the list does not have is refused naming the axis as written."""
+    from astrocpg.cli import main
+    from astrocpg.cpg.params import default_params
+    from astrocpg.experiments.study.spec import params_for
+    from astrocpg.experiments.sweep import sweep
+
+    base = default_params().decoder.coxa_range
+    p = params_for({"decoder.coxa_range[1]": 0.2, "rate_hz": 30.0}, None)
+    assert tuple(p.decoder.coxa_range) == (base[0], 0.2)
+    out = tmp_path / "s"
+    assert main(["sweep", "--param", "decoder.coxa_range[1]=0.2,0.3", "--rates", "30", "--trials", "1",
+                 "--duration", "1", "--processes", "1", "--no-progress", "--out", str(out)]) == 0
+    rows = (out / "results.csv").read_text().splitlines()
+    assert rows[0].startswith("trial,seed,decoder.coxa_range[1],rate_hz,") and len(rows) == 3
+    assert (out / "study_decoder_coxa_range_1.png").is_file()
+    with pytest.raises(AstrocpgError) as e:
+        sweep(rates=[30.0], trials=1, duration_s=1.0, param=["decoder.coxa_range[2]=0.2,0.3"], processes=1,
+              progress=False, out=tmp_path / "t")
+    assert e.value.param == "param" and "'decoder.coxa_range[2]=0.2,0.3'" in str(e.value)
+    assert "no element 2" in str(e.value) and not (tmp_path / "t").exists()
+
+
+def pid_trial(inputs: dict[str, Any], seed: int, duration_s: float,
+              base_params: dict[str, Any] | None = None) -> dict[str, Any]:
+    """A stand-in trial that returns at once: the process that ran it."""
+    return {"pid": os.getpid()}
+
+
+def test_an_idle_local_worker_takes_ctrl_c_silently(tmp_path: Path, capfd: pytest.CaptureFixture[str],
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    """Ctrl-C reaches every process of the group: a local worker waiting for its next trial (a
+    tune's pool between batches) printed a KeyboardInterrupt traceback and died. It ignores
+    SIGINT; the study stops it as it stops."""
+    from astrocpg.experiments.study.executors import LocalExecutor
+
+    monkeypatch.syspath_prepend(str(TESTS))
+    payload = {"index": 0, "fn": "test_study:pid_trial", "inputs": {}, "seed": 1, "duration_s": 1.0,
+               "base_params": None}
+    with LocalExecutor(1, keep_pool=True) as ex:
+        pid = list(ex.run([payload]))[0]["measured"]["pid"]
+        time.sleep(0.5)  # the worker is idle now, waiting for its next trial
+        os.kill(pid, signal.SIGINT)
+        time.sleep(1.0)
+        alive = ex._pool._processes[pid].is_alive()
+        assert alive, "the worker died of the Ctrl-C"
+        again = list(ex.run([{**payload, "index": 1}]))[0]["measured"]["pid"]
+    assert again == pid
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err

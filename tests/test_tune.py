@@ -287,6 +287,28 @@ def test_constraints_count_what_they_name() -> None:
     assert let_go(p.replace({"triplet_bn.am.vmax": 4000000, "triplet_bn.am.decay_v": 2}), seeds) == 8  # holds on
 
 
+def test_a_trial_run_again_after_a_stop_while_it_was_recorded_keeps_this_runs_constraints(tmp_path: Path) -> None:
+    """A run stopped while it recorded a trial's constraints (a Ctrl-C between two of them) leaves
+    some set on a trial still running; the resumed run records it again: its values, and none of
+    Optuna's warnings that a constraint is set already."""
+    import warnings
+
+    from astrocpg.experiments.tune.runner import _record
+
+    spec = make_spec(param=["motor.coxa_delay=10:30"])
+    study = optuna.create_study(storage=f"sqlite:///{tmp_path / 'x.db'}", directions=spec.directions)
+    t = study.ask({"motor.coxa_delay": optuna.distributions.IntDistribution(10, 30)})
+    t.set_constraint("no_fall", 5.0)  # the stopped run's, before the stop
+    cons = {c: 0.0 for c in spec.constraints}
+    result = {"measured": {"objectives": {o: 0.08 for o in spec.objectives}, "constraints": cons,
+                           "walks": [{"seed": 1}], "chip_seeds": [1]}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        values = _record(study, t.number, spec, result, 1.0, "here")
+    study.tell(t.number, values)
+    assert study.trials[0].constraints == {c: 0.0 for c in spec.constraints}
+
+
 def test_an_infeasible_trial_is_never_chosen() -> None:
     """The faster trial breaks a constraint: neither the best set nor the Pareto set holds it."""
     spec = make_spec(param=["decoder.coxa_range[1]=0.2:0.6"], constraint="no_fall,three_feet")
@@ -384,6 +406,10 @@ def test_a_postgresql_store_holds_the_same_tune(uninterrupted: Path, postgres: s
     (["--param", "motor.coxa_delay=2:9", "--constraint", "no_fall,happy"], "--constraint"),
     (["--param", "motor.coxa_delay=2:9", "--storage", "nonsense"], "--storage"),
     (["--param", "motor.coxa_delay=2:9", "--storage", "bogus://x"], "--storage = 'bogus://x' cannot be opened"),
+    # an in-memory SQLite store would lose the tune it is to resume from
+    (["--param", "motor.coxa_delay=2:9", "--storage", "sqlite:///"], "--storage = 'sqlite:///' names no database file"),
+    (["--param", "motor.coxa_delay=2:9", "--storage", "sqlite://"], "names no database file"),
+    (["--param", "motor.coxa_delay=2:9", "--storage", "sqlite:///:memory:"], "names no database file"),
     (["--param", "motor.coxa_delay=2:9", "--rates", "fast"], "--rates"),
     (["--param", "motor.coxa_delay=2:9", "--processes", "2", "--workers", "2"], "--workers"),
     ([], "--param"),
@@ -398,6 +424,26 @@ def test_bad_tune_is_refused_before_any_output(tmp_path: Path, capsys: pytest.Ca
     err = cap.err.strip().splitlines()
     assert len(err) == 1 and words in err[0], err
     assert not out.exists() and cap.out == ""
+
+
+def test_a_sqlite_store_in_a_missing_folder_makes_the_folder(tmp_path: Path, monkeypatch) -> None:
+    """``--storage sqlite:///new/dir/x.db``: the folders are made (as --out's is) and the tune runs
+    and resumes there; a store that then cannot be opened leaves no folder behind."""
+    from astrocpg.cli import main
+    from astrocpg.experiments.tune.runner import open_storage
+
+    monkeypatch.chdir(tmp_path)
+    argv = ["tune", "--param", "motor.coxa_delay=10:30", "--trials", "1", "--seeds", "1", "--duration", "1",
+            "--constraint", "none", "--processes", "1", "--no-progress", "--storage", "sqlite:///new/dir/x.db",
+            "--out", "out"]
+    assert main(argv) == 0
+    assert (tmp_path / "new" / "dir" / "x.db").is_file()
+    assert main(argv) == 0  # resumed from it: nothing to run
+    assert (tmp_path / "new" / "dir" / "x.db").is_file()
+    (tmp_path / "file").write_text("not a folder")
+    with pytest.raises(AstrocpgError) as e:
+        open_storage("sqlite:///file/x.db")
+    assert e.value.param == "storage" and "'file'" in str(e.value)
 
 
 def test_tune_without_optuna_names_the_extra(tmp_path: Path) -> None:

@@ -141,15 +141,20 @@ class SensesConfig:
         object.__setattr__(self, "reflexes", tuple(r for r in REFLEXES if r in self.reflexes))
 
     @classmethod
-    def parse(cls, text: "str | SensesConfig | bool | None") -> "SensesConfig":
+    def parse(cls, text: "str | Sequence[str] | SensesConfig | bool | None") -> "SensesConfig":
         """``on`` (the reflexes of ON), ``all`` (every reflex), ``off`` (none; also None/False),
-        or a comma list of reflexes."""
+        or a comma list of reflexes (in Python also a list of their names)."""
         if text is None or text is False:
             return cls()
         if text is True:
             return cls(ON)
         if isinstance(text, SensesConfig):
             return text
+        if isinstance(text, (list, tuple)) and text and all(isinstance(t, str) for t in text):
+            try:  # the API's list of reflexes, ["elevator", "heading"], as the command line's "elevator,heading"
+                return cls.parse(",".join(text))
+            except AstrocpgError as e:
+                raise AstrocpgError(param="senses", value=list(text), reason=e.reason or str(e)) from None
         if not isinstance(text, str):
             raise AstrocpgError(param="senses", value=text, reason=f"must be on, all, off or a list of {', '.join(REFLEXES)}")
         t = text.strip()
@@ -162,10 +167,14 @@ class SensesConfig:
             return cls(REFLEXES)
         if t == "off":
             return cls()
-        names = tuple(p.strip() for p in t.split(",") if p.strip())
+        parts = [p.strip() for p in t.split(",")]
+        names = tuple(p for p in parts if p)
         if not names:  # "" or ",": an unset variable, most likely; off must be said
             raise AstrocpgError(param="senses", value=text, reason=f"is empty: use on, all, off or a list of "
                                 f"{', '.join(REFLEXES)}")
+        if len(names) != len(parts):  # "elevator,,heading" or "elevator,": a name left out, most likely
+            raise AstrocpgError(param="senses", value=text, reason=f"has an empty name in its list: name each "
+                                f"reflex once, of {', '.join(REFLEXES)}")
         return cls(names)
 
     @property
@@ -205,7 +214,8 @@ def parse_steered(text: "str | SensesConfig | bool | None") -> SensesConfig:
     """`approach`'s ``--senses``: as `SensesConfig.parse`, then `steered`; a list that names
     the heading reflex is refused (on and all run without it), not silently cut short."""
     config = SensesConfig.parse(text)
-    named = isinstance(text, str) and text.strip() not in ("on", "all")
+    named = (isinstance(text, str) and text.strip() not in ("on", "all")) \
+        or (isinstance(text, (list, tuple)) and ",".join(map(str, text)).strip() not in ("on", "all"))
     left = [r for r in STEERED_WITHOUT if r in config]
     if named and left:
         raise AstrocpgError(param="senses", value=text,
@@ -259,7 +269,7 @@ def check_senses(p: SensesParams) -> SensesParams:
         raise AstrocpgError(param="senses.danger_far_m", value=p.danger_far_m, reason="must be more than danger_near_m")
     for name in ("w_load_unloaded", "w_support_veto", "w_steer_veto", "w_lift_window_shut", "w_stroke_damp",
                  "w_stumble_reset", "w_handover_load", "w_handover_drop", "w_incline_stumble",
-                 "w_incline_posture"):
+                 "w_incline_posture", "w_rear_guard_block"):
         if getattr(p, name) > 0:
             raise AstrocpgError(param=f"senses.{name}", value=getattr(p, name), reason="is an inhibition: must be <= 0")
     if p.w_handover_hold < 0:

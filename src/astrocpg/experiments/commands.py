@@ -62,7 +62,8 @@ GL = ("astrocpg.robot.offscreen:check_gl_backend", ())
 
 def emulate(sub: Subparsers) -> None:
     p = sub.add_parser("emulate", help="run a TOML network and write its probes (CSV and PNG)")
-    p.add_argument("network", action=NETWORK, help=f"network file (TOML; {doc('network-format')})")
+    p.add_argument("network", action=NETWORK,
+                   help=f"network file (TOML; {doc('network-format')}), or a shipped network's name: gated_integrator")
     p.add_argument("--steps", type=int, required=True, help="number of 1 ms steps")
     p.add_argument("--probe", action="append", help="NAME.u, NAME.v, NAME.spikes or NAME.flag; repeatable")
     p.add_argument("--out", required=True, help="output folder")
@@ -126,8 +127,9 @@ def walk(sub: Subparsers) -> None:
                    help=f"inject a fault (repeatable): silence, stuck, limp, dropout, noise; {doc('reliability')}")
     p.add_argument("--live", action="store_true",
                    help=f"serve the run over the Foxglove WebSocket protocol, paced to real time ({doc('ros2')})")
-    p.add_argument("--live-host", default="127.0.0.1", metavar="IP", help="the live view's address (loopback)")
-    p.add_argument("--live-port", type=int, default=8765, help="the live view's port")
+    p.add_argument("--live-host", default=None, metavar="IP",
+                   help="the live view's address, with --live (default: 127.0.0.1, loopback)")
+    p.add_argument("--live-port", type=int, default=None, help="the live view's port, with --live (default: 8765)")
     p.add_argument("--senses", default="off", help=SENSES_HELP)
     p.add_argument("--obstacle", action="append", metavar="X,Y,R",
                    help="a cylinder standing in the world at (X, Y) with radius R, in m (repeatable)")
@@ -157,8 +159,8 @@ def add_placement(p: argparse.ArgumentParser) -> None:
 def sweep(sub: Subparsers) -> None:
     p = sub.add_parser("sweep", help="mean speed per input rate over trials (Fig. 6), and parameter studies")
     p.add_argument("--param", action=SWEPT_PARAM, default=[], metavar="KEY=LO:HI:STEP",
-                   help="sweep a parameter of the set (dotted key, e.g. motor.coxa_delay=2:10:2, or KEY=a,b,c); "
-                        "repeatable, crossed as a grid")
+                   help="sweep a parameter of the set (dotted key, e.g. motor.coxa_delay=2:10:2, or KEY=a,b,c; "
+                        "a list element as KEY[i], e.g. decoder.coxa_range[1]=0.2,0.3); repeatable, crossed as a grid")
     p.add_argument("--rates", default=SWEEP_RATES, action=RATES, help="input rates, Hz: LO:HI:STEP or r1,r2,...")
     p.add_argument("--trials", type=count("trials", MAX_TRIALS), default=10,
                    help=f"trials per grid cell, at most {MAX_TRIALS:,} walks in all")

@@ -1,6 +1,6 @@
 """A custom multi-compartment network from TOML, run on the bit-accurate emulator.
 
-`gated_integrator.toml` (beside this file) has a PASS join (an integrator that only
+The shipped network `gated_integrator` (src/astrocpg/loihi/networks/gated_integrator.toml) has a PASS join (an integrator that only
 integrates while a gate is above threshold) and an OR join (a soma that spikes while
 the integrator is above its threshold). Then the same network is stepped in a batch
 of 4 copies with Poisson drive, one seed per copy.
@@ -10,20 +10,18 @@ of 4 copies with Poisson drive, one seed per copy.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 
 import astrocpg
 from astrocpg.commandline import Parser, count, parse_script
 
-HERE = Path(__file__).parent
 #: A day of 1 ms steps, the longest run the commands accept.
 MAX_STEPS = 86_400_000
 
 
 def run(steps: int = 60) -> dict[str, object]:
-    net = astrocpg.load_network(HERE / "gated_integrator.toml")
+    net = astrocpg.load_network("gated_integrator")
     emu = astrocpg.Emulator(net, probes=["integ.v", "soma.spikes"])
     emu.run(steps)
     d = emu.probe_data()

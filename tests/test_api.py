@@ -17,7 +17,7 @@ from astrocpg.errors import AstrocpgError
 FRONT_DOOR = {"Network", "Emulator", "load_network", "build_cpg", "CpgController", "RateSchedule", "Hexapod",
               "run_walk", "load_params", "default_params", "burst", "gait", "walk", "sweep", "emulate",
               "AstrocpgError"}
-EXAMPLE_NET = Path(__file__).resolve().parents[1] / "examples" / "gated_integrator.toml"
+EXAMPLE_NET = Path(__file__).resolve().parents[1] / "src" / "astrocpg" / "loihi" / "networks" / "gated_integrator.toml"
 #: Wall-clock figures differ between any two runs; everything else must be equal.
 WALL_CLOCK = {"real_time_factor", "timing_s"}
 

@@ -11,7 +11,7 @@ import pytest
 import astrocpg
 from astrocpg import AstrocpgError
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "gated_integrator.toml"
+EXAMPLE = Path(__file__).resolve().parents[1] / "src" / "astrocpg" / "loihi" / "networks" / "gated_integrator.toml"
 
 
 class Odd:

@@ -13,7 +13,7 @@ from astrocpg.loihi import Emulator, Join, Network, dump_network, load_network, 
 from test_loihi_reference import RC, RefNet, ref_run
 
 ROOT = Path(__file__).resolve().parents[1]
-EXAMPLE = ROOT / "examples" / "gated_integrator.toml"
+EXAMPLE = ROOT / "src" / "astrocpg" / "loihi" / "networks" / "gated_integrator.toml"
 ALL_KEYS = Path(__file__).parent / "data" / "loihi_all_keys.toml"
 
 
@@ -40,11 +40,10 @@ def test_example_loads_as_described():
 
 def test_the_example_ships_with_the_package_by_name(tmp_path, monkeypatch, capsys):
     """``load_network("gated_integrator")`` works without the source repository (the README's
-    snippet from an installed wheel): the shipped copy is examples/'s, byte for byte; a file of
-    that name in the folder is read first; a bare name that is neither says which networks ship."""
-    from astrocpg.loihi.toml_io import NETWORKS_DIR, NetworkError, shipped_networks
+    snippet from an installed wheel): by name it is its file's network; a file of that name in
+    the folder is read first; a bare name that is neither says which networks ship."""
+    from astrocpg.loihi.toml_io import NetworkError, shipped_networks
 
-    assert (NETWORKS_DIR / "gated_integrator.toml").read_bytes() == EXAMPLE.read_bytes()
     assert shipped_networks() == ["gated_integrator"]
     monkeypatch.chdir(tmp_path)
     assert network_to_dict(load_network("gated_integrator")) == network_to_dict(load_network(EXAMPLE))

@@ -101,7 +101,7 @@ def test_the_wheel_holds_every_file_of_the_package(built):
             "astrocpg/robot/hexapod.xml",
             "astrocpg/robot/hexapod.urdf", "astrocpg/ros/hexapod.rviz"} <= data
     root = built["sdist_root"]
-    assert (root / "examples" / "gated_integrator.toml").is_file() and (root / "README.md").is_file()
+    assert (root / "examples" / "custom_network.py").is_file() and (root / "README.md").is_file()
 
 
 def test_the_installed_package_is_the_one_running(built):
@@ -117,14 +117,13 @@ def test_the_installed_package_is_the_one_running(built):
 def test_the_commands_run_from_an_empty_folder(built):
     """burst, gait (the command the issue found broken), walk, approach and emulate of the
     shipped example, short runs, each writing its summary under the empty folder."""
-    example = built["sdist_root"] / "examples" / "gated_integrator.toml"
     runs = {
         "burst": ["burst", "--out", "burst"],
         "gait": ["gait", "--rate", "40", "--duration", "2", "--out", "gait"],
         "walk": ["walk", "--duration", "2", "--no-progress", "--out", "walk"],
         "approach": ["approach", "--target", "0.3,0.1", "--target", "-0.3,0.8", "--duration", "2", "--no-progress",
                      "--out", "approach"],
-        "emulate": ["emulate", str(example), "--steps", "60", "--probe", "integ.v", "--probe", "soma.spikes",
+        "emulate": ["emulate", "gated_integrator", "--steps", "60", "--probe", "integ.v", "--probe", "soma.spikes",
                     "--out", "emulate"],
     }
     for name, argv in runs.items():

@@ -78,22 +78,6 @@ def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, ski
 
     t0 = time.perf_counter()
     dur = float(case.get("duration_s", duration_s))
-    if case.get("obstacle"):
-        from astrocpg.experiments.approach import approach
-
-        from astrocpg.cpg.senses import SensesConfig, steered
-
-        on = senses != "off"
-        # approach steers by the bearing and leaves the heading hold out (a list naming it is refused)
-        r = approach([case["target"]], duration_s=dur, seed=seed, senses=steered(SensesConfig.parse(senses)),
-                     obstacles=[case["obstacle"]], danger=on)
-        s = r.summary
-        t = s["targets"][0]
-        return {"case": case["name"], "senses": label or senses, "seed": seed, "reached": bool(t["reached"]),
-                "time_to_reach_s": t["time_to_reach_s"], "clearance_m": s["closest_obstacle_clearance_m"],
-                "touched_ticks": s["obstacle_touched_ticks"], "fell": bool(s["fell"]), "x_m": 0.0, "speed": 0.0,
-                "roll": 0.0, "yaw": 0.0, "min_feet": 3, "motor": 0, "stall": False,
-                "wall_s": time.perf_counter() - t0}
     kw: dict[str, Any] = {"seed": seed, "terrain": case.get("terrain", "flat"), "senses": senses}
     if walked:
         from astrocpg.cpg.params import load_params
@@ -106,6 +90,22 @@ def one_run(case: dict[str, Any], senses: str, seed: int, duration_s: float, ski
         own = kw.get("params")
         base = with_senses_of(senses_of, own) if senses_of else (own or default_params())
         kw["params"] = with_senses(base, {f"senses.{k}": v for k, v in (senses_set or {}).items()})
+    if case.get("obstacle"):
+        from astrocpg.experiments.approach import approach
+
+        from astrocpg.cpg.senses import SensesConfig, steered
+
+        on = senses != "off"
+        # approach steers by the bearing and leaves the heading hold out (a list naming it is refused)
+        r = approach([case["target"]], duration_s=dur, seed=seed, senses=steered(SensesConfig.parse(senses)),
+                     obstacles=[case["obstacle"]], danger=on, params=kw.get("params"))
+        s = r.summary
+        t = s["targets"][0]
+        return {"case": case["name"], "senses": label or senses, "seed": seed, "reached": bool(t["reached"]),
+                "time_to_reach_s": t["time_to_reach_s"], "clearance_m": s["closest_obstacle_clearance_m"],
+                "touched_ticks": s["obstacle_touched_ticks"], "fell": bool(s["fell"]), "x_m": 0.0, "speed": 0.0,
+                "roll": 0.0, "yaw": 0.0, "min_feet": 3, "motor": 0, "stall": False,
+                "wall_s": time.perf_counter() - t0}
     if case.get("fault"):
         kw["faults"] = FaultSchedule([case["fault"]])
     if case.get("gait"):

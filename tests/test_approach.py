@@ -203,7 +203,12 @@ def test_no_target_says_targets_are_a_list() -> None:
      (["--target", "1,0", "--gait", "gallop"], "--gait = 'gallop' is not one of tripod, tetrapod, wave, auto"),
      (["--target", "1,0", "--seed", "-3"], "--seed = -3"),
      (["--target", "1,0", "--senses", "elevator,heading"], "names heading, which approach leaves out"),
-     (["--target", "0.5,0.1", "--obstacle", "0.5,0,0.15"], "--target = '0.5,0.1' is inside the obstacle at 0.5,0")],
+     (["--target", "0.5,0.1", "--obstacle", "0.5,0,0.15"], "--target = '0.5,0.1' is inside the obstacle at 0.5,0"),
+     # an obstacle is bounded as a target is (a short walk, should one run)
+     (["--target", "1,0", "--obstacle", "30,0,0.1", "--duration", "0.1"],
+      "--obstacle = '30,0,0.1' is more than 20 m from the start"),
+     (["--target", "1,0", "--obstacle", "0,4.8,0.1", "--terrain", "rough:10", "--duration", "0.1"],
+      "--obstacle = '0,4.8,0.1' is off the rough:10 terrain (x -3.5..11.5, y -4.5..4.5 m)")],
 )
 def test_bad_input_is_one_line_and_writes_nothing(args: list[str], message: str, tmp_path: Path,
                                                   capsys: pytest.CaptureFixture[str]) -> None:

@@ -134,6 +134,30 @@ def test_spec_errors_import_no_heavy_module(argv):
     assert "error:" in err and heavy == [], (argv, heavy, err)
 
 
+#: (argv, the start of the one line after "error: "): walk's and approach's checks of a flag, or of
+#: flags together, answered before numpy, numba or MuJoCo load (each the library's one rule).
+EARLY_ERRORS = [
+    (["walk", "--senses", "bogus"], "--senses = 'bogus' names no reflex 'bogus'"),
+    (["walk", "--obstacle", "1e9,0,0.1"], "--obstacle = '1e9,0,0.1' is more than 20 m from the start"),
+    (["walk", "--obstacle", "11.8,0,0.1", "--terrain", "rough:10"],
+     "--obstacle = '11.8,0,0.1' is off the rough:10 terrain"),
+    (["approach", "--target", "1,0", "--obstacle", "1,0,0", "--out", "x"], "--obstacle = '1,0,0' needs a radius"),
+    (["walk", "--fault", "500:silence:LF", "--duration", "1"], "--fault = '500:silence:LF' starts at 500 s"),
+    (["walk", "--live-port", "9000"], "--live-port = 9000 sets the live view's address"),
+    (["walk", "--live", "--live-host", "bogus"], "--live-host = 'bogus' is not an IP address"),
+    (["walk", "--live", "--live-port", "70000"], "--live-port = 70000 must be a port number"),
+    (["walk", "--bag", "run.txt"], "--bag = 'run.txt' has the extension '.txt'"),
+]
+
+
+@pytest.mark.parametrize("argv, line", EARLY_ERRORS, ids=[" ".join(a) for a, _ in EARLY_ERRORS])
+def test_walk_and_approach_refuse_before_the_heavy_imports(argv, line):
+    heavy, err = heavy_after(*argv)
+    lines = [x for x in err.splitlines() if not x.startswith("HEAVY=")]
+    assert len(lines) == 1 and lines[0].startswith(f"astrocpg {argv[0]}: error: {line}"), err
+    assert heavy == [], (argv, heavy)
+
+
 #: (argv, the one line's flag and value): the studies' and tune's own checks, answered before
 #: numpy, Optuna, Dask or the simulators are imported (astrocpg.experiments.grid, the tune's
 #: checks first), and reproduce's and ros rtf's.

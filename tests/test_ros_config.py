@@ -64,6 +64,47 @@ def test_a_bad_field_is_one_line_naming_it_and_its_value(cls, values, field, sho
     assert e.value.param == field and msg.startswith(f"{field} = {shown} ") and "\n" not in msg, msg
 
 
+#: The naming rule every bag option shares (docs/ros.md, "Bag names"): (name, ros launch's
+#: --format, the format ros launch --record writes, what walk --bag and ros2 launch --record do),
+#: None where the name is refused.
+BAG_NAMES = [
+    ("run.mcap", None, "ros2", "ros2"), ("run.bag", None, "ros1", None), ("run", None, None, "ros2"),
+    ("run.txt", None, None, None), ("run.MCAP", None, None, None), ("d.v1/run.mcap", None, "ros2", "ros2"),
+    ("run.mcap", "ros2", "ros2", "ros2"), ("run.bag", "ros1", "ros1", None), ("run", "ros2", "ros2", "ros2"),
+    ("run.txt", "ros2", None, None), ("run.mcap", "ros1", None, "ros2"), ("run.bag", "ros2", None, None),
+    ("run", "ros1", None, "ros2"),  # rosbag record would write run.bag: a ROS 1 bag is named .bag
+]
+
+
+@pytest.mark.parametrize("name, fmt, ros1_launch, ros2_only", BAG_NAMES,
+                         ids=[f"{n}-{f}" for n, f, _, _ in BAG_NAMES])
+def test_every_bag_option_names_its_bag_by_one_rule(name, fmt, ros1_launch, ros2_only):
+    """walk --bag and ros2 launch --record (ROS 2 bags only) agree on every name, and with ros
+    launch --record: .mcap a ROS 2 bag, .bag a ROS 1 bag, no extension a ROS 2 bag where the
+    format is known, any other extension refused; each refusal one line naming the flag."""
+    from astrocpg.cli import build_parser
+    from astrocpg.commandline import RefusedArgument
+
+    if ros1_launch is None:
+        with pytest.raises(AstrocpgError) as e:
+            Ros1Launch(record=name, record_format=fmt)
+        assert e.value.param == "record" and str(e.value).startswith(f"record = {name!r} "), str(e.value)
+    else:
+        assert Ros1Launch(record=name, record_format=fmt).bag_format() == ros1_launch
+    if fmt is not None:
+        return  # walk and ros2 launch have no --format
+    walk = build_parser()
+    if ros2_only is None:
+        with pytest.raises(AstrocpgError) as e:
+            Ros2Launch(record=name)
+        assert e.value.param == "record" and str(e.value).startswith(f"record = {name!r} ")
+        with pytest.raises(RefusedArgument) as r:
+            walk.parse_args(["walk", "--bag", name])
+        assert r.value.error.param == "bag" and r.value.error.value == name
+    else:
+        assert Ros2Launch(record=name).record == name and walk.parse_args(["walk", "--bag", name]).bag == name
+
+
 def test_a_config_is_frozen_and_a_changed_copy_is_checked_again():
     c = Ros1Launch(mode="lockstep", duration_s=4, max_speed=1)
     assert (c.duration_s, c.max_speed) == (4.0, 1.0) and isinstance(c.duration_s, float)  # normalised once

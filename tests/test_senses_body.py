@@ -92,8 +92,29 @@ def test_obstacles_on_a_height_field_stand_on_it() -> None:
 @pytest.mark.parametrize("text, reason", [
     ("1,2", "X,Y,R"), ("a,b,c", "X,Y,R"), ("1,0,0", "radius"), ("1,0,-1", "radius"),
     ("0.1,0,0.1", "start"), ("nan,0,0.1", "X,Y,R"),
+    ("1e9,0,0.1", "more than 20 m from the start"), ("0,-20.5,1", "more than 20 m"),  # as a target is
+    ("1,0,inf", "X,Y,R"), ("3,0,2.5", "radius"),
 ])
 def test_bad_obstacles_are_refused(text: str, reason: str) -> None:
     with pytest.raises(AstrocpgError, match=reason) as e:
         parse_obstacles([text])
-    assert e.value.param == "obstacle"
+    assert e.value.param == "obstacle" and e.value.value == text
+
+
+def test_an_obstacle_off_the_terrain_is_refused_wherever_one_is_given() -> None:
+    """A height field ends (x -4..12, y -5..5 m): an obstacle's centre keeps the margin an
+    approach target keeps, in parse_obstacles, the Hexapod and run_walk alike; the plane has no edge."""
+    from astrocpg.cpg.schedule import RateSchedule
+    from astrocpg.loop import run_walk
+
+    assert parse_obstacles(["11.8,0,0.1"], "flat") == (Obstacle(11.8, 0.0, 0.1),)
+    assert parse_obstacles(["11.4,4.4,0.1"], "steps:30") == (Obstacle(11.4, 4.4, 0.1),)
+    off = "off the steps:30 terrain (x -3.5..11.5, y -4.5..4.5 m)"
+    for make in (lambda: parse_obstacles(["11.8,0,0.1"], "steps:30"),
+                 lambda: Hexapod(terrain="steps:30", obstacles=["11.8,0,0.1"]),
+                 lambda: run_walk(RateSchedule.constant(30.0), 0.1, terrain="steps:30", obstacles=["11.8,0,0.1"])):
+        with pytest.raises(AstrocpgError) as e:
+            make()
+        assert e.value.param == "obstacle" and str(e.value) == f"obstacle = '11.8,0,0.1' is {off}"
+    with pytest.raises(AstrocpgError, match="is more than 20 m from the start"):
+        run_walk(RateSchedule.constant(30.0), 0.1, obstacles=[(1e9, 0.0, 0.1)])

@@ -1,4 +1,4 @@
-"""One check per kind of user value: rates, durations, seeds, step counts.
+"""One check per kind of user value: rates, durations, seeds, step counts, places in the world.
 
 Each returns the value normalised or raises `AstrocpgError` naming the parameter
 (library name) and the value; the CLI maps the name to its flag. A leaf module
@@ -33,6 +33,9 @@ MAX_WORKERS = 64
 #: A tune's walks per rate, terrain and gait in a trial; trials asked at a time; NSGA-II's
 #: population (it breeds from pairs, so at least 2).
 MAX_TUNE_SEEDS, MAX_BATCH, MIN_POPULATION, MAX_POPULATION = 1000, 1024, 2, 100_000
+#: The farthest from the robot's start (the origin) a place in the world may be: an approach
+#: target, an obstacle's centre (m). The robot walks about 9 cm/s: 20 m is minutes of walking.
+MAX_PLACE_M = 20.0
 
 
 def check_rate(rate_hz: object, param: str = "rate_hz", who: str | None = None) -> float:
@@ -79,6 +82,17 @@ def check_count(n: object, param: str, lo: int = 1, hi: int | None = None, who: 
         rng = f"{lo}..{hi}" if hi is not None else f">= {lo}"
         raise AstrocpgError(param=param, value=n, reason=f"must be an integer {rng}", who=who)
     return int(n)
+
+
+def check_place(x: float, y: float, param: str, value: object, who: str | None = None) -> tuple[float, float]:
+    """A place in the world, (x, y) in m: finite and at most `MAX_PLACE_M` from the start. The one
+    rule of targets and obstacles (``value``: what the user wrote, named in the refusal); on a
+    height field the terrain also bounds them (`astrocpg.robot.terrain.Terrain.check_covers`)."""
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise AstrocpgError(param=param, value=value, reason="must be finite", who=who)
+    if math.hypot(x, y) > MAX_PLACE_M:
+        raise AstrocpgError(param=param, value=value, reason=f"is more than {MAX_PLACE_M:g} m from the start", who=who)
+    return x, y
 
 
 def check_flag(value: object, param: str, who: str | None = None) -> bool:

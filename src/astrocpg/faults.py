@@ -159,10 +159,8 @@ class FaultSchedule:
         return len(self.faults)
 
     def check_run(self, duration_s: float) -> None:
-        """Every fault must start inside the run."""
-        for f in self.faults:
-            if f.time_s >= duration_s:
-                raise _err(str(f), f"starts at {f.time_s:g} s, at or after the end of the {duration_s:g} s walk")
+        """Every fault must start inside the run (`check_fault_times`)."""
+        check_fault_times(self.faults, duration_s)
 
     def check_network(self, names: Sequence[str], spiking: Sequence[str]) -> None:
         """Every ``silence`` names a spiking compartment of the network."""
@@ -248,6 +246,21 @@ class FaultSchedule:
 
     def as_list(self) -> list[dict[str, Any]]:
         return [f.as_dict() for f in self.faults]
+
+
+def check_fault_times(faults: Sequence[Fault | str] | None, duration_s: float) -> None:
+    """Every fault starts inside the run of ``duration_s`` seconds: the one rule of
+    `FaultSchedule.check_run`, which walk's ``--fault`` with its ``--duration`` also applies
+    while the command starts, before numpy or the simulators load (no arrays are made)."""
+    for spec in faults or ():
+        f = spec if isinstance(spec, Fault) else parse_fault(spec)
+        if f.time_s >= duration_s:
+            raise _err(str(f), f"starts at {f.time_s:g} s, at or after the end of the {duration_s:g} s walk")
+
+
+def check_walk_faults(fault: Sequence[str] | None = None, duration: float = 0.0) -> None:
+    """walk's ``--fault`` (repeated) against its ``--duration``, before its modules load."""
+    check_fault_times(fault, duration)
 
 
 def as_fault_schedule(faults: object) -> FaultSchedule:

@@ -30,13 +30,17 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Iterable, Protocol, Sequence
-
-import numpy as np
+from typing import TYPE_CHECKING, Iterable, Protocol, Sequence
 
 from ..anatomy import JOINTS, LEGS
 from ..errors import AstrocpgError
+from ..lazy import lazy_module
 from .params import CpgParams, SensesParams, load_params
+
+if TYPE_CHECKING:
+    import numpy as np
+else:  # loaded on first use: parsing a senses spec needs none (the CLI checks --senses while parsing)
+    np = lazy_module("numpy")
 
 #: The reflexes, each a circuit in the network (cpg/reflexes.py).
 REFLEXES: tuple[str, ...] = ("elevator", "load", "posture", "heading")

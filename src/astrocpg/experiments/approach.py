@@ -28,7 +28,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ..anatomy import LEGS
-from ..checks import check_duration, check_flag, check_seed
+from ..checks import MAX_PLACE_M, check_duration, check_flag, check_place, check_seed
 from ..cpg.gaits import GaitController, gaits_params
 from ..cpg.params import TICK_S, CpgParams
 from ..cpg.sensing import TargetSensor, sensing_params
@@ -37,10 +37,10 @@ from ..errors import AstrocpgError
 from ..cpg.senses import DangerSensor, SensesConfig, parse_steered, senses_params, steered
 from ..loop import ClosedLoop, TargetInput, WalkLog, WalkRecorder, walk_log
 from ..loop.senses import DangerInput, SenseInput
-from ..robot.physics import Obstacle, parse_obstacles
+from ..robot.obstacles import Obstacle, parse_obstacles
 from ..measures import cost_of_transport, path_length
 from ..robot import Hexapod
-from ..robot.terrain import Terrain
+from ..robot.terrain import EDGE_MARGIN_M, Terrain  # noqa: F401  (EDGE_MARGIN_M: its old home was here)
 from ..robot.offscreen import check_offscreen
 from ..robot.render import replay_video
 from .outdir import pyplot, save_figure
@@ -48,10 +48,10 @@ from .results import ExperimentResult, resolve_params
 
 DEFAULT_RADIUS_M = APPROACH_RADIUS_M
 DEFAULT_DURATION_S = APPROACH_DURATION_S
-#: Targets further than this from the origin are refused (the robot walks ~9 cm/s).
-MAX_TARGET_M = 20.0
-#: Margin kept between a target and the edge of a height field (m).
-EDGE_MARGIN_M = 0.5
+#: Targets further than this from the origin are refused (the bound of every place in the
+#: world, obstacles' too: `astrocpg.checks.MAX_PLACE_M`); on a height field a target keeps
+#: `EDGE_MARGIN_M` from its edge (`Terrain.check_covers`).
+MAX_TARGET_M = MAX_PLACE_M
 
 
 def parse_target(text: str | Sequence[float]) -> tuple[float, float]:
@@ -69,11 +69,7 @@ def parse_target(text: str | Sequence[float]) -> tuple[float, float]:
             x, y = (float(v) for v in text)
         except (TypeError, ValueError):
             raise AstrocpgError(param="target", value=text, reason="must be a pair (x, y) in metres") from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise AstrocpgError(param="target", value=text, reason="must be finite")
-    if math.hypot(x, y) > MAX_TARGET_M:
-        raise AstrocpgError(param="target", value=text, reason=f"is more than {MAX_TARGET_M:g} m from the start")
-    return x, y
+    return check_place(x, y, "target", text)
 
 
 @dataclass(kw_only=True)
@@ -124,7 +120,8 @@ def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFA
     (``danger=False``: the obstacles stand there unseen, for a comparison).
     """
     sense_cfg = parse_steered(senses)  # a list that names the heading hold is refused (steered)
-    obs = parse_obstacles(obstacles)
+    ground = Terrain.parse(terrain)
+    obs = parse_obstacles(obstacles, ground)  # each on the ground, bounded as the targets are
     # one target alone, as an obstacle may be: "1,0" or (1.0, 0.0) is [that target]
     if isinstance(targets, str) or (isinstance(targets, (list, tuple)) and len(targets) == 2
                                     and all(isinstance(v, Real) and not isinstance(v, bool) for v in targets)):
@@ -139,7 +136,6 @@ def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFA
                 raise AstrocpgError(param="target", value=t if isinstance(t, str) else f"{x:g},{y:g}",
                                     reason=f"is inside the obstacle at {o.x:g},{o.y:g} (radius {o.r:g} m): "
                                            "the robot cannot reach it")
-    ground = Terrain.parse(terrain)
     duration_s = check_duration(duration_s, min_s=TICK_S, who="approach")
     seed = check_seed(seed)
     video = check_flag(video, "video", who="approach")
@@ -161,15 +157,8 @@ def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFA
         raise AstrocpgError(param="radius_m", value=radius_m,
                             reason=f"is inside the sensor's stop distance sensing.stop_m = {sensor.params.stop_m:g} m: "
                                    "the robot stops before it")
-    hf = ground.heightfield(seed)
-    if hf is not None:
-        for t, (x, y) in zip(targets, tg):
-            if not (hf.x0 + EDGE_MARGIN_M <= x <= hf.x1 - EDGE_MARGIN_M
-                    and hf.y0 + EDGE_MARGIN_M <= y <= hf.y1 - EDGE_MARGIN_M):
-                raise AstrocpgError(param="target", value=t if isinstance(t, str) else f"{x:g},{y:g}",
-                                    reason=f"is off the {ground} terrain (x {hf.x0 + EDGE_MARGIN_M:g}.."
-                                           f"{hf.x1 - EDGE_MARGIN_M:g}, y {hf.y0 + EDGE_MARGIN_M:g}.."
-                                           f"{hf.y1 - EDGE_MARGIN_M:g} m)")
+    for t, (x, y) in zip(targets, tg):  # on a height field: inside its edge, as every obstacle
+        ground.check_covers(x, y, "target", t if isinstance(t, str) else f"{x:g},{y:g}")
     bar: Any = None
     on_tick: Callable[[int], Any] | None = None
     if progress:

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..checks import (MAX_BATCH, MAX_POPULATION, MAX_TRIALS, MAX_TUNE_SEEDS, MAX_WORKERS, MIN_DURATION_S,
-                      MIN_POPULATION)
+from ..checks import (MAX_BATCH, MAX_PLACE_M, MAX_POPULATION, MAX_TRIALS, MAX_TUNE_SEEDS, MAX_WORKERS,
+                      MIN_DURATION_S, MIN_POPULATION)
 from ..commandline import count, duration, lazy, rate, seconds, seed, validated
 from ..defaults import (
     APPROACH_DURATION_S, APPROACH_RADIUS_M, BURST_MAX_DURATION_S, FIG3_DURATION_S, FIG5_DURATION_S, FIG5_SCHEDULE,
@@ -48,6 +48,9 @@ SENSES_AXIS = validated("astrocpg.experiments.grid:parse_senses")
 SENSES_ONE = validated("astrocpg.cpg.senses:SensesConfig.parse")
 STEERED_SENSES = validated("astrocpg.cpg.senses:parse_steered")
 SWEPT_PARAM = validated("astrocpg.experiments.grid:parse_swept_param", append=True)
+#: An obstacle "X,Y,R" (`astrocpg.robot.obstacles`, pure Python); walk's ROS 2 bag's name.
+OBSTACLE = validated("astrocpg.robot.obstacles:Obstacle.parse", append=True)
+BAG = validated("astrocpg.experiments.commands:walk_bag")
 #: At most one place for the trials (checked before the command's module is imported).
 PLACEMENT = ("astrocpg.experiments.grid:check_placement", ("processes", "workers", "scheduler"))
 SWEPT_VALUES = ("astrocpg.experiments.grid:check_sweep_params", ("param", "params"))
@@ -58,6 +61,11 @@ VIDEO = ("astrocpg.robot.offscreen:check_video", ("video",))
 #: ``MUJOCO_GL`` names a backend MuJoCo takes, for the commands whose main process may not
 #: import MuJoCo before its output folder is made (their walks run in trial processes).
 GL = ("astrocpg.robot.offscreen:check_gl_backend", ())
+#: Rules that join flags, checked before the walk's modules load (numpy, numba, MuJoCo): the
+#: obstacles on the terrain (and at most so many), the faults inside the run, the live view's address.
+OBSTACLES = ("astrocpg.robot.obstacles:check_obstacles", ("obstacle", "terrain"))
+FAULT_TIMES = ("astrocpg.faults:check_walk_faults", ("fault", "duration"))
+LIVE = ("astrocpg.ros2.config:live_options", ("live", "live_host", "live_port"))
 
 
 def emulate(sub: Subparsers) -> None:
@@ -120,8 +128,10 @@ def walk(sub: Subparsers) -> None:
     p.add_argument("--terrain", default="flat", action=TERRAIN, help=TERRAIN_HELP)
     p.add_argument("--out", default="results/walk", help="output folder")
     p.add_argument("--video", action="store_true", help="also render video.mp4 offscreen")
-    p.add_argument("--bag", metavar="FILE.mcap",
-                   help="also write a ROS 2 bag (rosbag2 directory, MCAP storage), under --out unless absolute")
+    p.add_argument("--bag", metavar="FILE.mcap", action=BAG,
+                   help="also write a ROS 2 bag: the rosbag2 directory FILE/ (MCAP storage), under --out unless "
+                        "absolute; a name without an extension is that directory; any other extension is refused "
+                        f"(bag names: {doc('ros')})")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--fault", action=FAULT, metavar="T:KIND:TARGET[:VALUE]",
                    help=f"inject a fault (repeatable): silence, stuck, limp, dropout, noise; {doc('reliability')}")
@@ -130,10 +140,19 @@ def walk(sub: Subparsers) -> None:
     p.add_argument("--live-host", default=None, metavar="IP",
                    help="the live view's address, with --live (default: 127.0.0.1, loopback)")
     p.add_argument("--live-port", type=int, default=None, help="the live view's port, with --live (default: 8765)")
-    p.add_argument("--senses", default="off", help=SENSES_HELP)
-    p.add_argument("--obstacle", action="append", metavar="X,Y,R",
-                   help="a cylinder standing in the world at (X, Y) with radius R, in m (repeatable)")
-    p.set_defaults(func=lazy("astrocpg.experiments.walk:_main", checks=[VIDEO]))
+    p.add_argument("--senses", default="off", action=SENSES_ONE, help=SENSES_HELP)
+    p.add_argument("--obstacle", action=OBSTACLE, metavar="X,Y,R",
+                   help="a cylinder standing in the world at (X, Y) with radius R, in m (repeatable); within "
+                        f"{MAX_PLACE_M:g} m of the start and on the terrain, as approach's targets")
+    p.set_defaults(func=lazy("astrocpg.experiments.walk:_main", checks=[OBSTACLES, FAULT_TIMES, LIVE, VIDEO]))
+
+
+def walk_bag(name: object) -> None:
+    """walk's ``--bag``, checked while parsing: a ROS 2 bag's name under the one naming rule of
+    every bag option (`astrocpg.ros.config.bag_format`, light)."""
+    from ..ros.config import bag_format
+
+    bag_format(name, "bag", writes=("ros2",), who="walk")
 
 
 def network_file(path: object) -> None:
@@ -238,10 +257,11 @@ def approach(sub: Subparsers) -> None:
     p.add_argument("--video", action="store_true", help="also render video.mp4 offscreen")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--senses", default="off", action=STEERED_SENSES, help=APPROACH_SENSES_HELP)
-    p.add_argument("--obstacle", action="append", metavar="X,Y,R",
+    p.add_argument("--obstacle", action=OBSTACLE, metavar="X,Y,R",
                    help="a cylinder at (X, Y) with radius R in m (repeatable); the danger loop drives the robot "
-                        "away from it while the target draws it on")
-    p.set_defaults(func=lazy("astrocpg.experiments.approach:_main", checks=[VIDEO]))
+                        "away from it while the target draws it on; within "
+                        f"{MAX_PLACE_M:g} m of the start and on the terrain, as the targets")
+    p.set_defaults(func=lazy("astrocpg.experiments.approach:_main", checks=[OBSTACLES, VIDEO]))
 
 
 def faults(sub: Subparsers) -> None:

@@ -23,7 +23,7 @@ from ..cpg.params import CpgParams
 from ..cpg.reflex_figures import network_size
 from ..cpg.schedule import FIG5_DURATION_S, FIG5_SCHEDULE, RateSchedule
 from ..cpg.senses import SensesConfig
-from ..robot.physics import parse_obstacles
+from ..robot.obstacles import parse_obstacles
 from ..extras import require_extra
 from ..faults import Fault, FaultSchedule, as_fault_schedule
 from ..loihi.energy import walk_energy
@@ -147,7 +147,7 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
     (docs/senses.md). ``obstacles``: ``"X,Y,R"`` cylinders standing in the world.
     """
     sense_cfg = SensesConfig.parse(senses)
-    obs = parse_obstacles(obstacles)
+    obs = parse_obstacles(obstacles, terrain)  # each on the ground (a height field ends)
     if commands is not None and schedule is not FIG5_SCHEDULE and schedule != FIG5_SCHEDULE:
         from ..errors import AstrocpgError
 
@@ -163,14 +163,9 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
     fs = as_fault_schedule(faults)
     ground = Terrain.parse(terrain)
     if bag is not None:
-        from ..errors import AstrocpgError
+        from ..ros.config import bag_format
 
-        if not isinstance(bag, (str, Path)) or str(bag).strip() == "":
-            raise AstrocpgError(param="bag", value=bag, who="walk", reason="must be a file name such as run.mcap")
-        if Path(bag).suffix == ".bag":  # in ros launch, FILE.bag is a ROS 1 bag: no second meaning here
-            raise AstrocpgError(param="bag", value=str(bag), who="walk",
-                                reason="names a ROS 1 bag, and walk writes ROS 2 bags (MCAP): name it NAME.mcap "
-                                       "(a ROS 1 bag: astrocpg ros launch --record FILE.bag)")
+        bag_format(bag, "bag", writes=("ros2",), who="walk")  # the naming rule of every bag option
         require_extra("rosbags", "ros", "writing a ROS 2 bag", param="bag")
     duration_s = check_duration(duration_s, min_s=TICK_S, who="walk")
     seed = check_seed(seed)
@@ -332,13 +327,10 @@ def _main(a: argparse.Namespace) -> int:
         require_extra("rosbags", "ros", "writing a ROS 2 bag", param="bag")
         # a bag under --out is the command's own file: an earlier run's is replaced, as its other files are
         check_bag2_path(bag_path(a.bag, a.out), overwrite=not Path(a.bag).is_absolute())
-    from ..ros2.config import LIVE_HOST, LIVE_PORT, check_live_flags
-    from ..ros2.live import check_live_address
+    from ..ros2.config import live_options
 
-    check_live_flags(a)  # --live-host and --live-port need --live
-    a.live_host = LIVE_HOST if a.live_host is None else a.live_host
-    a.live_port = LIVE_PORT if a.live_port is None else a.live_port
-    check_live_address(a.live_host, a.live_port)
+    # --live-host and --live-port need --live; the address (also checked before this module loaded)
+    a.live_host, a.live_port = live_options(a.live, a.live_host, a.live_port)
     live = None
     if a.live:  # the run over the Foxglove WebSocket protocol, paced to real time (docs/ros2.md)
         from ..ros2.live import start_walk_view

@@ -32,7 +32,7 @@ from .inputs import CommandInput, FaultInput, RateInput, TargetInput
 from .record import WalkLog, WalkRecorder
 from .senses import SenseInput
 from ..cpg.senses import SensesConfig
-from ..robot.physics import Obstacle
+from ..robot.obstacles import Obstacle, parse_obstacles
 
 __all__ = [
     "TICK_S", "Body", "ClosedLoop", "CommandInput", "Controller", "FaultInput", "HeldTargets", "Input",
@@ -75,6 +75,7 @@ def run_walk(
     """
     sense_cfg = SensesConfig.parse(senses)
     ground = Terrain.parse(terrain)
+    obs = parse_obstacles(obstacles, ground)  # before the CPG is built: one line, at once
     duration_s = check_duration(duration_s, min_s=TICK_S, who="walk")
     seed = check_seed(seed)
     if schedule is not None and not isinstance(schedule, RateSchedule):
@@ -98,7 +99,7 @@ def run_walk(
         first.append(cmd_input)
     elif schedule is not None:
         first.append(RateInput(schedule))
-    hx = Hexapod(terrain=ground, terrain_seed=seed, obstacles=obstacles)
+    hx = Hexapod(terrain=ground, terrain_seed=seed, obstacles=obs)
     hx.reset()
     recorder = WalkRecorder(hx, n, len(ctl.motor_names))
     sense_input = SenseInput() if sense_cfg.on and controller is None else None

@@ -25,15 +25,16 @@ _HOME = {
     "MJCF_PATH": ".physics",
     "Measurement": ".physics",
     "BodySignals": ".physics",
-    "Obstacle": ".physics",
-    "parse_obstacles": ".physics",
+    "Obstacle": ".obstacles",
+    "parse_obstacles": ".obstacles",
     "VideoRecorder": ".render",
 }
 
 __all__ = sorted(_HOME)
 
 if TYPE_CHECKING:
-    from .physics import JOINT_NAMES, LEG_NAMES, MJCF_PATH, BodySignals, Hexapod, Measurement, Obstacle, parse_obstacles
+    from .obstacles import Obstacle, parse_obstacles
+    from .physics import JOINT_NAMES, LEG_NAMES, MJCF_PATH, BodySignals, Hexapod, Measurement
     from .render import VideoRecorder
 
 

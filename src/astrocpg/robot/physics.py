@@ -23,6 +23,7 @@ from ..anatomy import JOINTS, LEGS
 from ..checks import check_seed
 from ..errors import AstrocpgError
 from .imu import imu_signals, quat_to_rpy as _quat_to_rpy
+from .obstacles import MAX_OBSTACLE_RADIUS_M, MAX_OBSTACLES, Obstacle, parse_obstacles  # noqa: F401  (their old home)
 from .terrain import HeightField, Terrain
 
 MJCF_PATH: Path = Path(__file__).with_name("hexapod.xml")
@@ -50,60 +51,6 @@ FAULT_KINDS: tuple[str, ...] = ("stuck", "limp")
 HFIELD_BASE_M: float = 0.05
 #: Height of an obstacle's cylinder (m): well above the torso, so it cannot be stepped over.
 OBSTACLE_HEIGHT_M: float = 0.20
-#: Most obstacles a world takes, and the largest radius (m).
-MAX_OBSTACLES: int = 16
-MAX_OBSTACLE_RADIUS_M: float = 2.0
-
-
-@dataclass(frozen=True)
-class Obstacle:
-    """A vertical cylinder standing on the ground at (x, y) with radius r (m)."""
-
-    x: float
-    y: float
-    r: float
-
-    @classmethod
-    def parse(cls, text: "str | Obstacle | Sequence[float]") -> "Obstacle":
-        """``"X,Y,R"`` (metres) or an (x, y, r) triple; AstrocpgError naming the value otherwise."""
-        if isinstance(text, Obstacle):
-            return text
-        if isinstance(text, str):
-            parts = text.split(",")
-            try:
-                vals = [float(p) for p in parts]
-            except ValueError:
-                vals = []
-        else:
-            try:
-                vals = [float(v) for v in text]
-            except (TypeError, ValueError):
-                vals = []
-        if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
-            raise AstrocpgError(param="obstacle", value=text, reason="must be X,Y,R: three finite numbers in m")
-        x, y, r = vals
-        if not 0.0 < r <= MAX_OBSTACLE_RADIUS_M:
-            raise AstrocpgError(param="obstacle", value=text,
-                                reason=f"needs a radius R in 0 < R <= {MAX_OBSTACLE_RADIUS_M:g} m")
-        if math.hypot(x, y) <= r + 0.15:
-            raise AstrocpgError(param="obstacle", value=text,
-                                reason="stands on the robot's start (its edge must be > 0.15 m from the origin)")
-        return cls(x, y, r)
-
-    def __str__(self) -> str:
-        return f"{self.x:g},{self.y:g},{self.r:g}"
-
-
-def parse_obstacles(items: "Sequence[str | Obstacle | Sequence[float]] | None") -> tuple[Obstacle, ...]:
-    """Every obstacle checked (``None``: none)."""
-    if items is None:
-        return ()
-    if isinstance(items, (str, Obstacle)):
-        items = [items]
-    out = tuple(Obstacle.parse(o) for o in items)
-    if len(out) > MAX_OBSTACLES:
-        raise AstrocpgError(param="obstacle", value=len(out), reason=f"at most {MAX_OBSTACLES} obstacles")
-    return out
 
 
 @dataclass(frozen=True)
@@ -179,7 +126,7 @@ class Hexapod:
     ) -> None:
         terrain_seed = check_seed(terrain_seed, param="terrain_seed")
         self._terrain = Terrain.parse(terrain)
-        self._obstacles = parse_obstacles(obstacles)
+        self._obstacles = parse_obstacles(obstacles, self._terrain)  # each on this ground
         self._field: HeightField | None = self._terrain.heightfield(terrain_seed)
         if self._field is None and not self._obstacles:
             self._model = mujoco.MjModel.from_xml_path(str(mjcf_path))

@@ -61,6 +61,9 @@ MAX_SPACING_MM: float = 1000.0
 #: Staircase: where the first riser stands and the tread length (m).
 FIRST_RISER_X_M: float = 0.25
 TREAD_M: float = 0.30
+#: Margin kept between a place the walk uses (an approach target, an obstacle's centre) and a
+#: height field's edge (m).
+EDGE_MARGIN_M: float = 0.5
 
 _FORMS = "flat, rough:H_MM[:L_MM], slope:DEG, bank:DEG or steps:H_MM"
 
@@ -203,6 +206,19 @@ class Terrain:
     def is_flat(self) -> bool:
         """True for the plane floor (``flat``), False for every height field."""
         return self.kind == "flat"
+
+    def check_covers(self, x: float, y: float, param: str, value: object) -> None:
+        """A place the walk uses (an approach target, an obstacle's centre) is on this ground:
+        on a height field, at least `EDGE_MARGIN_M` inside its edge (beyond it there is no
+        ground); the plane has no edge. AstrocpgError naming ``param`` and ``value`` otherwise.
+        Light: the field's extent is `X_RANGE_M` and `Y_RANGE_M`, nothing is built."""
+        if self.kind == "flat":
+            return
+        x0, x1 = X_RANGE_M[0] + EDGE_MARGIN_M, X_RANGE_M[1] - EDGE_MARGIN_M
+        y0, y1 = Y_RANGE_M[0] + EDGE_MARGIN_M, Y_RANGE_M[1] - EDGE_MARGIN_M
+        if not (x0 <= x <= x1 and y0 <= y <= y1):
+            raise AstrocpgError(param=param, value=value,
+                                reason=f"is off the {self} terrain (x {x0:g}..{x1:g}, y {y0:g}..{y1:g} m)")
 
     def heightfield(self, seed: int = 1) -> HeightField | None:
         """The ground as a height field (None for ``flat``); ``seed`` places rough bumps."""

@@ -78,9 +78,9 @@ def _check_common(args: argparse.Namespace) -> None:
 
         SensesConfig.parse(args.senses)
     if getattr(args, "obstacle", None):
-        from astrocpg.robot.physics import parse_obstacles
+        from astrocpg.robot.obstacles import parse_obstacles
 
-        parse_obstacles(args.obstacle)
+        parse_obstacles(args.obstacle, getattr(args, "terrain", None))
     if args.ros_command in ("cpg", "sim", "drive") and getattr(args, "schedule", None) is not None:
         from .protocol import RateSchedule
 
@@ -219,9 +219,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                            "<ns>/gait (std_msgs/String) or <ns>/input_rate")
     la.add_argument("--record", default=None, metavar="FILE",
                     help="record the run: FILE.bag a ROS 1 bag (rosbag record), FILE.mcap a ROS 2 bag "
-                         "(rosbag2 directory FILE/ with MCAP storage)")
+                         "(rosbag2 directory FILE/ with MCAP storage); any other extension is refused "
+                         f"(bag names: {doc('ros')})")
     la.add_argument("--format", default=None, choices=("ros1", "ros2"),
-                    help="the bag's format, whatever FILE's extension")
+                    help="the format of a --record FILE without an extension (ros2: the rosbag2 directory FILE/; "
+                         "a ROS 1 bag is always FILE.bag); an extension must agree with it")
     _isolation(la, ros_ip=False)
     add_terrain(la)
     la.add_argument("--rviz", action="store_true",

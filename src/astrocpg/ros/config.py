@@ -25,7 +25,7 @@ from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, Sequence, TypeVar, get_args
 
-from ..checks import MAX_DURATION_S
+from ..checks import MAX_DURATION_S, case_hint
 from ..defaults import ROS_NS
 from ..errors import AstrocpgError
 from .names import check_namespace
@@ -64,6 +64,50 @@ def check_factor(value: object, param: str) -> float:
     if isinstance(value, bool) or not math.isfinite(x) or x <= 0:
         raise AstrocpgError(param=param, value=value, reason="must be a positive, finite factor")
     return x
+
+
+#: A bag's format by its name's extension (`bag_format`).
+BAG_EXTENSIONS: dict[str, BagFormat] = {".bag": "ros1", ".mcap": "ros2"}
+
+
+def bag_format(name: object, param: str, fmt: str | None = None, writes: Sequence[str] = BAG_FORMATS,
+               who: str | None = None) -> BagFormat:
+    """The one naming rule of every bag option (walk's ``--bag``, ``ros launch --record``,
+    ``ros2 launch --record``): the bag's format, else AstrocpgError naming ``param`` and ``name``.
+
+    ``NAME.mcap`` is a ROS 2 bag, the rosbag2 directory ``NAME/`` (MCAP storage); ``NAME.bag`` a
+    ROS 1 bag file. A name without an extension is a ROS 2 bag directory of that very name
+    where the format is known: ``fmt="ros2"`` (``ros launch --format``) or a command that writes
+    ROS 2 bags only (``writes``); a ROS 1 bag always needs ``.bag`` (``rosbag record`` adds it
+    to any other name). Any other extension (``run.txt``) is refused, as is a name whose
+    extension ``fmt`` contradicts or a format the command does not write."""
+    if not isinstance(name, (str, os.PathLike)) or str(name).strip() == "":
+        raise AstrocpgError(param=param, value=name, who=who, reason="must be a bag's name such as run.mcap")
+    suffix = Path(name).suffix
+    by_name = BAG_EXTENSIONS.get(suffix)
+    if suffix and by_name is None:
+        names = " or ".join(f"NAME{e} (a {'ROS 1' if f == 'ros1' else 'ROS 2'} bag)"
+                            for e, f in BAG_EXTENSIONS.items() if f in writes)
+        raise AstrocpgError(param=param, value=str(name), who=who,
+                            reason=f"has the extension {suffix!r}, which no bag has: name it {names}"
+                                   + case_hint(suffix, BAG_EXTENSIONS))
+    got = by_name or fmt or (writes[0] if len(writes) == 1 else None)
+    if got is None:
+        raise AstrocpgError(param=param, value=str(name), who=who,
+                            reason="needs the extension .bag (ROS 1) or .mcap (ROS 2), or say --format ros1|ros2")
+    if fmt is not None and got != fmt:
+        raise AstrocpgError(param=param, value=str(name), who=who,
+                            reason=f"is a {'ROS 1' if got == 'ros1' else 'ROS 2'} bag's name, and --format says "
+                                   f"{fmt}: name it NAME{'.mcap' if fmt == 'ros2' else '.bag'}")
+    if got not in writes:
+        raise AstrocpgError(param=param, value=str(name), who=who,
+                            reason="names a ROS 1 bag, and this command writes ROS 2 bags (MCAP): name it NAME.mcap "
+                                   "(a ROS 1 bag: astrocpg ros launch --record FILE.bag)")
+    if got == "ros1" and suffix != ".bag":
+        raise AstrocpgError(param=param, value=str(name), who=who,
+                            reason="needs the extension .bag: a ROS 1 bag's name ends in .bag (rosbag record adds it "
+                                   "to any other name)")
+    return got  # type: ignore[return-value]
 
 
 def check_bag_file(path: str, param: str) -> Path:
@@ -153,10 +197,10 @@ class LaunchConfig:
         if isinstance(obs, str) or not all(isinstance(o, str) for o in obs):
             raise AstrocpgError(param="obstacles", value=self.obstacles, reason="must be a list of 'X,Y,R' texts")
         if obs:
-            from ..robot.physics import parse_obstacles
+            from ..robot.obstacles import parse_obstacles
 
             try:
-                parsed = parse_obstacles(list(obs))
+                parsed = parse_obstacles(list(obs), self.terrain)
             except AstrocpgError as e:  # named as the field (and its flag, --obstacle)
                 raise AstrocpgError(param="obstacles", value=e.value, reason=e.reason) from None
             obs = tuple(f"{o.x!r},{o.y!r},{o.r!r}" for o in parsed)
@@ -250,19 +294,12 @@ class Ros1Launch(LaunchConfig):
         return self.ros_ip or "127.0.0.1"
 
     def bag_format(self) -> BagFormat | None:
-        """The bag's format: ``record_format`` if given, else by the file's extension
-        (``.bag``: ROS 1, ``.mcap``: ROS 2); None without ``record``."""
+        """The bag's format: by the name's extension (``.bag``: ROS 1, ``.mcap``: ROS 2), else
+        ``record_format`` (which must agree with an extension); None without ``record``
+        (`bag_format`, the naming rule of every bag option)."""
         if self.record is None:
             return None
-        if self.record_format is not None:
-            return self.record_format
-        suffix = Path(self.record).suffix
-        if suffix == ".bag":
-            return "ros1"
-        if suffix == ".mcap":
-            return "ros2"
-        raise AstrocpgError(param="record", value=self.record,
-                            reason="needs the extension .bag (ROS 1) or .mcap (ROS 2), or say --format ros1|ros2")
+        return bag_format(self.record, "record", self.record_format)
 
     def preflight(self) -> Path | None:
         """What only this machine can say, before anything starts: the bag can be written

@@ -17,7 +17,7 @@ import dataclasses
 import importlib
 from typing import TYPE_CHECKING, Any, Callable, TypeVar
 
-from ..checks import check_file_to_write, check_seed
+from ..checks import MAX_PLACE_M, check_file_to_write, check_seed
 from ..commandline import UNIT_SUFFIXES, checked, seconds, seed
 from ..defaults import TERRAIN_FORMS
 from ..docpages import doc
@@ -33,7 +33,7 @@ FIELD_OF_DEST = {"out": "out_dir", "format": "record_format"}
 SENSES_HELP = ("the CPG's senses and reflexes, fed from /imu, <ns>/<LEG>_foot/wrench, /joint_states and "
                "<ns>/obstacles only: off (default), on, all or a list such as elevator,heading; see " + doc("senses"))
 OBSTACLE_HELP = ("a cylinder standing in the simulated world at (X, Y) with radius R, in m (repeatable), "
-                 "published on <ns>/obstacles")
+                 f"published on <ns>/obstacles; within {MAX_PLACE_M:g} m of the start and on the terrain")
 
 terrain_seed = checked(int, check_seed, param="terrain_seed")
 #: ``--ns`` of every ROS command (both versions): a namespace both accept, checked while parsing.

@@ -86,9 +86,9 @@ def check_args(args: argparse.Namespace) -> None:
 
         SensesConfig.parse(args.senses)
     if getattr(args, "obstacle", None):
-        from ..robot.physics import parse_obstacles
+        from ..robot.obstacles import parse_obstacles
 
-        parse_obstacles(args.obstacle)
+        parse_obstacles(args.obstacle, getattr(args, "terrain", None))
 
 
 def _node(kind: str):
@@ -178,7 +178,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                            "outside node publishes <ns>/cmd_vel, <ns>/goal, <ns>/gait or <ns>/input_rate")
     _cpg_options(la, seed=False)
     la.add_argument("--record", default=None, metavar="FILE.mcap",
-                    help="record the live ROS 2 graph: a rosbag2 directory FILE/ with MCAP storage")
+                    help="record the live ROS 2 graph: a rosbag2 directory FILE/ with MCAP storage (FILE without "
+                         "an extension: that directory; any other extension is refused)")
     la.add_argument("--max-speed", type=float, default=None, metavar="X",
                     help="lockstep: at most X times real time")
     la.add_argument("--live", action="store_true",

@@ -4,12 +4,14 @@ is built. Imports no rclpy (nor numpy or MuJoCo): the command line builds it."""
 
 from __future__ import annotations
 
+import argparse
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 from ..errors import AstrocpgError
 from ..ros.config import Drive, LaunchConfig, Mode  # noqa: F401  (the inherited fields' types, for the API reference)
+from ..ros.config import bag_format
 
 #: ROS_AUTOMATIC_DISCOVERY_RANGE: ``localhost`` (loopback only), ``subnet`` or ``off``
 #: (`astrocpg.ros2.env.DISCOVERY_RANGES`).
@@ -30,6 +32,35 @@ def check_live_flags(args: Any) -> None:
                                     reason="sets the live view's address, which only --live serves: add --live")
 
 
+def require_foxglove() -> None:
+    """The live extra (foxglove-sdk, rosbags), or the one-line error naming --live and its pip command."""
+    from ..extras import require_extra
+
+    require_extra("foxglove", "live", "the live view", param="live")
+    require_extra("rosbags", "live", "the live view", param="live")
+
+
+def check_live_address(host: str, port: int) -> str:
+    """The live view's address: an IP address and a port 0..65535 (0: any free port), else
+    AstrocpgError naming ``live_host`` or ``live_port``; the address as written canonically."""
+    from ..ros.master import check_ros_ip
+
+    host = check_ros_ip(host, param="live_host")
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+        raise AstrocpgError(param="live_port", value=port, reason="must be a port number 0..65535")
+    return host
+
+
+def live_options(live: bool = False, live_host: str | None = None, live_port: int | None = None) -> tuple[str, int]:
+    """walk's ``--live``, ``--live-host`` and ``--live-port``: the address flags need ``--live``
+    (`check_live_flags`) and make a valid address (`check_live_address`); the address, the
+    defaults filled in. Light (no numpy, no socket opened): checked before the walk's modules load."""
+    check_live_flags(argparse.Namespace(live=live, live_host=live_host, live_port=live_port))
+    host = LIVE_HOST if live_host is None else live_host
+    port = LIVE_PORT if live_port is None else live_port
+    return check_live_address(host, port), port
+
+
 @dataclass(frozen=True)
 class Ros2Launch(LaunchConfig):
     """The shared options and ROS 2's: ``record`` a rosbag2 directory FILE.mcap/ (MCAP
@@ -48,23 +79,19 @@ class Ros2Launch(LaunchConfig):
 
     def _check(self) -> None:
         from ..cpg.commands import check_gait
-        from ..ros.master import check_ros_ip
         from .env import check_discovery, check_domain_id
 
         super()._check()
-        if self.record is not None and Path(self.record).suffix != ".mcap":
-            raise AstrocpgError(param="record", value=self.record, reason="needs the extension .mcap (a ROS 2 bag)")
+        if self.record is not None:  # ROS 2 bags only (the naming rule of every bag option)
+            bag_format(self.record, "record", writes=("ros2",))
         self._set("gait", check_gait(self.gait))
         if self.domain_id is not None:
             self._set("domain_id", check_domain_id(self.domain_id))
         self._set("discovery", check_discovery(self.discovery))
         # None: the default (the command line's when --live-host or --live-port is not given)
-        self._set("live_host", check_ros_ip(LIVE_HOST if self.live_host is None else self.live_host,
-                                            param="live_host"))
-        if self.live_port is None:
-            self._set("live_port", LIVE_PORT)
-        if isinstance(self.live_port, bool) or not isinstance(self.live_port, int) or not 0 <= self.live_port <= 65535:
-            raise AstrocpgError(param="live_port", value=self.live_port, reason="must be a port number 0..65535")
+        port = LIVE_PORT if self.live_port is None else self.live_port
+        self._set("live_host", check_live_address(LIVE_HOST if self.live_host is None else self.live_host, port))
+        self._set("live_port", port)
 
     def preflight(self) -> Path | None:
         """What only this machine can say, before anything starts: the parameter set
@@ -83,7 +110,5 @@ class Ros2Launch(LaunchConfig):
                 raise AstrocpgError(param="record", value=self.record, reason=f"would be the run's folder "
                                     f"{self.out_dir} (give another name)")
         if self.live:
-            from .live import require_foxglove
-
             require_foxglove()
         return rec

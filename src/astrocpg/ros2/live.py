@@ -35,18 +35,12 @@ from typing import Any
 import numpy as np
 
 from ..ros.protocol import DEFAULT_NS, Topics
+# the live view's address and extra are checked with the launch's options (light: before this module loads)
+from .config import check_live_address, require_foxglove
 
 RASTER_TICKS = 200  # 2 s of ticks in the raster image
 DEFAULT_PORT = 8765
 LATCHED = ("/robot_description", "/tf_static")
-
-
-def require_foxglove() -> None:
-    """The live extra (foxglove-sdk, rosbags), or the one-line error naming --live and its pip command."""
-    from ..extras import require_extra
-
-    require_extra("foxglove", "live", "the live view", param="live")
-    require_extra("rosbags", "live", "the live view", param="live")
 
 
 def channel_types(ns: str = DEFAULT_NS) -> dict[str, str]:
@@ -402,18 +396,6 @@ class WalkView:
 
     def close(self) -> None:
         self.view.close()
-
-
-def check_live_address(host: str, port: int) -> str:
-    """The live view's address: an IP address and a port 0..65535 (0: any free port), else
-    AstrocpgError naming ``live_host`` or ``live_port``; the address as written canonically."""
-    from ..errors import AstrocpgError
-    from ..ros.master import check_ros_ip
-
-    host = check_ros_ip(host, param="live_host")
-    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
-        raise AstrocpgError(param="live_port", value=port, reason="must be a port number 0..65535")
-    return host
 
 
 def start_walk_view(host: str = "127.0.0.1", port: int = DEFAULT_PORT) -> WalkView:

@@ -147,6 +147,8 @@ EARLY_ERRORS = [
     (["walk", "--live", "--live-host", "bogus"], "--live-host = 'bogus' is not an IP address"),
     (["walk", "--live", "--live-port", "70000"], "--live-port = 70000 must be a port number"),
     (["walk", "--bag", "run.txt"], "--bag = 'run.txt' has the extension '.txt'"),
+    (["approach", "--target", "1e9,0", "--out", "x"], "--target = '1e9,0' is more than 20 m from the start"),
+    (["approach", "--target", "1", "--out", "x"], "--target = '1' must be X,Y in metres"),
 ]
 
 

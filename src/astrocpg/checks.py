@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from numbers import Integral
 from pathlib import Path
-from typing import Iterable
+from typing import Iterable, Sequence
 
 from .errors import AstrocpgError
 
@@ -208,3 +208,22 @@ def case_hint(value: object, names: Iterable[str]) -> str:
         return ""
     match = [n for n in names if n.casefold() == value.casefold() and n != value]
     return f" (names are case-sensitive: {match[0]!r})" if match else ""
+
+
+def parse_target(text: str | Sequence[float]) -> tuple[float, float]:
+    """``"X,Y"`` (metres) or a pair of numbers -> (x, y); AstrocpgError naming ``target``. Pure
+    Python, so the command line refuses a bad ``--target`` before the walk's modules load."""
+    if isinstance(text, str):
+        parts = text.split(",")
+        if len(parts) != 2:
+            raise AstrocpgError(param="target", value=text, reason="must be X,Y in metres, e.g. 1.0,0.5")
+        try:
+            x, y = float(parts[0]), float(parts[1])
+        except ValueError:
+            raise AstrocpgError(param="target", value=text, reason="must be X,Y in metres, e.g. 1.0,0.5") from None
+    else:
+        try:
+            x, y = (float(v) for v in text)
+        except (TypeError, ValueError):
+            raise AstrocpgError(param="target", value=text, reason="must be a pair (x, y) in metres") from None
+    return check_place(x, y, "target", text)

@@ -28,7 +28,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ..anatomy import LEGS
-from ..checks import MAX_PLACE_M, check_duration, check_flag, check_place, check_seed
+from ..checks import MAX_PLACE_M, check_duration, check_flag, check_seed, parse_target  # noqa: F401  (parse_target: its old home was here)
 from ..cpg.gaits import GaitController, gaits_params
 from ..cpg.params import TICK_S, CpgParams
 from ..cpg.sensing import TargetSensor, sensing_params
@@ -52,24 +52,6 @@ DEFAULT_DURATION_S = APPROACH_DURATION_S
 #: world, obstacles' too: `astrocpg.checks.MAX_PLACE_M`); on a height field a target keeps
 #: `EDGE_MARGIN_M` from its edge (`Terrain.check_covers`).
 MAX_TARGET_M = MAX_PLACE_M
-
-
-def parse_target(text: str | Sequence[float]) -> tuple[float, float]:
-    """``"X,Y"`` (metres) or a pair of numbers -> (x, y); AstrocpgError naming ``target``."""
-    if isinstance(text, str):
-        parts = text.split(",")
-        if len(parts) != 2:
-            raise AstrocpgError(param="target", value=text, reason="must be X,Y in metres, e.g. 1.0,0.5")
-        try:
-            x, y = float(parts[0]), float(parts[1])
-        except ValueError:
-            raise AstrocpgError(param="target", value=text, reason="must be X,Y in metres, e.g. 1.0,0.5") from None
-    else:
-        try:
-            x, y = (float(v) for v in text)
-        except (TypeError, ValueError):
-            raise AstrocpgError(param="target", value=text, reason="must be a pair (x, y) in metres") from None
-    return check_place(x, y, "target", text)
 
 
 @dataclass(kw_only=True)

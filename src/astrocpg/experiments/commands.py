@@ -50,6 +50,8 @@ STEERED_SENSES = validated("astrocpg.cpg.senses:parse_steered")
 SWEPT_PARAM = validated("astrocpg.experiments.grid:parse_swept_param", append=True)
 #: An obstacle "X,Y,R" (`astrocpg.robot.obstacles`, pure Python); walk's ROS 2 bag's name.
 OBSTACLE = validated("astrocpg.robot.obstacles:Obstacle.parse", append=True)
+#: An approach target "X,Y" (`astrocpg.checks`, pure Python).
+TARGET = validated("astrocpg.checks:parse_target", append=True)
 BAG = validated("astrocpg.experiments.commands:walk_bag")
 #: At most one place for the trials (checked before the command's module is imported).
 PLACEMENT = ("astrocpg.experiments.grid:check_placement", ("processes", "workers", "scheduler"))
@@ -244,7 +246,7 @@ def tune(sub: Subparsers) -> None:
 
 def approach(sub: Subparsers) -> None:
     p = sub.add_parser("approach", help="walk to targets by rate-coded distance and bearing")
-    p.add_argument("--target", action="append", required=True, metavar="X,Y",
+    p.add_argument("--target", action=TARGET, required=True, metavar="X,Y",
                    help="a target in metres, e.g. --target 1.0,0.5 --target -0.3,0.8 (repeat for several, "
                         "visited in order)")
     p.add_argument("--radius", type=float, default=APPROACH_RADIUS_M, help="reach radius in metres")

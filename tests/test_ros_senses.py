@@ -123,6 +123,26 @@ def test_senses_over_ros2_climb_the_riser_as_in_process(tmp_path):
     assert x > 0.25, f"senses on over ROS 2: x {x:.3f} m after 8 s on steps:40"
 
 
+def test_an_obstacle_over_ros2_turns_the_robot_away_as_in_process(tmp_path):
+    """The obstacle run over ROS 2: the simulator's transient-local MarkerArray is felt from
+    the first tick (the CPG node waits for it before tick 0 when the topic has a publisher),
+    so the lockstep run is the in-process one, tick for tick."""
+    import os
+
+    from astrocpg.ros2 import env as ros2env
+    from astrocpg.ros2.config import Ros2Launch
+    from astrocpg.ros2.launch import run_launch2
+
+    assert ros2env.installed(), "ROS 2 Jazzy is not installed beside the venv: run `make ros2`"
+    ob = "0.9,0,0.15"
+    domain = 10 + (os.getpid() * 7 + 5) % 90
+    res = run_launch2(Ros2Launch(mode="lockstep", duration_s=5.0, schedule="35", seed=1, out_dir=str(tmp_path),
+                                 quiet=True, senses="on", obstacles=(ob,), domain_id=domain))
+    assert res.ok, f"exit codes {res.exit_codes}; problems {res.problems}; logs in {tmp_path}"
+    assert_same_run(tmp_path, in_process(5.0, 1, "on", obstacles=(ob,)), 500)
+    assert float(np.load(tmp_path / "sim.npz")["heading"][-1]) < -0.3
+
+
 # -- the conversion, on real message objects ------------------------------------------------
 def _ros1_msgs():
     try:

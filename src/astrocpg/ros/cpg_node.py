@@ -235,6 +235,12 @@ class CpgNode(NodeBase):
                                        lambda: self.sub_clock, self._resubscribe_clock)
         if deadline is None:
             return
+        if self.senses is not None:
+            topic = self.rospy.resolve_name(self.topics.obstacles)
+            if any(name == topic for name, _ in self.rospy.get_published_topics()):
+                if not self.senses.wait_obstacles(max(deadline - time.monotonic(), 1.0), self.stop):
+                    self.rospy.logwarn(f"{self.name}: startup: {topic} has a publisher but sent nothing; "
+                                       "walking without obstacles until it does")
         k = 0
         self.wall_start = time.monotonic()
         while not self.stop.is_set() and (self.n_ticks is None or k < self.n_ticks):

@@ -168,7 +168,21 @@ class TopicSenses:
         with self._cond:
             self.obstacles = tuple(out)
             self.received["obstacles"] = self.received.get("obstacles", 0) + 1
+            self._cond.notify_all()
         return None
+
+    def wait_obstacles(self, timeout_s: float, stop: threading.Event | None = None) -> bool:
+        """Lockstep, before tick 0, when a node publishes the obstacle topic (the simulator
+        latches its world's): wait for that message, so that the world is felt from the first
+        tick as in the in-process loop, whichever connection delivers first. True once in."""
+        deadline = time.monotonic() + timeout_s
+        with self._cond:
+            while not self.received.get("obstacles"):
+                left = deadline - time.monotonic()
+                if left <= 0 or (stop is not None and stop.is_set()):
+                    return False
+                self._cond.wait(min(left, 0.05))
+            return True
 
     # -- the tick (the node's ticking thread) ----------------------------------------------
     def sources(self, odom: bool = False) -> tuple[str, ...]:

@@ -217,6 +217,12 @@ class Cpg2Node(Node2Base):
     def run_lockstep(self) -> None:
         if not self.wait_matched("the simulator", self.pub_bundle, self.sub_clock, self.startup_timeout_s):
             return
+        if self.senses is not None:  # a world with obstacles is felt from tick 0 (TopicSenses.wait_obstacles)
+            topic = self.node.resolve_topic_name(self.topics.obstacles)
+            if self.node.count_publishers(topic) > 0 and not self.senses.wait_obstacles(self.startup_timeout_s,
+                                                                                         self.stop):
+                self.node.get_logger().warning(f"startup: {topic} has a publisher but sent nothing; "
+                                               "walking without obstacles until it does")
         k = 0
         self.wall_start = time.monotonic()
         while not self.stop.is_set() and (self.n_ticks is None or k < self.n_ticks):

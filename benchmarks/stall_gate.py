@@ -1,6 +1,6 @@
 """The 20 Hz stall of set 1.2 with the senses: what a sensory circuit could bridge (docs/senses.md).
 
-Three measurements, all on set 1.2 (the paper's):
+Three measurements, on set 1.2 (the paper's) or the shipped set ``--params`` names:
 
 1. the closed loop at 20 Hz, senses off vs on, the same seeds: each leg's step cycles
    (from the onsets of its F_T bursts, the first skipped), the worst over the median, the
@@ -13,7 +13,7 @@ Three measurements, all on set 1.2 (the paper's):
    switch AM stays above g x its threshold: a circuit gated at g would keep the rhythm
    going that long.
 
-Usage: python benchmarks/stall_gate.py [--seeds 16] [--duration 60] [--workers 2] [--out FILE.md]
+Usage: python benchmarks/stall_gate.py [--seeds 16] [--duration 60] [--workers 2] [--params SET] [--out FILE.md]
 """
 
 from __future__ import annotations
@@ -32,14 +32,14 @@ GATES = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
 VERSION = "astrocpg-cpg-1.2"
 
 
-def loop_run(seed: int, senses: str, duration_s: float) -> dict[str, Any]:
+def loop_run(seed: int, senses: str, duration_s: float, version: str = VERSION) -> dict[str, Any]:
     """One closed-loop walk at 20 Hz: each leg's F_T burst onsets (ticks)."""
     from astrocpg.anatomy import LEGS, MOTOR_NEURONS
     from astrocpg.cpg.params import load_params
     from astrocpg.cpg.schedule import RateSchedule
     from astrocpg.loop import run_walk
 
-    log = run_walk(RateSchedule.parse("0:20"), duration_s, seed=seed, senses=senses, params=load_params(VERSION))
+    log = run_walk(RateSchedule.parse("0:20"), duration_s, seed=seed, senses=senses, params=load_params(version))
     onsets = []
     for leg in LEGS:
         nz = np.flatnonzero(log.counts[:, MOTOR_NEURONS.index(f"F_T_{leg}")] > 0)
@@ -55,13 +55,13 @@ def _longest_run(mask: np.ndarray) -> int:
     return int((np.flatnonzero(edges == -1) - np.flatnonzero(edges == 1)).max())
 
 
-def chip_parts(seeds: list[int], duration_s: float) -> dict[str, Any]:
+def chip_parts(seeds: list[int], duration_s: float, version: str = VERSION) -> dict[str, Any]:
     from astrocpg.cpg.analysis import find_bursts
     from astrocpg.cpg.hexapod import build_cpg
     from astrocpg.cpg.params import load_params
     from astrocpg.loihi import Emulator
 
-    p = load_params(VERSION)
+    p = load_params(version)
     vth = p.triplet_bn.am.vth_mant * 64
     net, _ = build_cpg(p)
     n = len(seeds)
@@ -119,16 +119,30 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=16)
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--params", default=VERSION, metavar="SET", help="the shipped set walked (default: the paper's)")
     ap.add_argument("--out", type=Path, default=None, help="also write the tables (markdown) and figures (json) here")
     a = ap.parse_args(argv)
+    for flag, value in (("--seeds", a.seeds), ("--workers", a.workers)):
+        if value < 1:
+            ap.error(f"{flag} = {value}: must be at least 1")
+    if not (a.duration >= 10.0 and a.duration < float("inf")):
+        ap.error(f"--duration = {a.duration:g}: must be at least 10 s (a 20 Hz step cycle is about 1 s)")
+    from astrocpg.cpg.params import shipped_versions
+
+    if a.params not in shipped_versions():
+        ap.error(f"--params {a.params!r}: must name a shipped set ({', '.join(shipped_versions())})")
     seeds = list(range(a.seeds))
     t0 = time.perf_counter()
     with ProcessPoolExecutor(a.workers) as ex:
-        futs = [ex.submit(loop_run, s, m, a.duration) for s in seeds for m in ("off", "on")]
-        chip = chip_parts(seeds, a.duration)
+        futs = [ex.submit(loop_run, s, m, a.duration, a.params) for s in seeds for m in ("off", "on")]
+        chip = chip_parts(seeds, a.duration, a.params)
         rows = [f.result() for f in futs]
     lf = loop_figures(rows)
-    lines = [f"set 1.2 at 20 Hz; seeds 0..{a.seeds - 1}; {a.duration:g} s; {time.perf_counter() - t0:.0f} s", "",
+    from machine import cpu_model  # benchmarks/machine.py
+
+    name = a.params.removeprefix("astrocpg-cpg-")
+    lines = [f"set {name} at 20 Hz; seeds 0..{a.seeds - 1}; {a.duration:g} s; {time.perf_counter() - t0:.0f} s "
+             f"on {a.workers} workers ({cpu_model()})", "",
              "| closed loop, 20 Hz | median step cycle (ms) | worst cycle / median | seeds with a cycle > 1.5 x median |",
              "|---|---|---|---|"]
     for s in ("off", "on"):

@@ -126,6 +126,14 @@ def test_a_trial_killed_while_it_was_asked_resumes_with_its_parameters(sampler: 
     frozen = killed.get_trials(deepcopy=False)[history + 1]
     assert set(frozen.params) == {first}
     assert _params_of(killed, spec, base, dists, frozen) == asked[1]
+    # and the store now holds them all, so the finished trial lists its parameters
+    assert killed.get_trials(deepcopy=False)[history + 1].params == asked[1]
+    none = killed.ask()  # a trial killed before any of its parameters was stored
+    frozen = killed.get_trials(deepcopy=False)[-1]
+    assert frozen.params == {}
+    got = _params_of(killed, spec, base, dists, frozen)
+    assert set(got) == set(dists) and killed.get_trials(deepcopy=False)[-1].params == got
+    del none
 
 
 def test_sigterm_stops_the_tune_and_its_workers(tmp_path: Path) -> None:

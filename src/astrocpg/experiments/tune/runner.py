@@ -538,9 +538,10 @@ def tune(*, param: Sequence[str], trials: int = 40, out: str | Path = "results/t
 
 def _params_of(study: Any, spec: TuneSpec, base: Any, dists: dict[str, Any], frozen: Any) -> dict[str, Any]:
     """A trial left running by an interrupted run: its parameters. A run killed while it asked
-    the trial leaves only some of them stored; they are all asked again, as they were then, of
-    a copy of the study held in memory (the same sampler seed, the trials before it), since a
-    sampler's draws depend on how many it has made for the trial so far."""
+    the trial leaves only some of them stored (or none); they are all asked again, as they were
+    then, of a copy of the study held in memory (the same sampler seed, the trials before it),
+    since a sampler's draws depend on how many it has made for the trial so far, and the missing
+    ones are stored on the trial."""
     import optuna
 
     if set(frozen.params) == set(dists):
@@ -551,4 +552,6 @@ def _params_of(study: Any, spec: TuneSpec, base: Any, dists: dict[str, Any], fro
             mirror.add_trial(t)
     params = dict(mirror.ask(dists).params)
     params.update(frozen.params)  # the same unless the store was written by another Optuna
+    for key in dists.keys() - frozen.params.keys():  # into the store: the finished trial lists them all
+        study._storage.set_trial_param(frozen._trial_id, key, dists[key].to_internal_repr(params[key]), dists[key])
     return params

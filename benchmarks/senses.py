@@ -314,7 +314,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--groups", default="steps,rough,bank,slope,heading,faults,paper",
                     help=f"comma-separated, of: {', '.join(GROUPS)}")
     ap.add_argument("--reflexes", default="on", help="the senses of the 'on' column: on, all or a list")
-    ap.add_argument("--out", type=Path, default=None,
+    ap.add_argument("--out", default=None,
                     help="also write the table to OUT.md and every run's figures to OUT.json")
     ap.add_argument("--senses-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a [senses] value for the senses-on runs, e.g. stroke_max_rad=0.3 (repeatable)")
@@ -325,9 +325,13 @@ def main(argv: list[str] | None = None) -> int:
                          "[senses], or SENSES_VERSION's where it has none")
     ap.add_argument("--rate", type=float, default=RATE, help="the tripod's rate (Hz) where a case names none")
     a = ap.parse_args(argv)
+    from astrocpg.checks import MAX_DURATION_S, MAX_SEED, MAX_TRIALS, MAX_WORKERS
+
     for flag, value, low in (("--seeds", a.seeds, 1), ("--first-seed", a.first_seed, 0), ("--workers", a.workers, 1)):
         if value < low:
             ap.error(f"{flag} = {value}: must be at least {low}")
+    if a.workers > MAX_WORKERS:  # (each worker is a process, started at once)
+        ap.error(f"--workers = {a.workers}: must be at most {MAX_WORKERS}")
     if not (math.isfinite(a.rate) and 0 < a.rate <= 100):
         ap.error(f"--rate = {a.rate:g}: must be a rate in Hz above 0 and at most 100")
     if a.params is not None:
@@ -340,6 +344,8 @@ def main(argv: list[str] | None = None) -> int:
     if not (math.isfinite(a.duration) and a.skip < a.duration):
         ap.error(f"--duration ({a.duration:g} s) must be longer than --skip ({a.skip:g} s, the settling "
                  "time the figures leave out)")
+    if a.duration > MAX_DURATION_S:
+        ap.error(f"--duration = {a.duration:g}: must be at most {MAX_DURATION_S:g} s (a walk's longest)")
     groups = {g.strip() for g in a.groups.split(",") if g.strip()}
     if not groups or groups - set(GROUPS):
         ap.error(f"--groups = {a.groups!r}: {', '.join(sorted(groups - set(GROUPS))) or 'empty'} "
@@ -366,6 +372,27 @@ def main(argv: list[str] | None = None) -> int:
         except AstrocpgError as e:
             ap.error(f"--senses-set: {e}")
     sets = [v.strip() for v in a.senses_of.split(",") if v.strip()]
+    planned = cases(groups, a.duration)
+    n_seeds = max(int(c.get("seeds", a.seeds)) for c in planned)
+    if a.first_seed + n_seeds - 1 > MAX_SEED:
+        ap.error(f"--first-seed = {a.first_seed}: must be at most {MAX_SEED - n_seeds + 1} "
+                 f"(the {n_seeds} seed{'s' if n_seeds > 1 else ''} from it end at 2**63-1 at most)")
+    n_runs = sum(int(c.get("seeds", a.seeds)) for c in planned) * (1 + max(1, len(sets)))
+    if n_runs > MAX_TRIALS:
+        ap.error(f"--seeds = {a.seeds}: {n_runs:,} runs, more than the {MAX_TRIALS:,} a study may plan")
+    if a.out is not None:  # both files can be written, before any run
+        from astrocpg.checks import check_file_to_write
+
+        # a name with a dot of its own (senses-1.8) keeps it: only .md / .json are a suffix here
+        out = Path(a.out)
+        base = out.with_suffix("") if out.suffix in (".md", ".json") else out
+        if not a.out or not base.name:
+            ap.error(f"--out = {a.out!r}: is not a file name (e.g. results/senses, for results/senses.md and .json)")
+        for f in (base.with_name(base.name + ".md"), base.with_name(base.name + ".json")):
+            try:
+                check_file_to_write(str(f), "--out", "results/senses")
+            except AstrocpgError as e:
+                ap.error(f"--out = {a.out!r}: {str(f)!r} {e.reason}")
     if sets:
         from astrocpg.cpg.params import load_params, shipped_versions
 
@@ -377,7 +404,7 @@ def main(argv: list[str] | None = None) -> int:
     columns += [(f"{a.reflexes} ({v.removeprefix('astrocpg-cpg-')})", a.reflexes, v) for v in sets] \
         or [(a.reflexes, a.reflexes, None)]
     jobs = []
-    for c in cases(groups, a.duration):
+    for c in planned:
         n = int(c.get("seeds", a.seeds))
         for s in (a.first_seed + k for k in range(n)):
             for label, senses, of in columns:
@@ -416,10 +443,8 @@ def main(argv: list[str] | None = None) -> int:
                          f"{d['falls']} | {d['stalls']} | {d['mean_roll']:.3f} | {np.mean([r['yaw'] for r in d['runs']]):+.4f} |")
     text = "\n".join(lines)
     print(text)
-    if a.out is not None:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        # a name with a dot of its own (senses-1.8) keeps it: only .md / .json are a suffix here
-        base = a.out.with_suffix("") if a.out.suffix in (".md", ".json") else a.out
+    if a.out is not None:  # (checked before the runs)
+        base.parent.mkdir(parents=True, exist_ok=True)
         base.with_name(base.name + ".md").write_text(text + "\n")
         base.with_name(base.name + ".json").write_text(json.dumps(rows, indent=1))
     return 0

@@ -27,6 +27,12 @@ ROOT = Path(__file__).resolve().parents[1]
     (["--params", "astrocpg-cpg-9.9"], "--params 'astrocpg-cpg-9.9'"),
     (["--rate", "-35"], "--rate = -35"),
     (["--rate", "0"], "--rate = 0"),
+    # each worker is a process started at once; a walk's longest; seeds and the runs planned
+    (["--workers", "1000"], "--workers = 1000: must be at most 64"),
+    (["--duration", "1e9"], "--duration = 1e+09: must be at most 86400 s"),
+    (["--first-seed", str(2**63)], f"--first-seed = {2**63}: must be at most"),
+    (["--first-seed", str(2**63 - 2), "--groups", "paper"], "the 128 seeds from it"),
+    (["--seeds", "100000000"], "more than the 100,000 a study may plan"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names: str) -> None:
     out = tmp_path / "run"
@@ -36,3 +42,22 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names
     last = r.stderr.strip().splitlines()[-1]
     assert names in last and "Traceback" not in r.stderr and r.stdout == ""
     assert not list(tmp_path.iterdir())  # nothing written
+
+
+@pytest.mark.parametrize("out, names", [
+    ("/proc/senses", "--out = '/proc/senses': '/proc/senses.md' is not writable"),
+    ("", "--out = '': is not a file name"),
+    (".", "--out = '.': is not a file name"),
+    ("a-file/senses", "is not a folder"),
+])
+def test_an_out_that_cannot_be_written_is_refused_before_any_run(tmp_path: Path, out: str, names: str) -> None:
+    """The table and the runs' figures are written after every run: a name they cannot take is
+    refused first (it was a traceback once the whole benchmark had run)."""
+    (tmp_path / "a-file").write_text("")
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "senses.py"), "--groups", "steps",
+                        "--seeds", "1", "--duration", "6", "--out", out],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]

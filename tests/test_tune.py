@@ -446,6 +446,18 @@ def test_a_sqlite_store_in_a_missing_folder_makes_the_folder(tmp_path: Path, mon
     assert e.value.param == "storage" and "'file'" in str(e.value)
 
 
+def test_a_cmaes_tune_under_constraints_prints_no_optuna_warning(tmp_path: Path) -> None:
+    """CMA-ES does not read the constraints (docs/tune.md says so): the tune's output is its own
+    lines, not Optuna's warning of it (with the path of Optuna's file) after every trial."""
+    r = subprocess.run([*CLI, "--param", "motor.coxa_delay=10:30", "--param", "decoder.coxa_range[1]=0.2:0.45",
+                        "--sampler", "cmaes", "--trials", "2", "--seeds", "1", "--duration", "1",
+                        "--processes", "1", "--no-progress", "--out", str(tmp_path / "out")],
+                       capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "Warning" not in r.stderr and "CmaEsSampler" not in r.stderr, r.stderr
+    assert "2 trials run" in r.stdout
+
+
 def test_tune_without_optuna_names_the_extra(tmp_path: Path) -> None:
     code = "import sys; sys.modules['optuna'] = None; from astrocpg.cli import main; sys.exit(main())"
     r = subprocess.run([sys.executable, "-c", code, "tune", "--param", "motor.coxa_delay=2:9", "--out",

@@ -20,6 +20,7 @@ import json
 import math
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Sequence
@@ -185,8 +186,6 @@ def make_sampler(spec: TuneSpec, number: int, base: Any) -> Any:
     if spec.sampler == "nsga2":
         return optuna.samplers.NSGAIISampler(seed=s, population_size=spec.population)
     x0 = {d.key: d.clip(current_value(base, d.key)) for d in spec.space}
-    import warnings
-
     with warnings.catch_warnings():  # x0 is deprecated for Optuna 6, which the tune extra excludes
         warnings.filterwarnings("ignore", message=".*`x0`", category=FutureWarning)
         return optuna.samplers.CmaEsSampler(seed=s, x0=x0, n_startup_trials=0, warn_independent_sampling=False)
@@ -524,10 +523,14 @@ def tune(*, param: Sequence[str], trials: int = 40, out: str | Path = "results/t
                 for n, _v in sorted(todo):
                     r = results[n]
                     values = _record(study, n, spec, r, float(r["wall_s"]), str(r["worker"]))
-                    if values is None:
-                        study.tell(n, state=state.FAIL)
-                    else:
-                        study.tell(n, values)
+                    with warnings.catch_warnings():  # CMA-ES does not read constraints (docs/tune.md):
+                        # Optuna says so on every trial told, a warning naming its own file
+                        warnings.filterwarnings("ignore", message="Constraints have been set, but CmaEsSampler",
+                                                category=UserWarning)
+                        if values is None:
+                            study.tell(n, state=state.FAIL)
+                        else:
+                            study.tell(n, values)
                     run += 1
                     bar.update(1)
     finally:

@@ -503,6 +503,13 @@ def test_sweep_of_rates_alone_keeps_fig6_figures_at_the_top(tmp_path: Path) -> N
     (["--terrain", "lava:3"], "--terrain"),
     (["--param", "decoder.nosuch=1,2"], "decoder.nosuch"),
     (["--processes", "2", "--workers", "2"], "--workers"),
+    # a parameter no walk of the sweep reads would change nothing: the trials would differ by seed alone
+    (["--params", "astrocpg-cpg-1.13", "--param", "senses.err_floor_rad=0.3,0.6"],
+     "--param = 'senses.err_floor_rad=0.3,0.6' is a [senses] value, which no walk here reads"),
+    (["--params", "astrocpg-cpg-1.13", "--param", "senses.err_floor_rad=0.3,0.6", "--senses", "off"],
+     "add walks with them: --senses on, or off,on"),
+    (["--params", "astrocpg-cpg-1.3", "--param", "gaits.w_gate=2,4"],
+     "--param = 'gaits.w_gate=2,4' is a [gaits] value, which only the multi-gait network reads"),
 ])
 def test_sweep_command_refuses_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
                                          words: str) -> None:

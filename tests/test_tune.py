@@ -413,6 +413,13 @@ def test_a_postgresql_store_holds_the_same_tune(uninterrupted: Path, postgres: s
     (["--param", "motor.coxa_delay=2:9", "--rates", "fast"], "--rates"),
     (["--param", "motor.coxa_delay=2:9", "--processes", "2", "--workers", "2"], "--workers"),
     ([], "--param"),
+    # a tune walks with the senses off, and the paper's network unless --gait: these would change no
+    # walk, and the best set would be chosen by the walks' seeds alone
+    (["--params", "astrocpg-cpg-1.13", "--param", "senses.err_floor_rad=0.3:0.6"],
+     "--param = 'senses.err_floor_rad=0.3:0.6' is a [senses] value, which no walk here reads"),
+    (["--param", "senses.err_floor_rad=0.3:0.6"], "is a [senses] value"),  # not: the set has no [senses]
+    (["--params", "astrocpg-cpg-1.3", "--param", "gaits.w_gate=2:4"],
+     "--param = 'gaits.w_gate=2:4' is a [gaits] value, which only the multi-gait network reads"),
 ])
 def test_bad_tune_is_refused_before_any_output(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                argv: list[str], words: str) -> None:
@@ -424,6 +431,12 @@ def test_bad_tune_is_refused_before_any_output(tmp_path: Path, capsys: pytest.Ca
     err = cap.err.strip().splitlines()
     assert len(err) == 1 and words in err[0], err
     assert not out.exists() and cap.out == ""
+
+
+def test_a_gaits_value_is_searched_with_a_gait() -> None:
+    """With --gait the walks are the multi-gait network's, which reads [gaits]: the key is searched."""
+    spec = make_spec(param=["gaits.w_gate=2:4"], gait="tripod", params="astrocpg-cpg-1.3")
+    assert [d.key for d in spec.space] == ["gaits.w_gate"]
 
 
 def test_a_sqlite_store_in_a_missing_folder_makes_the_folder(tmp_path: Path, monkeypatch) -> None:

@@ -304,6 +304,25 @@ def check_swept_values(axes: Sequence[Axis], base: Any) -> None:
                 raise AstrocpgError(param="param", value=shown, reason=f"is refused{where}: {e}") from None
 
 
+def check_read(keys: Sequence[tuple[str, str]], *, senses: bool, gaits: bool, senses_hint: str,
+               gaits_hint: str) -> None:
+    """Each swept or searched key (``(shown, dotted key)``) is one the study's walks read: a
+    [senses] value only with the senses on in some walk (``senses``), a [gaits] value only in
+    the multi-gait network (``gaits``: a gait axis). Any other would change no walk, and the
+    study would compare its walks' seeds alone; AstrocpgError naming the key as written and
+    ``*_hint`` (how to make the walks read it) otherwise."""
+    for shown, key in keys:
+        section = key.split(".", 1)[0]
+        if section == "senses" and not senses:
+            raise AstrocpgError(param="param", value=shown,
+                                reason=f"is a [senses] value, which no walk here reads: they walk with the "
+                                       f"senses off, so it would change nothing ({senses_hint})")
+        if section == "gaits" and not gaits:
+            raise AstrocpgError(param="param", value=shown,
+                                reason=f"is a [gaits] value, which only the multi-gait network reads, and "
+                                       f"these walks are the paper's network: it would change nothing ({gaits_hint})")
+
+
 def check_distinct_axes(axes: Sequence[Axis]) -> None:
     """Each input swept once: the second axis of a name is refused as written (``--param``)."""
     names = [a.name for a in axes]

@@ -186,5 +186,12 @@ def check_spec(spec: StudySpec) -> None:
     if spec.trial_fn == WALK_TRIAL:
         if "rate_hz" not in [a.name for a in spec.axes]:
             raise AstrocpgError(param="rates", reason="are needed by a walk study")
+        from ..grid import check_read
+
+        by = {a.name: a for a in spec.axes}
+        check_read([(a.text or a.name, a.name) for a in spec.axes if "." in a.name],
+                   senses=any(str(v) != "off" for v in (by["senses"].values if "senses" in by else ())),
+                   gaits="gait" in by, senses_hint="add walks with them: --senses on, or off,on",
+                   gaits_hint="add a gait axis: --gait tripod, or tripod,wave")
         check_swept_values(spec.axes, params_for({}, spec.base_params))
 

@@ -80,6 +80,13 @@ def make_spec(*, param: Sequence[str], objective: str | Sequence[str] = "speed",
     if isinstance(param, str):
         raise AstrocpgError(param="param", value=param, reason="must be a list of KEY=LO:HI strings, not one string")
     base = resolve_params(params)
+    from ..grid import check_read
+
+    # (before the keys are looked up in the set: a set without [senses] would name that instead)
+    check_read([(t, t.partition("=")[0].strip()) for t in param if isinstance(t, str)], senses=False,
+               gaits=bool(parse_gaits(gait)), gaits_hint="add --gait tripod, or another gait",
+               senses_hint="a tune has no senses; sweep --senses off,on --param, or benchmarks/senses.py "
+                           "--senses-set, measures them")
     dims = [parse_dim(t, base) for t in param]
     check_space(dims)
     tokens = [t.strip() for t in objective.split(",")] if isinstance(objective, str) else \

@@ -522,6 +522,27 @@ def test_sweep_command_refuses_bad_input(tmp_path: Path, capsys: pytest.CaptureF
     assert not out.exists()
 
 
+def test_a_senses_value_is_swept_on_a_set_without_senses(tmp_path: Path) -> None:
+    """The paper's set has no [senses]; --senses on walks it with SENSES_VERSION's. A --param of a
+    [senses] value changes those (it was refused: the set has no [senses] section to change), and
+    at the default's own value the walk is the plain --senses on walk."""
+    from astrocpg.cli import main
+    from astrocpg.cpg.senses import DEFAULT_SENSES
+
+    floor = DEFAULT_SENSES.err_floor_rad
+    common = ["--senses", "on", "--terrain", "steps:40", "--rates", "35", "--trials", "1", "--duration", "2",
+              "--processes", "1", "--no-progress"]
+    assert main(["sweep", *common, "--param", f"senses.err_floor_rad={floor:g},3", "--out", str(tmp_path / "a")]) == 0
+    assert main(["sweep", *common, "--out", str(tmp_path / "b")]) == 0
+
+    def speeds(out: Path) -> list[float]:
+        rows = [line.split(",") for line in (out / "results.csv").read_text().splitlines()]
+        return [float(r[rows[0].index("speed_m_s")]) for r in rows[1:]]
+
+    assert speeds(tmp_path / "a")[0] == speeds(tmp_path / "b")[0]  # the same seed, the same senses
+    assert main(["sweep", *common, "--param", "senses.err_floor_rad=-1", "--out", str(tmp_path / "c")]) == 2
+
+
 def test_sweep_command_crosses_gaits(tmp_path: Path) -> None:
     from astrocpg.cli import main
 

@@ -343,4 +343,9 @@ def check_sweep_params(param: Sequence[str] | None = None, params: str | None = 
 
     axes = [parse_swept_param(t) for t in param]
     check_distinct_axes(axes)
-    check_swept_values(axes, as_params(params))
+    base = as_params(params)
+    if base.senses is None and any(a.name.split(".", 1)[0] == "senses" for a in axes):
+        from ..cpg.senses import with_senses
+
+        base = with_senses(base)  # the [senses] a set without them walks with (a study's params_for)
+    check_swept_values(axes, base)

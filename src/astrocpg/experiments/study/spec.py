@@ -121,14 +121,22 @@ def code_fingerprint() -> str:
     return _FINGERPRINT
 
 
-def params_for(inputs: dict[str, Any], base_params: dict[str, Any] | None) -> Any:
+def params_for(inputs: dict[str, Any], base_params: dict[str, Any] | None, base_only: bool = False) -> Any:
     """The parameter set of a trial: the base set with every dotted-key input replaced (a key
-    such as ``decoder.coxa_range[1]`` replaces one element of its list)."""
+    such as ``decoder.coxa_range[1]`` replaces one element of its list). A [senses] key on a set
+    without that section changes the values the senses walk with (SENSES_VERSION's, as
+    ``--senses on`` takes them). ``base_only``: the set the inputs would be applied to."""
     from ...cpg.params import default_params, params_from_dict
     from ..tune.space import apply
 
     base = default_params() if base_params is None else params_from_dict(base_params)
     updates = {k: v for k, v in inputs.items() if "." in k}
+    if base.senses is None and any(k.split(".", 1)[0] == "senses" for k in updates):
+        from ...cpg.senses import with_senses
+
+        base = with_senses(base)  # the [senses] a set without them walks with (SENSES_VERSION's)
+    if base_only:
+        return base
     return apply(base, updates) if updates else base
 
 
@@ -193,5 +201,6 @@ def check_spec(spec: StudySpec) -> None:
                    senses=any(str(v) != "off" for v in (by["senses"].values if "senses" in by else ())),
                    gaits="gait" in by, senses_hint="add walks with them: --senses on, or off,on",
                    gaits_hint="add a gait axis: --gait tripod, or tripod,wave")
-        check_swept_values(spec.axes, params_for({}, spec.base_params))
+        check_swept_values(spec.axes, params_for({a.name: a.values[0] for a in spec.axes if "." in a.name},
+                                                 spec.base_params, base_only=True))
 

@@ -95,9 +95,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", help="write the markdown table here (and the runs as .json beside it)")
     a = ap.parse_args(argv)
     # every value checked before the first walk: a bad one is one line and exit status 2
+    from astrocpg.checks import MAX_DURATION_S, MAX_TRIALS, MAX_WORKERS
+
     for flag, value, low in (("--seeds", a.seeds, 1), ("--workers", a.workers, 1)):
         if value < low:
             ap.error(f"{flag} = {value}: must be at least {low}")
+    if a.workers > MAX_WORKERS:  # (each worker is a process, started at once)
+        ap.error(f"--workers = {a.workers}: must be at most {MAX_WORKERS}")
     if not np.isfinite(a.rate) or not 0 <= a.rate <= 1000:
         ap.error(f"--rate = {a.rate:g}: must be a rate in 0..1000 Hz")
     if not np.isfinite(a.skip) or a.skip < 0:
@@ -105,6 +109,8 @@ def main(argv: list[str] | None = None) -> int:
     if not np.isfinite(a.duration) or a.duration <= a.skip:
         ap.error(f"--duration ({a.duration:g} s) must be longer than --skip ({a.skip:g} s, the start-up "
                  "left out of the speed)")
+    if a.duration > MAX_DURATION_S:
+        ap.error(f"--duration = {a.duration:g}: must be at most {MAX_DURATION_S:g} s (a walk's longest)")
     gaits = [g.strip() for g in a.gaits.split(",") if g.strip()]
     terrains = [t.strip() for t in a.terrains.split(",") if t.strip()]
     from astrocpg.cpg.gaits import GAITS
@@ -121,6 +127,21 @@ def main(argv: list[str] | None = None) -> int:
             Terrain.parse(t)
         except AstrocpgError as e:
             ap.error(f"--terrains: {e}")
+    if len(gaits) * len(terrains) * a.seeds > MAX_TRIALS:
+        ap.error(f"--seeds = {a.seeds}: {len(gaits) * len(terrains) * a.seeds:,} runs, more than the "
+                 f"{MAX_TRIALS:,} a study may plan")
+    if a.out is not None:  # the table and the runs are written after every walk: both names checked first
+        from astrocpg.checks import check_file_to_write
+
+        out = Path(a.out)
+        if not a.out or not out.name or out.suffix == ".json":
+            ap.error(f"--out = {a.out!r}: is not a name for the table (e.g. table.md; the runs go beside it, "
+                     "table.json)")
+        for f in (out, out.with_suffix(".json")):
+            try:
+                check_file_to_write(str(f), "--out", "table.md")
+            except AstrocpgError as e:
+                ap.error(f"--out = {a.out!r}: {e.reason}" if f == out else f"--out = {a.out!r}: {str(f)!r} {e.reason}")
     jobs = [(g, t, s, a.rate, a.duration, a.skip) for g in gaits for t in terrains for s in range(1, a.seeds + 1)]
     t0 = time.perf_counter()
     if a.workers > 1:

@@ -142,6 +142,9 @@ EARLY_ERRORS = [
     (["walk", "--obstacle", "11.8,0,0.1", "--terrain", "rough:10"],
      "--obstacle = '11.8,0,0.1' is off the rough:10 terrain"),
     (["approach", "--target", "1,0", "--obstacle", "1,0,0", "--out", "x"], "--obstacle = '1,0,0' needs a radius"),
+    # one too many: named as written (it was '--obstacle = 18 at most 16 obstacles')
+    (["walk", *[w for i in range(18) for w in ("--obstacle", f"{i + 1},3,0.1")]],
+     "--obstacle = '17,3,0.1' is obstacle 17 of 18: a world takes at most 16"),
     (["walk", "--fault", "500:silence:LF", "--duration", "1"], "--fault = '500:silence:LF' starts at 500 s"),
     (["walk", "--live-port", "9000"], "--live-port = 9000 sets the live view's address"),
     (["walk", "--live", "--live-host", "bogus"], "--live-host = 'bogus' is not an IP address"),

@@ -73,7 +73,10 @@ def parse_obstacles(items: "Sequence[str | Obstacle | Sequence[float]] | None",
         items = [items]
     out = tuple(Obstacle.parse(o) for o in items)
     if len(out) > MAX_OBSTACLES:
-        raise AstrocpgError(param="obstacle", value=len(out), reason=f"at most {MAX_OBSTACLES} obstacles")
+        extra = items[MAX_OBSTACLES]  # the first one too many, as written
+        raise AstrocpgError(param="obstacle", value=extra if isinstance(extra, str) else str(out[MAX_OBSTACLES]),
+                            reason=f"is obstacle {MAX_OBSTACLES + 1} of {len(out)}: a world takes at most "
+                                   f"{MAX_OBSTACLES}")
     if terrain is not None:
         ground = Terrain.parse(terrain)
         for text, o in zip(items, out):

@@ -53,8 +53,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", required=True, help="folder for the MP4 files")
     ap.add_argument("--only", choices=sorted(CLIPS), help="one clip only")
     a = ap.parse_args(argv)
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
+    from astrocpg.experiments.outdir import OutputError, prepare_outdir
+
+    try:  # before the walks: a folder that cannot be made or written is one line, exit status 2
+        out = prepare_outdir(a.out)
+    except OutputError as e:
+        ap.error(e.render("--out", who=False))
     for name in [a.only] if a.only else list(CLIPS):
         t0 = time.perf_counter()
         what = {"steps": steps, "obstacle": obstacle}[name](out)

@@ -61,3 +61,20 @@ def test_an_out_that_cannot_be_written_is_refused_before_any_run(tmp_path: Path,
     last = r.stderr.strip().splitlines()[-1]
     assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
+
+
+@pytest.mark.parametrize("out, names", [
+    ("/proc/media", "--out = '/proc/media' is not writable"),
+    ("a-file", "--out = 'a-file' exists and is not a folder"),
+    ("", "--out = '' is not a folder name"),
+])
+def test_the_senses_videos_refuse_an_out_before_any_walk(tmp_path: Path, out: str, names: str) -> None:
+    """scripts/senses_videos.py (docs/senses.md's videos): a folder it cannot make or write is one
+    line, exit status 2, before its walks (it was a traceback; '' wrote the clip where it ran)."""
+    (tmp_path / "a-file").write_text("")
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "senses_videos.py"), "--out", out, "--only", "steps"],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]

@@ -471,6 +471,22 @@ def test_a_cmaes_tune_under_constraints_prints_no_optuna_warning(tmp_path: Path)
     assert "2 trials run" in r.stdout
 
 
+def test_the_default_store_is_in_the_out_folder_whatever_its_name(tmp_path: Path, monkeypatch) -> None:
+    """The default store, sqlite:///OUT/tune.db, is OUT's own file when OUT's name holds characters
+    a URL reads (it was 'tune x/tune.db' beside it for --out 'tune%20x', a file 'tune' for 'tune?x=1')."""
+    from astrocpg.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    argv = ["tune", "--param", "motor.coxa_delay=10:30", "--trials", "1", "--seeds", "1", "--duration", "1",
+            "--constraint", "none", "--processes", "1", "--no-progress"]
+    for name in ("tune%20x", "tune?x=1#2"):
+        assert main([*argv, "--out", name]) == 0
+        assert (tmp_path / name / "tune.db").is_file(), sorted(p.name for p in tmp_path.iterdir())
+        assert main([*argv, "--out", name]) == 0  # resumed from it
+        assert json.loads((tmp_path / name / "summary.json").read_text())["trials_reused"] == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tune%20x", "tune?x=1#2"]
+
+
 def test_tune_without_optuna_names_the_extra(tmp_path: Path) -> None:
     code = "import sys; sys.modules['optuna'] = None; from astrocpg.cli import main; sys.exit(main())"
     r = subprocess.run([sys.executable, "-c", code, "tune", "--param", "motor.coxa_delay=2:9", "--out",

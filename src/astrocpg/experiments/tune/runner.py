@@ -199,8 +199,11 @@ def make_sampler(spec: TuneSpec, number: int, base: Any) -> Any:
 
 
 def default_storage(out: Path) -> str:
-    """``sqlite:///OUT/tune.db``, OUT as given (relative to the current folder if it was)."""
-    return f"sqlite:///{(out / STORE_FILE).as_posix()}"
+    """``sqlite:///OUT/tune.db``, OUT as given (relative to the current folder if it was). The URL's
+    own characters are escaped (SQLAlchemy reads ``%xx``, ``?`` and ``#`` as the URL's, not the
+    file name's): the store is OUT's ``tune.db`` whatever OUT is called (``tune%20x``, ``a?b``)."""
+    path = (out / STORE_FILE).as_posix()
+    return "sqlite:///" + path.replace("%", "%25").replace("?", "%3F").replace("#", "%23")
 
 
 def check_storage_url(url: Any) -> None:

@@ -135,7 +135,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=2, help="rates run in parallel processes")
     ap.add_argument("--out", default="results/soak")
     a = ap.parse_args(argv)
-    rates = [float(r) for r in a.rates.split(",")]
+    # every value checked before the first walk: a bad one is one line and exit status 2
+    from astrocpg.checks import MAX_DURATION_S, MAX_WORKERS, check_rate, check_seed
+    from astrocpg.errors import AstrocpgError
+    from astrocpg.experiments.outdir import check_outdir
+
+    try:
+        rates = [check_rate(float(r), param="--rates") for r in a.rates.split(",")]
+    except ValueError:  # (AstrocpgError is one too)
+        ap.error(f"--rates = {a.rates!r}: must be input rates in Hz, comma-separated, each in 0..1000 (e.g. 30,20)")
+    if not (math.isfinite(a.minutes) and 1 <= a.minutes <= MAX_DURATION_S / 60):
+        ap.error(f"--minutes = {a.minutes:g}: must be 1..{MAX_DURATION_S / 60:g} (the memory is measured from "
+                 "the first simulated minute on)")
+    try:
+        check_seed(a.seed, param="--seed")
+        check_outdir(a.out)
+    except AstrocpgError as e:
+        ap.error(e.render(e.param if e.param != "out" else "--out", who=False))
+    if not 1 <= a.workers <= MAX_WORKERS:
+        ap.error(f"--workers = {a.workers}: must be 1..{MAX_WORKERS}")
     if a.minutes < 2 * WINDOW_MIN:
         print(f"note: --minutes {a.minutes:g} < {2 * WINDOW_MIN:g}: the first and last windows overlap",
               file=sys.stderr)

@@ -1,0 +1,37 @@
+"""benchmarks/soak.py (docs/reliability.md's hour of walking) refuses bad input in one line with
+exit status 2, before any walk or output file (its walks are not run here)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("args, names", [
+    # each was a traceback from the walks' processes, after they had started (or, --minutes 0, after the walk)
+    (["--minutes", "0"], "--minutes = 0: must be 1..1440"),
+    (["--minutes", "-1"], "--minutes = -1: must be 1..1440"),
+    (["--minutes", "nan"], "--minutes = nan"),
+    (["--rates", "x"], "--rates = 'x': must be input rates in Hz"),
+    (["--rates", "30,"], "--rates = '30,'"),
+    (["--rates", "1e9"], "--rates = '1e9'"),
+    (["--seed", "-1"], "--seed = -1 must be an integer in 0..2**63-1"),
+    (["--workers", "0"], "--workers = 0: must be 1..64"),
+    (["--workers", "1000"], "--workers = 1000: must be 1..64"),
+    (["--out", "/proc/soak"], "--out = '/proc/soak' is not writable"),
+    (["--out", "a-file"], "--out = 'a-file' exists and is not a folder"),
+    (["--out", ""], "--out = '' is not a folder name"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names: str) -> None:
+    (tmp_path / "a-file").write_text("")
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "soak.py"), "--out", str(tmp_path / "soak"), *args],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # nothing written

@@ -247,12 +247,21 @@ PARTS = {"gaits": part_gaits, "turn": part_turn, "back": part_back, "switch": pa
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--processes", type=int, default=2)
-    ap.add_argument("--part", default=",".join(PARTS))
+    ap = argparse.ArgumentParser(description="The tables of docs/gaits.md, measured on the real loop.")
+    ap.add_argument("--processes", type=int, default=2, help="worker processes, 1..64")
+    ap.add_argument("--part", default=",".join(PARTS), help=f"comma-separated, of: {', '.join(PARTS)}")
     a = ap.parse_args()
+    from astrocpg.checks import MAX_WORKERS
+
+    # checked before any walk: a bad value is one line and exit status 2
+    if not 1 <= a.processes <= MAX_WORKERS:
+        ap.error(f"--processes = {a.processes}: must be 1..{MAX_WORKERS}")
+    names = [n.strip() for n in a.part.split(",")]
+    wrong = [n for n in names if n not in PARTS]
+    if wrong:
+        ap.error(f"--part = {a.part!r}: {wrong[0] or 'an empty name'} is not a part; use {', '.join(PARTS)}")
     with ProcessPoolExecutor(a.processes) as pool:
-        for name in a.part.split(","):
+        for name in names:
             PARTS[name](pool)
 
 

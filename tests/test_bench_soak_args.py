@@ -1,5 +1,6 @@
-"""benchmarks/soak.py (docs/reliability.md's hour of walking) refuses bad input in one line with
-exit status 2, before any walk or output file (its walks are not run here)."""
+"""benchmarks/soak.py (docs/reliability.md's hour of walking) and benchmarks/gaits.py (docs/gaits.md's
+tables) refuse bad input in one line with exit status 2, before any walk or output file (their walks
+are not run here)."""
 
 from __future__ import annotations
 
@@ -35,3 +36,18 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names
     last = r.stderr.strip().splitlines()[-1]
     assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # nothing written
+
+
+@pytest.mark.parametrize("args, names", [
+    (["--part", "bogus"], "--part = 'bogus': bogus is not a part"),  # was a KeyError traceback
+    (["--part", "gaits,,turn"], "an empty name is not a part"),
+    (["--processes", "0"], "--processes = 0: must be 1..64"),  # was a ValueError traceback
+    (["--processes", "1000"], "--processes = 1000: must be 1..64"),  # forked a thousand processes
+])
+def test_the_gaits_benchmark_refuses_bad_input_in_one_line(tmp_path: Path, args: list[str], names: str) -> None:
+    """benchmarks/gaits.py (docs/gaits.md's tables): one line, exit status 2, before any walk."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "gaits.py"), *args],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr

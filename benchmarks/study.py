@@ -14,7 +14,6 @@ that neither always runs on a warmer machine.
 
 from __future__ import annotations
 
-import argparse
 import json
 import tempfile
 import time
@@ -41,13 +40,17 @@ def run(spec: StudySpec, kind: str, workers: int, out: Path) -> tuple[float, flo
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--trials", type=int, default=6, help="trials per rate (4 rates)")
-    ap.add_argument("--duration", type=float, default=20.0, help="seconds per walk")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--rounds", type=int, default=2)
+    # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
+    from astrocpg.checks import MAX_TRIALS, MAX_WORKERS
+    from astrocpg.commandline import Parser, count, duration, parse_script
+
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trials", type=count("trials", MAX_TRIALS // 4), default=6, help="trials per rate (4 rates)")
+    ap.add_argument("--duration", type=duration(), default=20.0, help="seconds per walk")
+    ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)
+    ap.add_argument("--rounds", type=count("rounds", 1000), default=2)
     ap.add_argument("--no-reproduce", action="store_true")
-    a = ap.parse_args()
+    a = parse_script(ap)
     spec = StudySpec(axes=(Axis("rate_hz", (20.0, 30.0, 40.0, 50.0)),), trials=a.trials, duration_s=a.duration,
                      seed=1)
     n = spec.n_trials

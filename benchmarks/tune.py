@@ -76,15 +76,21 @@ def run(kind: str, out: Path, a: argparse.Namespace) -> tuple[float, float, list
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--trials", type=int, default=12)
-    ap.add_argument("--duration", type=float, default=20.0, help="seconds per walk")
-    ap.add_argument("--rates", default="35,50", help="a walk at each of these rates per trial")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--rounds", type=int, default=3)
+    # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
+    from astrocpg.checks import MAX_TRIALS, MAX_WORKERS
+    from astrocpg.commandline import Parser, checked, count, duration, parse_script
+    from astrocpg.experiments.grid import parse_rates
+
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trials", type=count("trials", MAX_TRIALS), default=12)
+    ap.add_argument("--duration", type=duration(), default=20.0, help="seconds per walk")
+    ap.add_argument("--rates", type=checked(str, lambda v: parse_rates(v) and v), default="35,50",
+                    help="a walk at each of these rates per trial")
+    ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)
+    ap.add_argument("--rounds", type=count("rounds", 1000), default=3)
     ap.add_argument("--compare-settings", action="store_true",
                     help="also a Dask cluster whose workers' event-loop callbacks are slowed (QUIET)")
-    a = ap.parse_args()
+    a = parse_script(ap)
     kinds = ("local", "dask", "dask-quiet") if a.compare_settings else ("local", "dask")
     walls: dict[str, list[float]] = {k: [] for k in kinds}
     steady: dict[str, list[float]] = {k: [] for k in kinds}

@@ -22,7 +22,6 @@ only path.
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import numpy as np
@@ -147,13 +146,16 @@ def spread(x: list[float]) -> str:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration", type=float, default=60.0, help="simulated seconds per run")
-    ap.add_argument("--rate", type=float, default=40.0)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--repeats", type=int, default=5)
+    # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
+    from astrocpg.commandline import Parser, count, duration, parse_script, rate, seed
+
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=duration(), default=60.0, help="simulated seconds per run")
+    ap.add_argument("--rate", type=rate, default=40.0)
+    ap.add_argument("--seed", type=seed, default=1)
+    ap.add_argument("--repeats", type=count("repeats", 1000), default=5)
     ap.add_argument("--parts", action="store_true", help="also each part's CPU time in place, three rounds")
-    a = ap.parse_args()
+    a = parse_script(ap)
     sched = RateSchedule.constant(a.rate)
     run_walk(sched, 1.0, seed=a.seed)  # JIT warm-up, both paths
     closed_loop(sched, 1.0, a.seed, generic=True)

@@ -1,6 +1,6 @@
-"""benchmarks/soak.py (docs/reliability.md's hour of walking) and benchmarks/gaits.py (docs/gaits.md's
-tables) refuse bad input in one line with exit status 2, before any walk or output file (their walks
-are not run here)."""
+"""benchmarks/soak.py (docs/reliability.md's hour of walking), gaits.py (docs/gaits.md's tables) and
+the speed benchmarks walk.py, study.py and tune.py refuse bad input in one line with exit status 2,
+before any walk or output file (their walks are not run here)."""
 
 from __future__ import annotations
 
@@ -47,6 +47,30 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names
 def test_the_gaits_benchmark_refuses_bad_input_in_one_line(tmp_path: Path, args: list[str], names: str) -> None:
     """benchmarks/gaits.py (docs/gaits.md's tables): one line, exit status 2, before any walk."""
     r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "gaits.py"), *args],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+
+
+@pytest.mark.parametrize("script, args, names", [
+    # each was a traceback from the library, after the benchmark had started (a JIT warm-up walk first)
+    ("walk", ["--duration", "-1"], "--duration = -1.0 must be a positive, finite number of seconds"),
+    ("walk", ["--rate", "1e9"], "--rate = 1000000000.0 must be a finite rate in 0..1000 Hz"),
+    ("walk", ["--seed", "-1"], "--seed = -1 must be an integer in 0..2**63-1"),
+    ("walk", ["--repeats", "0"], "--repeats = 0 must be an integer 1..1000"),
+    ("study", ["--duration", "-1"], "--duration = -1.0"),
+    ("study", ["--workers", "0"], "--workers = 0 must be an integer 1..64"),
+    ("study", ["--trials", "0"], "--trials = 0"),
+    ("tune", ["--duration", "-1"], "--duration = -1.0"),
+    ("tune", ["--workers", "0"], "--workers = 0 must be an integer 1..64"),
+    ("tune", ["--rates", "fast"], "--rates = 'fast' must be numbers of Hz"),
+])
+def test_the_speed_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, script: str, args: list[str],
+                                                           names: str) -> None:
+    """benchmarks/walk.py (the README's speed section), study.py (docs/cluster.md) and tune.py
+    (docs/tune.md) take the commands' argument types: one line, exit status 2, before any walk."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{script}.py"), *args],
                        capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert r.returncode == 2, r.stderr
     last = r.stderr.strip().splitlines()[-1]

@@ -14,7 +14,6 @@ Usage: python benchmarks/fault_gate_replay.py [--steps-seeds 20] [--stuck-seeds 
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -89,11 +88,15 @@ def first_open(run: dict[str, Any], window: int) -> dict[str, int]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--steps-seeds", type=int, default=20)
-    ap.add_argument("--stuck-seeds", type=int, default=5)
-    ap.add_argument("--workers", type=int, default=2)
-    a = ap.parse_args(argv)
+    from astrocpg.checks import MAX_TRIALS, MAX_WORKERS, check_seed
+    from astrocpg.commandline import Parser, checked, count, duration, parse_script
+
+    # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
+    ap = Parser(description=__doc__.split("\n")[0])
+    ap.add_argument("--steps-seeds", type=count("steps_seeds", MAX_TRIALS), default=20)
+    ap.add_argument("--stuck-seeds", type=count("stuck_seeds", MAX_TRIALS), default=5)
+    ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)
+    a = parse_script(ap, argv)
     jobs = [("steps:40", "steps:40", None, s, 60.0) for s in range(1, a.steps_seeds + 1)]
     jobs += [(f"stuck:{leg}_coxa", "flat", f"10:stuck:{leg}_coxa", s, 40.0)
              for leg in LEGS if leg[1] != "H" for s in range(1, a.stuck_seeds + 1)]

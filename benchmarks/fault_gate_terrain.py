@@ -12,7 +12,6 @@ Usage: python benchmarks/fault_gate_terrain.py [--terrain rough:25] [--seeds 3] 
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 import time
@@ -43,12 +42,16 @@ def one(job: tuple[str, str, str | None, int, float]) -> tuple[str, str | None, 
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    from astrocpg.checks import MAX_TRIALS, MAX_WORKERS, check_seed
+    from astrocpg.commandline import Parser, checked, count, duration, parse_script
+
+    # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
+    ap = Parser(description=__doc__.split("\n")[0])
     ap.add_argument("--terrain", default="rough:25")
-    ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--duration", type=float, default=40.0)
-    ap.add_argument("--workers", type=int, default=2)
-    a = ap.parse_args(argv)
+    ap.add_argument("--seeds", type=count("seeds", MAX_TRIALS), default=3)
+    ap.add_argument("--duration", type=duration(), default=40.0)
+    ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)
+    a = parse_script(ap, argv)
     if not a.duration > 10.0:
         ap.error(f"--duration ({a.duration:g} s) must be longer than 10 s (the coxa sticks at 10 s)")
     seeds = range(1, a.seeds + 1)

@@ -56,17 +56,21 @@ def one_walk(seed: int, senses_of: str, senses_set: dict[str, Any], reflexes: st
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+    from astrocpg.checks import MAX_TRIALS, MAX_WORKERS, check_seed
+    from astrocpg.commandline import Parser, checked, count, duration, parse_script
+
+    # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
+    ap = Parser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    ap.add_argument("--seeds", type=int, default=10)
-    ap.add_argument("--first-seed", type=int, default=1)
-    ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--seeds", type=count("seeds", MAX_TRIALS), default=10)
+    ap.add_argument("--first-seed", type=checked(int, check_seed, param="first_seed"), default=1)
+    ap.add_argument("--duration", type=duration(), default=60.0)
     ap.add_argument("--skip", type=float, default=5.0)
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)
     ap.add_argument("--reflexes", default="on")
     ap.add_argument("--senses-of", default="astrocpg-cpg-1.9")
     ap.add_argument("--senses-set", action="append", default=[], metavar="KEY=VALUE")
-    a = ap.parse_args(argv)
+    a = parse_script(ap, argv)
     kv = parse_senses_set(a.senses_set, ap.error)
     seeds = list(range(a.first_seed, a.first_seed + a.seeds))
     with ProcessPoolExecutor(max_workers=a.workers) as ex:

@@ -388,11 +388,11 @@ def main(argv: list[str] | None = None) -> int:
         base = out.with_suffix("") if out.suffix in (".md", ".json") else out
         if not a.out or not base.name:
             ap.error(f"--out = {a.out!r}: is not a file name (e.g. results/senses, for results/senses.md and .json)")
-        for f in (base.with_name(base.name + ".md"), base.with_name(base.name + ".json")):
+        for name in (base.with_name(base.name + ".md"), base.with_name(base.name + ".json")):
             try:
-                check_file_to_write(str(f), "--out", "results/senses")
+                check_file_to_write(str(name), "--out", "results/senses")
             except AstrocpgError as e:
-                ap.error(f"--out = {a.out!r}: {str(f)!r} {e.reason}")
+                ap.error(f"--out = {a.out!r}: {str(name)!r} {e.reason}")
     if sets:
         from astrocpg.cpg.params import load_params, shipped_versions
 

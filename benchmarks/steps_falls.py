@@ -67,15 +67,19 @@ def one(args: tuple[int, str, str]) -> dict[str, Any]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
+    from astrocpg.checks import MAX_TRIALS, MAX_WORKERS, check_seed
+    from astrocpg.commandline import Parser, checked, count, duration, parse_script
+
+    # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
+    ap = Parser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     ap.add_argument("--seeds", default="", help="a comma list of seeds (instead of --first-seed/--count)")
-    ap.add_argument("--first-seed", type=int, default=1)
-    ap.add_argument("--count", type=int, default=10)
+    ap.add_argument("--first-seed", type=checked(int, check_seed, param="first_seed"), default=1)
+    ap.add_argument("--count", type=count("count", MAX_TRIALS), default=10)
     ap.add_argument("--senses-of", default="astrocpg-cpg-1.9", help="the shipped set whose [senses] the walks take")
     ap.add_argument("--terrain", default="steps:40")
-    ap.add_argument("--workers", type=int, default=2)
-    a = ap.parse_args()
+    ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)
+    a = parse_script(ap)
     seeds = ([int(s) for s in a.seeds.split(",") if s.strip()] if a.seeds
              else list(range(a.first_seed, a.first_seed + a.count)))
     with ProcessPoolExecutor(max(1, a.workers)) as ex:

@@ -75,3 +75,23 @@ def test_the_speed_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, scrip
     assert r.returncode == 2, r.stderr
     last = r.stderr.strip().splitlines()[-1]
     assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+
+
+@pytest.mark.parametrize("script, args, names", [
+    # docs/senses.md's measurements: each was a traceback (or a run) before
+    ("stall_gate", ["--seeds", "0"], "--seeds = 0 must be an integer 1..100000"),
+    ("stall_gate", ["--workers", "0"], "--workers = 0 must be an integer 1..64"),
+    ("handover_gate", ["--duration", "-1"], "--duration = -1.0"),
+    ("handover_gate", ["--first-seed", "-1"], "--first-seed = -1 must be an integer in 0..2**63-1"),
+    ("steps_falls", ["--count", "0"], "--count = 0"),
+    ("steps_falls", ["--workers", "1000"], "--workers = 1000 must be an integer 1..64"),
+    ("fault_gate_terrain", ["--workers", "0"], "--workers = 0"),
+    ("fault_gate_replay", ["--steps-seeds", "0"], "--steps-seeds = 0"),
+])
+def test_the_senses_gate_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, script: str, args: list[str],
+                                                                 names: str) -> None:
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{script}.py"), *args],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr

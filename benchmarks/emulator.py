@@ -309,6 +309,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="3 repeats of 0.3 s: a smoke test, not a measurement")
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "results" / "emulator.md")
     a = ap.parse_args(argv)
+    # checked before the first measurement (the table is written after all of them): one line, exit status 2
+    skips = ("nengo", "lava", "brian2", "numpy-brian2", "cpg-batch")
+    wrong = [k for k in a.skip if k not in skips]
+    if wrong:
+        ap.error(f"--skip {wrong[0]!r}: not one of {', '.join(skips)}")
+    if a.batch < 1 or a.brian2_steps < 1:
+        ap.error(f"--batch = {a.batch} / --brian2-steps = {a.brian2_steps}: each must be at least 1")
+    if a.out is not None:
+        from astrocpg.checks import check_file_to_write
+        from astrocpg.errors import AstrocpgError
+
+        try:
+            check_file_to_write(str(a.out), "--out", "emulator.md")
+        except AstrocpgError as e:
+            ap.error(e.render("--out", who=False))
     if a.quick:
         a.repeats, a.min_s, a.brian2_steps = 3, 0.3, 600_000
     elif a.repeats < 5 or a.min_s < 1.0:

@@ -95,3 +95,20 @@ def test_the_senses_gate_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path,
     assert r.returncode == 2, r.stderr
     last = r.stderr.strip().splitlines()[-1]
     assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+
+
+@pytest.mark.parametrize("args, names", [
+    (["--out", "/proc/emulator.md"], "--out = '/proc/emulator.md' is not writable"),  # was a traceback at the end
+    (["--out", "."], "--out = '.' is not a file name"),
+    (["--skip", "nengoo"], "--skip 'nengoo': not one of nengo, lava, brian2"),  # was ignored: nengo was run
+    (["--batch", "0"], "--batch = 0"),
+])
+def test_the_emulator_benchmark_refuses_bad_input_before_measuring(tmp_path: Path, args: list[str],
+                                                                   names: str) -> None:
+    """benchmarks/emulator.py (the README's speed table) writes its table after minutes of
+    measurement: a bad value is one line, exit status 2, before the first."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "emulator.py"), *args],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr

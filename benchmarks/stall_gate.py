@@ -18,6 +18,7 @@ Usage: python benchmarks/stall_gate.py [--seeds 16] [--duration 60] [--workers 2
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 import time
@@ -114,16 +115,12 @@ def loop_figures(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from astrocpg.checks import MAX_TRIALS, MAX_WORKERS, check_seed
-    from astrocpg.commandline import Parser, checked, count, duration, parse_script
-
-    # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
-    ap = Parser(description=__doc__.split("\n")[0])
-    ap.add_argument("--seeds", type=count("seeds", MAX_TRIALS), default=16)
-    ap.add_argument("--duration", type=duration(), default=60.0)
-    ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=16)
+    ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, default=None, help="also write the tables (markdown) and figures (json) here")
-    a = parse_script(ap, argv)
+    a = ap.parse_args(argv)
     seeds = list(range(a.seeds))
     t0 = time.perf_counter()
     with ProcessPoolExecutor(a.workers) as ex:

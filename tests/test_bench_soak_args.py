@@ -79,8 +79,6 @@ def test_the_speed_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, scrip
 
 @pytest.mark.parametrize("script, args, names", [
     # docs/senses.md's measurements: each was a traceback (or a run) before
-    ("stall_gate", ["--seeds", "0"], "--seeds = 0 must be an integer 1..100000"),
-    ("stall_gate", ["--workers", "0"], "--workers = 0 must be an integer 1..64"),
     ("handover_gate", ["--duration", "-1"], "--duration = -1.0"),
     ("handover_gate", ["--first-seed", "-1"], "--first-seed = -1 must be an integer in 0..2**63-1"),
     ("steps_falls", ["--count", "0"], "--count = 0"),

@@ -421,6 +421,13 @@ def test_a_postgresql_store_holds_the_same_tune(uninterrupted: Path, postgres: s
     (["--param", "motor.coxa_delay=2:9", "--rates", "fast"], "--rates"),
     (["--param", "motor.coxa_delay=2:9", "--processes", "2", "--workers", "2"], "--workers"),
     ([], "--param"),
+    # a tune walks with the senses off, and the paper's network unless --gait: these would change no
+    # walk, and the best set would be chosen by the walks' seeds alone
+    (["--params", "astrocpg-cpg-1.13", "--param", "senses.err_floor_rad=0.3:0.6"],
+     "--param = 'senses.err_floor_rad=0.3:0.6' is a [senses] value, which no walk here reads"),
+    (["--param", "senses.err_floor_rad=0.3:0.6"], "is a [senses] value"),  # not: the set has no [senses]
+    (["--params", "astrocpg-cpg-1.3", "--param", "gaits.w_gate=2:4"],
+     "--param = 'gaits.w_gate=2:4' is a [gaits] value, which only the multi-gait network reads"),
 ])
 def test_bad_tune_is_refused_before_any_output(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                argv: list[str], words: str) -> None:
@@ -432,6 +439,12 @@ def test_bad_tune_is_refused_before_any_output(tmp_path: Path, capsys: pytest.Ca
     err = cap.err.strip().splitlines()
     assert len(err) == 1 and words in err[0], err
     assert not out.exists() and cap.out == ""
+
+
+def test_a_gaits_value_is_searched_with_a_gait() -> None:
+    """With --gait the walks are the multi-gait network's, which reads [gaits]: the key is searched."""
+    spec = make_spec(param=["gaits.w_gate=2:4"], gait="tripod", params="astrocpg-cpg-1.3")
+    assert [d.key for d in spec.space] == ["gaits.w_gate"]
 
 
 def test_a_sqlite_store_in_a_missing_folder_makes_the_folder(tmp_path: Path, monkeypatch) -> None:
@@ -452,6 +465,34 @@ def test_a_sqlite_store_in_a_missing_folder_makes_the_folder(tmp_path: Path, mon
     with pytest.raises(AstrocpgError) as e:
         open_storage("sqlite:///file/x.db")
     assert e.value.param == "storage" and "'file'" in str(e.value)
+
+
+def test_a_cmaes_tune_under_constraints_prints_no_optuna_warning(tmp_path: Path) -> None:
+    """CMA-ES does not read the constraints (docs/tune.md says so): the tune's output is its own
+    lines, not Optuna's warning of it (with the path of Optuna's file) after every trial."""
+    r = subprocess.run([*CLI, "--param", "motor.coxa_delay=10:30", "--param", "decoder.coxa_range[1]=0.2:0.45",
+                        "--sampler", "cmaes", "--trials", "2", "--seeds", "1", "--duration", "1",
+                        "--processes", "1", "--no-progress", "--out", str(tmp_path / "out")],
+                       capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "Warning" not in r.stderr and "CmaEsSampler" not in r.stderr, r.stderr
+    assert "2 trials run" in r.stdout
+
+
+def test_the_default_store_is_in_the_out_folder_whatever_its_name(tmp_path: Path, monkeypatch) -> None:
+    """The default store, sqlite:///OUT/tune.db, is OUT's own file when OUT's name holds characters
+    a URL reads (it was 'tune x/tune.db' beside it for --out 'tune%20x', a file 'tune' for 'tune?x=1')."""
+    from astrocpg.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    argv = ["tune", "--param", "motor.coxa_delay=10:30", "--trials", "1", "--seeds", "1", "--duration", "1",
+            "--constraint", "none", "--processes", "1", "--no-progress"]
+    for name in ("tune%20x", "tune?x=1#2"):
+        assert main([*argv, "--out", name]) == 0
+        assert (tmp_path / name / "tune.db").is_file(), sorted(p.name for p in tmp_path.iterdir())
+        assert main([*argv, "--out", name]) == 0  # resumed from it
+        assert json.loads((tmp_path / name / "summary.json").read_text())["trials_reused"] == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tune%20x", "tune?x=1#2"]
 
 
 def test_tune_without_optuna_names_the_extra(tmp_path: Path) -> None:

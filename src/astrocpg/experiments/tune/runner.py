@@ -20,6 +20,7 @@ import json
 import math
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Sequence
@@ -79,6 +80,13 @@ def make_spec(*, param: Sequence[str], objective: str | Sequence[str] = "speed",
     if isinstance(param, str):
         raise AstrocpgError(param="param", value=param, reason="must be a list of KEY=LO:HI strings, not one string")
     base = resolve_params(params)
+    from ..grid import check_read
+
+    # (before the keys are looked up in the set: a set without [senses] would name that instead)
+    check_read([(t, t.partition("=")[0].strip()) for t in param if isinstance(t, str)], senses=False,
+               gaits=bool(parse_gaits(gait)), gaits_hint="add --gait tripod, or another gait",
+               senses_hint="a tune has no senses; sweep --senses off,on --param, or benchmarks/senses.py "
+                           "--senses-set, measures them")
     dims = [parse_dim(t, base) for t in param]
     check_space(dims)
     tokens = [t.strip() for t in objective.split(",")] if isinstance(objective, str) else \
@@ -185,16 +193,17 @@ def make_sampler(spec: TuneSpec, number: int, base: Any) -> Any:
     if spec.sampler == "nsga2":
         return optuna.samplers.NSGAIISampler(seed=s, population_size=spec.population)
     x0 = {d.key: d.clip(current_value(base, d.key)) for d in spec.space}
-    import warnings
-
     with warnings.catch_warnings():  # x0 is deprecated for Optuna 6, which the tune extra excludes
         warnings.filterwarnings("ignore", message=".*`x0`", category=FutureWarning)
         return optuna.samplers.CmaEsSampler(seed=s, x0=x0, n_startup_trials=0, warn_independent_sampling=False)
 
 
 def default_storage(out: Path) -> str:
-    """``sqlite:///OUT/tune.db``, OUT as given (relative to the current folder if it was)."""
-    return f"sqlite:///{(out / STORE_FILE).as_posix()}"
+    """``sqlite:///OUT/tune.db``, OUT as given (relative to the current folder if it was). The URL's
+    own characters are escaped (SQLAlchemy reads ``%xx``, ``?`` and ``#`` as the URL's, not the
+    file name's): the store is OUT's ``tune.db`` whatever OUT is called (``tune%20x``, ``a?b``)."""
+    path = (out / STORE_FILE).as_posix()
+    return "sqlite:///" + path.replace("%", "%25").replace("?", "%3F").replace("#", "%23")
 
 
 def check_storage_url(url: Any) -> None:
@@ -524,10 +533,14 @@ def tune(*, param: Sequence[str], trials: int = 40, out: str | Path = "results/t
                 for n, _v in sorted(todo):
                     r = results[n]
                     values = _record(study, n, spec, r, float(r["wall_s"]), str(r["worker"]))
-                    if values is None:
-                        study.tell(n, state=state.FAIL)
-                    else:
-                        study.tell(n, values)
+                    with warnings.catch_warnings():  # CMA-ES does not read constraints (docs/tune.md):
+                        # Optuna says so on every trial told, a warning naming its own file
+                        warnings.filterwarnings("ignore", message="Constraints have been set, but CmaEsSampler",
+                                                category=UserWarning)
+                        if values is None:
+                            study.tell(n, state=state.FAIL)
+                        else:
+                            study.tell(n, values)
                     run += 1
                     bar.update(1)
     finally:

@@ -1,0 +1,112 @@
+"""benchmarks/soak.py (docs/reliability.md's hour of walking), gaits.py (docs/gaits.md's tables) and
+the speed benchmarks walk.py, study.py and tune.py refuse bad input in one line with exit status 2,
+before any walk or output file (their walks are not run here)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("args, names", [
+    # each was a traceback from the walks' processes, after they had started (or, --minutes 0, after the walk)
+    (["--minutes", "0"], "--minutes = 0: must be 1..1440"),
+    (["--minutes", "-1"], "--minutes = -1: must be 1..1440"),
+    (["--minutes", "nan"], "--minutes = nan"),
+    (["--rates", "x"], "--rates = 'x': must be input rates in Hz"),
+    (["--rates", "30,"], "--rates = '30,'"),
+    (["--rates", "1e9"], "--rates = '1e9'"),
+    (["--seed", "-1"], "--seed = -1 must be an integer in 0..2**63-1"),
+    (["--workers", "0"], "--workers = 0: must be 1..64"),
+    (["--workers", "1000"], "--workers = 1000: must be 1..64"),
+    (["--out", "/proc/soak"], "--out = '/proc/soak' is not writable"),
+    (["--out", "a-file"], "--out = 'a-file' exists and is not a folder"),
+    (["--out", ""], "--out = '' is not a folder name"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names: str) -> None:
+    (tmp_path / "a-file").write_text("")
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "soak.py"), "--out", str(tmp_path / "soak"), *args],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # nothing written
+
+
+@pytest.mark.parametrize("args, names", [
+    (["--part", "bogus"], "--part = 'bogus': bogus is not a part"),  # was a KeyError traceback
+    (["--part", "gaits,,turn"], "an empty name is not a part"),
+    (["--processes", "0"], "--processes = 0: must be 1..64"),  # was a ValueError traceback
+    (["--processes", "1000"], "--processes = 1000: must be 1..64"),  # forked a thousand processes
+])
+def test_the_gaits_benchmark_refuses_bad_input_in_one_line(tmp_path: Path, args: list[str], names: str) -> None:
+    """benchmarks/gaits.py (docs/gaits.md's tables): one line, exit status 2, before any walk."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "gaits.py"), *args],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+
+
+@pytest.mark.parametrize("script, args, names", [
+    # each was a traceback from the library, after the benchmark had started (a JIT warm-up walk first)
+    ("walk", ["--duration", "-1"], "--duration = -1.0 must be a positive, finite number of seconds"),
+    ("walk", ["--rate", "1e9"], "--rate = 1000000000.0 must be a finite rate in 0..1000 Hz"),
+    ("walk", ["--seed", "-1"], "--seed = -1 must be an integer in 0..2**63-1"),
+    ("walk", ["--repeats", "0"], "--repeats = 0 must be an integer 1..1000"),
+    ("study", ["--duration", "-1"], "--duration = -1.0"),
+    ("study", ["--workers", "0"], "--workers = 0 must be an integer 1..64"),
+    ("study", ["--trials", "0"], "--trials = 0"),
+    ("tune", ["--duration", "-1"], "--duration = -1.0"),
+    ("tune", ["--workers", "0"], "--workers = 0 must be an integer 1..64"),
+    ("tune", ["--rates", "fast"], "--rates = 'fast' must be numbers of Hz"),
+])
+def test_the_speed_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, script: str, args: list[str],
+                                                           names: str) -> None:
+    """benchmarks/walk.py (the README's speed section), study.py (docs/cluster.md) and tune.py
+    (docs/tune.md) take the commands' argument types: one line, exit status 2, before any walk."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{script}.py"), *args],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+
+
+@pytest.mark.parametrize("script, args, names", [
+    # docs/senses.md's measurements: each was a traceback (or a run) before
+    ("handover_gate", ["--duration", "-1"], "--duration = -1.0"),
+    ("handover_gate", ["--first-seed", "-1"], "--first-seed = -1 must be an integer in 0..2**63-1"),
+    ("steps_falls", ["--count", "0"], "--count = 0"),
+    ("steps_falls", ["--workers", "1000"], "--workers = 1000 must be an integer 1..64"),
+    ("fault_gate_terrain", ["--workers", "0"], "--workers = 0"),
+    ("fault_gate_replay", ["--steps-seeds", "0"], "--steps-seeds = 0"),
+])
+def test_the_senses_gate_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, script: str, args: list[str],
+                                                                 names: str) -> None:
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{script}.py"), *args],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+
+
+@pytest.mark.parametrize("args, names", [
+    (["--out", "/proc/emulator.md"], "--out = '/proc/emulator.md' is not writable"),  # was a traceback at the end
+    (["--out", "."], "--out = '.' is not a file name"),
+    (["--skip", "nengoo"], "--skip 'nengoo': not one of nengo, lava, brian2"),  # was ignored: nengo was run
+    (["--batch", "0"], "--batch = 0"),
+])
+def test_the_emulator_benchmark_refuses_bad_input_before_measuring(tmp_path: Path, args: list[str],
+                                                                   names: str) -> None:
+    """benchmarks/emulator.py (the README's speed table) writes its table after minutes of
+    measurement: a bad value is one line, exit status 2, before the first."""
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "emulator.py"), *args],
+                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr

@@ -18,7 +18,6 @@ Usage: python benchmarks/stall_gate.py [--seeds 16] [--duration 60] [--workers 2
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -115,22 +114,32 @@ def loop_figures(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--seeds", type=int, default=16)
+    # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
+    from astrocpg.checks import MAX_WORKERS
+    from astrocpg.commandline import Parser, count, parse_script
+
+    ap = Parser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=count("seeds", 1024), default=16)
     ap.add_argument("--duration", type=float, default=60.0)
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)
     ap.add_argument("--params", default=VERSION, metavar="SET", help="the shipped set walked (default: the paper's)")
     ap.add_argument("--out", type=Path, default=None, help="also write the tables (markdown) and figures (json) here")
-    a = ap.parse_args(argv)
-    for flag, value in (("--seeds", a.seeds), ("--workers", a.workers)):
-        if value < 1:
-            ap.error(f"{flag} = {value}: must be at least 1")
-    if not (a.duration >= 10.0 and a.duration < float("inf")):
-        ap.error(f"--duration = {a.duration:g}: must be at least 10 s (a 20 Hz step cycle is about 1 s)")
+    a = parse_script(ap, argv)
+    if not (10.0 <= a.duration <= 3600.0):
+        ap.error(f"--duration = {a.duration:g}: must be 10 to 3600 s (a 20 Hz step cycle is about 1 s)")
     from astrocpg.cpg.params import shipped_versions
 
     if a.params not in shipped_versions():
         ap.error(f"--params {a.params!r}: must name a shipped set ({', '.join(shipped_versions())})")
+    if a.out is not None:  # both files it writes at the end, checked before the walks
+        from astrocpg.checks import check_file_to_write
+        from astrocpg.errors import AstrocpgError
+
+        try:
+            for suffix in (".md", ".json"):
+                check_file_to_write(str(a.out.with_suffix(suffix)), "--out", "docs/bench/stall-gate")
+        except AstrocpgError as e:
+            ap.error(e.render("--out", who=False))
     seeds = list(range(a.seeds))
     t0 = time.perf_counter()
     with ProcessPoolExecutor(a.workers) as ex:

@@ -85,6 +85,10 @@ def test_the_speed_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, scrip
     ("steps_falls", ["--workers", "1000"], "--workers = 1000 must be an integer 1..64"),
     ("fault_gate_terrain", ["--workers", "0"], "--workers = 0"),
     ("fault_gate_replay", ["--steps-seeds", "0"], "--steps-seeds = 0"),
+    ("stall_gate", ["--workers", "1000"], "--workers = 1000 must be an integer 1..64"),
+    ("stall_gate", ["--duration", "nan"], "--duration = nan: must be 10 to 3600 s"),
+    ("stall_gate", ["--params", "astrocpg-cpg-9"], "--params 'astrocpg-cpg-9': must name a shipped set"),
+    ("stall_gate", ["--out", "/proc/stall"], "--out = '/proc/stall.md'"),
 ])
 def test_the_senses_gate_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, script: str, args: list[str],
                                                                  names: str) -> None:

@@ -101,6 +101,7 @@ def test_the_new_keys_leave_every_older_set_as_it_was() -> None:
         elif p.senses is not None:
             assert all(k not in p.to_dict()["senses"] for k in NEW_KEYS), v
     later = {v for v in shipped_versions() if v.startswith("astrocpg-cpg-1.1") and v >= "astrocpg-cpg-1.11"}
+    later.add("astrocpg-cpg-1.2-stroke-even5")  # the tuned set, with 1.15's senses
     assert "astrocpg-cpg-1.11" in gated and gated - {"default"} <= later, gated
     assert ("default" in gated) == (SENSES_VERSION in gated)
     p = senses_of("astrocpg-cpg-1.11")

@@ -157,9 +157,9 @@ def test_senses_leave_the_20hz_rhythm_as_it_is(seed: int) -> None:
     assert iv.max() > 1.5 * np.median(iv)
 
 
-@pytest.mark.parametrize("version", ["astrocpg-cpg-1.2", "astrocpg-cpg-1.2-stroke-even4"])
+@pytest.mark.parametrize("version", ["astrocpg-cpg-1.2", "astrocpg-cpg-1.2-stroke-even4", "astrocpg-cpg-1.2-stroke-even5"])
 def test_20hz_pauses_are_the_astrocytes(version: str) -> None:
-    """The chip alone, set 1.2 and the tuned set, which keeps 1.2's astrocyte (docs/senses.md):
+    """The chip alone, set 1.2 and the tuned sets, which keep 1.2's astrocyte (docs/senses.md):
     in 20 Hz pauses the BN's AM stays below 0.8 of its threshold for over half a cycle, on
     every seed, while after Fig. 3's switch to 5 Hz AM falls below 0.8 within 1 s but stays
     above 0.7 beyond 4 s on some seed: no gate on AM both bridges the pauses and lets go

@@ -26,11 +26,16 @@ def _pop(d: dict, path: tuple[str, ...]) -> object:
 
 
 def test_the_set_is_even4_s_network_with_the_tuned_values() -> None:
-    """Only the listed values differ from even4's; 64 compartments and 70 connections (the paper's 68 and the 2
-    burst handovers), as set 1.2's."""
+    """Only the listed values differ from even4's, besides the [senses] it walks with (1.15's, the error floor
+    at 0.6 rad); 64 compartments and 70 connections (the paper's 68 and the 2 burst handovers), as set 1.2's."""
+    from astrocpg.cpg.senses import senses_of, with_senses
+
+    assert load_params(EVEN5).senses == with_senses(senses_of("astrocpg-cpg-1.15"),
+                                                    {"senses.err_floor_rad": 0.6}).senses
     a, b = load_params(EVEN4).to_dict(), load_params(EVEN5).to_dict()
     for d in (a, b):
         d.pop("version")
+        d.pop("senses", None)
     for path, value in CHANGED.items():
         assert _pop(b, path) == value, path
         _pop(a, path)
@@ -58,3 +63,25 @@ def test_the_set_walks_as_documented(tmp_path: Path) -> None:
     r = j["per_rate"][0]
     assert r["falls"] == 0 and r["ticks_fewer_than_3_feet"] == 0, r
     assert r["mean_speed_m_s"] == pytest.approx(0.1450, rel=0.03), r
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_with_its_senses_rough_25_walks_at_09_of_flat(seed: int) -> None:
+    """35 Hz, 60 s (docs/tune.md, "The tuned set's senses": 0.94 of flat over seeds 1-10): with its own
+    senses on, rough:25 at >= 0.9 of the same seed's flat walk (measured 0.99 and 0.95) and no fall; with
+    senses off under half of it (0.40, and backwards on seed 4)."""
+    import numpy as np
+
+    from astrocpg.cpg.schedule import RateSchedule
+    from astrocpg.loop import run_walk
+
+    def speed(senses: str, terrain: str) -> float:
+        log = run_walk(RateSchedule.constant(35), 60, seed=seed, terrain=terrain, senses=senses,
+                       params=load_params(EVEN5))
+        assert not log.fell
+        i0 = int(np.searchsorted(log.time_s, 5.0))
+        return float((log.position[-1, 0] - log.position[i0, 0]) / (log.time_s[-1] - log.time_s[i0]))
+
+    flat = speed("on", "flat")
+    assert speed("on", "rough:25") >= 0.9 * flat
+    assert speed("off", "rough:25") < 0.5 * flat

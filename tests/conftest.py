@@ -36,3 +36,22 @@ def node(roscore):
 def rospy_node(node, roscore):
     """(rospy, the roscore) for tests that need both."""
     return node, roscore
+
+
+@pytest.fixture
+def bench_refusal():
+    """Run ``benchmarks/SCRIPT.py ARGS`` in ``cwd`` and check it refuses: exit status 2, no
+    traceback, nothing on standard output; returns the refusal's line (the last of stderr)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+
+    def run(script: str, args: list[str], cwd: Path) -> str:
+        r = subprocess.run([sys.executable, str(root / "benchmarks" / f"{script}.py"), *args],
+                           capture_output=True, text=True, timeout=120, cwd=cwd)
+        assert r.returncode == 2, r.stderr
+        assert "Traceback" not in r.stderr and r.stdout == "", r.stderr
+        return r.stderr.strip().splitlines()[-1]
+    return run

@@ -34,13 +34,9 @@ ROOT = Path(__file__).resolve().parents[1]
     (["--first-seed", str(2**63 - 2), "--groups", "paper"], "the 128 seeds from it"),
     (["--seeds", "100000000"], "more than the 100,000 a study may plan"),
 ])
-def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names: str) -> None:
+def test_bad_input_is_one_line_and_exit_2(bench_refusal, tmp_path: Path, args: list[str], names: str) -> None:
     out = tmp_path / "run"
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "senses.py"), *args, "--out", str(out)],
-                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert r.returncode == 2, r.stderr
-    last = r.stderr.strip().splitlines()[-1]
-    assert names in last and "Traceback" not in r.stderr and r.stdout == ""
+    assert names in bench_refusal("senses", [*args, "--out", str(out)], tmp_path)
     assert not list(tmp_path.iterdir())  # nothing written
 
 
@@ -50,16 +46,12 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names
     (".", "--out = '.': is not a file name"),
     ("a-file/senses", "is not a folder"),
 ])
-def test_an_out_that_cannot_be_written_is_refused_before_any_run(tmp_path: Path, out: str, names: str) -> None:
+def test_an_out_that_cannot_be_written_is_refused_before_any_run(bench_refusal, tmp_path: Path, out: str, names: str) -> None:
     """The table and the runs' figures are written after every run: a name they cannot take is
     refused first (it was a traceback once the whole benchmark had run)."""
     (tmp_path / "a-file").write_text("")
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "senses.py"), "--groups", "steps",
-                        "--seeds", "1", "--duration", "6", "--out", out],
-                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert r.returncode == 2, r.stderr
-    last = r.stderr.strip().splitlines()[-1]
-    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert names in bench_refusal("senses", ["--groups", "steps", "--seeds", "1", "--duration", "6", "--out", out],
+                                  tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
 
 
@@ -68,7 +60,7 @@ def test_an_out_that_cannot_be_written_is_refused_before_any_run(tmp_path: Path,
     ("a-file", "--out = 'a-file' exists and is not a folder"),
     ("", "--out = '' is not a folder name"),
 ])
-def test_the_senses_videos_refuse_an_out_before_any_walk(tmp_path: Path, out: str, names: str) -> None:
+def test_the_senses_videos_refuse_an_out_before_any_walk(bench_refusal, tmp_path: Path, out: str, names: str) -> None:
     """scripts/senses_videos.py (docs/senses.md's videos): a folder it cannot make or write is one
     line, exit status 2, before its walks (it was a traceback; '' wrote the clip where it ran)."""
     (tmp_path / "a-file").write_text("")

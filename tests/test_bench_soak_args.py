@@ -4,13 +4,9 @@ before any walk or output file (their walks are not run here)."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize("args, names", [
@@ -28,13 +24,9 @@ ROOT = Path(__file__).resolve().parents[1]
     (["--out", "a-file"], "--out = 'a-file' exists and is not a folder"),
     (["--out", ""], "--out = '' is not a folder name"),
 ])
-def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names: str) -> None:
+def test_bad_input_is_one_line_and_exit_2(bench_refusal, tmp_path: Path, args: list[str], names: str) -> None:
     (tmp_path / "a-file").write_text("")
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "soak.py"), "--out", str(tmp_path / "soak"), *args],
-                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert r.returncode == 2, r.stderr
-    last = r.stderr.strip().splitlines()[-1]
-    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert names in bench_refusal("soak", ["--out", str(tmp_path / "soak"), *args], tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # nothing written
 
 
@@ -44,13 +36,9 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names
     (["--processes", "0"], "--processes = 0: must be 1..64"),  # was a ValueError traceback
     (["--processes", "1000"], "--processes = 1000: must be 1..64"),  # forked a thousand processes
 ])
-def test_the_gaits_benchmark_refuses_bad_input_in_one_line(tmp_path: Path, args: list[str], names: str) -> None:
+def test_the_gaits_benchmark_refuses_bad_input_in_one_line(bench_refusal, tmp_path: Path, args: list[str], names: str) -> None:
     """benchmarks/gaits.py (docs/gaits.md's tables): one line, exit status 2, before any walk."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "gaits.py"), *args],
-                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert r.returncode == 2, r.stderr
-    last = r.stderr.strip().splitlines()[-1]
-    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert names in bench_refusal("gaits", [*args], tmp_path)
 
 
 @pytest.mark.parametrize("script, args, names", [
@@ -66,15 +54,11 @@ def test_the_gaits_benchmark_refuses_bad_input_in_one_line(tmp_path: Path, args:
     ("tune", ["--workers", "0"], "--workers = 0 must be an integer 1..64"),
     ("tune", ["--rates", "fast"], "--rates = 'fast' must be numbers of Hz"),
 ])
-def test_the_speed_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, script: str, args: list[str],
+def test_the_speed_benchmarks_refuse_bad_input_in_one_line(bench_refusal, tmp_path: Path, script: str, args: list[str],
                                                            names: str) -> None:
     """benchmarks/walk.py (the README's speed section), study.py (docs/cluster.md) and tune.py
     (docs/tune.md) take the commands' argument types: one line, exit status 2, before any walk."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{script}.py"), *args],
-                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert r.returncode == 2, r.stderr
-    last = r.stderr.strip().splitlines()[-1]
-    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert names in bench_refusal(script, [*args], tmp_path)
 
 
 @pytest.mark.parametrize("script, args, names", [
@@ -90,13 +74,9 @@ def test_the_speed_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, scrip
     ("stall_gate", ["--params", "astrocpg-cpg-9"], "--params 'astrocpg-cpg-9': must name a shipped set"),
     ("stall_gate", ["--out", "/proc/stall"], "--out = '/proc/stall.md'"),
 ])
-def test_the_senses_gate_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path, script: str, args: list[str],
+def test_the_senses_gate_benchmarks_refuse_bad_input_in_one_line(bench_refusal, tmp_path: Path, script: str, args: list[str],
                                                                  names: str) -> None:
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{script}.py"), *args],
-                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert r.returncode == 2, r.stderr
-    last = r.stderr.strip().splitlines()[-1]
-    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert names in bench_refusal(script, [*args], tmp_path)
 
 
 @pytest.mark.parametrize("args, names", [
@@ -105,12 +85,8 @@ def test_the_senses_gate_benchmarks_refuse_bad_input_in_one_line(tmp_path: Path,
     (["--skip", "nengoo"], "--skip 'nengoo': not one of nengo, lava, brian2"),  # was ignored: nengo was run
     (["--batch", "0"], "--batch = 0"),
 ])
-def test_the_emulator_benchmark_refuses_bad_input_before_measuring(tmp_path: Path, args: list[str],
+def test_the_emulator_benchmark_refuses_bad_input_before_measuring(bench_refusal, tmp_path: Path, args: list[str],
                                                                    names: str) -> None:
     """benchmarks/emulator.py (the README's speed table) writes its table after minutes of
     measurement: a bad value is one line, exit status 2, before the first."""
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "emulator.py"), *args],
-                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert r.returncode == 2, r.stderr
-    last = r.stderr.strip().splitlines()[-1]
-    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert names in bench_refusal("emulator", [*args], tmp_path)

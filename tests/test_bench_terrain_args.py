@@ -3,13 +3,9 @@ status 2, before any walk or output file (its walks are not run here)."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize("args, names", [
@@ -27,13 +23,9 @@ ROOT = Path(__file__).resolve().parents[1]
     (["--duration", "1e9"], "--duration = 1e+09: must be at most 86400 s"),
     (["--seeds", "20000", "--gaits", "paper,tripod,wave"], "540,000 runs, more than the 100,000"),
 ])
-def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names: str) -> None:
+def test_bad_input_is_one_line_and_exit_2(bench_refusal, tmp_path: Path, args: list[str], names: str) -> None:
     out = tmp_path / "table.md"
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "terrain.py"), *args, "--out", str(out)],
-                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert r.returncode == 2, r.stderr
-    last = r.stderr.strip().splitlines()[-1]
-    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert names in bench_refusal("terrain", [*args, "--out", str(out)], tmp_path)
     assert not list(tmp_path.iterdir())  # nothing written
 
 
@@ -44,14 +36,10 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, args: list[str], names
     ("table.json", "is not a name for the table"),  # the runs' file, table.json, would be written over it
     ("a-file/table.md", "is not a folder"),
 ])
-def test_an_out_that_cannot_be_written_is_refused_before_any_walk(tmp_path: Path, out: str, names: str) -> None:
+def test_an_out_that_cannot_be_written_is_refused_before_any_walk(bench_refusal, tmp_path: Path, out: str, names: str) -> None:
     """The table and the runs are written after every walk: a name they cannot take is refused
     first (it was a traceback once every walk had run)."""
     (tmp_path / "a-file").write_text("")
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "terrain.py"), "--terrains", "flat",
-                        "--seeds", "1", "--duration", "6", "--out", out],
-                       capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    assert r.returncode == 2, r.stderr
-    last = r.stderr.strip().splitlines()[-1]
-    assert names in last and "Traceback" not in r.stderr and r.stdout == "", r.stderr
+    assert names in bench_refusal("terrain", ["--terrains", "flat", "--seeds", "1", "--duration", "6", "--out", out],
+                                  tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]

@@ -295,8 +295,8 @@ def test_the_quick_runs_documented_figures(quick: Path) -> None:
     assert g["yaw_turn"][0] == pytest.approx(0.172, abs=0.005) and g["backward_m_s"][0] == pytest.approx(-0.090, abs=0.001)
     s = m["senses"]  # the senses row: tripod at 35 Hz, seeds 1 and 2, 20 s
     assert s["steps_off_x_m"] == pytest.approx([0.141, 0.132], abs=0.005)
-    assert s["steps_on_x_m"] == pytest.approx([0.958, 0.921], abs=0.01) and s["steps_on_falls"] == 0
-    assert [100 * v for v in s["rough_on_m_s"]] == pytest.approx([6.84, 6.93], abs=0.05)
+    assert s["steps_on_x_m"] == pytest.approx([0.971, 0.919], abs=0.01) and s["steps_on_falls"] == 0
+    assert [100 * v for v in s["rough_on_m_s"]] == pytest.approx([7.11, 7.36], abs=0.05)
     assert [100 * v for v in s["rough_off_m_s"]] == pytest.approx([3.74, 0.27], abs=0.05)
 
 

@@ -379,7 +379,7 @@ def test_parameter_sets() -> None:
     assert load_params("astrocpg-cpg-1.2").senses is None
     assert senses_params(load_params("astrocpg-cpg-1.2")) == DEFAULT_SENSES
     p14, p15 = load_params("astrocpg-cpg-1.4"), load_params("astrocpg-cpg-1.5")
-    assert load_params(SENSES_VERSION).senses == DEFAULT_SENSES == load_params("astrocpg-cpg-1.13").senses
+    assert load_params(SENSES_VERSION).senses == DEFAULT_SENSES == load_params("astrocpg-cpg-1.15").senses
     assert p15.senses is not None and DEFAULT_SENSES.w_posture_return == p15.senses.w_posture_return
     assert p14.gaits == load_params("astrocpg-cpg-1.3").gaits  # 1.3 plus [senses]
     # 1.5 is 1.4 with the posture return on, nothing else

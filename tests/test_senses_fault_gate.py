@@ -125,12 +125,15 @@ def test_no_failed_servo_no_change(terrain: str, seed: int) -> None:
 def test_fault_gate_latency(seed: int) -> None:
     """docs/senses.md's latency row: from a coxa's error staying 0.35 rad off its command to
     SL's first spike, 484 steps (three SE spikes of 160 steps each open FL); the first extra
-    stroke 0.5-0.8 s after the error began. The default senses (1.9's) have the same gate,
-    whose stumble reset waits for a stumble that a made-up error without load never gives;
-    1.5's senses have no fault gate."""
+    stroke 0.5-0.8 s after the error began. The default senses (1.15's) have the same gate,
+    whose stumble reset waits for a stumble that a made-up error without load never gives, and
+    its stronger extension (w_boost 24) reaches the target no later; 1.5's senses have no fault
+    gate."""
     from astrocpg.cpg.reflex_figures import reflex_latencies
 
     r = reflex_latencies(P18, seed=seed)["fault gate"]
     assert r["sense_to_spike_steps"] == 484.0 and 500.0 <= r["to_target_ms"] <= 800.0
-    assert reflex_latencies(seed=seed)["fault gate"] == r
+    d = reflex_latencies(seed=seed)["fault gate"]
+    assert d["sense_to_spike_steps"] == r["sense_to_spike_steps"]
+    assert 500.0 <= d["to_target_ms"] <= r["to_target_ms"], (d, r)
     assert "fault gate" not in reflex_latencies(P15, seed=seed)

@@ -248,11 +248,13 @@ class BodyReading(Protocol):
 
 
 #: The shipped set whose [senses] values are the senses of every set that has none (1.2,
-#: 1.3), so `--senses on` with the paper's set uses them: 1.13's, the fault-gated stroke
-#: extension with its stumble reset, the incline gate and the rear guard (docs/senses.md;
-#: 1.9's before them, whose walks 1.13's equal wherever the body neither stays pitched up
-#: nor rears up, and 1.5's before that, whose walks 1.9's equal wherever no coxa fails).
-SENSES_VERSION = "astrocpg-cpg-1.13"
+#: 1.3), so `--senses on` with the paper's set uses them: 1.15's, the fault-gated stroke
+#: extension with its stumble reset, the incline gate and the rear guard (1.13's), the gentler
+#: heading hold (1.14's) and the stronger extension once a coxa servo has failed (docs/senses.md;
+#: 1.13's before them, 1.9's before that, whose walks 1.13's equal wherever the body neither
+#: stays pitched up nor rears up, and 1.5's before that, whose walks 1.9's equal wherever no
+#: coxa fails).
+SENSES_VERSION = "astrocpg-cpg-1.15"
 
 
 def _newest_senses() -> SensesParams:

@@ -53,15 +53,6 @@ def test_the_gaits_benchmark_refuses_bad_input_in_one_line(bench_refusal, tmp_pa
     ("tune", ["--duration", "-1"], "--duration = -1.0"),
     ("tune", ["--workers", "0"], "--workers = 0 must be an integer 1..64"),
     ("tune", ["--rates", "fast"], "--rates = 'fast' must be numbers of Hz"),
-])
-def test_the_speed_benchmarks_refuse_bad_input_in_one_line(bench_refusal, tmp_path: Path, script: str, args: list[str],
-                                                           names: str) -> None:
-    """benchmarks/walk.py (the README's speed section), study.py (docs/cluster.md) and tune.py
-    (docs/tune.md) take the commands' argument types: one line, exit status 2, before any walk."""
-    assert names in bench_refusal(script, [*args], tmp_path)
-
-
-@pytest.mark.parametrize("script, args, names", [
     # docs/senses.md's measurements: each was a traceback (or a run) before
     ("handover_gate", ["--duration", "-1"], "--duration = -1.0"),
     ("handover_gate", ["--first-seed", "-1"], "--first-seed = -1 must be an integer in 0..2**63-1"),
@@ -74,9 +65,12 @@ def test_the_speed_benchmarks_refuse_bad_input_in_one_line(bench_refusal, tmp_pa
     ("stall_gate", ["--params", "astrocpg-cpg-9"], "--params 'astrocpg-cpg-9': must name a shipped set"),
     ("stall_gate", ["--out", "/proc/stall"], "--out = '/proc/stall.md'"),
 ])
-def test_the_senses_gate_benchmarks_refuse_bad_input_in_one_line(bench_refusal, tmp_path: Path, script: str, args: list[str],
-                                                                 names: str) -> None:
-    assert names in bench_refusal(script, [*args], tmp_path)
+def test_the_speed_and_senses_benchmarks_refuse_bad_input_in_one_line(bench_refusal, tmp_path: Path, script: str,
+                                                                      args: list[str], names: str) -> None:
+    """benchmarks/walk.py (the README's speed section), study.py (docs/cluster.md), tune.py
+    (docs/tune.md) and docs/senses.md's measurement scripts take the commands' argument types:
+    one line, exit status 2, before any walk."""
+    assert names in bench_refusal(script, args, tmp_path)
 
 
 @pytest.mark.parametrize("args, names", [

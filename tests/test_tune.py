@@ -196,7 +196,7 @@ def test_a_store_of_another_tune_names_what_differs_not_the_study_name(tmp_path:
         assert "which has 1; duration differs too" in lines[0]
     again = subprocess.run([*CLI, *TINY, "--trials", "2", "--out", str(out)], capture_output=True, text=True,
                            timeout=600)  # its own values resume it
-    assert again.returncode == 0 and "1 trials run, 1 reused" in again.stdout, again.stdout + again.stderr
+    assert again.returncode == 0 and "1 trial run, 1 reused" in again.stdout, again.stdout + again.stderr
 
 
 def test_the_best_set_loads_and_walks_as_its_trial(uninterrupted: Path, tmp_path: Path) -> None:

@@ -17,6 +17,11 @@ from ..cpg.params import CpgParams, as_params
 from .outdir import OutputError, prepare_outdir, write_json
 
 
+def counted(n: int, noun: str) -> str:
+    """``n`` and its noun in words for a summary line: "1 trial", "2 trials"."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
+
+
 @dataclass(kw_only=True)
 class ExperimentResult:
     """What an experiment computed: its summary and the data behind its files."""

@@ -29,7 +29,7 @@ from ..loop import TICK_S
 # the sweep's parsers and its size check (light: the CLI's too)
 from .grid import check_planned, parse_gaits, parse_rates, parse_senses, parse_terrains
 from .outdir import pyplot, save_figure
-from .results import ExperimentResult
+from .results import ExperimentResult, counted
 from .study import Axis, StudyResult, StudySpec, check_spec, make_executor, parse_param, plot_study, run_study
 from .study.plots import combination_label
 from .walk import BODY_LENGTH_M
@@ -225,6 +225,6 @@ def _main(a: argparse.Namespace) -> int:
     out = r.save(a.out)
     for line in r.lines():
         print(line)
-    print(f"{r.summary['trials_run']} trials run, {r.summary['trials_reused']} reused, on {r.summary['executor']}; "
+    print(f"{counted(r.summary['trials_run'], 'trial')} run, {r.summary['trials_reused']} reused, on {r.summary['executor']}; "
           f"results in {out}")
     return 0

@@ -219,8 +219,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                            "<ns>/gait (std_msgs/String) or <ns>/input_rate")
     la.add_argument("--record", default=None, metavar="FILE",
                     help="record the run: FILE.bag a ROS 1 bag (rosbag record), FILE.mcap a ROS 2 bag "
-                         "(rosbag2 directory FILE/ with MCAP storage); any other extension is refused "
-                         f"(bag names: {doc('ros')})")
+                         "(rosbag2 directory FILE/ with MCAP storage); any other extension is refused; a relative FILE "
+                         f"is taken from the current folder, not from --out (bag names: {doc('ros')})")
     la.add_argument("--format", default=None, choices=("ros1", "ros2"),
                     help="the format of a --record FILE without an extension (ros2: the rosbag2 directory FILE/; "
                          "a ROS 1 bag is always FILE.bag); an extension must agree with it")

@@ -179,7 +179,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _cpg_options(la, seed=False)
     la.add_argument("--record", default=None, metavar="FILE.mcap",
                     help="record the live ROS 2 graph: a rosbag2 directory FILE/ with MCAP storage (FILE without "
-                         "an extension: that directory; any other extension is refused)")
+                         "an extension: that directory; any other extension is refused; a relative FILE is taken from "
+                         "the current folder, not from --out)")
     la.add_argument("--max-speed", type=float, default=None, metavar="X",
                     help="lockstep: at most X times real time")
     la.add_argument("--live", action="store_true",

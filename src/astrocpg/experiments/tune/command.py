@@ -8,6 +8,7 @@ import sys
 
 
 def _main(a: argparse.Namespace) -> int:
+    from ..results import counted
     from .runner import tune
 
     r = tune(param=a.param, trials=a.trials, out=a.out, storage=a.storage, study_name=a.study_name,
@@ -18,8 +19,9 @@ def _main(a: argparse.Namespace) -> int:
     command = "astrocpg " + " ".join(shlex.quote(w) for w in sys.argv[1:]) if sys.argv[1:2] == ["tune"] else None
     files = r.save(a.out, command=command)
     s = r.summary
-    print(f"{s['trials_run']} trials run, {s['trials_reused']} reused, on {s['executor']}; "
-          f"{s['trials_feasible']} of {s['trials_complete']} complete trials meet every constraint")
+    print(f"{counted(s['trials_run'], 'trial')} run, {s['trials_reused']} reused, on {s['executor']}; "
+          f"{s['trials_feasible']} of {counted(s['trials_complete'], 'complete trial')} "
+          f"{'meets' if s['trials_feasible'] == 1 else 'meet'} every constraint")
     for b in s["best"]:
         vals = ", ".join(f"{k} = {v:.4g}" for k, v in b["values"].items())
         print(f"trial {b['trial']}: {vals}; " + ", ".join(f"{k} = {v:.4g}" for k, v in b["params"].items()))
@@ -28,3 +30,4 @@ def _main(a: argparse.Namespace) -> int:
     print(f"sets: {', '.join(files['sets']) or 'none'}; report: {files['report']}; store: {r.storage}; "
           f"in {a.out}")
     return 0
+

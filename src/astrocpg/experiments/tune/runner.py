@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 from ...errors import AstrocpgError
 from ...lazy import lazy_module
+from ..results import counted
 from .objectives import CONSTRAINTS, OBJECTIVES, objective_info, split_objective
 from .space import check_space, current_value, params_from_dict, parse_dim
 from .spec import NSGA2_POPULATION, SAMPLERS, STORE_FILE, TPE_STARTUP, TuneSpec
@@ -505,7 +506,8 @@ def tune(*, param: Sequence[str], trials: int = 40, out: str | Path = "results/t
     reused = len([t for t in existing if t.state in (state.COMPLETE, state.FAIL, state.PRUNED)])
     stale = [t for t in existing if t.state == state.RUNNING]  # a killed run's: asked, never told
     if stale:
-        say(f"tune: resuming: {len(stale)} trials left running by an interrupted run are run again")
+        say(f"tune: resuming: {counted(len(stale), 'trial')} left running by an "
+            f"interrupted run {'is' if len(stale) == 1 else 'are'} run again")
     run = 0
     t0 = time.perf_counter()
     from tqdm import tqdm

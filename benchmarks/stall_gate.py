@@ -11,7 +11,11 @@ Three measurements, on set 1.2 (the paper's) or the shipped set ``--params`` nam
    cycles sooner;
 3. the chip alone under Fig. 3's schedule (40 Hz, then 5 Hz from 10 s): how long after the
    switch AM stays above g x its threshold: a circuit gated at g would keep the rhythm
-   going that long.
+   going that long;
+4. the bound on any detector of the input's rate (no walk: Poisson counts): the shortest
+   counting window that reads 20 Hz as "walk" and 5 Hz as "stand" with errors under 1 in
+   1,000, and how long after a 40 -> 5 Hz switch its expected count takes to fall below
+   its threshold.
 
 Usage: python benchmarks/stall_gate.py [--seeds 16] [--duration 60] [--workers 2] [--params SET] [--out FILE.md]
 """
@@ -19,6 +23,7 @@ Usage: python benchmarks/stall_gate.py [--seeds 16] [--duration 60] [--workers 2
 from __future__ import annotations
 
 import json
+import math
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -29,6 +34,40 @@ import numpy as np
 
 GATES = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
 VERSION = "astrocpg-cpg-1.2"
+
+
+def poisson_cdf(k: int, mean: float) -> float:
+    """P(N <= k) for N ~ Poisson(mean), summed exactly (no scipy in the project's deps)."""
+    if k < 0:
+        return 0.0
+    term, total = math.exp(-mean), 0.0
+    for i in range(k + 1):
+        total += term
+        term *= mean / (i + 1)
+    return min(total, 1.0)
+
+
+def counting_detector(window_s: float, high_hz: float = 20.0, low_hz: float = 5.0) -> dict[str, float]:
+    """The best count threshold k for a window: it reads "walk" at k or more spikes. Its two
+    errors (20 Hz read as stand, 5 Hz read as walk), the larger one as small as it goes, and
+    the seconds after a switch from 40 Hz to ``low_hz`` until the window's expected count
+    falls below k."""
+    best = min(range(1, int(4 * high_hz * window_s) + 2),
+               key=lambda k: max(poisson_cdf(k - 1, high_hz * window_s), 1 - poisson_cdf(k - 1, low_hz * window_s)))
+    return {"window_s": window_s, "k": best, "false_stand": poisson_cdf(best - 1, high_hz * window_s),
+            "false_walk": 1 - poisson_cdf(best - 1, low_hz * window_s),
+            "letgo_s": max(0.0, (40.0 * window_s - best) / (40.0 - low_hz))}
+
+
+def shortest_reliable_window(max_error: float = 1e-3, step_s: float = 0.05) -> dict[str, float]:
+    """The shortest window (a multiple of ``step_s``) whose best threshold keeps both errors
+    under ``max_error``: about one in the ~1,000 step cycles of sixteen 60 s walks at 20 Hz."""
+    w = step_s
+    while True:
+        d = counting_detector(round(w, 6))
+        if max(d["false_stand"], d["false_walk"]) <= max_error:
+            return d
+        w += step_s
 
 
 def loop_run(seed: int, senses: str, duration_s: float, version: str = VERSION) -> dict[str, Any]:
@@ -167,6 +206,15 @@ def main(argv: list[str] | None = None) -> int:
     for g, lg in zip(chip["gates"], chip["letgo"]):
         lines.append(f"| {g['g']:.1f} | {g['blocked']} of {chip['long']} | {g['seeds']}/{a.seeds} | "
                      f"{lg['min_ms']}-{lg['max_ms']} |")
+    b = shortest_reliable_window()
+    lines += ["", "Any detector of the input's rate (a count of its spikes in a window, read as walk at k or more; "
+              "Poisson probabilities, no walk): the shortest window with both errors under 1 in 1,000 is "
+              f"{b['window_s']:.2f} s (k = {b['k']}: 20 Hz read as stand {b['false_stand']:.1e}, 5 Hz read as walk "
+              f"{b['false_walk']:.1e}); after 40 -> 5 Hz its expected count falls below k {b['letgo_s']:.2f} s later."]
+    for w in (0.5, 1.0):
+        d = counting_detector(w)
+        lines.append(f"A {w:g} s window (k = {d['k']}): 20 Hz read as stand {d['false_stand']:.3f}, 5 Hz read as walk "
+                     f"{d['false_walk']:.3f}; below k {d['letgo_s']:.2f} s after the switch.")
     text = "\n".join(lines)
     print(text)
     if a.out is not None:

@@ -157,6 +157,31 @@ def test_senses_leave_the_20hz_rhythm_as_it_is(seed: int) -> None:
     assert iv.max() > 1.5 * np.median(iv)
 
 
+def test_no_rate_detector_bridges_20hz_within_the_letgo() -> None:
+    """docs/senses.md's bound: counting the input's spikes, 20 Hz tells from 5 Hz with errors
+    under 1 in 1,000 only in a 2 s window (k = 22), and after 40 -> 5 Hz that window's
+    expected count is still above k for 1.66 s, past the 1 s let-go; a 1 s window errs about
+    once in 90 and 70 readings. The exact Poisson sum is checked against numpy's draws."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import stall_gate  # benchmarks/stall_gate.py
+
+    rng = np.random.default_rng(7)
+    for k, mean in ((21, 40.0), (21, 10.0), (10, 20.0), (5, 2.5)):
+        drawn = float((rng.poisson(mean, 400_000) <= k).mean())
+        assert abs(stall_gate.poisson_cdf(k, mean) - drawn) < 3e-3, (k, mean, drawn)
+    b = stall_gate.shortest_reliable_window()
+    assert (b["window_s"], b["k"]) == (2.0, 22) and b["letgo_s"] > 1.0
+    assert max(b["false_stand"], b["false_walk"]) < 1e-3
+    one = stall_gate.counting_detector(1.0)
+    assert one["k"] == 11 and one["letgo_s"] < 1.0
+    assert 1 / 100 < one["false_stand"] < 1 / 80 and 1 / 80 < one["false_walk"] < 1 / 60
+    half = stall_gate.counting_detector(0.5)
+    assert half["false_stand"] > 1 / 20 and half["false_walk"] > 1 / 30
+
+
 @pytest.mark.parametrize("version", ["astrocpg-cpg-1.2", "astrocpg-cpg-1.2-stroke-even4", "astrocpg-cpg-1.2-stroke-even5"])
 def test_20hz_pauses_are_the_astrocytes(version: str) -> None:
     """The chip alone, set 1.2 and the tuned sets, which keep 1.2's astrocyte (docs/senses.md):

@@ -1,4 +1,4 @@
-"""The handover gate (not in a shipped set, docs/senses.md): a leg's tibia lift held on the chip
+"""The handover gate (set 1.16 only, docs/senses.md): a leg's tibia lift held on the chip
 while one of its supporters is unloaded, released once it loads; off (w_handover_hold = 0) it
 builds nothing."""
 

@@ -66,8 +66,8 @@ def test_a_rearing_body_keeps_the_hind_legs_extra_lift_at_0(seed: int) -> None:
 
 def test_the_rear_guard_is_built_only_where_it_is_switched_on() -> None:
     """A set builds RG and the rear input exactly when the senses it walks with set
-    w_rear_guard: its own (1.12, 1.13, which adds it to 1.11, 1.14 and 1.15, 1.13's, and the tuned set
-    1.2-stroke-even5, 1.15's) or, for a set without
+    w_rear_guard: its own (1.12, 1.13, which adds it to 1.11, 1.14, 1.15 and 1.16, 1.13's, and the tuned
+    set 1.2-stroke-even5, 1.15's) or, for a set without
     [senses] (the paper's 1.2), SENSES_VERSION's; no other set names the keys. 1.12 builds
     both with the elevator (posture or not), and neither without it."""
     guarded = set()
@@ -82,6 +82,7 @@ def test_the_rear_guard_is_built_only_where_it_is_switched_on() -> None:
             assert all(k not in p.to_dict()["senses"] for k in REAR_GUARD_KEYS), version
     assert {"astrocpg-cpg-1.12"} <= guarded - {"default"} <= {"astrocpg-cpg-1.12", "astrocpg-cpg-1.13",
                                                                 "astrocpg-cpg-1.14", "astrocpg-cpg-1.15",
+                                                                "astrocpg-cpg-1.16",
                                                                 "astrocpg-cpg-1.2-stroke-even5"}, guarded
     assert ("default" in guarded) == (SENSES_VERSION in guarded)
     for senses, built in (("on", True), ("elevator,heading", True), ("posture,heading", False)):

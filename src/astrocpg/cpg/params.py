@@ -380,7 +380,7 @@ class SensesParams:
     w_onset_stumble: int = later("OD -> ST: a rising load is a stumble (0: no onset circuit, the load input drives "
                                  "ST with w_load_stumble)", 0, rng=R.WEIGHT_MANT)
 
-    # the handover gate (not in a shipped set; w_handover_hold = 0: not built): a leg's tibia lift is
+    # the handover gate (set 1.16; w_handover_hold = 0: not built): a leg's tibia lift is
     # held while one of its supporters is unloaded, and released once they are all loaded
     handover_unload: Registers = later("UQ: per leg, fires every step once the foot's load input has been silent a "
                                        "few steps (a fast unload detector, as the unload gate's UL)",

@@ -186,6 +186,23 @@ def test_walk_rejects_a_bad_fault_before_any_output(tmp_path, capsys, fault: str
     assert not out.exists()
 
 
+@pytest.mark.parametrize("commands", [None, "0:rate=30"])
+def test_a_silence_target_of_no_compartment_is_refused_with_whole_names_and_no_progress_bar(
+        tmp_path, capsys, commands) -> None:
+    """The refusal names compartments like the target whole (those that extend it first, at most
+    8, then '...'), and it is the only thing on stderr: the progress bar starts after the check."""
+    out = tmp_path / "never"
+    drive = ["--commands", commands] if commands else ["--schedule", "0:30"]
+    rc = main(["walk", *drive, "--duration", "4", "--out", str(out), "--fault", "2:silence:BN_L"])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and "\r" not in err and "tick" not in err, repr(err)
+    assert err.startswith("astrocpg walk: error: --fault = '2:silence:BN_L' has target 'BN_L'"), err
+    hint = err.split("(spiking ones like it: ")[1].rstrip().removesuffix(")")
+    names = hint.split(", ")
+    assert names[:2] == ["BN_L.S", "BN_L.IN"] and names[-1] == "..." and len(names) == 9, hint
+    assert not out.exists()
+
+
 def test_the_same_servo_or_neuron_faulted_twice_is_refused() -> None:
     with pytest.raises(AstrocpgError, match="already"):
         FaultSchedule(["2:stuck:LF_coxa", "3:limp:LF_coxa"])

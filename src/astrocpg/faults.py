@@ -52,6 +52,20 @@ def astrocytes(names: Sequence[str]) -> list[str]:
     return [n for n in names if n.endswith(".AM") and not n.startswith(_TIBIA_BN_PREFIXES)]
 
 
+#: Most compartment names a refused ``silence`` target is shown beside.
+MAX_SIMILAR: int = 8
+
+
+def similar_names(target: str, names: Sequence[str], most: int = MAX_SIMILAR) -> str:
+    """The names like ``target``, whole and comma-separated (``""`` for none): first those that
+    extend it (``BN_L`` -> ``BN_L.S, BN_L.IN``), then those sharing its first three characters;
+    at most ``most`` of them, ``...`` saying that there are more."""
+    ext = [n for n in names if n.startswith(target)]
+    near = [n for n in names if n.startswith(target[:3]) and n not in ext]
+    like = ext + near
+    return ", ".join(like[:most]) + (", ..." if len(like) > most else "")
+
+
 def _err(text: object, reason: str) -> AstrocpgError:
     return AstrocpgError(param="fault", value=text, reason=reason)
 
@@ -169,7 +183,7 @@ class FaultSchedule:
             if f.kind != "silence":
                 continue
             if f.target not in names:
-                hint = ", ".join(n for n in spiking if n.startswith(f.target[:3]))[:80]
+                hint = similar_names(f.target, spiking)
                 raise _err(str(f), f"has target {f.target!r}, no compartment of the CPG"
                            + (f" (spiking ones like it: {hint})" if hint else "") + case_hint(f.target, spiking))
             if f.target not in sp:

@@ -175,22 +175,21 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
     progress = check_flag(progress, "progress", who="walk")
     fs.check_run(duration_s)
     p = resolve_params(params)
-    bar = None
-    on_progress: Callable[[int, int], None] | None = None
+    bars: list[Any] = []  # the bar, made at the loop's first report (after its inputs started:
+    on_progress: Callable[[int, int], None] | None = None  # a refused fault target shows no bar)
     if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=int(round(duration_s / TICK_S)), unit="tick", desc="walk", leave=False)
-
         def on_progress(done: int, total: int) -> None:
-            assert bar is not None
-            bar.update(done - bar.n)
+            if not bars:
+                from tqdm import tqdm
+
+                bars.append(tqdm(total=total, unit="tick", desc="walk", leave=False))
+            bars[0].update(done - bars[0].n)
     try:
         log = run_walk(sched, duration_s, seed=seed, params=p, progress=on_progress, terrain=ground,
                        faults=fs if fs else None, commands=cmds, senses=sense_cfg, obstacles=obs,
                        inputs=inputs)
     finally:
-        if bar is not None:
+        for bar in bars:
             bar.close()
     summary = summarize(log, sched, seed, p.version)
     summary["params"] = p.provenance()

@@ -230,10 +230,12 @@ class ClosedLoop:
     def run(self, n_ticks: int, *, on_tick: Callable[[int], Any] | None = None,
             progress: Callable[[int, int], None] | None = None) -> Measurement:
         """``start`` and ``n_ticks`` ticks; ``on_tick(k)`` after each, ``progress(done, n)``
-        every 100 ticks and at the end. Returns the last measurement. On the fast path
-        (`_run_unmeasured`) ``measurement`` is made at the end only: a callback reads the
-        body itself."""
+        once every input has started (``done`` 0), every 100 ticks and at the end. Returns
+        the last measurement. On the fast path (`_run_unmeasured`) ``measurement`` is made
+        at the end only: a callback reads the body itself."""
         m = self.start(n_ticks)
+        if progress is not None:
+            progress(0, n_ticks)
         cpu0 = time.process_time()
         wall0 = time.perf_counter()
         rec = self.recorder

@@ -251,3 +251,34 @@ def test_a_resuming_command_says_when_it_replaces_another_runs_summary(tmp_path,
     again = cli(*command, "--out", "w", cwd=tmp_path)  # its own results: resumed, not replaced
     assert again.returncode == 0, again.stderr
     assert "earlier run" not in again.stderr
+
+
+@pytest.mark.parametrize("command", ["approach", "walk"])
+def test_path_png_draws_every_obstacle_inside_its_axes(tmp_path, monkeypatch, command):
+    """An approach's path.png and a commanded walk's draw each --obstacle as a disc of its
+    radius, and the axes take it in (before: the path went round an obstacle the plot left out)."""
+    from matplotlib.patches import Circle
+
+    import astrocpg.experiments.approach as approach_mod
+    import astrocpg.experiments.outdir as outdir_mod
+
+    figures = []
+
+    def keep(fig, path, dpi=110):
+        figures.append((Path(path).name, fig))
+
+    monkeypatch.setattr(approach_mod, "save_figure", keep)
+    monkeypatch.setattr(outdir_mod, "save_figure", keep)
+    obstacles = ["1.5,0,0.15", "0.5,2.5,0.4"]
+    if command == "approach":
+        r = astrocpg.approach(["3,0"], obstacles=obstacles, duration_s=0.5)
+    else:
+        r = astrocpg.walk(commands="0:rate=35", duration_s=0.5, obstacles=obstacles, progress=False)
+    r.save(tmp_path / "o")
+    (ax,) = [f for name, f in figures if name == "path.png"][0].axes[:1]
+    discs = sorted((p.center, p.radius) for p in ax.patches
+                   if isinstance(p, Circle) and p.get_facecolor()[:3] == pytest.approx((0.6, 0.6, 0.6)))
+    assert discs == [((0.5, 2.5), 0.4), ((1.5, 0.0), 0.15)], discs
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 <= 0.1 and x1 >= 1.65 and y0 <= -0.15 and y1 >= 2.9, (ax.get_xlim(), ax.get_ylim())
+    assert "obstacle" in ax.get_legend_handles_labels()[1]

@@ -263,11 +263,14 @@ def write_ticks_csv(path: Path, r: ApproachResult) -> None:
 
 
 def plot_path(path: Path, r: ApproachResult) -> None:
-    """Top-down: the torso's path (coloured by time), start, targets and their radius circles."""
+    """Top-down: the torso's path (coloured by time), start, targets and their radius circles,
+    and the obstacles (`draw_obstacles`)."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 6))
-    xs = [0.0, *(t[0] for t in r.targets), *r.position[:, 0]]
-    ys = [0.0, *(t[1] for t in r.targets), *r.position[:, 1]]
+    xs = [0.0, *(t[0] for t in r.targets), *r.position[:, 0],
+          *(o.x - o.r for o in r.obstacles), *(o.x + o.r for o in r.obstacles)]
+    ys = [0.0, *(t[1] for t in r.targets), *r.position[:, 1],
+          *(o.y - o.r for o in r.obstacles), *(o.y + o.r for o in r.obstacles)]
     pad = 0.3
     x0, x1, y0, y1 = min(xs) - pad, max(xs) + pad, min(ys) - pad, max(ys) + pad
     hf = Terrain.parse(r.terrain).heightfield(r.terrain_seed)
@@ -283,6 +286,9 @@ def plot_path(path: Path, r: ApproachResult) -> None:
     ax.plot(r.position[:, 0], r.position[:, 1], lw=0.5, color="k", alpha=0.5)
     ax.plot([0.0], [0.0], "ks", label="start (facing +x)")
     ax.annotate("", xy=(0.15, 0.0), xytext=(0.0, 0.0), arrowprops={"arrowstyle": "->"})
+    from .gaitplots import draw_obstacles
+
+    draw_obstacles(ax, r.obstacles)
     targets = r.summary.get("targets", [])
     for i, (tx, ty) in enumerate(r.targets):
         ok = bool(targets[i]["reached"]) if i < len(targets) else False

@@ -73,8 +73,20 @@ def plot_gait_diagram(path: Path, time_s: np.ndarray, contacts: np.ndarray,
     save_figure(fig, path)
 
 
-def plot_path(path: Path, position: np.ndarray, time_s: np.ndarray, segments: Sequence[dict[str, Any]]) -> None:
-    """The torso's path seen from above (x-y), one colour per commanded segment."""
+def draw_obstacles(ax: Any, obstacles: Sequence[Any]) -> None:
+    """The obstacles as grey discs of their radius, seen from above, one legend entry for all
+    (`astrocpg.robot.obstacles.Obstacle`: x, y, r in m)."""
+    from matplotlib.patches import Circle
+
+    for i, o in enumerate(obstacles):
+        ax.add_patch(Circle((o.x, o.y), o.r, facecolor="0.6", edgecolor="0.3", alpha=0.8, zorder=3,
+                            label="obstacle" if i == 0 else None))
+
+
+def plot_path(path: Path, position: np.ndarray, time_s: np.ndarray, segments: Sequence[dict[str, Any]],
+              obstacles: Sequence[Any] = ()) -> None:
+    """The torso's path seen from above (x-y), one colour per commanded segment, and the
+    obstacles standing in the world (`astrocpg.robot.obstacles.Obstacle`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -93,6 +105,10 @@ def plot_path(path: Path, position: np.ndarray, time_s: np.ndarray, segments: Se
     if len(p):
         ax.plot(p[0, 0], p[0, 1], "ko", ms=5, label="start")
         ax.plot(p[-1, 0], p[-1, 1], "kx", ms=7, label="end")
+    if obstacles:
+        draw_obstacles(ax, obstacles)
+        ax.update_datalim([(o.x + sx * o.r, o.y + sy * o.r) for o in obstacles for sx in (-1, 1) for sy in (-1, 1)])
+        ax.autoscale_view()
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")

@@ -64,7 +64,7 @@ class WalkResult(ExperimentResult):
 
             segs = self.summary["segments"]
             plot_gait_diagram(outdir / "gait.png", self.log.time_s, self.log.foot_contacts, segs, TICK_S)
-            plot_path(outdir / "path.png", self.log.position, self.log.time_s, segs)
+            plot_path(outdir / "path.png", self.log.position, self.log.time_s, segs, obstacles=self.log.obstacles)
         if self.video:
             replay_video(self.log.qpos, self.log.time_s, outdir / "video.mp4", terrain=self.log.terrain,
                          terrain_seed=self.log.terrain_seed, obstacles=self.log.obstacles)

@@ -378,7 +378,11 @@ def _folder_of(spec: StudySpec, d: Path) -> Path:
     (dict(axes=(parse_param("motor.coxa_delay=2:4:2"), Axis("rate_hz", (30.0, 50.0)))), "rates",
      "rates = '30,50' differs from the study in {d!r}, which has 30,45:"),
     (dict(axes=(Axis("rate_hz", (30.0, 45.0)),)), "param",
-     "param = 'none' differs from the study in {d!r}, which has motor.coxa_delay=2,4:"),
+     "param (not given: no swept parameter) differs from the study in {d!r}, which has motor.coxa_delay=2,4:"),
+    (dict(axes=(parse_param("motor.coxa_delay=2:4:2"), Axis("terrain", ("flat",)), Axis("rate_hz", (30.0, 45.0)))),
+     "terrain", "terrain = 'flat' differs from the study in {d!r}, which has none (flat ground, no terrain column):"),
+    (dict(axes=(parse_param("motor.coxa_delay=2:4:2"), Axis("senses", ("on",)), Axis("rate_hz", (30.0, 45.0)))),
+     "senses", "senses = 'on' differs from the study in {d!r}, which has none (senses off, no senses column):"),
     ("astrocpg-cpg-1.2", "params", "params differs from the study in {d!r}, which has the package's parameter set"),
 ])
 def test_resume_of_another_study_names_the_field_that_differs(tmp_path: Path, change, param, message) -> None:
@@ -393,7 +397,22 @@ def test_resume_of_another_study_names_the_field_that_differs(tmp_path: Path, ch
     with pytest.raises(AstrocpgError) as e:
         run_study(dataclasses.replace(study_spec(), **change), d, make_executor(processes=1), progress=False)
     assert e.value.param == param and str(e.value).startswith(message.format(d=str(d))), str(e.value)
-    assert "\n" not in str(e.value)
+    assert "\n" not in str(e.value) and "'none'" not in str(e.value)
+
+
+def test_resume_without_an_axis_the_study_has_says_what_it_walks_in_words(tmp_path: Path) -> None:
+    """A study crossed with terrains, resumed without --terrain: the refusal says what the
+    option's absence walks (flat ground), not a value nobody typed ('none')."""
+    import dataclasses
+
+    stored = dataclasses.replace(study_spec(), axes=(*study_spec().axes[:1], Axis("terrain", ("flat", "rough:15")),
+                                                     *study_spec().axes[1:]))
+    d = _folder_of(stored, tmp_path)
+    with pytest.raises(AstrocpgError) as e:
+        run_study(study_spec(), d, make_executor(processes=1), progress=False)
+    assert e.value.param == "terrain" and not e.value.has_value, str(e.value)
+    assert str(e.value).startswith(f"terrain (not given: flat ground, no terrain column) differs from the study in "
+                                   f"{str(d)!r}, which has flat,rough:15: resume it"), str(e.value)
 
 
 # -- a worker that dies mid-trial ------------------------------------------------------------

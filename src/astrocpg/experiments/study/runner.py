@@ -21,10 +21,21 @@ AXIS_PARAMS = {"rate_hz": "rates", "gait": "gait", "terrain": "terrain", "senses
 FIELD_PARAMS = {"trials": "trials", "duration_s": "duration_s", "seed": "seed", "base_params": "params"}
 
 
-def _shown_axis(name: str, values: Any) -> str:
-    """An axis as its option writes it (``20,30``; ``motor.coxa_delay=2,4``); ``none`` when absent."""
+#: What a study without the axis walks (the option not given): said instead of a value.
+ABSENT_AXES = {"terrain": "flat ground", "gait": "the paper's network", "senses": "senses off"}
+
+
+def _absent(name: str) -> str:
+    """What a study without axis ``name`` walks: ``flat ground, no terrain column``."""
+    if name in ABSENT_AXES:
+        return f"{ABSENT_AXES[name]}, no {name} column"
+    return f"no {name} column" if name in AXIS_PARAMS else "no swept parameter"
+
+
+def _shown_axis(name: str, values: Any) -> str | None:
+    """An axis as its option writes it (``20,30``; ``motor.coxa_delay=2,4``); None when absent."""
     if values is None:
-        return "none"
+        return None
     text = ",".join(f"{v:g}" if isinstance(v, float) else str(v) for v in values)
     return text if name in AXIS_PARAMS else f"{name}={text}"
 
@@ -45,10 +56,13 @@ def different_study(stored: Any, spec: StudySpec, folder: Path) -> AstrocpgError
 
     old_axes, new_axes = axes(stored), axes(mine)
     differ: list[tuple[str, Any, str]] = []  # (parameter, value now (None: not shown), value in the folder)
+    absent_now: dict[str, str] = {}  # parameter -> what this study walks without it (its value not given)
     for name in [*AXIS_PARAMS, *sorted((set(old_axes) | set(new_axes)) - set(AXIS_PARAMS))]:
         if old_axes.get(name) != new_axes.get(name):
-            differ.append((AXIS_PARAMS.get(name, "param"), _shown_axis(name, new_axes.get(name)),
-                           _shown_axis(name, old_axes.get(name))))
+            param, now = AXIS_PARAMS.get(name, "param"), _shown_axis(name, new_axes.get(name))
+            if now is None:
+                absent_now.setdefault(param, _absent(name))
+            differ.append((param, now, _shown_axis(name, old_axes.get(name)) or f"none ({_absent(name)})"))
     for key, param in FIELD_PARAMS.items():
         if stored.get(key) != mine[key]:
             then = stored.get(key)
@@ -63,8 +77,9 @@ def different_study(stored: Any, spec: StudySpec, folder: Path) -> AstrocpgError
     rest = list(dict.fromkeys(r for r in rest if r != param))  # (two swept parameters: one --param)
     also = f"; {', '.join(rest)} {'differs' if len(rest) == 1 else 'differ'} too" if rest else ""
     reason = f"differs from the study in {str(folder)!r}, which has {then}{also}: {tail}"
-    if now is None:
-        return AstrocpgError(param=param, reason=reason)
+    if now is None:  # (not given: what the study walks without it, in words; a parameter set: unnamed)
+        return AstrocpgError(param=param,
+                             reason=f"(not given: {absent_now[param]}) {reason}" if param in absent_now else reason)
     return AstrocpgError(param=param, value=now, reason=reason)
 
 

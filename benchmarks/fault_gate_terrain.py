@@ -43,11 +43,11 @@ def one(job: tuple[str, str, str | None, int, float]) -> tuple[str, str | None, 
 
 def main(argv: list[str] | None = None) -> int:
     from astrocpg.checks import MAX_TRIALS, MAX_WORKERS, check_seed
-    from astrocpg.commandline import Parser, checked, count, duration, parse_script
+    from astrocpg.commandline import Parser, checked, count, duration, parse_script, validated
 
     # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
     ap = Parser(description=__doc__.split("\n")[0])
-    ap.add_argument("--terrain", default="rough:25")
+    ap.add_argument("--terrain", default="rough:25", action=validated("astrocpg.robot.terrain:Terrain.parse"))
     ap.add_argument("--seeds", type=count("seeds", MAX_TRIALS), default=3)
     ap.add_argument("--duration", type=duration(), default=40.0)
     ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)

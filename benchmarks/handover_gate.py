@@ -57,7 +57,7 @@ def one_walk(seed: int, senses_of: str, senses_set: dict[str, Any], reflexes: st
 
 def main(argv: list[str] | None = None) -> int:
     from astrocpg.checks import MAX_TRIALS, MAX_WORKERS, check_seed
-    from astrocpg.commandline import Parser, checked, count, duration, parse_script
+    from astrocpg.commandline import Parser, checked, count, duration, parse_script, validated
 
     # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
     ap = Parser(description=__doc__.split("\n\n")[0],
@@ -67,11 +67,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--duration", type=duration(), default=60.0)
     ap.add_argument("--skip", type=float, default=5.0)
     ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)
-    ap.add_argument("--reflexes", default="on")
-    ap.add_argument("--senses-of", default="astrocpg-cpg-1.9")
+    ap.add_argument("--reflexes", default="on",
+                    action=validated("astrocpg.cpg.senses:SensesConfig.parse", param="reflexes"))
+    ap.add_argument("--senses-of", default="astrocpg-cpg-1.9",
+                    action=validated("astrocpg.cpg.senses:senses_of", param="senses_of"))
     ap.add_argument("--senses-set", action="append", default=[], metavar="KEY=VALUE")
     a = parse_script(ap, argv)
+    if not 0.0 <= a.skip < a.duration:  # (nan too) the walk after it is what is measured
+        ap.error(f"--skip = {a.skip:g}: must be 0 s or more and less than --duration ({a.duration:g} s)")
     kv = parse_senses_set(a.senses_set, ap.error)
+    if kv:  # every key and value checked once here, on the walks' own set, before any walk
+        from astrocpg.cpg.senses import senses_of as with_senses_of, with_senses
+        from astrocpg.errors import AstrocpgError
+
+        try:
+            with_senses(with_senses_of(a.senses_of), {f"senses.{k}": v for k, v in kv.items()})
+        except AstrocpgError as e:
+            ap.error(f"--senses-set: {e}")
     seeds = list(range(a.first_seed, a.first_seed + a.seeds))
     with ProcessPoolExecutor(max_workers=a.workers) as ex:
         rows = list(ex.map(one_walk, seeds, [a.senses_of] * len(seeds), [kv] * len(seeds),

@@ -66,28 +66,51 @@ def one(args: tuple[int, str, str]) -> dict[str, Any]:
     return out
 
 
+def seed_list(text: str) -> list[int]:
+    """``--seeds 4,14,18``: whole seeds, each once (AstrocpgError naming ``seeds`` otherwise)."""
+    from astrocpg.checks import MAX_TRIALS, check_seed
+    from astrocpg.errors import AstrocpgError
+
+    items = [s.strip() for s in text.split(",")]
+    if not text.strip() or "" in items:
+        raise AstrocpgError(param="seeds", value=text, reason="must be a comma list of seeds, e.g. 4,14,18")
+    seeds = []
+    for s in items:
+        try:
+            seeds.append(check_seed(int(s)))
+        except (ValueError, AstrocpgError):
+            raise AstrocpgError(param="seeds", value=text,
+                                reason=f"names {s!r}, which is not a seed (an integer in 0..2**63-1)") from None
+    if len(set(seeds)) < len(seeds):
+        raise AstrocpgError(param="seeds", value=text, reason="names a seed twice: each once")
+    if len(seeds) > MAX_TRIALS:
+        raise AstrocpgError(param="seeds", value=text, reason=f"names more than {MAX_TRIALS:,} seeds")
+    return seeds
+
+
 def main() -> None:
     from astrocpg.checks import MAX_TRIALS, MAX_WORKERS, check_seed
-    from astrocpg.commandline import Parser, checked, count, duration, parse_script
+    from astrocpg.commandline import Parser, checked, count, duration, parse_script, validated
 
     # the commands' argument types: a bad value is one line naming the flag, exit status 2, before any walk
     ap = Parser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    ap.add_argument("--seeds", default="", help="a comma list of seeds (instead of --first-seed/--count)")
+    ap.add_argument("--seeds", type=checked(str, seed_list), default=None,
+                    help="a comma list of seeds (instead of --first-seed/--count)")
     ap.add_argument("--first-seed", type=checked(int, check_seed, param="first_seed"), default=1)
     ap.add_argument("--count", type=count("count", MAX_TRIALS), default=10)
-    ap.add_argument("--senses-of", default="astrocpg-cpg-1.9", help="the shipped set whose [senses] the walks take")
-    ap.add_argument("--terrain", default="steps:40")
+    ap.add_argument("--senses-of", default="astrocpg-cpg-1.9", help="the shipped set whose [senses] the walks take",
+                    action=validated("astrocpg.cpg.senses:senses_of", param="senses_of"))
+    ap.add_argument("--terrain", default="steps:40", action=validated("astrocpg.robot.terrain:Terrain.parse"))
     ap.add_argument("--workers", type=count("workers", MAX_WORKERS), default=2)
     a = parse_script(ap)
-    seeds = ([int(s) for s in a.seeds.split(",") if s.strip()] if a.seeds
-             else list(range(a.first_seed, a.first_seed + a.count)))
+    seeds = a.seeds if a.seeds else list(range(a.first_seed, a.first_seed + a.count))
     with ProcessPoolExecutor(max(1, a.workers)) as ex:
         rows = list(ex.map(one, [(s, a.senses_of, a.terrain) for s in seeds]))
     falls = [r for r in rows if r["fell"]]
     climbed = sum(1 for r in rows if r["x_m"] >= 1.5 and not r["fell"])
     print(f"{a.terrain}, senses on with {a.senses_of}'s [senses], seeds {seeds[0]}-{seeds[-1]}" if not a.seeds else
-          f"{a.terrain}, senses on with {a.senses_of}'s [senses], seeds {a.seeds}")
+          f"{a.terrain}, senses on with {a.senses_of}'s [senses], seeds {','.join(map(str, a.seeds))}")
     print(f"past 1.5 m in 60 s without a fall: {climbed}/{len(rows)}; falls {len(falls)} "
           f"(seeds {', '.join(str(r['seed']) for r in falls) or 'none'})")
     print("| seed | fall (s) | x (m; past a riser) | what ends it | pitch / roll (rad, + = nose down) | height (m) "

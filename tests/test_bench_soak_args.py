@@ -64,6 +64,21 @@ def test_the_gaits_benchmark_refuses_bad_input_in_one_line(bench_refusal, tmp_pa
     ("stall_gate", ["--duration", "nan"], "--duration = nan: must be 10 to 3600 s"),
     ("stall_gate", ["--params", "astrocpg-cpg-9"], "--params 'astrocpg-cpg-9': must name a shipped set"),
     ("stall_gate", ["--out", "/proc/stall"], "--out = '/proc/stall.md'"),
+    # each was a traceback from the walks' processes, after they had started
+    ("handover_gate", ["--reflexes", "ON"], "--reflexes = 'ON' is not one of on, all, off"),
+    ("handover_gate", ["--senses-of", "bogus"], "--senses-of = 'bogus' is neither a readable file nor a shipped set"),
+    ("handover_gate", ["--senses-of", "astrocpg-cpg-1.2"], "--senses-of = 'astrocpg-cpg-1.2' has no [senses] section"),
+    ("handover_gate", ["--senses-set", "x=1"], "--senses-set: parameters: unknown parameter 'senses.x'"),
+    ("handover_gate", ["--senses-set", "err_floor_rad=-1"], "senses.err_floor_rad = -1.0 is out of range"),
+    ("handover_gate", ["--duration", "10", "--skip", "20"], "--skip = 20: must be 0 s or more and less than --duration"),
+    ("handover_gate", ["--skip", "nan"], "--skip = nan"),
+    ("fault_gate_terrain", ["--terrain", "ruff:3"], "--terrain = 'ruff:3' is not a terrain"),
+    ("steps_falls", ["--terrain", "ruff:3"], "--terrain = 'ruff:3' is not a terrain"),
+    ("steps_falls", ["--senses-of", "bogus"], "--senses-of = 'bogus' is neither"),
+    ("steps_falls", ["--seeds", "4,x"], "--seeds = '4,x' names 'x', which is not a seed"),
+    ("steps_falls", ["--seeds", "-4"], "--seeds = '-4' names '-4', which is not a seed"),
+    ("steps_falls", ["--seeds", "4,,5"], "--seeds = '4,,5' must be a comma list of seeds"),
+    ("steps_falls", ["--seeds", "4,4"], "--seeds = '4,4' names a seed twice"),
 ])
 def test_the_speed_and_senses_benchmarks_refuse_bad_input_in_one_line(bench_refusal, tmp_path: Path, script: str,
                                                                       args: list[str], names: str) -> None:

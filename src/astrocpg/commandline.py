@@ -156,11 +156,13 @@ def _resolve(target: str) -> Callable[..., Any]:
     return obj
 
 
-def validated(target: str, append: bool = False) -> type[argparse.Action]:
+def validated(target: str, append: bool = False, param: str | None = None) -> type[argparse.Action]:
     """An argparse ``action`` that checks the given text with the library's own parser
     ``"module:function"`` (``Terrain.parse``, ``parse_fault``) and keeps the text: a bad
     spec is refused while parsing, with the library's message. The parser is imported
-    only when the option is given (never for its default, nor to build the parser)."""
+    only when the option is given (never for its default, nor to build the parser).
+    ``param``: the library parameter the refusal names, where the option's name is not the
+    one the library's check uses (a script's ``--reflexes`` checked as ``senses``)."""
     base: type[argparse.Action] = argparse._AppendAction if append else argparse._StoreAction
 
     class Validated(base):  # type: ignore[misc, valid-type]
@@ -169,6 +171,8 @@ def validated(target: str, append: bool = False) -> type[argparse.Action]:
             try:
                 _resolve(target)(values)
             except AstrocpgError as e:
+                if param is not None and e.param != param and e.reason is not None:
+                    e = AstrocpgError(param=param, value=values, reason=e.reason)
                 raise RefusedArgument(e) from None
             super().__call__(parser, namespace, values, option_string)
 

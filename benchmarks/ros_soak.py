@@ -21,7 +21,6 @@ Writes ``results/ros_soak/ros_soak.json`` (``--out``) and prints the figures.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from pathlib import Path
@@ -29,13 +28,42 @@ from pathlib import Path
 import numpy as np
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--minutes", type=float, default=30.0)
-    ap.add_argument("--rate", type=float, default=30.0, help="constant sensory rate (Hz)")
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--out", default="results/ros_soak")
-    a = ap.parse_args()
+def check_minutes(minutes: float) -> float:
+    """``--minutes``: finite, more than 0, at most the longest run a command takes (24 h)."""
+    import math
+
+    from astrocpg.checks import MAX_DURATION_S
+    from astrocpg.errors import AstrocpgError
+
+    if not (math.isfinite(minutes) and 0.0 < minutes <= MAX_DURATION_S / 60.0):
+        raise AstrocpgError(param="minutes", value=minutes,
+                            reason=f"must be a positive, finite number of minutes (at most {MAX_DURATION_S / 60:g})")
+    return minutes
+
+
+def check_outdir_text(text: str) -> str:
+    """``--out``: a folder that can be made and written (`astrocpg.experiments.outdir.check_outdir`)."""
+    from astrocpg.experiments.outdir import check_outdir
+
+    check_outdir(text)
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    from astrocpg.checks import check_rate, check_seed
+    from astrocpg.commandline import Parser, checked, parse_script
+
+    # the commands' argument types: a bad value is one line naming the flag, exit status 2, before
+    # the roscore, the nodes or any walk (the output folder too: it is written after 30 minutes)
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--minutes", type=checked(float, check_minutes), default=30.0,
+                    help="minutes of simulated time (default: 30)")
+    ap.add_argument("--rate", type=checked(float, check_rate, param="rate"), default=30.0,
+                    help="constant sensory rate (Hz; default: 30)")
+    ap.add_argument("--seed", type=checked(int, check_seed, param="seed"), default=1)
+    ap.add_argument("--out", default="results/ros_soak", type=checked(str, check_outdir_text),
+                    help="output folder (default: results/ros_soak)")
+    a = parse_script(ap, argv)
 
     from astrocpg.cpg.schedule import RateSchedule
     from astrocpg.loop import run_walk

@@ -16,7 +16,6 @@ per way, the iteration's, and the ratios, with the CPU model and the load averag
 
 from __future__ import annotations
 
-import argparse
 import os
 import subprocess
 import sys
@@ -27,11 +26,23 @@ import numpy as np
 from machine import cpu_model  # benchmarks/machine.py
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seconds", type=float, default=15.0, help="paced seconds per way and repeat")
-    ap.add_argument("--repeats", type=int, default=2)
-    a = ap.parse_args()
+def main(argv: list[str] | None = None) -> int:
+    from astrocpg.checks import check_duration
+    from astrocpg.commandline import Parser, checked, count, parse_script
+
+    # the commands' argument types: a bad value is one line naming the flag, exit status 2,
+    # before the nodes start (and no master: one line, as the commands say it)
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=checked(float, check_duration, param="seconds"), default=15.0,
+                    help="paced seconds per way and repeat (default: 15)")
+    ap.add_argument("--repeats", type=count("repeats", 1000), default=2, help="default: 2")
+    a = parse_script(ap, argv)
+    from astrocpg.ros.master import master_up, master_uri
+
+    uri = master_uri()
+    if not master_up(uri):
+        ap.exit(2, f"{ap.prog}: error: no ROS master answers at {uri}: start one (`roscore`, Debian's ros-core), "
+                   "or run this under scripts/with_roscore.sh, which starts its own\n")
 
     from astrocpg.ros.cpg_node import CpgNode
 

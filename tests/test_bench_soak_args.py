@@ -99,3 +99,24 @@ def test_the_emulator_benchmark_refuses_bad_input_before_measuring(bench_refusal
     """benchmarks/emulator.py (the README's speed table) writes its table after minutes of
     measurement: a bad value is one line, exit status 2, before the first."""
     assert names in bench_refusal("emulator", [*args], tmp_path)
+
+
+@pytest.mark.parametrize("script, args, names", [
+    # each was a traceback: ros_soak.py's after its roscore and nodes had started (--out: after the
+    # 30 minutes, when the folder was made), ros_tick.py's with its simulator node started
+    ("ros_soak", ["--minutes", "0"], "--minutes = 0.0 must be a positive, finite number of minutes"),
+    ("ros_soak", ["--minutes", "nan"], "--minutes = nan"),
+    ("ros_soak", ["--rate", "-1"], "--rate = -1.0 must be a finite rate in 0..1000 Hz"),
+    ("ros_soak", ["--seed", "-1"], "--seed = -1 must be an integer in 0..2**63-1"),
+    ("ros_soak", ["--out", "/proc/soak"], "--out = '/proc/soak' is not writable"),
+    ("ros_tick", ["--seconds", "0"], "--seconds = 0.0 must be a positive, finite number of seconds"),
+    ("ros_tick", ["--repeats", "0"], "--repeats = 0 must be an integer 1..1000"),
+    ("ros_tick", [], "no ROS master answers at http://127.0.0.1:9: start one"),
+])
+def test_the_ros_benchmarks_refuse_bad_input_in_one_line(bench_refusal, tmp_path: Path, monkeypatch,
+                                                         script: str, args: list[str], names: str) -> None:
+    """benchmarks/ros_soak.py and ros_tick.py (docs/ros.md): one line, exit status 2, before any
+    roscore, node or walk; ros_tick.py without a master says so in one line."""
+    monkeypatch.setenv("ROS_MASTER_URI", "http://127.0.0.1:9")  # (nothing answers there)
+    assert names in bench_refusal(script, args, tmp_path)
+    assert list(tmp_path.iterdir()) == []

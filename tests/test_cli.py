@@ -222,6 +222,14 @@ STUDY_ERRORS = [
      "--param = 'motor.coxa_delay=1,2' sweeps motor.coxa_delay again: each input once"),
     (["sweep", "--param", "motor.coxa_delay=1:1000:1"],
      "--param = 'motor.coxa_delay=1:1000:1' is refused (at the value 1000)"),
+    # an integer parameter given decimals: the value named is the first that is not whole (it was
+    # 2.0, "must be an integer"), and whole decimals are said to be decimals
+    (["sweep", "--param", "motor.coxa_delay=2:3:0.5"],
+     "--param = 'motor.coxa_delay=2:3:0.5' is refused (at the value 2.5): parameters: motor.coxa_delay = 2.5 must be"),
+    (["sweep", "--param", "motor.coxa_delay=2.0,3.0"],
+     "--param = 'motor.coxa_delay=2.0,3.0' lists 2 as a decimal (2.0): motor.coxa_delay takes integers"),
+    (["sweep", "--param", "triplet_bn.am.vth_mant=1e9"],
+     "--param = 'triplet_bn.am.vth_mant=1e9' is refused: parameters: triplet_bn.am.vth_mant = 1000000000 is out of"),
     (["ros", "rtf", "--master", "bad"], "--master = 'bad' is not a ROS master URI"),
     # the caps on a study's size: processes and workers, a grid axis's values, the walks planned
     (["sweep", "--processes", "65"], "--processes = 65 must be an integer 1..64"),

@@ -296,12 +296,32 @@ def check_swept_values(axes: Sequence[Axis], base: Any) -> None:
                 current_value(base, a.name)
             except AstrocpgError as e:
                 raise AstrocpgError(param="param", value=shown, reason=e.reason or str(e)) from None
-        for v in (a.values[0], a.values[-1]) + tuple(a.values[1:-1]):  # the ends first: the likeliest to fail
+        values = (a.values[0], a.values[-1]) + tuple(a.values[1:-1])  # the ends first: the likeliest to fail
+        if _integer_param(base, a.name):  # a decimal of an integer parameter: the first not whole is named
+            values = tuple(sorted(values, key=lambda x: not (isinstance(x, float) and not x.is_integer())))
+        for v in values:
             try:
                 apply(base, {a.name: v})
             except AstrocpgError as e:
+                if isinstance(v, float) and v.is_integer() and _integer_param(base, a.name):
+                    try:  # (2.0: refused as a decimal; whole, is it in range?)
+                        apply(base, {a.name: int(v)})
+                    except AstrocpgError as whole:
+                        e = whole
+                    else:
+                        raise AstrocpgError(param="param", value=shown,
+                                            reason=f"lists {v:g} as a decimal ({v!r}): {a.name} takes integers; "
+                                                   "write whole numbers (a,b or LO:HI:STEP)") from None
                 where = "" if len(a.values) == 1 else f" (at the value {v!r})"
                 raise AstrocpgError(param="param", value=shown, reason=f"is refused{where}: {e}") from None
+
+
+def _integer_param(base: Any, key: str) -> bool:
+    """Whether the base set's value at ``key`` is an integer (a register, a delay, a count)."""
+    from .tune.space import current_value
+
+    v = current_value(base, key)
+    return isinstance(v, int) and not isinstance(v, bool)
 
 
 def check_read(keys: Sequence[tuple[str, str]], *, senses: bool, gaits: bool, senses_hint: str,

@@ -320,7 +320,10 @@ def _integer_param(base: Any, key: str) -> bool:
     """Whether the base set's value at ``key`` is an integer (a register, a delay, a count)."""
     from .tune.space import current_value
 
-    v = current_value(base, key)
+    try:
+        v = current_value(base, key)
+    except AstrocpgError:  # no such parameter: the caller's own check says so, with the axis as swept
+        return False
     return isinstance(v, int) and not isinstance(v, bool)
 
 

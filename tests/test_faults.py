@@ -253,6 +253,18 @@ def test_only_that_matches_no_row_says_what_it_takes(tmp_path, capsys) -> None:
         " (e.g. stuck, LM, stuck coxa, stuck LM_coxa, dropout, baseline)" in err[0], err
 
 
+@pytest.mark.parametrize("only", ["", "  "])
+def test_an_empty_only_is_refused_not_taken_as_every_row(tmp_path, capsys, monkeypatch, only) -> None:
+    """``--only ""`` (an empty shell variable) is in every row name: it ran the whole table, 630 walks."""
+    import astrocpg.experiments.faults as faults_mod
+
+    monkeypatch.setattr(faults_mod, "run_table", lambda *a, **k: pytest.fail("a walk was started"))
+    assert main(["faults", "--only", only, "--out", str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"--only = {only!r} is empty: give part of a row name" in err[0], err
+    assert not (tmp_path / "never").exists()
+
+
 def test_fault_table_markdown_shows_a_group_whose_runs_all_crashed() -> None:
     from astrocpg.experiments.faults import aggregate, table_markdown
 

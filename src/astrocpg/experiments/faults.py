@@ -325,6 +325,12 @@ def _cmd(a: argparse.Namespace) -> int:
     workers = check_count(a.workers, "workers", 1, MAX_WORKERS, who="faults")
     rate = check_rate(a.rate, who="faults")
     duration = check_duration(a.duration, who="faults")
+    if a.only is not None and not a.only.strip():  # (an empty shell variable): not every row, refused
+        from ..errors import AstrocpgError
+
+        raise AstrocpgError(param="only", value=a.only, who="faults",
+                            reason="is empty: give part of a row name of faults.md or faults_per_target.md "
+                                   "(e.g. stuck coxa, stuck LM_coxa, dropout), or leave --only out for every row")
     if a.only is not None and not any(matches(c, a.only) for c in conditions()):
         from ..errors import AstrocpgError
 

@@ -120,6 +120,7 @@ def _plots(result: TuneView, out: Path) -> list[dict[str, str]]:
             if len(done) >= 2 and len(spec.space) >= 1:
                 try:
                     ax = vm.plot_param_importances(result.study, target=target, target_name=o)
+                    ax.set_title("", loc="left")  # (Optuna's own title, on the left: ours would overlap it)
                     ax.set_title(f"parameter importances for {o} (fANOVA)", fontsize=10)
                     save_figure(ax.figure, out / name)
                     images.append({"file": name, "caption": f"how much of {o}'s variance each parameter "
@@ -177,7 +178,7 @@ sampler {e(spec.sampler)}; code {e(", ".join(s['codes']))}</p>
 <h2>Chosen</h2>
 <table id="best-table"><tr><th>trial</th><th>objectives</th><th>values</th><th>constraints</th></tr>
 {''.join(rows) or '<tr><td colspan="4">no trial meets every constraint</td></tr>'}</table>
-<p>Files: {e(", ".join(result.files.get("sets", [])) or "none")} (load with <code>--params FILE</code>).</p>
+<p>Files: {e(", ".join(set_name(result, t) for t in result.best) or "none")} (load with <code>--params FILE</code>).</p>
 <h2>Pictures</h2>
 {''.join(figs)}
 </body></html>

@@ -150,6 +150,16 @@ def test_fig2c_and_fig7_rules() -> None:
     assert row["holds"] is False and "no result" in row["measured"]
 
 
+def test_a_standing_robots_speed_is_reported_as_0_not_minus_0() -> None:
+    """Fig. 5's row said 'seed 1: 5 Hz: -0.00 cm/s' for a robot that stood (-7e-12 m/s); a
+    speed that rounds to zero is 0.00, a real backward speed keeps its sign."""
+    assert cl._cm(-7.2e-12) == "0.00" and cl._cm(-0.0) == "0.00" and cl._cm(-0.012) == "-1.20"
+    assert cl._rng([-0.0004, 0.3], ".1f") == "0.0-0.3" and cl._rng([-0.2, -0.2], ".1f", " cm/s") == "-0.2 cm/s"
+    text = cl._fig5_rise_text({"segments": [(5.0, -7.2e-12), (20.0, 0.0486)], "seeds": [1], "rising_rates": [20.0],
+                               "rising": [True], "still_speed_max_m_s": 7.2e-12})
+    assert text.startswith("seed 1: 5 Hz: 0.00 cm/s, 20 Hz: 4.86 cm/s;") and "-0.00" not in text, text
+
+
 def test_a_broken_parameter_set_exits_1_with_the_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     import astrocpg
 

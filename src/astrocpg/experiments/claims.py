@@ -88,16 +88,23 @@ class Claim:
 
 # -- helpers the measured texts share ----------------------------------------------------------------
 
+def _num(x: float, fmt: str) -> str:
+    """``x`` as ``fmt`` writes it, a negative number that rounds to zero as 0 (a standing
+    robot's -0.00004 m/s is 0.00 cm/s, not -0.00)."""
+    text = f"{x:{fmt}}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
 def _rng(v: list[float], fmt: str = ".0f", unit: str = "") -> str:
     v = [x for x in v if x is not None]
     if not v:
         return "n/a"
     lo, hi = min(v), max(v)
-    return f"{lo:{fmt}}{unit}" if lo == hi else f"{lo:{fmt}}-{hi:{fmt}}{unit}"
+    return f"{_num(lo, fmt)}{unit}" if lo == hi else f"{_num(lo, fmt)}-{_num(hi, fmt)}{unit}"
 
 
 def _cm(v: float | None) -> str:
-    return "n/a" if v is None else f"{100 * v:.2f}"
+    return "n/a" if v is None else _num(100 * v, ".2f")
 
 
 def _diff(k: int) -> str:

@@ -160,6 +160,21 @@ def test_a_standing_robots_speed_is_reported_as_0_not_minus_0() -> None:
     assert text.startswith("seed 1: 5 Hz: 0.00 cm/s, 20 Hz: 4.86 cm/s;") and "-0.00" not in text, text
 
 
+def test_a_parts_seeds_are_written_as_ranges(tmp_path: Path) -> None:
+    """Fig. 3's 256 seeds were listed one by one ('seeds 0, 1, 2, ..., 255') at its section's head
+    and in the seeds table: runs of three or more are a range."""
+    from astrocpg.experiments.report import _seeds, render_html, render_markdown
+
+    assert _seeds(list(range(256))) == "0-255" and _seeds([1, 2, 3, 7, 9, 10]) == "1-3, 7, 9, 10"
+    assert _seeds([5]) == "5" and _seeds([]) == ""
+    part = {"name": "fig3", "figure": "Fig. 3", "title": "a bursting neuron", "status": "ran", "run_s": 1.0,
+            "seeds": list(range(256)), "inputs": {}, "images": [], "dir": "parts/fig3"}
+    report = {"title": "t", "parts": [part], "claims": [], "counts": {}, "params": {}}
+    page, md = render_html(report, tmp_path), render_markdown(report)
+    assert "ran in 1.0 s; seeds 0-255</p>" in page and "<td>0-255</td>" in page and "0, 1, 2" not in page
+    assert "ran in 1.0 s; seeds 0-255." in md and "0, 1, 2" not in md
+
+
 def test_a_broken_parameter_set_exits_1_with_the_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     import astrocpg
 

@@ -120,6 +120,22 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+def _seeds(v: Any) -> str:
+    """A part's seeds, runs of three or more consecutive ones as a range: ``0-255`` (the
+    report listed Fig. 3's 256 seeds one by one), ``1-3, 7``."""
+    if not isinstance(v, (list, tuple)) or not all(isinstance(x, int) and not isinstance(x, bool) for x in v):
+        return _fmt(v)
+    out: list[str] = []
+    i = 0
+    while i < len(v):
+        j = i
+        while j + 1 < len(v) and v[j + 1] == v[j] + 1:
+            j += 1
+        out += [f"{v[i]}-{v[j]}"] if j - i >= 2 else [str(x) for x in v[i:j + 1]]
+        i = j + 1
+    return ", ".join(out)
+
+
 def _rows_of(report: dict[str, Any], part: dict[str, Any]) -> list[dict[str, Any]]:
     return [c for c in all_claims(report) if c.get("reads", {}).get("part") == part["name"]]
 
@@ -131,7 +147,7 @@ def render_html(report: dict[str, Any], root: Path) -> str:
     for p in report["parts"]:
         head = f'<h2 id="{e(p["name"])}">{e(p["figure"])}: {e(p["title"])}</h2>'
         status = (f'<p class="meta">{e(p["status"])} in {p.get("run_s", 0.0):.1f} s'
-                  + (f'; seeds {e(_fmt(p["seeds"]))}' if p.get("seeds") else "")
+                  + (f'; seeds {e(_seeds(p["seeds"]))}' if p.get("seeds") else "")
                   + (f'; {e(_fmt(p["inputs"]))}' if p.get("inputs") else "") + "</p>")
         if p["status"] in ("not run", "failed"):
             note = f'<p class="notrun">{e(p["status"].capitalize())}: {e(p.get("reason") or "")}</p>'
@@ -164,7 +180,7 @@ def render_html(report: dict[str, Any], root: Path) -> str:
                       f'<table id="{ident}"><tr><th>figure</th><th>{e(words)}</th><th>rule</th>'
                       f'<th>measured</th><th>holds</th></tr>{cells}</table>')
     times = {p["figure"] + " " + p["name"]: f'{p.get("run_s", 0.0):.1f} s ({p["status"]})' for p in report["parts"]}
-    seeds = {p["figure"]: p.get("seeds", []) for p in report["parts"] if p.get("seeds")}
+    seeds = {p["figure"]: _seeds(p["seeds"]) for p in report["parts"] if p.get("seeds")}
     params = report.get("params", {})
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
@@ -215,7 +231,7 @@ def render_markdown(report: dict[str, Any]) -> str:
     for p in report["parts"]:
         lines += ["", f"## {p['figure']}: {p['title']}", "",
                   f"{p['status']} in {p.get('run_s', 0.0):.1f} s"
-                  + (f"; seeds {_fmt(p['seeds'])}" if p.get("seeds") else "")
+                  + (f"; seeds {_seeds(p['seeds'])}" if p.get("seeds") else "")
                   + (f"; {_fmt(p['inputs'])}" if p.get("inputs") else "") + "."]
         if p["status"] in ("not run", "failed"):
             lines += ["", f"**{p['status'].capitalize()}**: {p.get('reason') or ''}"]

@@ -282,3 +282,27 @@ def test_path_png_draws_every_obstacle_inside_its_axes(tmp_path, monkeypatch, co
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     assert x0 <= 0.1 and x1 >= 1.65 and y0 <= -0.15 and y1 >= 2.9, (ax.get_xlim(), ax.get_ylim())
     assert "obstacle" in ax.get_legend_handles_labels()[1]
+
+
+@pytest.mark.parametrize("command", ["approach", "walk"])
+def test_a_video_is_rendered_under_a_bar_of_its_frames(tmp_path, capsys, command):
+    """Offscreen rendering without a GPU draws a few frames a second: a walk's video took minutes
+    after the walk's bar had ended, with nothing on the screen. With the run's progress on, the
+    frames have a bar of their own; with it off (--no-progress), none."""
+    import imageio.v3 as iio
+
+    for progress in (True, False):
+        out = tmp_path / f"{command}-{progress}"
+        if command == "approach":
+            r = astrocpg.approach(["1,0"], duration_s=1.0, video=True, progress=progress)
+        else:
+            r = astrocpg.walk("0:30", duration_s=1.0, video=True, progress=progress)
+        capsys.readouterr()
+        r.save(out)
+        err = capsys.readouterr().err
+        frames = iio.imread(out / "video.mp4").shape[0]
+        assert frames == 30, frames
+        if progress:
+            assert "video.mp4:" in err and f"/{frames} [" in err and "frame" in err, repr(err)
+        else:
+            assert "video.mp4" not in err, repr(err)

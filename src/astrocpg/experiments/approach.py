@@ -75,6 +75,7 @@ class ApproachResult(ExperimentResult):
     qpos: np.ndarray  # (n, nq), for the video
     log: WalkLog | None = None  # every column the loop recorded (forces, joints, counts)
     video: bool = False
+    progress: bool = False  # a bar of the video's frames while ``save`` renders it (the run's own ``progress``)
     obstacles: tuple[Obstacle, ...] = ()  # the cylinders standing in the world
     files = ("ticks.csv", "path.png")
     optional_files = ("video.mp4",)
@@ -84,7 +85,7 @@ class ApproachResult(ExperimentResult):
         plot_path(outdir / "path.png", self)
         if self.video:
             replay_video(self.qpos, self.time_s, outdir / "video.mp4", terrain=self.terrain,
-                         terrain_seed=self.terrain_seed, obstacles=self.obstacles)
+                         terrain_seed=self.terrain_seed, obstacles=self.obstacles, progress=self.progress)
 
 
 def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFAULT_RADIUS_M,
@@ -158,6 +159,7 @@ def approach(targets: Sequence[str | Sequence[float]], *, radius_m: float = DEFA
         if bar is not None:
             bar.close()
     res.video = video
+    res.progress = progress
     return res
 
 

@@ -49,6 +49,8 @@ class WalkResult(ExperimentResult):
     log: WalkLog
     schedule: RateSchedule
     video: bool = False
+    #: A bar of the video's frames on stderr while ``save`` renders it (the walk's own ``progress``).
+    progress: bool = False
     #: A ROS 2 bag (rosbag2 directory, MCAP storage) to write; a relative path is under the output folder.
     bag: str | None = None
     files = ("ticks.csv", "walk.png")  # a --commands run adds gait.png (gait diagram) and path.png (top-down)
@@ -67,7 +69,7 @@ class WalkResult(ExperimentResult):
             plot_path(outdir / "path.png", self.log.position, self.log.time_s, segs, obstacles=self.log.obstacles)
         if self.video:
             replay_video(self.log.qpos, self.log.time_s, outdir / "video.mp4", terrain=self.log.terrain,
-                         terrain_seed=self.log.terrain_seed, obstacles=self.log.obstacles)
+                         terrain_seed=self.log.terrain_seed, obstacles=self.log.obstacles, progress=self.progress)
         if self.bag is not None:
             self.bag_written = self.save_bag(bag_path(self.bag, outdir))
 
@@ -206,7 +208,7 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
         summary["senses"] = senses_summary(log, p, cmds is not None)
     if obs:
         summary["obstacles"] = [str(o) for o in obs]
-    return WalkResult(summary=summary, log=log, schedule=sched, video=video, bag=bag)
+    return WalkResult(summary=summary, log=log, schedule=sched, video=video, bag=bag, progress=progress)
 
 
 def senses_summary(log: WalkLog, params: CpgParams, gaits: bool) -> dict[str, Any]:

@@ -91,12 +91,14 @@ class VideoRecorder:
 
 def replay_video(qpos: "np.ndarray", time_s: "np.ndarray", path: str | Path, *, terrain: str = "flat",
                  terrain_seed: int = 1, fps: int = 30, obstacles: "tuple[object, ...]" = (),
-                 width: int = 640, height: int = 480, speed: float = 1.0) -> None:
+                 width: int = 640, height: int = 480, speed: float = 1.0, progress: bool = False) -> None:
     """Render logged poses (one MuJoCo ``qpos`` per control tick) on the same ground into an MP4.
 
     The closed loop logs every tick's pose, so a video is made after the run, from the
     log, and costs the walk nothing. ``speed``: simulated seconds per played second (a
-    smaller, faster file to share: fewer frames).
+    smaller, faster file to share: fewer frames). ``progress``: a bar of the frames on
+    stderr (offscreen rendering without a GPU draws a few frames a second: a 100 s walk's
+    3,000 frames take minutes after the walk itself).
     """
     from astrocpg.robot.physics import Hexapod
 
@@ -104,9 +106,20 @@ def replay_video(qpos: "np.ndarray", time_s: "np.ndarray", path: str | Path, *, 
     hx.data.qpos[:] = qpos[0]
     hx.data.time = float(time_s[0])
     mujoco.mj_forward(hx.model, hx.data)
-    with VideoRecorder(hx, path, fps=fps, width=width, height=height, speed=speed) as rec:
-        for k in range(len(time_s)):
-            hx.data.qpos[:] = qpos[k]
-            hx.data.time = float(time_s[k])
-            mujoco.mj_forward(hx.model, hx.data)
-            rec.capture()
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        frames = int(np.floor((float(time_s[-1]) - float(time_s[0])) * fps / speed + 1e-9)) + 1 if len(time_s) else 0
+        bar = tqdm(total=frames, unit="frame", desc="video.mp4", leave=False)
+    try:
+        with VideoRecorder(hx, path, fps=fps, width=width, height=height, speed=speed) as rec:
+            for k in range(len(time_s)):
+                hx.data.qpos[:] = qpos[k]
+                hx.data.time = float(time_s[k])
+                mujoco.mj_forward(hx.model, hx.data)
+                if rec.capture() and bar is not None:
+                    bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()

@@ -138,6 +138,13 @@ def test_spec_errors_import_no_heavy_module(argv):
 #: flags together, answered before numpy, numba or MuJoCo load (each the library's one rule).
 EARLY_ERRORS = [
     (["walk", "--senses", "bogus"], "--senses = 'bogus' names no reflex 'bogus'"),
+    # sweep's way of joining reflexes, given where a list is comma-separated: the hint says so
+    (["walk", "--senses", "elevator+heading"],
+     "--senses = 'elevator+heading' names no reflex 'elevator+heading': use on, all, off or a list of elevator, "
+     "load, posture, heading (a list here is comma-separated: 'elevator,heading'; + joins reflexes in sweep's"),
+    (["approach", "--target", "1,0", "--senses", "elevator+posture", "--out", "x"],
+     "--senses = 'elevator+posture' names no reflex 'elevator+posture': use on, all, off or a list of elevator, "
+     "load, posture, heading (a list here is comma-separated: 'elevator,posture'"),
     (["walk", "--obstacle", "1e9,0,0.1"], "--obstacle = '1e9,0,0.1' is more than 20 m from the start"),
     (["walk", "--obstacle", "11.8,0,0.1", "--terrain", "rough:10"],
      "--obstacle = '11.8,0,0.1' is off the rough:10 terrain"),

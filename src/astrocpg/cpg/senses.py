@@ -135,6 +135,9 @@ class SensesConfig:
                                        f"reflexes of {', '.join(REFLEXES)}")
         if bad:
             hint = f" (names are case-sensitive: {bad[0].lower()!r})" if bad[0].lower() in REFLEXES else ""
+            if "+" in bad[0] and all(r in REFLEXES for r in bad[0].split("+")):  # sweep's axis joins with +
+                hint = (f" (a list here is comma-separated: {bad[0].replace('+', ',')!r}; + joins reflexes in "
+                        "sweep's --senses, whose commas separate its values)")
             raise AstrocpgError(param="senses", value=",".join(self.reflexes),
                                 reason=f"names no reflex {bad[0]!r}: use on, all, off or a list of "
                                        f"{', '.join(REFLEXES)}{hint}")

@@ -64,6 +64,21 @@ def test_the_gaits_benchmark_refuses_bad_input_in_one_line(bench_refusal, tmp_pa
     ("stall_gate", ["--duration", "nan"], "--duration = nan: must be 10 to 3600 s"),
     ("stall_gate", ["--params", "astrocpg-cpg-9"], "--params 'astrocpg-cpg-9': must name a shipped set"),
     ("stall_gate", ["--out", "/proc/stall"], "--out = '/proc/stall.md'"),
+    # each was a traceback from the walks' processes, after they had started
+    ("handover_gate", ["--reflexes", "ON"], "--reflexes = 'ON' is not one of on, all, off"),
+    ("handover_gate", ["--senses-of", "bogus"], "--senses-of = 'bogus' is neither a readable file nor a shipped set"),
+    ("handover_gate", ["--senses-of", "astrocpg-cpg-1.2"], "--senses-of = 'astrocpg-cpg-1.2' has no [senses] section"),
+    ("handover_gate", ["--senses-set", "x=1"], "--senses-set: parameters: unknown parameter 'senses.x'"),
+    ("handover_gate", ["--senses-set", "err_floor_rad=-1"], "senses.err_floor_rad = -1.0 is out of range"),
+    ("handover_gate", ["--duration", "10", "--skip", "20"], "--skip = 20: must be 0 s or more and less than --duration"),
+    ("handover_gate", ["--skip", "nan"], "--skip = nan"),
+    ("fault_gate_terrain", ["--terrain", "ruff:3"], "--terrain = 'ruff:3' is not a terrain"),
+    ("steps_falls", ["--terrain", "ruff:3"], "--terrain = 'ruff:3' is not a terrain"),
+    ("steps_falls", ["--senses-of", "bogus"], "--senses-of = 'bogus' is neither"),
+    ("steps_falls", ["--seeds", "4,x"], "--seeds = '4,x' names 'x', which is not a seed"),
+    ("steps_falls", ["--seeds", "-4"], "--seeds = '-4' names '-4', which is not a seed"),
+    ("steps_falls", ["--seeds", "4,,5"], "--seeds = '4,,5' must be a comma list of seeds"),
+    ("steps_falls", ["--seeds", "4,4"], "--seeds = '4,4' names a seed twice"),
 ])
 def test_the_speed_and_senses_benchmarks_refuse_bad_input_in_one_line(bench_refusal, tmp_path: Path, script: str,
                                                                       args: list[str], names: str) -> None:
@@ -84,3 +99,24 @@ def test_the_emulator_benchmark_refuses_bad_input_before_measuring(bench_refusal
     """benchmarks/emulator.py (the README's speed table) writes its table after minutes of
     measurement: a bad value is one line, exit status 2, before the first."""
     assert names in bench_refusal("emulator", [*args], tmp_path)
+
+
+@pytest.mark.parametrize("script, args, names", [
+    # each was a traceback: ros_soak.py's after its roscore and nodes had started (--out: after the
+    # 30 minutes, when the folder was made), ros_tick.py's with its simulator node started
+    ("ros_soak", ["--minutes", "0"], "--minutes = 0.0 must be a positive, finite number of minutes"),
+    ("ros_soak", ["--minutes", "nan"], "--minutes = nan"),
+    ("ros_soak", ["--rate", "-1"], "--rate = -1.0 must be a finite rate in 0..1000 Hz"),
+    ("ros_soak", ["--seed", "-1"], "--seed = -1 must be an integer in 0..2**63-1"),
+    ("ros_soak", ["--out", "/proc/soak"], "--out = '/proc/soak' is not writable"),
+    ("ros_tick", ["--seconds", "0"], "--seconds = 0.0 must be a positive, finite number of seconds"),
+    ("ros_tick", ["--repeats", "0"], "--repeats = 0 must be an integer 1..1000"),
+    ("ros_tick", [], "no ROS master answers at http://127.0.0.1:9: start one"),
+])
+def test_the_ros_benchmarks_refuse_bad_input_in_one_line(bench_refusal, tmp_path: Path, monkeypatch,
+                                                         script: str, args: list[str], names: str) -> None:
+    """benchmarks/ros_soak.py and ros_tick.py (docs/ros.md): one line, exit status 2, before any
+    roscore, node or walk; ros_tick.py without a master says so in one line."""
+    monkeypatch.setenv("ROS_MASTER_URI", "http://127.0.0.1:9")  # (nothing answers there)
+    assert names in bench_refusal(script, args, tmp_path)
+    assert list(tmp_path.iterdir()) == []

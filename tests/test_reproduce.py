@@ -150,6 +150,31 @@ def test_fig2c_and_fig7_rules() -> None:
     assert row["holds"] is False and "no result" in row["measured"]
 
 
+def test_a_standing_robots_speed_is_reported_as_0_not_minus_0() -> None:
+    """Fig. 5's row said 'seed 1: 5 Hz: -0.00 cm/s' for a robot that stood (-7e-12 m/s); a
+    speed that rounds to zero is 0.00, a real backward speed keeps its sign."""
+    assert cl._cm(-7.2e-12) == "0.00" and cl._cm(-0.0) == "0.00" and cl._cm(-0.012) == "-1.20"
+    assert cl._rng([-0.0004, 0.3], ".1f") == "0.0-0.3" and cl._rng([-0.2, -0.2], ".1f", " cm/s") == "-0.2 cm/s"
+    text = cl._fig5_rise_text({"segments": [(5.0, -7.2e-12), (20.0, 0.0486)], "seeds": [1], "rising_rates": [20.0],
+                               "rising": [True], "still_speed_max_m_s": 7.2e-12})
+    assert text.startswith("seed 1: 5 Hz: 0.00 cm/s, 20 Hz: 4.86 cm/s;") and "-0.00" not in text, text
+
+
+def test_a_parts_seeds_are_written_as_ranges(tmp_path: Path) -> None:
+    """Fig. 3's 256 seeds were listed one by one ('seeds 0, 1, 2, ..., 255') at its section's head
+    and in the seeds table: runs of three or more are a range."""
+    from astrocpg.experiments.report import _seeds, render_html, render_markdown
+
+    assert _seeds(list(range(256))) == "0-255" and _seeds([1, 2, 3, 7, 9, 10]) == "1-3, 7, 9, 10"
+    assert _seeds([5]) == "5" and _seeds([]) == ""
+    part = {"name": "fig3", "figure": "Fig. 3", "title": "a bursting neuron", "status": "ran", "run_s": 1.0,
+            "seeds": list(range(256)), "inputs": {}, "images": [], "dir": "parts/fig3"}
+    report = {"title": "t", "parts": [part], "claims": [], "counts": {}, "params": {}}
+    page, md = render_html(report, tmp_path), render_markdown(report)
+    assert "ran in 1.0 s; seeds 0-255</p>" in page and "<td>0-255</td>" in page and "0, 1, 2" not in page
+    assert "ran in 1.0 s; seeds 0-255." in md and "0, 1, 2" not in md
+
+
 def test_a_broken_parameter_set_exits_1_with_the_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     import astrocpg
 

@@ -49,6 +49,8 @@ class WalkResult(ExperimentResult):
     log: WalkLog
     schedule: RateSchedule
     video: bool = False
+    #: A bar of the video's frames on stderr while ``save`` renders it (the walk's own ``progress``).
+    progress: bool = False
     #: A ROS 2 bag (rosbag2 directory, MCAP storage) to write; a relative path is under the output folder.
     bag: str | None = None
     files = ("ticks.csv", "walk.png")  # a --commands run adds gait.png (gait diagram) and path.png (top-down)
@@ -64,10 +66,10 @@ class WalkResult(ExperimentResult):
 
             segs = self.summary["segments"]
             plot_gait_diagram(outdir / "gait.png", self.log.time_s, self.log.foot_contacts, segs, TICK_S)
-            plot_path(outdir / "path.png", self.log.position, self.log.time_s, segs)
+            plot_path(outdir / "path.png", self.log.position, self.log.time_s, segs, obstacles=self.log.obstacles)
         if self.video:
             replay_video(self.log.qpos, self.log.time_s, outdir / "video.mp4", terrain=self.log.terrain,
-                         terrain_seed=self.log.terrain_seed, obstacles=self.log.obstacles)
+                         terrain_seed=self.log.terrain_seed, obstacles=self.log.obstacles, progress=self.progress)
         if self.bag is not None:
             self.bag_written = self.save_bag(bag_path(self.bag, outdir))
 
@@ -175,22 +177,21 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
     progress = check_flag(progress, "progress", who="walk")
     fs.check_run(duration_s)
     p = resolve_params(params)
-    bar = None
-    on_progress: Callable[[int, int], None] | None = None
+    bars: list[Any] = []  # the bar, made at the loop's first report (after its inputs started:
+    on_progress: Callable[[int, int], None] | None = None  # a refused fault target shows no bar)
     if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=int(round(duration_s / TICK_S)), unit="tick", desc="walk", leave=False)
-
         def on_progress(done: int, total: int) -> None:
-            assert bar is not None
-            bar.update(done - bar.n)
+            if not bars:
+                from tqdm import tqdm
+
+                bars.append(tqdm(total=total, unit="tick", desc="walk", leave=False))
+            bars[0].update(done - bars[0].n)
     try:
         log = run_walk(sched, duration_s, seed=seed, params=p, progress=on_progress, terrain=ground,
                        faults=fs if fs else None, commands=cmds, senses=sense_cfg, obstacles=obs,
                        inputs=inputs)
     finally:
-        if bar is not None:
+        for bar in bars:
             bar.close()
     summary = summarize(log, sched, seed, p.version)
     summary["params"] = p.provenance()
@@ -207,7 +208,7 @@ def walk(schedule: RateSchedule | str = FIG5_SCHEDULE, *, duration_s: float = FI
         summary["senses"] = senses_summary(log, p, cmds is not None)
     if obs:
         summary["obstacles"] = [str(o) for o in obs]
-    return WalkResult(summary=summary, log=log, schedule=sched, video=video, bag=bag)
+    return WalkResult(summary=summary, log=log, schedule=sched, video=video, bag=bag, progress=progress)
 
 
 def senses_summary(log: WalkLog, params: CpgParams, gaits: bool) -> dict[str, Any]:

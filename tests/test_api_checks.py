@@ -60,7 +60,8 @@ def test_a_value_of_no_accepted_type_is_refused_by_name(fn, arg):
     (lambda: astrocpg.load_params({"version": "x"}), "params"),
     (lambda: astrocpg.run_walk("0:30", 1), "schedule"),
     (lambda: astrocpg.CpgController(seed="x"), "seed"),
-    (lambda: astrocpg.walk(faults="5:stuck:LM_coxa", duration_s=10, progress=False), "faults"),
+    (lambda: astrocpg.walk(faults=5, duration_s=10, progress=False), "faults"),
+    (lambda: astrocpg.walk(faults="5:stuck:LM_coxx", duration_s=10, progress=False), "fault"),
     (lambda: astrocpg.walk("0:30", commands="0:rate=35", duration_s=1, progress=False), "commands"),
     (lambda: astrocpg.approach([], duration_s=1), "target"),  # (a lone "1,0" is one target: test_approach.py)
     (lambda: astrocpg.walk(duration_s=math.nan, progress=False), "duration_s"),
@@ -72,3 +73,12 @@ def test_the_issues_cases(call, param):
     with pytest.raises(AstrocpgError) as e:
         call()
     assert e.value.param == param, str(e.value)
+
+
+def test_a_lone_fault_spec_is_one_fault() -> None:
+    """As a lone obstacle or target is one, a lone fault spec is a list of one (not of characters)."""
+    from astrocpg.faults import as_fault_schedule
+
+    one = as_fault_schedule("5:stuck:LM_coxa")
+    assert one.faults == as_fault_schedule(["5:stuck:LM_coxa"]).faults and len(one.faults) == 1
+    assert as_fault_schedule(one.faults[0]).faults == one.faults

@@ -186,7 +186,11 @@ STUDY_ERRORS = [
     (["tune", "--param", "x"], "--param = 'x' expected KEY=LO:HI"),
     (["tune", "--param", "no.such_key=1:2"], "--param = 'no.such_key' is not a parameter of the set"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "bogus"], "--objective = 'bogus' must name"),
-    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "speed@35"], "--objective = 'speed@35' must name"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "speed@35"],
+     "--objective = 'speed@35' names speed@35, but 35 Hz is not one of the trial's rates (50 Hz): add 35 to --rates"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--rates", "50", "--objective", "speed,cot@35"],
+     "--objective = 'speed,cot@35' names cot@35, but 35 Hz"),
+    (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "fast@50"], "--objective = 'fast@50' must name"),
     (["tune", "--param", "motor.coxa_delay=2:6", "--constraint", "nope"], "--constraint = 'nope' must name"),
     # names as the docs write them, case included (the one case rule), the valid ones listed
     (["tune", "--param", "motor.coxa_delay=2:6", "--objective", "SPEED"],

@@ -280,14 +280,16 @@ def check_walk_faults(fault: Sequence[str] | None = None, duration: float = 0.0)
 def as_fault_schedule(faults: object) -> FaultSchedule:
     """A FaultSchedule from one, from a sequence of specs or Faults, or from None.
 
-    A lone string is refused rather than read character by character: the API takes a
-    list of ``"T:KIND:TARGET[:VALUE]"`` specs, as the CLI takes repeated ``--fault``.
+    A lone ``"T:KIND:TARGET[:VALUE]"`` spec (or Fault) is one fault, as a lone obstacle or
+    target is one, not a sequence of characters; the CLI takes repeated ``--fault``.
     """
     if isinstance(faults, FaultSchedule):
         return faults
     if faults is None:
         return FaultSchedule(())
-    if isinstance(faults, (str, bytes, Fault)) or not isinstance(faults, (list, tuple)):
+    if isinstance(faults, (str, Fault)):
+        faults = [faults]
+    if not isinstance(faults, (list, tuple)):
         raise AstrocpgError(param="faults", value=faults,
                             reason="must be a list of 'T:KIND:TARGET[:VALUE]' specs, e.g. ['5:stuck:LM_coxa']")
     return FaultSchedule(faults)

@@ -98,7 +98,11 @@ def make_spec(*, param: Sequence[str], objective: str | Sequence[str] = "speed",
             name, at = split_objective(t)
         except ValueError:
             name, at = "", None
-        if name not in OBJECTIVES or (at is not None and at not in rate_list):
+        if name in OBJECTIVES and at is not None and at not in rate_list:
+            raise AstrocpgError(param="objective", value=objective,
+                                reason=f"names {t}, but {at:g} Hz is not one of the trial's rates "
+                                       f"({', '.join(f'{r:g}' for r in rate_list)} Hz): add {at:g} to --rates")
+        if name not in OBJECTIVES:
             # names as the docs write them (the one case rule): SPEED is refused, naming speed
             raise AstrocpgError(param="objective", value=objective,
                                 reason=f"must name distinct ones of {', '.join(OBJECTIVES)}, each optionally "

@@ -156,3 +156,15 @@ def test_shipped_sets_are_listed_in_version_order():
     v = shipped_versions()
     assert v.index("astrocpg-cpg-1.9") < v.index("astrocpg-cpg-1.10")
     assert v.index("astrocpg-cpg-1.2") < v.index("astrocpg-cpg-1.2-tuned") < v.index("astrocpg-cpg-1.3")
+
+
+def test_a_missing_section_names_a_set_that_has_one() -> None:
+    """A key of a section the set lacks (the paper's 1.2 has no [gaits]) is refused with a set to
+    take instead: the first shipped one with that section."""
+    from astrocpg.cpg.params import ParamsError, default_params
+
+    with pytest.raises(ParamsError, match=r"has no \[gaits\] section to change \('gaits.w_gate'\); "
+                                          r"set 'astrocpg-cpg-1.3' has one"):
+        default_params().replace({"gaits.w_gate": 10})
+    with pytest.raises(ParamsError, match=r"has no \[gaits\] section \('gaits.w_gate'\); set 'astrocpg-cpg-1.3'"):
+        default_params().get("gaits.w_gate")

@@ -552,7 +552,7 @@ class CpgParams:
         sec, rest = _split_key(key)
         obj: Any = getattr(self, sec)
         if obj is None:
-            raise ParamsError(f"parameters: set {self.version!r} has no [{sec}] section ({key!r})")
+            raise ParamsError(f"parameters: set {self.version!r} has no [{sec}] section ({key!r}){_with_section(sec)}")
         for part in rest:
             obj = getattr(obj, _attr(type(obj), part, key))
         return obj
@@ -565,7 +565,8 @@ class CpgParams:
             if not rest:
                 raise ParamsError(f"parameters: {key!r} names a section, not a value")
             if sec not in d:
-                raise ParamsError(f"parameters: set {self.version!r} has no [{sec}] section to change ({key!r})")
+                raise ParamsError(f"parameters: set {self.version!r} has no [{sec}] section to change ({key!r})"
+                                  f"{_with_section(sec)}")
             node, cls = d[sec], {**SECTIONS, **OPTIONAL_SECTIONS}[sec]
             for part in rest[:-1]:  # into a register table
                 f = _fields(cls)[_attr(cls, part, key)]
@@ -738,6 +739,14 @@ def params_from_dict(d: dict[str, Any]) -> CpgParams:
     built = {sec: _build(cls, sec, d[sec]) for sec, cls in SECTIONS.items()}
     built.update({sec: _build(cls, sec, d[sec]) for sec, cls in OPTIONAL_SECTIONS.items() if sec in d})
     return CpgParams(version=version, **built)
+
+
+def _with_section(sec: str) -> str:
+    """For an error about a missing section: the first shipped set that has one, as a hint."""
+    for v in shipped_versions():
+        if re.search(rf"^\[{re.escape(sec)}[\].]", (SETS_DIR / f"{v}.toml").read_text(), flags=re.M):
+            return f"; set {v!r} has one"
+    return ""
 
 
 def shipped_versions() -> list[str]:

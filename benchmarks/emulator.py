@@ -299,7 +299,9 @@ def machine() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    from astrocpg.commandline import Parser  # one-line refusals, exit status 2
+
+    ap = Parser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=9, help="repeats of every figure (>= 5; 9 by default, for a steadier median)")
     ap.add_argument("--min-s", type=float, default=1.0, help="seconds of work per repeat (>= 1)")
     ap.add_argument("--batch", type=int, default=1024)

@@ -247,7 +247,9 @@ PARTS = {"gaits": part_gaits, "turn": part_turn, "back": part_back, "switch": pa
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description="The tables of docs/gaits.md, measured on the real loop.")
+    from astrocpg.commandline import Parser  # one-line refusals, exit status 2
+
+    ap = Parser(description="The tables of docs/gaits.md, measured on the real loop.")
     ap.add_argument("--processes", type=int, default=2, help="worker processes, 1..64")
     ap.add_argument("--part", default=",".join(PARTS), help=f"comma-separated, of: {', '.join(PARTS)}")
     a = ap.parse_args()

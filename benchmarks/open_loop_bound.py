@@ -409,7 +409,9 @@ def _fixed(text: str) -> dict[str, float]:
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="open_loop_bound.py", description=__doc__.splitlines()[0])
+    from astrocpg.commandline import Parser  # one-line refusals, exit status 2
+
+    ap = Parser(prog="open_loop_bound.py", description=__doc__.splitlines()[0])
     ap.add_argument("--freq", type=_freq, default="auto",
                     help="the cycle (Hz), or auto: measured on a walk of --compare at 50 Hz (default)")
     ap.add_argument("--compare", default="astrocpg-cpg-1.2-stroke-pace",

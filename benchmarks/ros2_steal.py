@@ -90,7 +90,9 @@ def one_run(out: Path, duration_s: float, realtime: bool) -> dict:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    from astrocpg.commandline import Parser  # one-line refusals, exit status 2
+
+    ap = Parser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--duration", type=float, default=60.0, help="seconds per paced run (default 60)")
     ap.add_argument("--no-realtime", action="store_true", help="without SCHED_FIFO")

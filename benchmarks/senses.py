@@ -303,7 +303,9 @@ def targets(S: dict[str, dict[str, dict[str, Any]]], on: str, rows: list[dict[st
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+    from astrocpg.commandline import Parser  # one-line refusals, exit status 2
+
+    ap = Parser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     ap.add_argument("--seeds", type=int, default=10,
                     help="seeds per case (the paper group's 5 Hz row always walks its own 128 seeds x 10 s)")

@@ -128,7 +128,9 @@ def soak(rate_hz: float, minutes: float, seed: int = 1) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    from astrocpg.commandline import Parser  # one-line refusals, exit status 2
+
+    ap = Parser(description=__doc__.split("\n")[0])
     ap.add_argument("--rates", default="30,20", help="comma-separated input rates (Hz)")
     ap.add_argument("--minutes", type=float, default=60.0)
     ap.add_argument("--seed", type=int, default=1)

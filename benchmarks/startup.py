@@ -90,10 +90,15 @@ def one_batch(argv: list[str], min_s: float, env: dict[str, str]) -> tuple[float
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=11, help="measurements per case (>= 10)")
-    ap.add_argument("--min-batch-s", type=float, default=1.0, help="seconds of starts per measurement")
-    a = ap.parse_args()
+    from astrocpg.commandline import Parser, count, parse_script  # one-line refusals, exit status 2
+
+    ap = Parser(description=__doc__.splitlines()[0])
+    # at least 10 measurements per case for a median and spread (the benchmarks' rule), at least 1 s each
+    ap.add_argument("--repeats", type=count("repeats", 1000, lo=10), default=11, help="measurements per case (>= 10)")
+    ap.add_argument("--min-batch-s", type=float, default=1.0, help="seconds of starts per measurement (>= 1)")
+    a = parse_script(ap)
+    if not (a.min_batch_s >= 1.0 and a.min_batch_s <= 600):
+        ap.error(f"--min-batch-s = {a.min_batch_s}: must be 1 to 600 s")
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
     with tempfile.TemporaryDirectory() as tmp:
         cs = cases(str(Path(tmp) / "never-written"))

@@ -84,7 +84,9 @@ def table(runs: list[dict[str, Any]], gait: str, terrains: list[str], seeds: int
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    from astrocpg.commandline import Parser  # one-line refusals, exit status 2
+
+    ap = Parser(description=__doc__.splitlines()[0])
     ap.add_argument("--gaits", default="paper", help="paper, tripod, tetrapod, wave (comma-separated)")
     ap.add_argument("--terrains", default=DEFAULT_TERRAINS)
     ap.add_argument("--rate", type=float, default=35.0)

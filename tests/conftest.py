@@ -41,7 +41,7 @@ def rospy_node(node, roscore):
 @pytest.fixture
 def bench_refusal():
     """Run ``benchmarks/SCRIPT.py ARGS`` in ``cwd`` and check it refuses: exit status 2, no
-    traceback, nothing on standard output; returns the refusal's line (the last of stderr)."""
+    traceback, nothing on standard output, one line on stderr; returns that line."""
     import subprocess
     import sys
     from pathlib import Path
@@ -53,5 +53,7 @@ def bench_refusal():
                            capture_output=True, text=True, timeout=120, cwd=cwd)
         assert r.returncode == 2, r.stderr
         assert "Traceback" not in r.stderr and r.stdout == "", r.stderr
-        return r.stderr.strip().splitlines()[-1]
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1, r.stderr  # one line: no usage block above it
+        return lines[0]
     return run

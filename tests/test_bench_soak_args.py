@@ -73,6 +73,11 @@ def test_the_gaits_benchmark_refuses_bad_input_in_one_line(bench_refusal, tmp_pa
     ("handover_gate", ["--duration", "10", "--skip", "20"], "--skip = 20: must be 0 s or more and less than --duration"),
     ("handover_gate", ["--skip", "nan"], "--skip = nan"),
     ("fault_gate_terrain", ["--terrain", "ruff:3"], "--terrain = 'ruff:3' is not a terrain"),
+    # argparse's usage block came above the line before
+    ("senses", ["--seeds", "0"], "--seeds = 0"),
+    ("terrain", ["--seeds", "0"], "--seeds = 0"),
+    ("startup", ["--repeats", "1"], "--repeats = 1 must be an integer 10..1000"),
+    ("startup", ["--min-batch-s", "0.1"], "--min-batch-s = 0.1: must be 1 to 600 s"),
     ("steps_falls", ["--terrain", "ruff:3"], "--terrain = 'ruff:3' is not a terrain"),
     ("steps_falls", ["--senses-of", "bogus"], "--senses-of = 'bogus' is neither"),
     ("steps_falls", ["--seeds", "4,x"], "--seeds = '4,x' names 'x', which is not a seed"),

@@ -306,3 +306,26 @@ def test_a_video_is_rendered_under_a_bar_of_its_frames(tmp_path, capsys, command
             assert "video.mp4:" in err and f"/{frames} [" in err and "frame" in err, repr(err)
         else:
             assert "video.mp4" not in err, repr(err)
+
+
+@pytest.mark.parametrize("sig", ["SIGTERM", "SIGHUP"])
+def test_a_walk_stopped_by_a_signal_says_so_in_one_line(tmp_path, sig):
+    """SIGTERM or SIGHUP ends a walk as Ctrl-C does: one line naming the signal, exit status
+    128 + the signal, no traceback (it ended silently), and no results folder of a half walk."""
+    import signal
+    import time
+
+    out = tmp_path / "w"
+    p = subprocess.Popen([sys.executable, "-m", "astrocpg", "walk", "--schedule", "0:35", "--duration", "3600",
+                          "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    assert p.stderr is not None
+    while "%" not in p.stderr.read(1) and time.monotonic() - t0 < 120:  # the progress bar: the walk runs
+        pass
+    p.send_signal(getattr(signal, sig))
+    _, err = p.communicate(timeout=60)
+    lines = [ln for ln in err.replace("\r", "\n").splitlines() if ln.strip() and "%" not in ln]
+    assert p.returncode == 128 + getattr(signal, sig), err
+    assert lines == [f"astrocpg walk: interrupted by {sig}; files already written are kept "
+                     "(sweep, tune and reproduce resume from them)"], err
+    assert not (out / "summary.json").exists()

@@ -10,7 +10,8 @@ library terms (``duration_s``); this module only renames it to the command's fla
 (``--duration``, through `astrocpg.commandline.flag_names`) and prints one line with exit
 status 2. The output folder is checked before any work starts, so a bad run leaves
 nothing behind. A closed standard output (``astrocpg network | head -5``) ends the
-command quietly, and a full disk is one line (exit status 1).
+command quietly, a full disk is one line (exit status 1), and Ctrl-C, SIGTERM or SIGHUP one
+line too (exit status 128 + the signal).
 """
 
 from __future__ import annotations
@@ -20,8 +21,11 @@ import errno
 import os
 import signal
 import sys
+import threading
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Callable, Sequence
+from types import FrameType
+from typing import Callable, Iterator, Sequence
 
 from .version import __version__
 from .commandline import Parser, RefusedArgument, flag_names, subcommand_path
@@ -86,6 +90,39 @@ def resumes(name: str, args: argparse.Namespace, out: Path) -> bool:
     return (out / RESUME_FILES[command]).exists()
 
 
+class _Stopped(KeyboardInterrupt):
+    """SIGTERM or SIGHUP while a command ran: handled as Ctrl-C is, naming the signal."""
+
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+        super().__init__(f"stopped by {signal.Signals(signum).name}")
+
+
+@contextmanager
+def _stop_signals_interrupt() -> Iterator[None]:
+    """While a command runs, SIGTERM and SIGHUP end it with one line, as Ctrl-C does (a walk
+    killed by them printed nothing). A signal with a handler of its own (SIG_IGN under nohup)
+    keeps it, and a study or a ROS node installs its own over this one while it runs; outside
+    the main thread nothing is installed."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum: int, _frame: FrameType | None) -> None:
+        raise _Stopped(signum)
+
+    stop.stands_for_default = True  # type: ignore[attr-defined]  # a study's own handler replaces it
+    old = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
+    old = {s: h for s, h in old.items() if h == signal.SIG_DFL}
+    for s in old:
+        signal.signal(s, stop)
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
@@ -104,7 +141,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             earlier = check_outdir(args.out) / RESULT_FILES.get(name, "summary.json")
             earlier = earlier if earlier.is_file() and not resumes(name, args, earlier.parent) else None
-        rc = int(args.func(args) or 0)
+        with _stop_signals_interrupt():
+            rc = int(args.func(args) or 0)
         sys.stdout.flush()
         if earlier is not None and rc == 0:
             print(f"note: {str(earlier.parent)!r} held an earlier run's results: this run's files replaced them",

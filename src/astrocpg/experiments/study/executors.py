@@ -66,7 +66,9 @@ def _stop_signals_raise() -> Iterator[None]:
         raise StudyStopped(signum)
 
     old = {s: signal.getsignal(s) for s in STOP_SIGNALS}
-    old = {s: h for s, h in old.items() if h == signal.SIG_DFL}
+    # (the command line's handler stands for the default: it ends a command as this one does,
+    # but without stopping the study's workers first)
+    old = {s: h for s, h in old.items() if h == signal.SIG_DFL or getattr(h, "stands_for_default", False)}
     for s in old:
         signal.signal(s, stop)
     try:

@@ -756,3 +756,21 @@ def test_an_idle_local_worker_takes_ctrl_c_silently(tmp_path: Path, capfd: pytes
     assert again == pid
     err = capfd.readouterr().err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+
+
+def test_a_python_sweep_saved_to_a_folder_is_resumed_by_the_command(tmp_path: Path) -> None:
+    """sweep(...).save(DIR) writes study.json beside results.csv, so the same sweep run later as a
+    command into DIR reuses every trial (it re-ran them all and replaced results.csv)."""
+    from astrocpg.experiments.sweep import sweep
+
+    d = tmp_path / "s"
+    r = sweep(rates="30", trials=2, duration_s=1.0, seed=5, processes=1, progress=False)
+    r.save(d)
+    assert (d / "study.json").is_file()
+    before = (d / "results.csv").read_text()
+    c = subprocess.run([sys.executable, "-m", "astrocpg", "sweep", "--rates", "30", "--trials", "2", "--duration", "1",
+                        "--seed", "5", "--processes", "1", "--no-progress", "--out", str(d)],
+                       capture_output=True, text=True, timeout=300)
+    assert c.returncode == 0, c.stderr
+    assert "0 trials run, 2 reused" in c.stdout, c.stdout
+    assert (d / "results.csv").read_text() == before

@@ -45,7 +45,10 @@ class SweepResult(ExperimentResult):
 
     study: StudyResult
     results_csv: str = ""
-    files = ("speeds.csv", "sweep.png", "results.csv")
+    #: The study's record (study.json): with it beside results.csv, a later sweep of the same
+    #: study into the folder resumes from it (a Python run's save wrote results.csv alone)
+    study_json: str = ""
+    files = ("speeds.csv", "sweep.png", "results.csv", "study.json")
     study_files: dict[str, str] = field(default_factory=dict)
 
     @property
@@ -53,9 +56,10 @@ class SweepResult(ExperimentResult):
         return list(self.summary["combinations"])
 
     def write_files(self, outdir: Path) -> None:
-        target = outdir / "results.csv"
-        if self.results_csv and (not target.exists() or target.read_text() != self.results_csv):
-            target.write_text(self.results_csv)
+        for name, text in (("results.csv", self.results_csv), ("study.json", self.study_json)):
+            target = outdir / name
+            if text and (not target.exists() or target.read_text() != text):
+                target.write_text(text)
         spec = self.study.spec
         extra = [a.name for a in spec.axes if a.name != "rate_hz"]
         with (outdir / "speeds.csv").open("w") as f:
@@ -122,11 +126,11 @@ def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duratio
     if out is None:
         with tempfile.TemporaryDirectory(prefix="astrocpg-sweep-") as tmp:
             res = run_study(spec, tmp, executor, progress=progress)
-            text = (Path(tmp) / "results.csv").read_text()
+            texts = tuple((Path(tmp) / f).read_text() for f in ("results.csv", "study.json"))
     else:
         res = run_study(spec, out, executor, progress=progress)
-        text = (Path(out) / "results.csv").read_text()
-    return _result(res, rate_list, text, terrains, gaits, senses_axis)
+        texts = tuple((Path(out) / f).read_text() for f in ("results.csv", "study.json"))
+    return _result(res, rate_list, texts, terrains, gaits, senses_axis)
 
 
 #: Per-rate figures of one combination (and, with only rates swept, of the whole sweep).
@@ -167,7 +171,7 @@ def _combination(res: StudyResult, fixed: dict[str, Any], rates: list[float]) ->
     }
 
 
-def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str, ...] | None,
+def _result(res: StudyResult, rates: list[float], texts: tuple[str, str], terrains: tuple[str, ...] | None,
             gaits: tuple[str, ...] | None, senses: tuple[str, ...] | None = None) -> SweepResult:
     spec = res.spec
     combos = [_combination(res, fx, rates) for fx in res.combinations(without="rate_hz")]
@@ -196,7 +200,7 @@ def _result(res: StudyResult, rates: list[float], text: str, terrains: tuple[str
         summary["senses"] = list(senses)
     if len(combos) == 1:  # only rates swept: the per-rate figures at the top, as Fig. 6 has them
         summary.update({k: combos[0][k] for k in PER_RATE_KEYS})
-    return SweepResult(summary=summary, study=res, results_csv=text)
+    return SweepResult(summary=summary, study=res, results_csv=texts[0], study_json=texts[1])
 
 
 def _plot(path: Path, s: dict[str, Any]) -> None:

@@ -253,10 +253,11 @@ def test_a_resuming_command_says_when_it_replaces_another_runs_summary(tmp_path,
     assert "earlier run" not in again.stderr
 
 
-@pytest.mark.parametrize("command", ["approach", "walk"])
+@pytest.mark.parametrize("command", ["approach", "walk", "schedule"])
 def test_path_png_draws_every_obstacle_inside_its_axes(tmp_path, monkeypatch, command):
-    """An approach's path.png and a commanded walk's draw each --obstacle as a disc of its
-    radius, and the axes take it in (before: the path went round an obstacle the plot left out)."""
+    """An approach's path.png, a commanded walk's and a schedule's walk among obstacles (it
+    wrote none) draw each --obstacle as a disc of its radius, and the axes take it in (before:
+    the path went round an obstacle the plot left out)."""
     from matplotlib.patches import Circle
 
     import astrocpg.experiments.approach as approach_mod
@@ -272,8 +273,10 @@ def test_path_png_draws_every_obstacle_inside_its_axes(tmp_path, monkeypatch, co
     obstacles = ["1.5,0,0.15", "0.5,2.5,0.4"]
     if command == "approach":
         r = astrocpg.approach(["3,0"], obstacles=obstacles, duration_s=0.5)
-    else:
+    elif command == "walk":
         r = astrocpg.walk(commands="0:rate=35", duration_s=0.5, obstacles=obstacles, progress=False)
+    else:
+        r = astrocpg.walk("0:35", duration_s=0.5, obstacles=obstacles, progress=False)
     r.save(tmp_path / "o")
     (ax,) = [f for name, f in figures if name == "path.png"][0].axes[:1]
     discs = sorted((p.center, p.radius) for p in ax.patches

@@ -85,8 +85,8 @@ def draw_obstacles(ax: Any, obstacles: Sequence[Any]) -> None:
 
 def plot_path(path: Path, position: np.ndarray, time_s: np.ndarray, segments: Sequence[dict[str, Any]],
               obstacles: Sequence[Any] = ()) -> None:
-    """The torso's path seen from above (x-y), one colour per commanded segment, and the
-    obstacles standing in the world (`astrocpg.robot.obstacles.Obstacle`)."""
+    """The torso's path seen from above (x-y), one colour per segment (commanded, or of the rate
+    schedule), and the obstacles standing in the world (`astrocpg.robot.obstacles.Obstacle`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -100,8 +100,10 @@ def plot_path(path: Path, position: np.ndarray, time_s: np.ndarray, segments: Se
     cmap = plt.get_cmap("tab10")
     for k, s in enumerate(segments):
         m = (t > s["t0_s"] - 0.01) & (t <= s["t1_s"])
-        ax.plot(p[m, 0], p[m, 1], color=cmap(k % 10), lw=1.5,
-                label=f"{s['t0_s']:g}-{s['t1_s']:g} s: {s['gait_run']}, turn {s['turn']:g}, {s['direction']}")
+        # a commanded segment names its gait, turn and direction; a schedule's, its rate
+        what = (f"{s['gait_run']}, turn {s['turn']:g}, {s['direction']}" if "gait_run" in s
+                else f"{s['rate_hz']:g} Hz")
+        ax.plot(p[m, 0], p[m, 1], color=cmap(k % 10), lw=1.5, label=f"{s['t0_s']:g}-{s['t1_s']:g} s: {what}")
     if len(p):
         ax.plot(p[0, 0], p[0, 1], "ko", ms=5, label="start")
         ax.plot(p[-1, 0], p[-1, 1], "kx", ms=7, label="end")

@@ -53,7 +53,8 @@ class WalkResult(ExperimentResult):
     progress: bool = False
     #: A ROS 2 bag (rosbag2 directory, MCAP storage) to write; a relative path is under the output folder.
     bag: str | None = None
-    files = ("ticks.csv", "walk.png")  # a --commands run adds gait.png (gait diagram) and path.png (top-down)
+    files = ("ticks.csv", "walk.png")  # a --commands run adds gait.png (gait diagram) and path.png (top-down),
+    # a run with --obstacle path.png
     optional_files = ("gait.png", "path.png", "video.mp4")
     #: Where ``save`` wrote the bag (None until then, or without a bag).
     bag_written: Path | None = None
@@ -67,6 +68,11 @@ class WalkResult(ExperimentResult):
             segs = self.summary["segments"]
             plot_gait_diagram(outdir / "gait.png", self.log.time_s, self.log.foot_contacts, segs, TICK_S)
             plot_path(outdir / "path.png", self.log.position, self.log.time_s, segs, obstacles=self.log.obstacles)
+        elif self.log.obstacles:  # a schedule's walk among obstacles: where it went past them
+            from .gaitplots import plot_path
+
+            plot_path(outdir / "path.png", self.log.position, self.log.time_s, self.summary["segments"],
+                      obstacles=self.log.obstacles)
         if self.video:
             replay_video(self.log.qpos, self.log.time_s, outdir / "video.mp4", terrain=self.log.terrain,
                          terrain_seed=self.log.terrain_seed, obstacles=self.log.obstacles, progress=self.progress)

@@ -21,15 +21,13 @@ import errno
 import os
 import signal
 import sys
-import threading
-from contextlib import contextmanager
 from pathlib import Path
-from types import FrameType
-from typing import Callable, Iterator, Sequence
+from typing import Callable, Sequence
 
 from .version import __version__
 from .commandline import Parser, RefusedArgument, flag_names, subcommand_path
 from .errors import AstrocpgError
+from .stopsignals import stop_signals_raise
 from .experiments import commands as experiments
 from .ros import cli as ros
 from .ros2 import cli as ros2
@@ -90,39 +88,6 @@ def resumes(name: str, args: argparse.Namespace, out: Path) -> bool:
     return (out / RESUME_FILES[command]).exists()
 
 
-class _Stopped(KeyboardInterrupt):
-    """SIGTERM or SIGHUP while a command ran: handled as Ctrl-C is, naming the signal."""
-
-    def __init__(self, signum: int) -> None:
-        self.signum = signum
-        super().__init__(f"stopped by {signal.Signals(signum).name}")
-
-
-@contextmanager
-def _stop_signals_interrupt() -> Iterator[None]:
-    """While a command runs, SIGTERM and SIGHUP end it with one line, as Ctrl-C does (a walk
-    killed by them printed nothing). A signal with a handler of its own (SIG_IGN under nohup)
-    keeps it, and a study or a ROS node installs its own over this one while it runs; outside
-    the main thread nothing is installed."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def stop(signum: int, _frame: FrameType | None) -> None:
-        raise _Stopped(signum)
-
-    stop.stands_for_default = True  # type: ignore[attr-defined]  # a study's own handler replaces it
-    old = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP)}
-    old = {s: h for s, h in old.items() if h == signal.SIG_DFL}
-    for s in old:
-        signal.signal(s, stop)
-    try:
-        yield
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
@@ -141,7 +106,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             earlier = check_outdir(args.out) / RESULT_FILES.get(name, "summary.json")
             earlier = earlier if earlier.is_file() and not resumes(name, args, earlier.parent) else None
-        with _stop_signals_interrupt():
+        with stop_signals_raise(yields=True):  # SIGTERM, SIGHUP: one line, as Ctrl-C (below)
             rc = int(args.func(args) or 0)
         sys.stdout.flush()
         if earlier is not None and rc == 0:

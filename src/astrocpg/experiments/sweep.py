@@ -126,10 +126,10 @@ def sweep(*, rates: str | list[float] = DEFAULT_RATES, trials: int = 10, duratio
     if out is None:
         with tempfile.TemporaryDirectory(prefix="astrocpg-sweep-") as tmp:
             res = run_study(spec, tmp, executor, progress=progress)
-            texts = tuple((Path(tmp) / f).read_text() for f in ("results.csv", "study.json"))
+            texts = ((Path(tmp) / "results.csv").read_text(), (Path(tmp) / "study.json").read_text())
     else:
         res = run_study(spec, out, executor, progress=progress)
-        texts = tuple((Path(out) / f).read_text() for f in ("results.csv", "study.json"))
+        texts = ((Path(out) / "results.csv").read_text(), (Path(out) / "study.json").read_text())
     return _result(res, rate_list, texts, terrains, gaits, senses_axis)
 
 

@@ -25,57 +25,30 @@ from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from types import FrameType
-from typing import Any, Iterator, Sequence
+from typing import Any, ContextManager, Iterator, Sequence
 
 from ...errors import AstrocpgError
+from ...stopsignals import Stopped, stop_signals_raise
 from .trial import execute_trial
 
 #: Times a broken local pool is rebuilt before the study gives up.
 MAX_POOL_RESTARTS = 3
 #: Dask: times a task that raised is retried (a dead worker's task is reassigned anyway).
 DASK_RETRIES = 2
-#: Signals that stop a study as Ctrl-C does, while its executor is open (SIGINT already does).
-STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 #: Seconds a local worker has to end after SIGTERM before it is killed.
 WORKER_STOP_S = 5.0
 #: Seconds `--scheduler ADDR` has to answer before the study is refused.
 SCHEDULER_CONNECT_S = 30.0
 
 
-class StudyStopped(KeyboardInterrupt):
+class StudyStopped(Stopped):
     """SIGTERM or SIGHUP while a study's trials ran (``signum``); its workers are stopped."""
 
-    def __init__(self, signum: int) -> None:
-        self.signum = signum
-        super().__init__(f"stopped by {signal.Signals(signum).name}")
 
-
-@contextmanager
-def _stop_signals_raise() -> Iterator[None]:
-    """While inside, SIGTERM and SIGHUP raise `StudyStopped` in the main thread (once: a second
-    one is ignored while the first one's cleanup runs). A signal that has a handler of its own
-    (a caller's, or SIG_IGN under nohup) keeps it; outside the main thread nothing is installed."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def stop(signum: int, _frame: FrameType | None) -> None:
-        for s in old:
-            signal.signal(s, signal.SIG_IGN)
-        raise StudyStopped(signum)
-
-    old = {s: signal.getsignal(s) for s in STOP_SIGNALS}
-    # (the command line's handler stands for the default: it ends a command as this one does,
-    # but without stopping the study's workers first)
-    old = {s: h for s, h in old.items() if h == signal.SIG_DFL or getattr(h, "stands_for_default", False)}
-    for s in old:
-        signal.signal(s, stop)
-    try:
-        yield
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
+def _stop_signals_raise() -> ContextManager[None]:
+    """While an executor is open, SIGTERM and SIGHUP raise `StudyStopped` in the main thread
+    (`astrocpg.stopsignals.stop_signals_raise`, over the command line's own handler)."""
+    return stop_signals_raise(StudyStopped)
 
 
 @contextmanager

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pytest
-
-pytest.importorskip("optuna")
+import optuna  # noqa: F401  (the test extra installs it: a missing one fails here, not skips)
 
 
 def test_the_report_names_the_set_files_it_sits_beside_and_each_picture_has_one_title(tmp_path: Path,

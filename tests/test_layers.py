@@ -2,7 +2,8 @@
 
 From the bottom (docs/architecture.md draws it):
 
-    leaves: errors, checks, anatomy, defaults, commandline, lazy, extras, docpages, version:
+    leaves: errors, checks, anatomy, defaults, commandline, lazy, extras, docpages, stopsignals,
+            version:
             they import no layer, every layer may import them
     loihi        the chip
     cpg          the controller (the chip)          robot   the body (nothing above the leaves)
@@ -26,7 +27,8 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "astrocpg"
-LEAVES = {"errors", "checks", "anatomy", "defaults", "commandline", "extras", "lazy", "docpages", "version"}
+LEAVES = {"errors", "checks", "anatomy", "defaults", "commandline", "extras", "lazy", "docpages", "stopsignals",
+          "version"}
 _CHIP = {"loihi"}
 _BELOW_LOOP = {"loihi", "cpg", "robot", "faults", "measures"}
 #: part -> the parts of the package it may import (besides itself and the leaves).
@@ -39,6 +41,7 @@ ALLOWED = {
     "extras": {"errors"},
     "lazy": set(),
     "docpages": set(),
+    "stopsignals": set(),
     "version": set(),
     "loihi": set(),
     "cpg": _CHIP,

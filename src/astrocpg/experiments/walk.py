@@ -53,8 +53,8 @@ class WalkResult(ExperimentResult):
     progress: bool = False
     #: A ROS 2 bag (rosbag2 directory, MCAP storage) to write; a relative path is under the output folder.
     bag: str | None = None
-    files = ("ticks.csv", "walk.png")  # a --commands run adds gait.png (gait diagram) and path.png (top-down),
-    # a run with --obstacle path.png
+    # a --commands run adds gait.png (gait diagram) and path.png (top-down), a run among obstacles path.png
+    files = ("ticks.csv", "walk.png")
     optional_files = ("gait.png", "path.png", "video.mp4")
     #: Where ``save`` wrote the bag (None until then, or without a bag).
     bag_written: Path | None = None
